@@ -1,0 +1,153 @@
+"""Graph algorithms on a genome's connection list: reachability, cycles, layering.
+
+A network's graph is given as an iterable of ``(in_node, out_node)`` pairs (the keys of the
+*enabled* connection genes when a phenotype is built; all keys when a mutation checks for a
+cycle). Input nodes are the negative keys ``-1..-n`` and never have incoming edges that matter.
+
+Three questions are answered here, each by one function:
+
+* :func:`required_for_output`: which nodes can influence an output (the others are dead
+  weight and are left out of the phenotype);
+* :func:`creates_cycle`: would adding one more connection close a loop (forbidden in a
+  feed-forward genome);
+* :func:`feed_forward_layers`: an evaluation order, as layers of nodes whose inputs are all
+  computed by earlier layers.
+"""
+
+from __future__ import annotations
+
+from collections import defaultdict
+from collections.abc import Iterable
+
+Edge = tuple[int, int]
+
+
+class GraphCycleError(ValueError):
+    """The required part of a network contains a cycle, so it cannot be evaluated feed-forward."""
+
+
+def required_for_output(
+    inputs: Iterable[int], outputs: Iterable[int], connections: Iterable[Edge]
+) -> set[int]:
+    """Return the non-input nodes on some path that ends at an output.
+
+    The outputs themselves are always included (even unconnected ones); input nodes never
+    are. A hidden node from which no output can be reached is "dangling": it does not change
+    any output, so the phenotype skips it.
+
+    Args:
+        inputs: the input node keys.
+        outputs: the output node keys.
+        connections: ``(in_node, out_node)`` pairs, usually the enabled connections.
+
+    Returns:
+        The set of output and hidden node keys that an output depends on.
+
+    Implements: the pruning of unexpressed structure when a NEAT genotype is mapped to its
+    phenotype (Stanley & Miikkulainen 2002, sec. 3.1, Fig. 2: only expressed genes act).
+    """
+    input_set = set(inputs)
+    sources_of: dict[int, list[int]] = defaultdict(list)
+    for a, b in connections:
+        sources_of[b].append(a)
+    required = set(outputs)
+    frontier = list(required)
+    while frontier:
+        node = frontier.pop()
+        for source in sources_of.get(node, ()):
+            if source not in input_set and source not in required:
+                required.add(source)
+                frontier.append(source)
+    return required
+
+
+def creates_cycle(connections: Iterable[Edge], test: Edge) -> bool:
+    """Tell whether adding the connection ``test`` to ``connections`` would close a cycle.
+
+    Assumes ``connections`` itself is acyclic. Adding ``a -> b`` closes a cycle exactly when
+    ``a == b`` or ``a`` is already reachable from ``b``.
+
+    Args:
+        connections: the existing ``(in_node, out_node)`` pairs.
+        test: the candidate ``(in_node, out_node)``.
+
+    Returns:
+        True if the candidate would make the graph cyclic.
+
+    Implements: the feed-forward constraint on the add-connection mutation (Stanley &
+    Miikkulainen 2002, sec. 3.1), checked by a depth-first search.
+    """
+    start, goal = test[1], test[0]
+    if start == goal:
+        return True
+    targets_of: dict[int, list[int]] = defaultdict(list)
+    for a, b in connections:
+        targets_of[a].append(b)
+    seen = {start}
+    stack = [start]
+    while stack:
+        node = stack.pop()
+        for target in targets_of.get(node, ()):
+            if target == goal:
+                return True
+            if target not in seen:
+                seen.add(target)
+                stack.append(target)
+    return False
+
+
+def feed_forward_layers(
+    inputs: Iterable[int], outputs: Iterable[int], connections: Iterable[Edge]
+) -> list[list[int]]:
+    """Split the required nodes into layers that can be evaluated one after another.
+
+    A node's layer is one more than the deepest of its sources, inputs being layer 0, so the
+    first returned layer holds the nodes fed only by inputs and the nodes with no incoming
+    connection at all (they output ``activation(bias)``). Nodes that no output depends on
+    are left out (see :func:`required_for_output`). Each layer is sorted by node key, so the
+    order is deterministic.
+
+    Args:
+        inputs: the input node keys.
+        outputs: the output node keys.
+        connections: ``(in_node, out_node)`` pairs of the expressed (enabled) connections.
+
+    Returns:
+        A list of layers, each a sorted list of node keys; every node's sources lie in earlier
+        layers or among the inputs.
+
+    Raises:
+        GraphCycleError: if the required nodes contain a cycle.
+
+    Implements: a topological sort (Kahn 1962) grouped by longest-path depth, the layered
+    form in which a feed-forward NEAT network is activated.
+    """
+    input_set = set(inputs)
+    edges = list(connections)
+    required = required_for_output(input_set, outputs, edges)
+    targets_of: dict[int, list[int]] = defaultdict(list)
+    pending = dict.fromkeys(required, 0)
+    for a, b in edges:
+        if a in required and b in required:
+            targets_of[a].append(b)
+            pending[b] += 1
+    layers: list[list[int]] = []
+    current = sorted(node for node, count in pending.items() if count == 0)
+    placed = 0
+    while current:
+        layers.append(current)
+        placed += len(current)
+        following = []
+        for node in current:
+            for target in targets_of.get(node, ()):
+                pending[target] -= 1
+                if pending[target] == 0:
+                    following.append(target)
+        current = sorted(following)
+    if placed != len(required):
+        stuck = sorted(node for node, count in pending.items() if count > 0)
+        raise GraphCycleError(
+            f"the network is not feed-forward: nodes {stuck} lie on or behind a cycle; "
+            "a feed-forward genome must have an acyclic graph of enabled connections"
+        )
+    return layers

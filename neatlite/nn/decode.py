@@ -1,0 +1,136 @@
+"""Decoding a genome (genotype) into the evaluation plan of its network (phenotype).
+
+Both network classes (:class:`~neatlite.nn.feed_forward.FeedForwardNetwork` for one genome,
+:class:`~neatlite.nn.batch.BatchNetwork` for a population) start from the same plan, built
+here once per genome: the expressed nodes in topological order, each with its incoming
+weighted links. Sharing the plan is what makes the two evaluators agree.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from neatlite.activations import ACTIVATIONS
+from neatlite.aggregations import AGGREGATIONS
+from neatlite.graphs import feed_forward_layers
+
+
+class NetworkStructureError(ValueError):
+    """A genome cannot be turned into a network (missing node gene, unknown function, NaN)."""
+
+
+@dataclass(frozen=True)
+class NodeEval:
+    """One node of the plan: ``value = activation(bias + response * aggregation(w_i * x_i))``.
+
+    Attributes:
+        key: the node's key in the genome.
+        layer: 0 for the first computed layer (nodes fed by inputs only, or by nothing).
+        activation: name in ``neatlite.activations.ACTIVATIONS``.
+        aggregation: name in ``neatlite.aggregations.AGGREGATIONS``.
+        bias: the node's bias.
+        response: the node's response (multiplies the aggregated input).
+        sources: keys of the nodes feeding this one, in ascending order.
+        weights: the matching connection weights.
+    """
+
+    key: int
+    layer: int
+    activation: str
+    aggregation: str
+    bias: float
+    response: float
+    sources: tuple[int, ...]
+    weights: tuple[float, ...]
+
+
+@dataclass(frozen=True)
+class NetworkPlan:
+    """The decoded network: nodes in an order in which every source precedes its target."""
+
+    input_keys: tuple[int, ...]
+    output_keys: tuple[int, ...]
+    nodes: tuple[NodeEval, ...]
+
+    @property
+    def num_layers(self) -> int:
+        return self.nodes[-1].layer + 1 if self.nodes else 0
+
+
+def _check_finite(what: str, value: float) -> float:
+    value = float(value)
+    if not math.isfinite(value):
+        raise NetworkStructureError(f"{what} is {value}; network parameters must be finite")
+    return value
+
+
+def _node_eval(genome, key: int, layer: int, links: list[tuple[int, float]]) -> NodeEval:
+    gene = genome.nodes.get(key)
+    if gene is None:
+        raise NetworkStructureError(
+            f"genome {getattr(genome, 'key', '?')}: node {key} is connected toward an output "
+            "but has no node gene; every non-input node needs an entry in genome.nodes"
+        )
+    if gene.activation not in ACTIVATIONS:
+        raise NetworkStructureError(
+            f"node {key}: unknown activation {gene.activation!r}; "
+            f"known: {', '.join(sorted(ACTIVATIONS))}"
+        )
+    if gene.aggregation not in AGGREGATIONS:
+        raise NetworkStructureError(
+            f"node {key}: unknown aggregation {gene.aggregation!r}; "
+            f"known: {', '.join(sorted(AGGREGATIONS))}"
+        )
+    links.sort()
+    return NodeEval(
+        key=key,
+        layer=layer,
+        activation=gene.activation,
+        aggregation=gene.aggregation,
+        bias=_check_finite(f"node {key} bias", gene.bias),
+        response=_check_finite(f"node {key} response", gene.response),
+        sources=tuple(source for source, _ in links),
+        weights=tuple(_check_finite(f"connection {(s, key)} weight", w) for s, w in links),
+    )
+
+
+def decode_genome(genome, input_keys, output_keys) -> NetworkPlan:
+    """Build the evaluation plan of a feed-forward genome.
+
+    Only enabled connections are expressed, and only nodes on a path to an output are kept.
+
+    Args:
+        genome: any object with ``.nodes`` (dict key -> NodeGene, outputs and hidden) and
+            ``.connections`` (dict (in, out) -> ConnectionGene).
+        input_keys: the input node keys, ``[-1, ..., -n]``.
+        output_keys: the output node keys, ``[0, ..., m-1]``.
+
+    Returns:
+        The :class:`NetworkPlan`, nodes ordered layer by layer and by key within a layer.
+
+    Raises:
+        NetworkStructureError: a required node has no gene or names an unknown function, or
+            a parameter is not finite.
+        neatlite.graphs.GraphCycleError: the expressed graph has a cycle.
+
+    Implements: the genotype-to-phenotype mapping of Stanley & Miikkulainen (2002), sec. 3.1
+    (disabled genes are not expressed), decoded once and evaluated many times.
+    """
+    input_keys = tuple(input_keys)
+    output_keys = tuple(output_keys)
+    enabled = [cg for cg in genome.connections.values() if cg.enabled]
+    layers = feed_forward_layers(input_keys, output_keys, [cg.key for cg in enabled])
+    layer_of = {key: index for index, layer in enumerate(layers) for key in layer}
+    inputs = set(input_keys)
+    links_to: dict[int, list[tuple[int, float]]] = {key: [] for key in layer_of}
+    for cg in enabled:
+        source, target = cg.key
+        if target in layer_of and (source in inputs or source in layer_of):
+            links_to[target].append((source, cg.weight))
+    nodes = tuple(
+        _node_eval(genome, key, index, links_to[key])
+        for index, layer in enumerate(layers)
+        for key in layer
+    )
+    return NetworkPlan(input_keys, output_keys, nodes)

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import NamedTuple
 
 from neatlite.activations import ACTIVATIONS
 from neatlite.aggregations import AGGREGATIONS
@@ -20,8 +21,7 @@ class NetworkStructureError(ValueError):
     """A genome cannot be turned into a network (missing node gene, unknown function, NaN)."""
 
 
-@dataclass(frozen=True)
-class NodeEval:
+class NodeEval(NamedTuple):
     """One node of the plan: ``value = activation(bias + response * aggregation(w_i * x_i))``.
 
     Attributes:
@@ -58,13 +58,6 @@ class NetworkPlan:
         return self.nodes[-1].layer + 1 if self.nodes else 0
 
 
-def _check_finite(what: str, value: float) -> float:
-    value = float(value)
-    if not math.isfinite(value):
-        raise NetworkStructureError(f"{what} is {value}; network parameters must be finite")
-    return value
-
-
 def _node_eval(genome, key: int, layer: int, links: list[tuple[int, float]]) -> NodeEval:
     gene = genome.nodes.get(key)
     if gene is None:
@@ -83,16 +76,31 @@ def _node_eval(genome, key: int, layer: int, links: list[tuple[int, float]]) -> 
             f"known: {', '.join(sorted(AGGREGATIONS))}"
         )
     links.sort()
+    sources, weights = zip(*links, strict=True) if links else ((), ())
     return NodeEval(
-        key=key,
-        layer=layer,
-        activation=gene.activation,
-        aggregation=gene.aggregation,
-        bias=_check_finite(f"node {key} bias", gene.bias),
-        response=_check_finite(f"node {key} response", gene.response),
-        sources=tuple(source for source, _ in links),
-        weights=tuple(_check_finite(f"connection {(s, key)} weight", w) for s, w in links),
+        key, layer, gene.activation, gene.aggregation, gene.bias, gene.response, sources, weights
     )
+
+
+def _check_finite(genome, nodes: tuple[NodeEval, ...]) -> None:
+    """Raise NetworkStructureError naming the first non-finite bias, response or weight."""
+    # One sum is the fast check; a finite sum means every term is finite.
+    total = sum(node.bias + node.response + sum(node.weights) for node in nodes)
+    if math.isfinite(total):
+        return
+    for node in nodes:
+        parameters = [("bias", node.bias), ("response", node.response)]
+        parameters += [
+            (f"connection {(s, node.key)} weight", w)
+            for s, w in zip(node.sources, node.weights, strict=True)
+        ]
+        for name, value in parameters:
+            if not math.isfinite(value):
+                where = name if name.startswith("connection") else f"node {node.key} {name}"
+                raise NetworkStructureError(
+                    f"genome {getattr(genome, 'key', '?')}: {where} is {value}; "
+                    "network parameters must be finite"
+                )
 
 
 def decode_genome(genome, input_keys, output_keys) -> NetworkPlan:
@@ -119,18 +127,18 @@ def decode_genome(genome, input_keys, output_keys) -> NetworkPlan:
     """
     input_keys = tuple(input_keys)
     output_keys = tuple(output_keys)
-    enabled = [cg for cg in genome.connections.values() if cg.enabled]
-    layers = feed_forward_layers(input_keys, output_keys, [cg.key for cg in enabled])
+    enabled = [(cg.key, cg.weight) for cg in genome.connections.values() if cg.enabled]
+    layers = feed_forward_layers(input_keys, output_keys, [key for key, _ in enabled])
     layer_of = {key: index for index, layer in enumerate(layers) for key in layer}
     inputs = set(input_keys)
     links_to: dict[int, list[tuple[int, float]]] = {key: [] for key in layer_of}
-    for cg in enabled:
-        source, target = cg.key
+    for (source, target), weight in enabled:
         if target in layer_of and (source in inputs or source in layer_of):
-            links_to[target].append((source, cg.weight))
+            links_to[target].append((source, weight))
     nodes = tuple(
         _node_eval(genome, key, index, links_to[key])
         for index, layer in enumerate(layers)
         for key in layer
     )
+    _check_finite(genome, nodes)
     return NetworkPlan(input_keys, output_keys, nodes)

@@ -1,0 +1,54 @@
+"""qlearn: tabular Q-learning written from scratch (numpy only), as in the study's Q-learning part.
+
+- ``Discretizer``: continuous observations -> tuples of bucket indices (the table's state).
+- ``QLearner``: the Q-table, epsilon-greedy ``act``, ``greedy``, the Q-learning ``update`` and a
+  fused ``step_update``; ``save`` / ``load`` as .npz.
+- ``ExponentialDecay``, ``LinearDecay``, ``Constant``: epsilon and alpha schedules per episode.
+- ``QConfig``: the hyperparameters, defaults = the study's Table I (``QConfig.paper()``).
+- ``train`` / ``evaluate``: loops over any env with the Gymnasium reset/step API -> ``History``.
+- ``qlearn.mdp``: small MDPs with exactly known Q* (chain, cliff gridworld, random MDP).
+
+The study's eq. (1), Q(s, a) = r + gamma * max_a' Q(s', a'), is the update with alpha = 1;
+see ``qlearn.learner``.
+"""
+
+from qlearn.config import QConfig
+from qlearn.discretize import Discretizer
+from qlearn.errors import (
+    ActionError,
+    ObservationError,
+    QConfigError,
+    QLearnError,
+    QTableFileError,
+    RewardError,
+    ScheduleError,
+    StateError,
+)
+from qlearn.history import History
+from qlearn.learner import QLearner
+from qlearn.loop import EpisodeRecord, as_state, evaluate, print_progress, train
+from qlearn.schedules import Constant, ExponentialDecay, LinearDecay, Schedule
+
+__all__ = [
+    "ActionError",
+    "Constant",
+    "Discretizer",
+    "EpisodeRecord",
+    "ExponentialDecay",
+    "History",
+    "LinearDecay",
+    "ObservationError",
+    "QConfig",
+    "QConfigError",
+    "QLearnError",
+    "QLearner",
+    "QTableFileError",
+    "RewardError",
+    "Schedule",
+    "ScheduleError",
+    "StateError",
+    "as_state",
+    "evaluate",
+    "print_progress",
+    "train",
+]

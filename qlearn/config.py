@@ -1,0 +1,170 @@
+"""QConfig: every Q-learning hyperparameter in one frozen dataclass, one docstring line per field.
+
+The defaults are the study's Table I. Table I gives the start and end of epsilon (0.8 -> 0.001)
+and of the learning rate (0.8 -> 0.4) but not the form of the decay. Our reading, used by the
+defaults and ``QConfig.paper()``: an exponential per-episode decay (``ExponentialDecay``) whose
+floor is reached at half of training (episode 15,000 of 30,000), leaving the second half to
+near-greedy refinement at the floor values. ``decay="linear"`` and ``decay_fraction`` select the
+other readings.
+
+Implements: the study, Table I (Q-learning hyperparameters).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import numbers
+from dataclasses import dataclass
+from typing import Any
+
+from qlearn.discretize import Discretizer
+from qlearn.errors import QConfigError
+from qlearn.learner import QLearner
+from qlearn.schedules import ExponentialDecay, LinearDecay, Schedule
+
+
+@dataclass(frozen=True)
+class QConfig:
+    """Q-learning settings; the defaults are the study's Table I (see module docstring)."""
+
+    train_episodes: int = 30_000
+    """Training episodes (Table I)."""
+    test_episodes: int = 100
+    """Greedy test episodes after training (Table I)."""
+    max_steps: int = 2000
+    """Steps per episode before truncation (Table I)."""
+    epsilon_start: float = 0.8
+    """Exploration probability at episode 0 (Table I)."""
+    epsilon_end: float = 0.001
+    """Exploration floor, epsilon_min (Table I)."""
+    alpha_start: float = 0.8
+    """Learning rate at episode 0 (Table I)."""
+    alpha_end: float = 0.4
+    """Learning-rate floor, alpha_min (Table I)."""
+    gamma: float = 0.99
+    """Discount factor (Table I)."""
+    decay: str = "exponential"
+    """Form of the epsilon and alpha decay: "exponential" or "linear" (our reading)."""
+    decay_fraction: float = 0.5
+    """Fraction of train_episodes after which both floors are reached (our reading)."""
+    n_radars: int = 5
+    """Number of radar readings in the state (the study: 5)."""
+    buckets: int = 11
+    """Buckets per radar reading (the study: 11)."""
+    radar_low: float = 0.0
+    """Lower edge of the first bucket, in the simulator's distance unit."""
+    radar_high: float = 220.0
+    """Upper edge of the last bucket: 11 buckets of 20 px, as int(d / 20) clipped to 10."""
+    initial_value: float = 0.0
+    """Initial value of every Q-table entry."""
+    seed: int = 0
+    """Seed of the learner's random generator."""
+
+    def __post_init__(self) -> None:
+        for f in dataclasses.fields(self):
+            _check_type(f.name, getattr(self, f.name), f.type)
+        for name in ("epsilon_start", "epsilon_end", "alpha_start", "alpha_end", "gamma"):
+            _check_range(name, getattr(self, name), 0.0, 1.0)
+        _check_range("decay_fraction", self.decay_fraction, 1e-9, 1.0)
+        for name in ("train_episodes", "test_episodes", "max_steps", "n_radars", "buckets"):
+            if getattr(self, name) < 1:
+                raise QConfigError(f"QConfig.{name} must be >= 1, got {getattr(self, name)}")
+        if self.decay not in ("exponential", "linear"):
+            raise QConfigError(
+                f'QConfig.decay must be "exponential" or "linear", not {self.decay!r}'
+            )
+        if self.epsilon_end > self.epsilon_start or self.alpha_end > self.alpha_start:
+            raise QConfigError("QConfig: epsilon_end and alpha_end must not exceed their starts")
+        if self.decay == "exponential" and min(self.epsilon_end, self.alpha_end) <= 0.0:
+            raise QConfigError("QConfig: exponential decay needs epsilon_end and alpha_end > 0")
+        if self.radar_high <= self.radar_low:
+            raise QConfigError("QConfig.radar_high must be greater than radar_low")
+
+    @classmethod
+    def paper(cls) -> QConfig:
+        """The study's Table I, with our documented reading of the decay form."""
+        return cls()
+
+    @classmethod
+    def quick(cls) -> QConfig:
+        """A small budget for smoke tests and demos (300 episodes of at most 500 steps)."""
+        return cls(train_episodes=300, test_episodes=10, max_steps=500)
+
+    @property
+    def decay_episodes(self) -> int:
+        """Episode at which epsilon and alpha reach their floors."""
+        return max(1, round(self.decay_fraction * self.train_episodes))
+
+    @property
+    def state_shape(self) -> tuple[int, ...]:
+        """Shape of the state part of the Q-table, e.g. (11, 11, 11, 11, 11)."""
+        return (self.buckets,) * self.n_radars
+
+    def epsilon_schedule(self) -> Schedule:
+        """Epsilon per episode: epsilon_start -> epsilon_end over decay_episodes."""
+        return self._schedule(self.epsilon_start, self.epsilon_end)
+
+    def alpha_schedule(self) -> Schedule:
+        """Learning rate per episode: alpha_start -> alpha_end over decay_episodes."""
+        return self._schedule(self.alpha_start, self.alpha_end)
+
+    def _schedule(self, start: float, end: float) -> Schedule:
+        if self.decay == "linear":
+            return LinearDecay(start, end, self.decay_episodes)
+        return ExponentialDecay.reaching(start, end, self.decay_episodes)
+
+    def discretizer(self) -> Discretizer:
+        """Radar readings -> bucket indices, ``buckets`` per radar over [radar_low, radar_high]."""
+        return Discretizer(self.radar_low, self.radar_high, self.buckets, dims=self.n_radars)
+
+    def make_learner(self, n_actions: int, action_names=None, seed: int | None = None) -> QLearner:
+        """A fresh QLearner for this config (seed defaults to ``self.seed``)."""
+        agent = QLearner(
+            self.state_shape,
+            n_actions,
+            alpha=self.alpha_start,
+            gamma=self.gamma,
+            epsilon=self.epsilon_start,
+            initial_value=self.initial_value,
+            seed=self.seed if seed is None else seed,
+            action_names=action_names,
+            discretizer=self.discretizer(),
+            metadata={"qconfig": self.to_dict()},
+        )
+        agent.epsilon_schedule = self.epsilon_schedule()
+        agent.alpha_schedule = self.alpha_schedule()
+        return agent
+
+    def to_dict(self) -> dict[str, Any]:
+        """The fields as a plain dict."""
+        return dataclasses.asdict(self)
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> QConfig:
+        """A QConfig from a dict; missing keys take their defaults.
+
+        Raises:
+            QConfigError: An unknown key (the message lists the valid ones) or a bad value.
+        """
+        names = [f.name for f in dataclasses.fields(cls)]
+        unknown = sorted(set(data) - set(names))
+        if unknown:
+            raise QConfigError(f"QConfig: unknown key(s) {unknown}; valid keys are {names}")
+        return cls(**data)
+
+    def table(self) -> str:
+        """The settings as a two-column Markdown table (logged next to a run's results)."""
+        lines = ["| parameter | value |", "|---|---|"]
+        lines += [f"| {k} | {v} |" for k, v in self.to_dict().items()]
+        return "\n".join(lines)
+
+
+def _check_type(name: str, value: Any, annotation: str) -> None:
+    wanted = {"int": numbers.Integral, "float": numbers.Real, "str": str}[str(annotation)]
+    if isinstance(value, bool) or not isinstance(value, wanted):
+        raise QConfigError(f"QConfig.{name} must be {annotation}, got {value!r}")
+
+
+def _check_range(name: str, value: float, low: float, high: float) -> None:
+    if not low <= value <= high:
+        raise QConfigError(f"QConfig.{name} must be in [{low}, {high}], got {value}")

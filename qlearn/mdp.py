@@ -1,0 +1,240 @@
+"""Small tabular MDPs with known answers: a chain, a cliff gridworld and a random stochastic MDP.
+
+Each is a ``TabularMDP`` (transition probabilities ``P[s, a, s']``, rewards ``R[s, a, s']``,
+terminal states and a start distribution). ``value_iteration`` computes its optimal Q* exactly
+(to round-off), and ``TabularEnv`` runs it behind the Gymnasium reset/step API, so ``train`` can
+learn it and a test can compare the learned table with Q*. The observation is the state index.
+
+Implements: Bellman (1957) optimality equation solved by value iteration (Sutton & Barto 2018,
+sec. 4.4); the cliff walk of Sutton & Barto (2018), example 6.6.
+"""
+
+from __future__ import annotations
+
+import bisect
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from qlearn.errors import ActionError, QLearnError
+
+# Gridworld actions, in this order.
+UP, RIGHT, DOWN, LEFT = 0, 1, 2, 3
+GRID_ACTIONS = ("up", "right", "down", "left")
+
+
+@dataclass(frozen=True)
+class TabularMDP:
+    """A finite MDP.
+
+    Attributes:
+        P: Transition probabilities, shape (S, A, S); each ``P[s, a]`` sums to 1.
+        R: Reward of each transition, shape (S, A, S).
+        terminal: Boolean (S,); an episode ends on entering a terminal state.
+        start: Start-state distribution, shape (S,).
+        action_names: One name per action.
+        shape: For gridworlds (rows, cols) with state = row * cols + col; else None.
+    """
+
+    P: np.ndarray
+    R: np.ndarray
+    terminal: np.ndarray
+    start: np.ndarray
+    action_names: tuple[str, ...]
+    shape: tuple[int, int] | None = None
+
+    def __post_init__(self) -> None:
+        n_states, n_actions, n_next = self.P.shape
+        if n_next != n_states or self.R.shape != self.P.shape:
+            raise QLearnError(f"P {self.P.shape} and R {self.R.shape} must both be (S, A, S)")
+        if not np.allclose(self.P.sum(axis=2), 1.0) or (self.P < 0).any():
+            raise QLearnError("each P[s, a] must be a probability distribution over s'")
+        if self.terminal.shape != (n_states,) or self.start.shape != (n_states,):
+            raise QLearnError("terminal and start must have shape (S,)")
+        if not np.isclose(self.start.sum(), 1.0) or self.start[self.terminal].any():
+            raise QLearnError("start must be a distribution over non-terminal states")
+        if len(self.action_names) != n_actions:
+            raise QLearnError(f"{len(self.action_names)} action names for {n_actions} actions")
+
+    @property
+    def n_states(self) -> int:
+        return self.P.shape[0]
+
+    @property
+    def n_actions(self) -> int:
+        return self.P.shape[1]
+
+
+def value_iteration(
+    mdp: TabularMDP, gamma: float, tol: float = 1e-12, max_iter: int = 100_000
+) -> np.ndarray:
+    """Optimal action values Q*, shape (S, A); terminal states' rows are 0.
+
+    Iterates ``Q(s,a) = sum_s' P[s,a,s'] (R[s,a,s'] + gamma (1 - terminal[s']) max_a' Q(s',a'))``
+    until the largest change is below ``tol``.
+
+    Raises:
+        QLearnError: No convergence within ``max_iter`` sweeps (e.g. gamma = 1 with a cycle).
+
+    Implements: Sutton & Barto (2018), sec. 4.4 (value iteration), on action values.
+    """
+    q = np.zeros((mdp.n_states, mdp.n_actions))
+    live = ~mdp.terminal
+    for _ in range(max_iter):
+        v = np.where(live, q.max(axis=1), 0.0)
+        new = (mdp.P * (mdp.R + gamma * v[None, None, :])).sum(axis=2)
+        new[mdp.terminal] = 0.0
+        if np.abs(new - q).max() < tol:
+            return new
+        q = new
+    raise QLearnError(f"value iteration did not converge in {max_iter} sweeps (gamma={gamma})")
+
+
+def reachable(mdp: TabularMDP) -> np.ndarray:
+    """Boolean (S,): states reachable from the start distribution (terminal ones included)."""
+    seen = mdp.start > 0
+    frontier = seen.copy()
+    while frontier.any():
+        live = frontier & ~mdp.terminal
+        nxt = (mdp.P[live] > 0).any(axis=(0, 1))
+        frontier = nxt & ~seen
+        seen |= nxt
+    return seen
+
+
+def chain(n: int = 6) -> TabularMDP:
+    """States 0..n-1 in a row, start at 0; "right" moves one step right, "left" one step left
+    (staying at 0); entering state n-1 (terminal) pays +1, every other step pays 0.
+
+    With discount gamma, Q*(s, right) = gamma ** (n - 2 - s) and Q*(s, left) = gamma * V*(s-1)
+    (V*(0) = Q*(0, right) for s = 0).
+    """
+    if n < 2:
+        raise QLearnError(f"a chain needs n >= 2 states, got {n}")
+    P = np.zeros((n, 2, n))
+    R = np.zeros((n, 2, n))
+    for s in range(n):
+        P[s, 0, max(s - 1, 0)] = 1.0
+        P[s, 1, min(s + 1, n - 1)] = 1.0
+    R[:, :, n - 1] = 1.0
+    R[n - 1] = 0.0
+    terminal = np.zeros(n, dtype=bool)
+    terminal[n - 1] = True
+    start = np.zeros(n)
+    start[0] = 1.0
+    return TabularMDP(P, R, terminal, start, ("left", "right"))
+
+
+def cliff_gridworld(rows: int = 4, cols: int = 12) -> TabularMDP:
+    """Sutton & Barto's cliff walk: start at the bottom-left, goal (terminal) at the bottom-right,
+    the bottom cells between them a cliff. Each move pays -1; stepping into the cliff pays -100
+    and returns the agent to the start. Moves into the outer wall leave the agent in place.
+
+    The optimal return from the start is -(cols + 1) (up, right along the edge, down).
+
+    Implements: Sutton & Barto (2018), example 6.6 (Cliff Walking).
+    """
+    if rows < 2 or cols < 3:
+        raise QLearnError(f"cliff gridworld needs rows >= 2 and cols >= 3, got {rows}x{cols}")
+    n = rows * cols
+    start_s, goal_s = (rows - 1) * cols, rows * cols - 1
+    cliff = set(range(start_s + 1, goal_s))
+    P = np.zeros((n, 4, n))
+    R = np.full((n, 4, n), -1.0)
+    moves = {UP: (-1, 0), RIGHT: (0, 1), DOWN: (1, 0), LEFT: (0, -1)}
+    for s in range(n):
+        r, c = divmod(s, cols)
+        for a, (dr, dc) in moves.items():
+            nr, nc = min(max(r + dr, 0), rows - 1), min(max(c + dc, 0), cols - 1)
+            nxt = nr * cols + nc
+            if nxt in cliff:
+                P[s, a, start_s] = 1.0
+                R[s, a, start_s] = -100.0
+            else:
+                P[s, a, nxt] = 1.0
+    terminal = np.zeros(n, dtype=bool)
+    terminal[goal_s] = True
+    start = np.zeros(n)
+    start[start_s] = 1.0
+    return TabularMDP(P, R, terminal, start, GRID_ACTIONS, shape=(rows, cols))
+
+
+def random_mdp(
+    n_states: int = 6, n_actions: int = 3, branching: int = 3, seed: int = 0
+) -> TabularMDP:
+    """A random MDP with stochastic transitions and no terminal state.
+
+    Each (s, a) moves to ``branching`` distinct random successors with Dirichlet(1) weights;
+    rewards ``R[s, a, s']`` are uniform in [0, 1); episodes start in a uniformly random state.
+    """
+    if not 1 <= branching <= n_states:
+        raise QLearnError(f"branching must be in 1..{n_states}, got {branching}")
+    rng = np.random.default_rng(seed)
+    P = np.zeros((n_states, n_actions, n_states))
+    for s in range(n_states):
+        for a in range(n_actions):
+            successors = rng.choice(n_states, size=branching, replace=False)
+            P[s, a, successors] = rng.dirichlet(np.ones(branching))
+    R = rng.random((n_states, n_actions, n_states))
+    terminal = np.zeros(n_states, dtype=bool)
+    start = np.full(n_states, 1.0 / n_states)
+    return TabularMDP(P, R, terminal, start, tuple(f"a{k}" for k in range(n_actions)))
+
+
+class TabularEnv:
+    """Runs a TabularMDP behind the Gymnasium API (without depending on Gymnasium).
+
+    ``reset(seed=None, options=None) -> (state, info)`` and ``step(action) -> (state, reward,
+    terminated, truncated, info)``; the observation is the int state index. ``np_random`` is the
+    env's own Generator, re-created when ``reset`` gets a seed. ``truncated`` becomes True after
+    ``max_steps`` steps (None: never).
+
+    Args:
+        mdp: The MDP to run.
+        max_steps: Time limit per episode, or None.
+    """
+
+    metadata: dict[str, Any] = {"render_modes": []}
+
+    def __init__(self, mdp: TabularMDP, max_steps: int | None = None) -> None:
+        self.mdp = mdp
+        self.max_steps = max_steps
+        self.n_states, self.n_actions = mdp.n_states, mdp.n_actions
+        self._cum = np.cumsum(mdp.P, axis=2).tolist()  # cumulative P[s, a, :], for bisect
+        self._start_cum = np.cumsum(mdp.start).tolist()
+        self._rewards = mdp.R.tolist()
+        self._terminal = mdp.terminal.tolist()
+        self.np_random = np.random.default_rng()
+        self._uniforms: list[float] = []
+        self.state: int | None = None
+        self._t = 0
+
+    def _uniform(self) -> float:
+        if not self._uniforms:
+            self._uniforms = self.np_random.random(1024).tolist()[::-1]
+        return self._uniforms.pop()
+
+    def _sample(self, cum: list[float]) -> int:
+        return min(bisect.bisect_right(cum, self._uniform() * cum[-1]), len(cum) - 1)
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None) -> tuple[int, dict]:
+        if seed is not None:
+            self.np_random = np.random.default_rng(seed)
+            self._uniforms = []
+        self.state = self._sample(self._start_cum)
+        self._t = 0
+        return self.state, {}
+
+    def step(self, action: int) -> tuple[int, float, bool, bool, dict]:
+        if self.state is None:
+            raise QLearnError("call reset() before step()")
+        if not 0 <= action < self.n_actions:
+            raise ActionError(f"action {action} is outside 0..{self.n_actions - 1}")
+        s = self.state
+        nxt = self._sample(self._cum[s][action])
+        self.state = nxt
+        self._t += 1
+        terminated = self._terminal[nxt]
+        truncated = self.max_steps is not None and self._t >= self.max_steps and not terminated
+        return nxt, self._rewards[s][action][nxt], terminated, truncated, {}

@@ -1,0 +1,158 @@
+"""Schedules for epsilon and the learning rate: small frozen objects, called with an episode index.
+
+The study's Table I gives epsilon 0.8 -> 0.001 and alpha 0.8 -> 0.4 over 30,000 episodes but not
+the form of the decay. Both usual forms are offered here; ``QConfig.paper()`` documents which
+one the paper preset uses (our reading).
+"""
+
+from __future__ import annotations
+
+import math
+import numbers
+from dataclasses import dataclass
+from typing import Protocol, runtime_checkable
+
+from qlearn.errors import ScheduleError
+
+
+@runtime_checkable
+class Schedule(Protocol):
+    """Anything callable as ``schedule(episode) -> float``."""
+
+    def __call__(self, episode: int) -> float: ...
+
+
+def _check_finite(name: str, **values: float) -> None:
+    for key, value in values.items():
+        if not isinstance(value, numbers.Real) or not math.isfinite(value):
+            raise ScheduleError(f"{name}.{key} must be a finite number, got {value!r}")
+
+
+def _check_episode(episode: int) -> None:
+    if episode < 0:
+        raise ScheduleError(f"schedules are defined for episode >= 0, got {episode}")
+
+
+@dataclass(frozen=True)
+class Constant:
+    """The same value at every episode.
+
+    Args:
+        value: The value returned for every episode.
+    """
+
+    value: float
+
+    def __post_init__(self) -> None:
+        _check_finite("Constant", value=self.value)
+
+    def __call__(self, episode: int) -> float:
+        _check_episode(episode)
+        return float(self.value)
+
+
+@dataclass(frozen=True)
+class ExponentialDecay:
+    """``max(end, start * rate ** episode)``: multiplied by ``rate`` every episode, floored at end.
+
+    Args:
+        start: Value at episode 0.
+        end: Floor, with ``0 <= end <= start``.
+        rate: Per-episode factor in (0, 1].
+
+    Implements: the study, Table I (epsilon and alpha decay; exponential form is our reading).
+    """
+
+    start: float
+    end: float
+    rate: float
+
+    def __post_init__(self) -> None:
+        _check_finite("ExponentialDecay", start=self.start, end=self.end, rate=self.rate)
+        if not 0.0 <= self.end <= self.start:
+            raise ScheduleError(
+                f"ExponentialDecay needs 0 <= end <= start, got start={self.start}, end={self.end}"
+            )
+        if not 0.0 < self.rate <= 1.0:
+            raise ScheduleError(f"ExponentialDecay.rate must be in (0, 1], got {self.rate}")
+
+    @classmethod
+    def reaching(cls, start: float, end: float, episodes: int) -> ExponentialDecay:
+        """The decay whose value first reaches ``end`` at episode ``episodes``.
+
+        The rate is ``(end / start) ** (1 / episodes)``; ``end`` must be > 0.
+        """
+        if episodes < 1 or end <= 0.0 or start <= 0.0:
+            raise ScheduleError(
+                f"ExponentialDecay.reaching needs episodes >= 1 and start, end > 0, got "
+                f"start={start}, end={end}, episodes={episodes}"
+            )
+        return cls(start, end, (end / start) ** (1.0 / episodes))
+
+    def __call__(self, episode: int) -> float:
+        _check_episode(episode)
+        return max(self.end, self.start * self.rate**episode)
+
+
+@dataclass(frozen=True)
+class LinearDecay:
+    """Straight line from ``start`` at episode 0 to ``end`` at episode ``steps``, then ``end``.
+
+    Args:
+        start: Value at episode 0.
+        end: Value from episode ``steps`` on (may be above or below ``start``).
+        steps: Number of episodes the change takes, >= 1.
+
+    Implements: the study, Table I (epsilon and alpha decay; linear form offered as the
+    alternative reading).
+    """
+
+    start: float
+    end: float
+    steps: int
+
+    def __post_init__(self) -> None:
+        _check_finite("LinearDecay", start=self.start, end=self.end)
+        if not isinstance(self.steps, numbers.Integral) or self.steps < 1:
+            raise ScheduleError(f"LinearDecay.steps must be an integer >= 1, got {self.steps!r}")
+
+    def __call__(self, episode: int) -> float:
+        _check_episode(episode)
+        fraction = min(episode / self.steps, 1.0)
+        return self.start + (self.end - self.start) * fraction
+
+
+_KINDS = {"Constant": Constant, "ExponentialDecay": ExponentialDecay, "LinearDecay": LinearDecay}
+
+
+def as_schedule(value: float | Schedule) -> Schedule:
+    """A schedule from a schedule (returned as is) or a number (wrapped in Constant)."""
+    if isinstance(value, (int, float)) and not isinstance(value, bool):
+        return Constant(float(value))
+    if callable(value):
+        return value
+    raise ScheduleError(f"expected a number or a schedule callable, got {value!r}")
+
+
+def schedule_to_dict(schedule: Schedule) -> dict | None:
+    """JSON-ready description of one of this module's schedules (None for other callables)."""
+    kind = type(schedule).__name__
+    if kind not in _KINDS:
+        return None
+    return {"kind": kind, **schedule.__dict__}
+
+
+def schedule_from_dict(data: dict) -> Schedule:
+    """Inverse of ``schedule_to_dict``.
+
+    Raises:
+        ScheduleError: Unknown kind or wrong fields.
+    """
+    fields = dict(data)
+    kind = fields.pop("kind", None)
+    if kind not in _KINDS:
+        raise ScheduleError(f"unknown schedule kind {kind!r}; expected one of {sorted(_KINDS)}")
+    try:
+        return _KINDS[kind](**fields)
+    except TypeError as exc:
+        raise ScheduleError(f"schedule {kind}: {exc}") from exc

@@ -1,6 +1,40 @@
-"""The track simulator shared by both learners (see the study, "Simulator")."""
+"""The track simulator shared by both learners (the study's "Simulator" and "Car Configuration").
 
+Public names: ``list_tracks``, ``load_track``, ``Track``, ``RaceEnv`` (one car, Gymnasium API
+shape), ``BatchRace`` (N cars stepped with numpy), ``make_gym_env`` (a real ``gymnasium.Env``
+when gymnasium is installed), ``CarParams``, ``ACTIONS`` / ``STUDY_ACTIONS`` /
+``THREE_ACTIONS``, ``RadarTable``, ``TrackError``, ``ActionError``.
+"""
+
+from sim.actions import ACTIONS, STUDY_ACTIONS, THREE_ACTIONS, Action
+from sim.batch import BatchRace
+from sim.car import RADAR_ANGLES, Car, CarParams
+from sim.env import RaceEnv
 from sim.errors import ActionError, TrackError
+from sim.gym_adapter import make_gym_env
+from sim.radar import RadarTable
+from sim.rewards import study_reward, tutorial_copy_reward
 from sim.track import Checkpoint, Pose, Track, list_tracks, load_track
 
-__all__ = ["ActionError", "Checkpoint", "Pose", "Track", "TrackError", "list_tracks", "load_track"]
+__all__ = [
+    "ACTIONS",
+    "RADAR_ANGLES",
+    "STUDY_ACTIONS",
+    "THREE_ACTIONS",
+    "Action",
+    "ActionError",
+    "BatchRace",
+    "Car",
+    "CarParams",
+    "Checkpoint",
+    "Pose",
+    "RaceEnv",
+    "RadarTable",
+    "Track",
+    "TrackError",
+    "list_tracks",
+    "load_track",
+    "make_gym_env",
+    "study_reward",
+    "tutorial_copy_reward",
+]

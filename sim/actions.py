@@ -1,0 +1,70 @@
+"""The car's actions: what the agent may do at each step.
+
+The study lists six actions — speed up, turn left, turn right, slow down, turn left and speed up,
+turn right and speed up — while its Q-table shape names 3 actions. We make the action set a
+parameter: ``STUDY_ACTIONS`` (the six, the default) and ``THREE_ACTIONS`` (turn left, go straight,
+turn right, the reading of the Q-table shape). Any tuple of ``Action`` can be passed.
+
+Each action changes the heading by ``turn`` steps of the car's turn step (15 degrees) and the
+speed by ``accel`` steps of its speed step (2), then the car moves ``speed`` pixels along its new
+heading: an action that speeds up covers 2 px more than the step before, one that slows down
+2 px less (never below the minimum speed), a pure turn covers the same distance as before.
+
+Implements: the study, "Car Configuration" (actions, 15-degree turns, speed steps of 2).
+"""
+
+from __future__ import annotations
+
+import numbers
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from sim.errors import ActionError
+
+
+@dataclass(frozen=True)
+class Action:
+    """One action: ``turn`` in {-1, 0, +1} (+1 = left, counter-clockwise), ``accel`` in
+    {-1, 0, +1} (+1 = speed up)."""
+
+    name: str
+    turn: int
+    accel: int
+
+
+SPEED_UP = Action("speed_up", 0, +1)
+TURN_LEFT = Action("turn_left", +1, 0)
+TURN_RIGHT = Action("turn_right", -1, 0)
+SLOW_DOWN = Action("slow_down", 0, -1)
+TURN_LEFT_SPEED_UP = Action("turn_left_speed_up", +1, +1)
+TURN_RIGHT_SPEED_UP = Action("turn_right_speed_up", -1, +1)
+STRAIGHT = Action("straight", 0, 0)
+
+STUDY_ACTIONS: tuple[Action, ...] = (
+    SPEED_UP,
+    TURN_LEFT,
+    TURN_RIGHT,
+    SLOW_DOWN,
+    TURN_LEFT_SPEED_UP,
+    TURN_RIGHT_SPEED_UP,
+)
+THREE_ACTIONS: tuple[Action, ...] = (TURN_LEFT, STRAIGHT, TURN_RIGHT)
+ACTIONS = STUDY_ACTIONS
+
+
+def check_action(action, actions: Sequence[Action]) -> int:
+    """The index of ``action`` in the action set, or an ``ActionError`` saying what is allowed.
+
+    Accepts Python ints, numpy integers and 0-d integer arrays; rejects bools, floats, strings.
+    """
+    if isinstance(action, np.ndarray) and action.shape == () and action.dtype.kind in "iu":
+        action = action.item()
+    if isinstance(action, bool) or not isinstance(action, numbers.Integral):
+        raise ActionError(f"action must be an int in 0..{len(actions) - 1}, got {action!r}")
+    index = int(action)
+    if not 0 <= index < len(actions):
+        names = ", ".join(f"{i} {a.name}" for i, a in enumerate(actions))
+        raise ActionError(f"action {index} is outside the action set ({names})")
+    return index

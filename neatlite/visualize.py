@@ -1,0 +1,251 @@
+"""Pictures of genomes and runs, drawn with matplotlib only (no graphviz needed).
+
+* :func:`draw_net`: a genome's network, inputs on the left, outputs on the right, hidden nodes
+  in between at their depth; edge width grows with ``|weight|``, green for positive and red
+  for negative weights, disabled connections dashed.
+* :func:`plot_stats`: best and mean fitness per generation, with a band of ±1 standard
+  deviation around the mean.
+* :func:`plot_species`: a stackplot of species sizes per generation.
+
+The statistics object is a :class:`neatlite.reporting.StatisticsReporter` (or anything with
+``most_fit_genomes``, ``get_fitness_mean()``, ``get_fitness_stdev()`` and
+``get_species_sizes()``). Figures are built with ``matplotlib.figure.Figure`` (never
+``pyplot``), so drawing works headless and leaves no global state; files are written
+atomically.
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from collections import defaultdict
+from pathlib import Path
+
+import numpy as np
+from matplotlib.figure import Figure
+from matplotlib.patches import FancyArrowPatch
+
+from neatlite.graphs import required_for_output
+
+POSITIVE, NEGATIVE = "#2a9d3f", "#d62828"
+NODE_COLOURS = {"input": "#d9d9d9", "hidden": "#ffffff", "output": "#9ecae1"}
+
+
+class PlotError(ValueError):
+    """There is nothing to plot (no generations recorded), or the file name is unusable."""
+
+
+def save_figure(fig: Figure, filename) -> Path:
+    """Write ``fig`` to ``filename`` atomically (a temporary file, then ``os.replace``).
+
+    The format comes from the file's extension (png, svg, pdf, ...).
+    """
+    path = Path(filename)
+    fmt = path.suffix.lstrip(".").lower()
+    if not fmt:
+        raise PlotError(f"{path}: give the file an extension (.png, .svg, .pdf) for its format")
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "wb") as handle:
+            fig.savefig(handle, format=fmt, bbox_inches="tight")
+        os.replace(tmp, path)
+    except BaseException:
+        os.unlink(tmp)
+        raise
+    return path
+
+
+def _shown_nodes_and_edges(config, genome, show_disabled: bool, prune_unused: bool):
+    gc = config.genome_config
+    edges = [cg for cg in genome.connections.values() if cg.enabled or show_disabled]
+    hidden = [k for k in genome.nodes if k not in set(gc.output_keys)]
+    if prune_unused:
+        enabled = [cg.key for cg in genome.connections.values() if cg.enabled]
+        keep = required_for_output(gc.input_keys, gc.output_keys, enabled)
+        hidden = [k for k in hidden if k in keep]
+        edges = [cg for cg in edges if cg.key[1] in keep]
+    shown = set(gc.input_keys) | set(gc.output_keys) | set(hidden)
+    edges = [cg for cg in edges if cg.key[0] in shown and cg.key[1] in shown]
+    return sorted(hidden), edges
+
+
+def layered_positions(
+    input_keys, output_keys, hidden_keys, edges
+) -> dict[int, tuple[float, float]]:
+    """Place nodes in columns: inputs at x = 0, outputs in the last column, hidden nodes at
+    their longest-path depth from the inputs; each column is spread evenly in y.
+
+    Args:
+        input_keys, output_keys, hidden_keys: the nodes to place.
+        edges: ``(in, out)`` pairs used for the depths (a cycle, impossible in a feed-forward
+            genome, is tolerated: its nodes go to the deepest hidden column).
+
+    Returns:
+        key -> (x, y), with y in [0, 1].
+
+    Implements: a layered (Sugiyama-style) drawing of the NEAT phenotype's DAG.
+    """
+    hidden = set(hidden_keys)
+    targets_of, indegree = defaultdict(list), dict.fromkeys(hidden, 0)
+    for a, b in edges:
+        if b in hidden and (a in hidden or a in input_keys):
+            targets_of[a].append(b)
+            if a in hidden:
+                indegree[b] += 1
+    depth = {key: 1 for key in hidden}
+    ready = [key for key in hidden if indegree[key] == 0]
+    while ready:
+        node = ready.pop()
+        for target in targets_of[node]:
+            depth[target] = max(depth[target], depth[node] + 1)
+            indegree[target] -= 1
+            if indegree[target] == 0:
+                ready.append(target)
+    deepest = max(depth.values(), default=0)
+    for key in hidden:
+        if indegree[key] > 0:
+            depth[key] = deepest
+    columns: dict[int, list[int]] = defaultdict(list)
+    columns[0] = list(input_keys)
+    for key in sorted(hidden):
+        columns[depth[key]].append(key)
+    columns[deepest + 1] = list(output_keys)
+    positions = {}
+    for x, keys in columns.items():
+        for i, key in enumerate(keys):
+            positions[key] = (float(x), 1.0 - (i + 1) / (len(keys) + 1))  # first on top
+    return positions
+
+
+def _draw_edges(ax, positions, edges) -> None:
+    largest = max((abs(c.weight) for c in edges), default=1.0) or 1.0
+    for cg in edges:
+        ax.add_patch(
+            FancyArrowPatch(
+                positions[cg.key[0]],
+                positions[cg.key[1]],
+                arrowstyle="-|>",
+                mutation_scale=12,
+                linewidth=0.6 + 3.4 * abs(cg.weight) / largest,
+                color=POSITIVE if cg.weight >= 0 else NEGATIVE,
+                linestyle="-" if cg.enabled else "--",
+                alpha=1.0 if cg.enabled else 0.45,
+                shrinkA=14,
+                shrinkB=14,
+                zorder=1,
+            )
+        )
+
+
+def _draw_nodes(ax, positions, gc, names) -> None:
+    for key, (x, y) in positions.items():
+        kind = "input" if key in gc.input_keys else "output" if key in gc.output_keys else "hidden"
+        marker = "s" if kind == "input" else "o"
+        ax.scatter([x], [y], s=900, c=NODE_COLOURS[kind], edgecolors="black", marker=marker)
+        label = str(names.get(key, key))
+        ax.annotate(label, (x, y), ha="center", va="center", fontsize=8, zorder=3)
+
+
+def draw_net(
+    config,
+    genome,
+    filename,
+    node_names: dict[int, str] | None = None,
+    show_disabled: bool = True,
+    prune_unused: bool = False,
+) -> Path:
+    """Draw a genome's network to an image file.
+
+    Args:
+        config: a config with ``genome_config.input_keys`` and ``.output_keys``.
+        genome: the genome (``.nodes``, ``.connections``).
+        filename: where to write; the extension chooses the format.
+        node_names: optional labels, e.g. ``{-1: "radar -90", 0: "steer"}``.
+        show_disabled: also draw disabled connections (dashed).
+        prune_unused: leave out hidden nodes no output depends on.
+
+    Returns:
+        The path written.
+
+    Implements: a drawing of the NEAT genotype/phenotype of Stanley & Miikkulainen (2002),
+    Fig. 2 (disabled genes shown, but distinguished).
+    """
+    gc = config.genome_config
+    hidden, edges = _shown_nodes_and_edges(config, genome, show_disabled, prune_unused)
+    positions = layered_positions(gc.input_keys, gc.output_keys, hidden, [c.key for c in edges])
+    columns = max(x for x, _ in positions.values()) + 1
+    rows = max(len(gc.input_keys), len(gc.output_keys), len(hidden), 2)
+    fig = Figure(figsize=(2.0 + 1.6 * columns, 1.0 + 0.7 * rows))
+    ax = fig.add_subplot()
+    _draw_edges(ax, positions, edges)
+    _draw_nodes(ax, positions, gc, node_names or {})
+    ax.set_xlim(-0.5, columns - 0.5)
+    ax.set_ylim(0.0, 1.0)
+    ax.set_axis_off()
+    ax.set_title(f"genome {getattr(genome, 'key', '')}: green +, red -, dashed = disabled")
+    return save_figure(fig, filename)
+
+
+def _generations(statistics) -> int:
+    count = len(statistics.most_fit_genomes)
+    if count == 0:
+        raise PlotError("the statistics hold no generation yet; run the population first")
+    return count
+
+
+def plot_stats(statistics, filename, ylog: bool = False) -> Path:
+    """Plot best and mean fitness per generation, and mean ± 1 standard deviation.
+
+    Args:
+        statistics: a StatisticsReporter (see the module docstring).
+        filename: where to write; the extension chooses the format.
+        ylog: use a symmetric-log y axis (fitness can be negative).
+
+    Returns:
+        The path written.
+    """
+    generations = np.arange(_generations(statistics))
+    best = np.array([g.fitness for g in statistics.most_fit_genomes], dtype=float)
+    mean = np.array(statistics.get_fitness_mean(), dtype=float)
+    stdev = np.array(statistics.get_fitness_stdev(), dtype=float)
+    fig = Figure(figsize=(8, 5))
+    ax = fig.add_subplot()
+    ax.fill_between(
+        generations, mean - stdev, mean + stdev, color="tab:blue", alpha=0.2, label="mean ± 1 sd"
+    )
+    ax.plot(generations, mean, color="tab:blue", label="mean")
+    ax.plot(generations, best, color="tab:red", label="best")
+    ax.set_xlabel("generation")
+    ax.set_ylabel("fitness")
+    ax.set_title("Population fitness per generation")
+    ax.grid(alpha=0.3)
+    ax.legend(loc="best")
+    if ylog:
+        ax.set_yscale("symlog")
+    return save_figure(fig, filename)
+
+
+def plot_species(statistics, filename) -> Path:
+    """Stackplot of the size of every species per generation (0 where it does not exist).
+
+    Args:
+        statistics: a StatisticsReporter (see the module docstring).
+        filename: where to write; the extension chooses the format.
+
+    Returns:
+        The path written.
+    """
+    sizes = statistics.get_species_sizes()
+    if not sizes:
+        raise PlotError("the statistics hold no generation yet; run the population first")
+    width = max(len(row) for row in sizes)
+    table = np.array([list(row) + [0] * (width - len(row)) for row in sizes], dtype=float)
+    fig = Figure(figsize=(8, 5))
+    ax = fig.add_subplot()
+    ax.stackplot(np.arange(len(sizes)), table.T)
+    ax.set_xlabel("generation")
+    ax.set_ylabel("genomes per species")
+    ax.set_title("Speciation")
+    ax.set_xlim(0, max(len(sizes) - 1, 1))
+    return save_figure(fig, filename)

@@ -1,0 +1,103 @@
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+from matplotlib.image import imread
+from phenotype_helpers import make_config, make_genome
+
+from neatlite.visualize import PlotError, draw_net, layered_positions, plot_species, plot_stats
+
+CONFIG = make_config(2, 1)
+
+
+def sample_genome():
+    links = [(-1, 3, 1.5), (-2, 3, -0.7), (3, 0, 2.0), (-1, 0, -1.0, False), (-2, 4, 0.3)]
+    return make_genome(1, hidden=[3, 4], links=links)  # 4 dangles
+
+
+def read_png(path):
+    image = imread(path)
+    assert image.ndim == 3 and image.shape[0] > 100 and image.shape[1] > 100
+    return image[..., :3]
+
+
+def fraction(image, predicate):
+    return float(np.mean(predicate(image[..., 0], image[..., 1], image[..., 2])))
+
+
+def greenish(r, g, b):
+    return (g > r + 0.2) & (g > b + 0.2)
+
+
+def reddish(r, g, b):
+    return (r > g + 0.3) & (r > b + 0.3)
+
+
+def test_draw_net_writes_a_png_with_both_edge_colours(tmp_path):
+    path = draw_net(CONFIG, sample_genome(), tmp_path / "net.png", node_names={-1: "x1"})
+    image = read_png(path)
+    assert fraction(image, greenish) > 0.001
+    assert fraction(image, reddish) > 0.001
+    assert list(tmp_path.iterdir()) == [path]  # no temporary file left behind
+
+
+def test_hiding_disabled_edges_and_pruning_change_the_picture(tmp_path):
+    full = read_png(draw_net(CONFIG, sample_genome(), tmp_path / "full.png"))
+    no_disabled = read_png(
+        draw_net(CONFIG, sample_genome(), tmp_path / "a.png", show_disabled=False)
+    )
+    pruned = read_png(draw_net(CONFIG, sample_genome(), tmp_path / "b.png", prune_unused=True))
+    assert full.shape != no_disabled.shape or not np.array_equal(full, no_disabled)
+    assert full.shape != pruned.shape or not np.array_equal(full, pruned)
+    # the only negative enabled edge is -2 -> 3, the disabled -1 -> 0 is red too
+    assert fraction(no_disabled, reddish) < fraction(full, reddish)
+
+
+def test_layered_positions_put_every_edge_left_to_right():
+    edges = [(-1, 3), (3, 5), (5, 0), (-2, 0), (-2, 4), (4, 0)]
+    pos = layered_positions([-1, -2], [0], [3, 4, 5], edges)
+    assert pos[-1][0] == pos[-2][0] == 0.0
+    assert pos[3][0] == 1.0 and pos[4][0] == 1.0 and pos[5][0] == 2.0
+    assert pos[0][0] == 3.0
+    for a, b in edges:
+        assert pos[a][0] < pos[b][0]
+    assert all(0.0 < y < 1.0 for _, y in pos.values())
+
+
+def fake_statistics(generations=12):
+    best = [SimpleNamespace(fitness=1.0 + 0.25 * g) for g in range(generations)]
+    sizes = [[50, 50]] + [[40, 30, 30]] * 5 + [[0, 60, 20, 20]] * (generations - 6)
+    return SimpleNamespace(
+        most_fit_genomes=best,
+        get_fitness_mean=lambda: [0.5 + 0.1 * g for g in range(generations)],
+        get_fitness_stdev=lambda: [0.2] * generations,
+        get_species_sizes=lambda: sizes,
+    )
+
+
+@pytest.mark.parametrize("ylog", [False, True])
+def test_plot_stats_draws_best_and_mean(tmp_path, ylog):
+    image = read_png(plot_stats(fake_statistics(), tmp_path / "stats.png", ylog=ylog))
+    assert fraction(image, reddish) > 0.001  # the best curve
+    assert len(np.unique(image.reshape(-1, 3), axis=0)) > 20
+
+
+def test_plot_species_draws_a_stack(tmp_path):
+    image = read_png(plot_species(fake_statistics(), tmp_path / "species.png"))
+    coloured = fraction(
+        image,
+        lambda r, g, b: (np.maximum(r, np.maximum(g, b)) - np.minimum(r, np.minimum(g, b))) > 0.2,
+    )
+    assert coloured > 0.2  # the stack fills most of the axes
+
+
+def test_svg_format_follows_the_extension(tmp_path):
+    path = plot_species(fake_statistics(), tmp_path / "species.svg")
+    assert path.read_text().lstrip().startswith("<?xml")
+
+
+def test_empty_statistics_and_missing_extension_are_clear_errors(tmp_path):
+    with pytest.raises(PlotError, match="no generation"):
+        plot_stats(fake_statistics(0), tmp_path / "x.png")
+    with pytest.raises(PlotError, match="extension"):
+        plot_species(fake_statistics(), tmp_path / "species")

@@ -1,0 +1,95 @@
+"""Crossover: genes lined up by innovation number, the child built from both parents.
+
+Implements: Stanley & Miikkulainen (2002), sec. 3.2, Fig. 4: "matching genes are inherited
+randomly, whereas disjoint genes (those that do not match in the middle) and excess genes
+(those that do not match in the end) are inherited from the more fit parent", and sec. 4.1:
+"there was a 75% chance that an inherited gene was disabled if it was disabled in either
+parent". (neat-python applies its 75 % rule so that it acts as 87.5 %; here it is 75 %.)
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from neatlite.genes import ConnectionGene
+from neatlite.genome import Genome
+from neatlite.graphs import creates_cycle
+
+DISABLE_PROBABILITY = 0.75
+
+
+def _inherit(
+    gene: ConnectionGene, other: ConnectionGene | None, r_pick: float, r_disable: float,
+    disable_probability: float,
+) -> ConnectionGene:  # fmt: skip
+    """One connection gene of the child from a gene of the fitter parent and its match."""
+    source = gene if other is None or r_pick < 0.5 else other
+    child = source.copy()
+    disabled_somewhere = not gene.enabled or (other is not None and not other.enabled)
+    child.enabled = not (disabled_somewhere and r_disable < disable_probability)
+    return child
+
+
+def crossover(
+    parent1: Genome,
+    parent2: Genome,
+    key: int,
+    rng: np.random.Generator,
+    both_if_equal: bool = False,
+    disable_probability: float = DISABLE_PROBABILITY,
+    feed_forward: bool = True,
+) -> Genome:
+    """The child of two evaluated parents.
+
+    Node genes are lined up by node key (a matching node from a random parent), connection
+    genes by innovation number. Disjoint and excess genes come from the fitter parent (the
+    first one if fitnesses are equal), or from both when ``both_if_equal`` and the fitnesses
+    are equal (a gene of the second parent is then skipped if its pair is taken already or,
+    in a feed-forward genome, would close a cycle).
+
+    Args:
+        parent1, parent2: evaluated genomes (``fitness`` set). They may be the same genome.
+        key: the child's genome id.
+        rng: the run's generator.
+        both_if_equal: the paper's option for parents of equal fitness.
+        disable_probability: chance that a gene disabled in either parent stays disabled.
+        feed_forward: refuse second-parent genes that would close a cycle.
+
+    Implements: Stanley & Miikkulainen (2002), sec. 3.2, Fig. 4; sec. 4.1 (75 % rule).
+    """
+    if (parent2.fitness or 0.0) > (parent1.fitness or 0.0):
+        parent1, parent2 = parent2, parent1
+    child = Genome(key)
+    other_by_innovation = {c.innovation: c for c in parent2.connections.values()}
+    n = len(parent1.connections)
+    draws = rng.random(2 * n).tolist() if n else []
+    for i, gene in enumerate(parent1.connections.values()):
+        other = other_by_innovation.get(gene.innovation)
+        child.connections[gene.key] = _inherit(
+            gene, other, draws[2 * i], draws[2 * i + 1], disable_probability
+        )
+    node_draws = rng.random(len(parent1.nodes)).tolist() if parent1.nodes else []
+    for (k, node), r in zip(parent1.nodes.items(), node_draws, strict=True):
+        match = parent2.nodes.get(k)
+        child.nodes[k] = (node if match is None or r < 0.5 else match).copy()
+    if both_if_equal and parent1.fitness == parent2.fitness and parent1 is not parent2:
+        _add_second_parent_genes(child, parent1, parent2, rng, disable_probability, feed_forward)
+    return child
+
+
+def _add_second_parent_genes(
+    child: Genome, parent1: Genome, parent2: Genome, rng: np.random.Generator,
+    disable_probability: float, feed_forward: bool,
+) -> None:  # fmt: skip
+    own = {c.innovation for c in parent1.connections.values()}
+    extra = [c for c in parent2.connections.values() if c.innovation not in own]
+    for k, node in parent2.nodes.items():
+        if k not in child.nodes:
+            child.nodes[k] = node.copy()
+    for gene in extra:
+        if gene.key in child.connections:
+            continue
+        if feed_forward and creates_cycle(child.connections, gene.key):
+            continue
+        r = float(rng.random())
+        child.connections[gene.key] = _inherit(gene, None, 0.0, r, disable_probability)

@@ -1,0 +1,291 @@
+"""The genome: node genes, connection genes, a fitness; creation, invariants and JSON files.
+
+Keys follow neat-python: inputs ``-1..-n`` (no gene), outputs ``0..m-1``, hidden nodes from
+``m`` upward, a connection keyed by its ``(in, out)`` pair. ``Genome.validate`` is the invariant
+checker the property tests run after every mutation.
+
+Implements: Stanley & Miikkulainen (2002), sec. 3.1 (genetic encoding) and sec. 3.4 (starting
+minimally: uniform initial topologies), with neat-python's ``initial_connection`` modes.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+
+import numpy as np
+
+from neatlite.activations import ACTIVATIONS
+from neatlite.aggregations import AGGREGATIONS
+from neatlite.attributes import new_connection_gene, new_node_gene
+from neatlite.config import GenomeSection, atomic_write_text
+from neatlite.errors import GenomeError, GenomeFileError
+from neatlite.genes import HIDDEN, OUTPUT, ConnectionGene, NodeGene
+from neatlite.innovation import InnovationTracker
+
+GENOME_FORMAT = "neatlite-genome"
+GENOME_VERSION = 1
+
+
+class Genome:
+    """One individual: its genes and (once evaluated) its fitness.
+
+    Attributes:
+        key: the genome id, unique within a run.
+        nodes: output and hidden node genes by node key.
+        connections: connection genes by ``(in, out)``.
+        fitness: set by the fitness function; ``None`` before evaluation.
+
+    Implements: Stanley & Miikkulainen (2002), sec. 3.1, Fig. 2 (genotype).
+    """
+
+    __slots__ = ("key", "nodes", "connections", "fitness")
+
+    def __init__(self, key: int) -> None:
+        self.key = key
+        self.nodes: dict[int, NodeGene] = {}
+        self.connections: dict[tuple[int, int], ConnectionGene] = {}
+        self.fitness: float | None = None
+
+    # creation ------------------------------------------------------------------------------
+    @classmethod
+    def create(
+        cls, key: int, gc: GenomeSection, rng: np.random.Generator, tracker: InnovationTracker
+    ) -> Genome:
+        """A new genome of the initial topology that ``gc.initial_connection`` names.
+
+        Hidden nodes of the initial topology get the same keys ``m .. m + num_hidden - 1`` in
+        every genome, and each initial connection the same innovation number, so the
+        initial population is homologous.
+        """
+        genome = cls(key)
+        for k in gc.output_keys:
+            genome.nodes[k] = new_node_gene(k, OUTPUT, gc, rng)
+        for k in range(gc.num_outputs, gc.num_outputs + gc.num_hidden):
+            genome.nodes[k] = new_node_gene(k, HIDDEN, gc, rng)
+        for pair in initial_connection_pairs(gc, rng):
+            innovation = tracker.connection_innovation(*pair)
+            genome.connections[pair] = new_connection_gene(pair, innovation, gc, rng)
+        return genome
+
+    def copy(self, key: int | None = None) -> Genome:
+        """A gene-by-gene copy (fitness kept), optionally under a new key."""
+        twin = Genome(self.key if key is None else key)
+        twin.nodes = {k: n.copy() for k, n in self.nodes.items()}
+        twin.connections = {k: c.copy() for k, c in self.connections.items()}
+        twin.fitness = self.fitness
+        return twin
+
+    def size(self) -> tuple[int, int]:
+        """``(number of output and hidden nodes, number of enabled connections)``."""
+        return len(self.nodes), sum(1 for c in self.connections.values() if c.enabled)
+
+    def __repr__(self) -> str:
+        n, c = self.size()
+        return f"Genome(key={self.key}, fitness={self.fitness}, nodes={n}, enabled_conns={c})"
+
+    def __str__(self) -> str:
+        lines = [f"Genome {self.key}  fitness {self.fitness}", "Nodes:"]
+        for n in self.nodes.values():
+            lines.append(
+                f"  {n.key:>4} {n.kind:<6} bias={n.bias:+.3f} response={n.response:+.3f} "
+                f"{n.activation}/{n.aggregation}"
+            )
+        lines.append("Connections:")
+        for c in sorted(self.connections.values(), key=lambda c: c.innovation):
+            state = "" if c.enabled else "  (disabled)"
+            lines.append(
+                f"  #{c.innovation:<4} {c.key[0]:>4} -> {c.key[1]:<4} {c.weight:+.3f}{state}"
+            )
+        return "\n".join(lines)
+
+    # invariants ----------------------------------------------------------------------------
+    def validate(self, gc: GenomeSection) -> None:
+        """Check every invariant; raise ``GenomeError`` naming the first one broken.
+
+        Invariants: all output nodes present with kind output; hidden keys >= num_outputs
+        with kind hidden; every connection keyed by its own pair, from an input or a node to
+        a node; innovation numbers unique within the genome; finite attributes and known
+        function names; no cycle among all connections (enabled or not) when feed_forward.
+        """
+        _check_nodes(self, gc)
+        _check_connections(self, gc)
+        if gc.feed_forward and has_cycle(self.connections):
+            raise GenomeError(f"genome {self.key}: feed-forward genome has a cycle")
+
+    # files ---------------------------------------------------------------------------------
+    def to_dict(self) -> dict:
+        """Plain data, readable JSON: nodes and connections as lists of records."""
+        finite = self.fitness is not None and math.isfinite(self.fitness)
+        return {
+            "format": GENOME_FORMAT,
+            "version": GENOME_VERSION,
+            "key": self.key,
+            "fitness": float(self.fitness) if finite else None,
+            "nodes": [
+                {"key": n.key, "kind": n.kind, "bias": n.bias, "response": n.response,
+                 "activation": n.activation, "aggregation": n.aggregation}
+                for n in self.nodes.values()
+            ],
+            "connections": [
+                {"in": c.key[0], "out": c.key[1], "weight": c.weight, "enabled": c.enabled,
+                 "innovation": c.innovation}
+                for c in self.connections.values()
+            ],
+        }  # fmt: skip
+
+    @classmethod
+    def from_dict(cls, data: dict, source: str = "<dict>") -> Genome:
+        """Rebuild a genome from ``to_dict()`` output; ``GenomeFileError`` if it is not one."""
+        if not isinstance(data, dict) or data.get("format") != GENOME_FORMAT:
+            raise GenomeFileError(f"{source}: not a neatlite genome (no format {GENOME_FORMAT!r})")
+        if data.get("version") != GENOME_VERSION:
+            raise GenomeFileError(
+                f"{source}: genome format version {data.get('version')!r}, "
+                f"this neatlite reads version {GENOME_VERSION}"
+            )
+        try:
+            genome = cls(int(data["key"]))
+            fitness = data["fitness"]
+            genome.fitness = None if fitness is None else float(fitness)
+            for n in data["nodes"]:
+                genome.nodes[int(n["key"])] = NodeGene(
+                    int(n["key"]), str(n["kind"]), float(n["bias"]), float(n["response"]),
+                    str(n["activation"]), str(n["aggregation"]),
+                )  # fmt: skip
+            for c in data["connections"]:
+                pair = (int(c["in"]), int(c["out"]))
+                genome.connections[pair] = ConnectionGene(
+                    pair, float(c["weight"]), bool(c["enabled"]), int(c["innovation"])
+                )
+        except (KeyError, TypeError, ValueError) as exc:
+            raise GenomeFileError(f"{source}: malformed genome record ({exc!r})") from None
+        return genome
+
+    def save(self, path: str | os.PathLike) -> None:
+        """Write the genome as indented JSON, atomically."""
+        atomic_write_text(os.fspath(path), json.dumps(self.to_dict(), indent=1) + "\n")
+
+    @classmethod
+    def load(cls, path: str | os.PathLike, config=None) -> Genome:
+        """Read a genome JSON file; with a ``Config`` (or GenomeSection) also validate it.
+
+        Raises:
+            GenomeFileError: unreadable, not JSON, not a neatlite genome, or invalid for config.
+        """
+        path = os.fspath(path)
+        try:
+            with open(path, encoding="utf-8") as fh:
+                data = json.load(fh)
+        except OSError as exc:
+            raise GenomeFileError(f"{path}: cannot read genome file ({exc.strerror})") from None
+        except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+            raise GenomeFileError(f"{path}: not a JSON file ({exc})") from None
+        genome = cls.from_dict(data, source=path)
+        if config is not None:
+            gc = getattr(config, "genome", config)
+            try:
+                genome.validate(gc)
+            except GenomeError as exc:
+                raise GenomeFileError(f"{path}: genome does not fit the config: {exc}") from None
+        return genome
+
+
+def initial_connection_pairs(gc: GenomeSection, rng: np.random.Generator) -> list[tuple[int, int]]:
+    """The ``(in, out)`` pairs of a new genome for the mode ``gc.initial_connection``.
+
+    ``fs_neat*``: one random input wired to all outputs (``_hidden``: and to hidden nodes);
+    ``full_nodirect``/``full``: inputs to hidden, hidden to outputs, or inputs to outputs when
+    there are no hidden nodes; ``full_direct``: additionally inputs straight to outputs;
+    ``partial*``: the same candidates as the full mode, a random ``fraction`` of them kept.
+    Recurrent genomes (feed_forward false) also get a self-loop on every non-input node in
+    the full and partial modes.
+    """
+    mode = gc.connection_mode
+    hidden = list(range(gc.num_outputs, gc.num_outputs + gc.num_hidden))
+    outputs = gc.output_keys
+    if mode == "unconnected":
+        return []
+    if mode.startswith("fs_neat"):
+        chosen = gc.input_keys[int(rng.random() * gc.num_inputs)]
+        targets = outputs + hidden if mode == "fs_neat_hidden" else outputs
+        return [(chosen, o) for o in targets]
+    direct = mode.endswith("_direct")
+    if hidden:
+        pairs = [(i, h) for i in gc.input_keys for h in hidden]
+        pairs += [(h, o) for h in hidden for o in outputs]
+        if direct:
+            pairs += [(i, o) for i in gc.input_keys for o in outputs]
+    else:
+        pairs = [(i, o) for i in gc.input_keys for o in outputs]
+    if not gc.feed_forward:
+        pairs += [(k, k) for k in outputs + hidden]
+    if mode.startswith("partial"):
+        keep = int(round(gc.connection_fraction * len(pairs)))
+        order = rng.permutation(len(pairs))[:keep]
+        pairs = [pairs[i] for i in sorted(order.tolist())]
+    return pairs
+
+
+def has_cycle(connections: dict[tuple[int, int], ConnectionGene]) -> bool:
+    """Whether the directed graph of all connection pairs has a cycle (self-loops count)."""
+    succ: dict[int, list[int]] = {}
+    for a, b in connections:
+        succ.setdefault(a, []).append(b)
+    state: dict[int, int] = {}  # 1 = on the DFS stack, 2 = finished
+    for root in succ:
+        if state.get(root):
+            continue
+        stack = [(root, iter(succ.get(root, ())))]
+        state[root] = 1
+        while stack:
+            node, it = stack[-1]
+            nxt = next(it, None)
+            if nxt is None:
+                state[node] = 2
+                stack.pop()
+            elif state.get(nxt) == 1:
+                return True
+            elif not state.get(nxt):
+                state[nxt] = 1
+                stack.append((nxt, iter(succ.get(nxt, ()))))
+    return False
+
+
+def _check_nodes(genome: Genome, gc: GenomeSection) -> None:
+    gid = genome.key
+    for k in gc.output_keys:
+        node = genome.nodes.get(k)
+        if node is None or node.kind != OUTPUT:
+            raise GenomeError(f"genome {gid}: output node {k} missing or not of kind output")
+    for k, node in genome.nodes.items():
+        if node.key != k:
+            raise GenomeError(f"genome {gid}: node stored under {k} has key {node.key}")
+        if k >= gc.num_outputs and node.kind != HIDDEN:
+            raise GenomeError(f"genome {gid}: node {k} >= num_outputs must be hidden")
+        if k < 0:
+            raise GenomeError(f"genome {gid}: node {k} has an input key but a gene")
+        if not (math.isfinite(node.bias) and math.isfinite(node.response)):
+            raise GenomeError(f"genome {gid}: node {k} has a non-finite bias or response")
+        if node.activation not in ACTIVATIONS or node.aggregation not in AGGREGATIONS:
+            raise GenomeError(f"genome {gid}: node {k} has an unknown function name")
+
+
+def _check_connections(genome: Genome, gc: GenomeSection) -> None:
+    gid, inputs = genome.key, set(gc.input_keys)
+    seen_innovations: dict[int, tuple[int, int]] = {}
+    for pair, conn in genome.connections.items():
+        if conn.key != pair:
+            raise GenomeError(f"genome {gid}: connection stored under {pair} has key {conn.key}")
+        a, b = pair
+        if not (a in inputs or a in genome.nodes) or b not in genome.nodes:
+            raise GenomeError(f"genome {gid}: connection {pair} touches a missing node")
+        if conn.innovation in seen_innovations:
+            other = seen_innovations[conn.innovation]
+            raise GenomeError(
+                f"genome {gid}: innovation {conn.innovation} used by {other} and {pair}"
+            )
+        seen_innovations[conn.innovation] = pair
+        if not math.isfinite(conn.weight):
+            raise GenomeError(f"genome {gid}: connection {pair} has a non-finite weight")

@@ -1,0 +1,214 @@
+"""Mutations: each operator its own small function, and ``mutate`` applying them in order.
+
+Structural operators (``add_node``, ``delete_node``, ``add_connection``,
+``delete_connection``) change the topology; attribute operators perturb or replace weights,
+biases and responses, redraw activation/aggregation functions, and toggle enable bits. Each
+returns whether it changed the genome. Random choices use ``rng.random()`` scaled to an index
+(cheaper than ``rng.integers`` per call, and just as reproducible).
+
+Implements: Stanley & Miikkulainen (2002), sec. 3.1, Fig. 3 (add connection, add node) and
+sec. 4.1 (weight mutation); neat-python's delete mutations, ``single_structural_mutation`` and
+``structural_mutation_surer`` semantics.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from neatlite.attributes import new_connection_gene, perturb_or_replace, split_node_gene
+from neatlite.config import GenomeSection
+from neatlite.genes import ConnectionGene
+from neatlite.genome import Genome
+from neatlite.graphs import creates_cycle
+from neatlite.innovation import InnovationTracker
+
+
+def _pick(rng: np.random.Generator, items: list):
+    return items[int(rng.random() * len(items))]
+
+
+def add_node(
+    genome: Genome, gc: GenomeSection, rng: np.random.Generator, tracker: InnovationTracker
+) -> bool:
+    """Split a random enabled connection ``a -> b`` into ``a -> new -> b``.
+
+    The old connection is disabled; ``a -> new`` gets weight 1 and ``new -> b`` the old
+    weight, so the network starts out close to what it computed before. The new node id and
+    both innovation numbers come from the tracker (shared by every genome that splits the same
+    connection in this generation). With structural_mutation_surer, a genome with no enabled
+    connection gets an add-connection instead.
+
+    Implements: Stanley & Miikkulainen (2002), sec. 3.1, Fig. 3 (bottom).
+    """
+    enabled = [c for c in genome.connections.values() if c.enabled]
+    if not enabled:
+        return add_connection(genome, gc, rng, tracker) if gc.surer else False
+    old = _pick(rng, enabled)
+    a, b = old.key
+    node_id, innov_in, innov_out = tracker.split_innovation(a, b)
+    if node_id in genome.nodes:  # the same split twice in one generation: nothing new
+        return False
+    old.enabled = False
+    genome.nodes[node_id] = split_node_gene(node_id, gc, rng)
+    genome.connections[(a, node_id)] = ConnectionGene((a, node_id), 1.0, True, innov_in)
+    genome.connections[(node_id, b)] = ConnectionGene((node_id, b), old.weight, True, innov_out)
+    return True
+
+
+def delete_node(genome: Genome, gc: GenomeSection, rng: np.random.Generator) -> bool:
+    """Remove a random hidden node together with every connection touching it."""
+    hidden = [k for k in genome.nodes if k >= gc.num_outputs]
+    if not hidden:
+        return False
+    victim = _pick(rng, hidden)
+    for pair in [p for p in genome.connections if victim in p]:
+        del genome.connections[pair]
+    del genome.nodes[victim]
+    return True
+
+
+def add_connection(
+    genome: Genome, gc: GenomeSection, rng: np.random.Generator, tracker: InnovationTracker
+) -> bool:
+    """Try one random new connection ``in -> out`` (no duplicate; no cycle if feed_forward).
+
+    ``out`` is a random output or hidden node, ``in`` a random input, hidden or output node.
+    Output-to-output links are refused. If the pair exists already, nothing happens, unless
+    structural_mutation_surer is on, in which case a disabled one is re-enabled.
+
+    Implements: Stanley & Miikkulainen (2002), sec. 3.1, Fig. 3 (top).
+    """
+    node_keys = list(genome.nodes)
+    out_node = _pick(rng, node_keys)
+    in_choices = gc.input_keys + node_keys
+    in_node = _pick(rng, in_choices)
+    pair = (in_node, out_node)
+    existing = genome.connections.get(pair)
+    if existing is not None:
+        if gc.surer and not existing.enabled:
+            existing.enabled = True
+            return True
+        return False
+    if in_node in genome.nodes and in_node < gc.num_outputs and out_node < gc.num_outputs:
+        return False
+    if gc.feed_forward and creates_cycle(genome.connections, pair):
+        return False
+    innovation = tracker.connection_innovation(in_node, out_node)
+    genome.connections[pair] = new_connection_gene(pair, innovation, gc, rng)
+    return True
+
+
+def delete_connection(genome: Genome, gc: GenomeSection, rng: np.random.Generator) -> bool:
+    """Remove a random connection gene (enabled or not)."""
+    if not genome.connections:
+        return False
+    del genome.connections[_pick(rng, list(genome.connections))]
+    return True
+
+
+def structural_mutation(
+    genome: Genome, gc: GenomeSection, rng: np.random.Generator, tracker: InnovationTracker
+) -> None:
+    """Apply the structural operators with their probabilities.
+
+    With single_structural_mutation, at most one of them: the probabilities are scaled by
+    ``max(1, their sum)`` and one draw picks add node, delete node, add connection, delete
+    connection or nothing. Otherwise each fires independently, in that order.
+    """
+    probs = (gc.node_add_prob, gc.node_delete_prob, gc.conn_add_prob, gc.conn_delete_prob)
+    if gc.single_structural_mutation:
+        r = rng.random() * max(1.0, sum(probs))
+        for index, p in enumerate(probs):
+            if r < p:
+                _STRUCTURAL[index](genome, gc, rng, tracker)
+                return
+            r -= p
+        return
+    draws = rng.random(4).tolist()
+    for index, p in enumerate(probs):
+        if draws[index] < p:
+            _STRUCTURAL[index](genome, gc, rng, tracker)
+
+
+_STRUCTURAL = (
+    add_node,
+    lambda g, gc, rng, tracker: delete_node(g, gc, rng),
+    add_connection,
+    lambda g, gc, rng, tracker: delete_connection(g, gc, rng),
+)
+
+
+def mutate_weights(genome: Genome, gc: GenomeSection, rng: np.random.Generator) -> None:
+    """Perturb (weight_mutate_rate) or replace (weight_replace_rate) each connection weight."""
+    conns = list(genome.connections.values())
+    new = perturb_or_replace([c.weight for c in conns], gc, "weight", rng)
+    for conn, weight in zip(conns, new, strict=True):
+        conn.weight = weight
+
+
+def mutate_biases(genome: Genome, gc: GenomeSection, rng: np.random.Generator) -> None:
+    """Perturb (bias_mutate_rate) or replace (bias_replace_rate) each node bias."""
+    nodes = list(genome.nodes.values())
+    for node, bias in zip(nodes, perturb_or_replace([n.bias for n in nodes], gc, "bias", rng),
+                          strict=True):  # fmt: skip
+        node.bias = bias
+
+
+def mutate_responses(genome: Genome, gc: GenomeSection, rng: np.random.Generator) -> None:
+    """Perturb (response_mutate_rate) or replace (response_replace_rate) each node response."""
+    nodes = list(genome.nodes.values())
+    new = perturb_or_replace([n.response for n in nodes], gc, "response", rng)
+    for node, response in zip(nodes, new, strict=True):
+        node.response = response
+
+
+def mutate_activations(genome: Genome, gc: GenomeSection, rng: np.random.Generator) -> None:
+    """With activation_mutate_rate per node, draw its activation anew from activation_options."""
+    if gc.activation_mutate_rate <= 0.0 or not genome.nodes:
+        return
+    for node, r in zip(genome.nodes.values(), rng.random(len(genome.nodes)).tolist(), strict=True):
+        if r < gc.activation_mutate_rate:
+            node.activation = _pick(rng, gc.activation_options)
+
+
+def mutate_aggregations(genome: Genome, gc: GenomeSection, rng: np.random.Generator) -> None:
+    """With aggregation_mutate_rate per node, draw its aggregation anew from the options."""
+    if gc.aggregation_mutate_rate <= 0.0 or not genome.nodes:
+        return
+    for node, r in zip(genome.nodes.values(), rng.random(len(genome.nodes)).tolist(), strict=True):
+        if r < gc.aggregation_mutate_rate:
+            node.aggregation = _pick(rng, gc.aggregation_options)
+
+
+def mutate_enabled(genome: Genome, gc: GenomeSection, rng: np.random.Generator) -> None:
+    """Redraw a connection's enable bit (50/50) with probability enabled_mutate_rate.
+
+    The rate grows by enabled_rate_to_true_add for disabled genes and by
+    enabled_rate_to_false_add for enabled ones (the meaning of these neat-python keys).
+    Re-enabling is always safe: acyclicity is kept over disabled connections too.
+    """
+    base = gc.enabled_mutate_rate
+    if base + gc.enabled_rate_to_true_add + gc.enabled_rate_to_false_add <= 0.0:
+        return
+    conns = list(genome.connections.values())
+    if not conns:
+        return
+    for conn, r in zip(conns, rng.random(len(conns)).tolist(), strict=True):
+        rate = base + (
+            gc.enabled_rate_to_false_add if conn.enabled else gc.enabled_rate_to_true_add
+        )
+        if r < rate:
+            conn.enabled = bool(rng.random() < 0.5)
+
+
+def mutate(
+    genome: Genome, gc: GenomeSection, rng: np.random.Generator, tracker: InnovationTracker
+) -> None:
+    """One generation's mutation of a child: structure first, then every gene's attributes."""
+    structural_mutation(genome, gc, rng, tracker)
+    mutate_weights(genome, gc, rng)
+    mutate_enabled(genome, gc, rng)
+    mutate_biases(genome, gc, rng)
+    mutate_responses(genome, gc, rng)
+    mutate_activations(genome, gc, rng)
+    mutate_aggregations(genome, gc, rng)

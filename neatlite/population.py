@@ -1,0 +1,201 @@
+"""The Population: owns all run state and runs the generational loop.
+
+Run state (never on the config): the genomes, the species set (with its threshold), the
+innovation tracker (innovation numbers and node ids), the genome id counter, the generation
+number, the best genome so far, and the one ``numpy.random.Generator`` every random choice goes
+through. The same config and seed give the same run, bit for bit.
+
+One generation of ``run``::
+
+    evaluate -> check fitnesses -> (threshold reached? stop) -> reproduce -> speciate
+
+Implements: neat-python's ``Population.run`` contract (``eval_genomes(genomes, config)`` with
+``genomes`` a list of ``(genome_id, genome)``, returning the best genome), on the NEAT loop of
+Stanley & Miikkulainen (2002), sec. 3.
+"""
+
+from __future__ import annotations
+
+import math
+import statistics
+from dataclasses import dataclass
+
+import numpy as np
+
+from neatlite.config import Config
+from neatlite.errors import CompleteExtinctionError, FitnessError
+from neatlite.genome import Genome
+from neatlite.innovation import InnovationTracker
+from neatlite.reporting import ReporterSet
+from neatlite.reproduction import Reproduction
+from neatlite.species import SpeciesSet
+
+FITNESS_CRITERIA = {"max": max, "min": min, "mean": statistics.fmean}
+
+
+@dataclass
+class PopulationState:
+    """Everything a run needs to continue: what checkpoints store.
+
+    Attributes mirror the Population's: population, species_set, generation, tracker,
+    rng_state (``Generator.bit_generator.state``), next_genome_key, best_genome.
+    """
+
+    population: dict[int, Genome]
+    species_set: SpeciesSet
+    generation: int
+    tracker: InnovationTracker
+    rng_state: dict
+    next_genome_key: int
+    best_genome: Genome | None
+
+
+class Population:
+    """A NEAT run.
+
+    Args:
+        config: the run's Config.
+        seed: seed of the run's generator; ``None`` uses ``config.neat.seed``, and if that is
+            also ``None``, fresh OS entropy (not reproducible).
+        initial_state: a ``PopulationState`` to continue from (what ``restore_checkpoint``
+            passes); ``seed`` is then ignored.
+
+    Attributes:
+        population: the current genomes by id.
+        species: the SpeciesSet.
+        generation: the number of the generation evaluated next.
+        best_genome: the fittest genome seen so far (``None`` before the first evaluation).
+        rng: the run's generator.
+        innovation_tracker: the run's InnovationTracker.
+        reporters: the ReporterSet.
+    """
+
+    def __init__(
+        self, config: Config, seed: int | None = None, initial_state: PopulationState | None = None
+    ) -> None:
+        self.config = config
+        self.reporters = ReporterSet()
+        if initial_state is None:
+            self._start_fresh(config, config.neat.seed if seed is None else seed)
+        else:
+            self._adopt(initial_state)
+
+    def _start_fresh(self, config: Config, seed: int | None) -> None:
+        self.seed = seed
+        self.rng = np.random.default_rng(seed)
+        gc = config.genome
+        self.innovation_tracker = InnovationTracker(0, gc.num_outputs + gc.num_hidden)
+        self.reproduction = Reproduction(config, self.reporters)
+        self.population = self.reproduction.create_new(
+            config.neat.pop_size, self.rng, self.innovation_tracker
+        )
+        self.species = SpeciesSet(config.species_set)
+        self.generation = 0
+        self.best_genome: Genome | None = None
+        self.species.speciate(self.population, self.generation, gc, self.rng)
+
+    def _adopt(self, state: PopulationState) -> None:
+        self.seed = None
+        self.rng = np.random.default_rng()
+        self.rng.bit_generator.state = state.rng_state
+        self.innovation_tracker = state.tracker
+        self.reproduction = Reproduction(self.config, self.reporters, state.next_genome_key)
+        self.population = state.population
+        self.species = state.species_set
+        self.generation = state.generation
+        self.best_genome = state.best_genome
+
+    def state(self) -> PopulationState:
+        """The current run state (shared objects, not copies)."""
+        return PopulationState(
+            self.population, self.species, self.generation, self.innovation_tracker,
+            self.rng.bit_generator.state, self.reproduction.next_genome_key, self.best_genome,
+        )  # fmt: skip
+
+    def add_reporter(self, reporter) -> None:
+        """Plug in a reporter (``StdOutReporter``, ``StatisticsReporter``, ``Checkpointer``...)."""
+        if hasattr(reporter, "bind"):
+            reporter.bind(self)
+        self.reporters.add(reporter)
+
+    def remove_reporter(self, reporter) -> None:
+        self.reporters.remove(reporter)
+
+    def run(self, fitness_function, n: int | None = None) -> Genome:
+        """Run up to ``n`` generations (forever if ``None``) and return the best genome.
+
+        Args:
+            fitness_function: ``f(genomes, config)`` that sets ``genome.fitness`` for every
+                ``(genome_id, genome)`` in ``genomes``.
+            n: the most generations to run in this call.
+
+        Raises:
+            FitnessError: a genome's fitness is unset or not finite after evaluation.
+            CompleteExtinctionError: all species stagnated and reset_on_extinction is false.
+            ValueError: ``no_fitness_termination`` without a generation limit.
+        """
+        if self.config.neat.no_fitness_termination and n is None:
+            raise ValueError("no_fitness_termination = True needs a generation limit n")
+        k = 0
+        while n is None or k < n:
+            k += 1
+            if self._run_generation(fitness_function):
+                return self.best_genome
+        if self.config.neat.no_fitness_termination:
+            self.reporters.found_solution(self.config, self.generation, self.best_genome)
+        return self.best_genome
+
+    def _run_generation(self, fitness_function) -> bool:
+        """One generation; returns True when the fitness threshold was reached."""
+        self.reporters.start_generation(self.generation)
+        fitness_function(list(self.population.items()), self.config)
+        best = self._check_fitnesses()
+        if self.best_genome is None or best.fitness > self.best_genome.fitness:
+            self.best_genome = best.copy()
+        self.reporters.post_evaluate(self.config, self.population, self.species, best)
+        if not self.config.neat.no_fitness_termination:
+            criterion = FITNESS_CRITERIA[self.config.neat.fitness_criterion]
+            if criterion([g.fitness for g in self.population.values()]) >= (
+                self.config.neat.fitness_threshold
+            ):
+                self.reporters.found_solution(self.config, self.generation, best)
+                return True
+        self._next_generation()
+        return False
+
+    def _check_fitnesses(self) -> Genome:
+        """Raise FitnessError for an unset or non-finite fitness; return the fittest genome."""
+        best = None
+        for gid, genome in self.population.items():
+            f = genome.fitness
+            if f is None or isinstance(f, bool) or not isinstance(f, (int, float, np.floating)):
+                raise FitnessError(
+                    f"genome {gid}: fitness is {f!r} after evaluation; the fitness function "
+                    "must set genome.fitness to a finite number for every genome"
+                )
+            if not math.isfinite(f):
+                raise FitnessError(f"genome {gid}: fitness is {f!r}; it must be finite")
+            genome.fitness = float(f)
+            if best is None or genome.fitness > best.fitness:
+                best = genome
+        return best
+
+    def _next_generation(self) -> None:
+        """Reproduce, handle extinction, speciate, advance the generation counter."""
+        self.population = self.reproduction.reproduce(
+            self.species, self.generation, self.rng, self.innovation_tracker
+        )
+        if not self.species.species:
+            self.reporters.complete_extinction()
+            if not self.config.neat.reset_on_extinction:
+                raise CompleteExtinctionError(
+                    f"generation {self.generation}: every species stagnated "
+                    "(set reset_on_extinction = True to start afresh instead)"
+                )
+            self.population = self.reproduction.create_new(
+                self.config.neat.pop_size, self.rng, self.innovation_tracker
+            )
+        self.reporters.post_reproduction(self.config, self.population, self.species)
+        self.species.speciate(self.population, self.generation, self.config.genome, self.rng)
+        self.generation += 1
+        self.reporters.end_generation(self.config, self.population, self.species)

@@ -1,0 +1,186 @@
+"""Reproduction: from evaluated species to the next generation, in four named steps.
+
+1. ``adjusted_fitness``: explicit fitness sharing. Each genome's fitness is divided by its
+   species' size, so a species' total is its mean fitness (sec. 3.3, eq. 2); it is shifted and
+   scaled by the population's fitness range so negative fitnesses work too.
+2. ``spawn_counts``: offspring per species in proportion to that total, at least
+   ``max(min_species_size, elitism)`` each, summing exactly to pop_size.
+3. ``select_parents``: parents drawn uniformly from the best ``survival_threshold`` fraction
+   of a species (at least two members, or the single member).
+4. ``make_offspring``: crossover of the two parents, then mutation.
+
+The best ``elitism`` members of each species are copied unchanged (same genome id).
+Stagnant species (see ``stagnation``) get no offspring at all.
+
+Implements: Stanley & Miikkulainen (2002), sec. 3.3 (explicit fitness sharing, eq. 2;
+offspring proportional to summed adjusted fitness; the lowest-performing members eliminated)
+and sec. 4.1 (species champions copied unchanged).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from neatlite.config import Config
+from neatlite.crossover import crossover
+from neatlite.genome import Genome
+from neatlite.innovation import InnovationTracker
+from neatlite.mutation import mutate
+from neatlite.species import Species, SpeciesSet
+from neatlite.stagnation import update_stagnation
+
+
+def adjusted_fitness(species: list[Species]) -> list[float]:
+    """Each species' summed shared fitness, normalised to [0, 1] by the fitness range.
+
+    ``Σ_i f_i / |S|`` is the species' mean fitness; subtracting the population's minimum
+    fitness and dividing by ``max(1, max - min)`` keeps it non-negative.
+
+    Implements: Stanley & Miikkulainen (2002), sec. 3.3, eq. 2 (explicit fitness sharing).
+    """
+    fitnesses = [f for s in species for f in s.get_fitnesses()]
+    low = min(fitnesses)
+    spread = max(1.0, max(fitnesses) - low)
+    result = []
+    for s in species:
+        values = s.get_fitnesses()
+        s.adjusted_fitness = (math.fsum(values) / len(values) - low) / spread
+        result.append(s.adjusted_fitness)
+    return result
+
+
+def spawn_counts(adjusted: list[float], pop_size: int, minimum: int) -> list[int]:
+    """Offspring per species: proportional to ``adjusted``, each >= ``minimum``, sum pop_size.
+
+    Every species first gets ``minimum``; the remaining places are shared in proportion to
+    adjusted fitness (equally if all are 0) by largest remainders, ties to the earlier species.
+    If the minima alone exceed pop_size, each species gets just ``minimum``.
+    """
+    n = len(adjusted)
+    free = pop_size - n * minimum
+    if free <= 0:
+        return [minimum] * n
+    total = math.fsum(adjusted)
+    shares = [a / total * free for a in adjusted] if total > 0 else [free / n] * n
+    counts = [math.floor(s) for s in shares]
+    order = sorted(range(n), key=lambda i: (-(shares[i] - counts[i]), i))
+    for i in order[: free - sum(counts)]:
+        counts[i] += 1
+    return [c + minimum for c in counts]
+
+
+def select_parents(
+    ranked: list[Genome], survival_threshold: float, rng: np.random.Generator
+) -> tuple[Genome, Genome]:
+    """Two parents (possibly the same genome) from the best part of a ranked species."""
+    cutoff = min(len(ranked), max(2, math.ceil(survival_threshold * len(ranked))))
+    r1, r2 = rng.random(2).tolist()
+    return ranked[int(r1 * cutoff)], ranked[int(r2 * cutoff)]
+
+
+def make_offspring(
+    parents: tuple[Genome, Genome],
+    key: int,
+    config: Config,
+    rng: np.random.Generator,
+    tracker: InnovationTracker,
+) -> Genome:
+    """Crossover then mutation: one child of the next generation."""
+    gc = config.genome
+    child = crossover(
+        parents[0], parents[1], key, rng,
+        both_if_equal=config.reproduction.crossover_both_if_equal,
+        feed_forward=gc.feed_forward,
+    )  # fmt: skip
+    mutate(child, gc, rng, tracker)
+    return child
+
+
+class Reproduction:
+    """Creates genomes: the first generation, and each next one from the species.
+
+    Args:
+        config: the run's config.
+        reporters: a ReporterSet told about stagnant species (or ``None``).
+        next_genome_key: the first genome id to give out.
+    """
+
+    def __init__(self, config: Config, reporters=None, next_genome_key: int = 1) -> None:
+        self.config = config
+        self.reporters = reporters
+        self.next_genome_key = next_genome_key
+
+    def _new_key(self) -> int:
+        key = self.next_genome_key
+        self.next_genome_key += 1
+        return key
+
+    def create_new(
+        self, n: int, rng: np.random.Generator, tracker: InnovationTracker
+    ) -> dict[int, Genome]:
+        """``n`` new genomes of the initial topology.
+
+        Implements: Stanley & Miikkulainen (2002), sec. 3.4 (start from a uniform, minimal
+        population).
+        """
+        tracker.start_generation()
+        genomes = {}
+        for _ in range(n):
+            key = self._new_key()
+            genomes[key] = Genome.create(key, self.config.genome, rng, tracker)
+        return genomes
+
+    def reproduce(
+        self,
+        species_set: SpeciesSet,
+        generation: int,
+        rng: np.random.Generator,
+        tracker: InnovationTracker,
+    ) -> dict[int, Genome]:
+        """The next generation (empty if every species is stagnant).
+
+        Stagnant species are removed from ``species_set``; the survivors keep their
+        (now old) members until the next ``speciate``.
+        """
+        tracker.start_generation()
+        survivors = []
+        for sid, s, stagnant in update_stagnation(
+            species_set.species, generation, self.config.stagnation
+        ):
+            if stagnant:
+                if self.reporters is not None:
+                    self.reporters.species_stagnant(sid, s)
+                del species_set.species[sid]
+            else:
+                survivors.append(s)
+        if not survivors:
+            return {}
+        survivors.sort(key=lambda s: s.key)
+        rc = self.config.reproduction
+        minimum = max(rc.min_species_size, rc.elitism)
+        counts = spawn_counts(adjusted_fitness(survivors), self.config.neat.pop_size, minimum)
+        new_population: dict[int, Genome] = {}
+        for s, count in zip(survivors, counts, strict=True):
+            self._reproduce_species(s, count, new_population, rng, tracker)
+        return new_population
+
+    def _reproduce_species(
+        self,
+        s: Species,
+        count: int,
+        out: dict[int, Genome],
+        rng: np.random.Generator,
+        tracker: InnovationTracker,
+    ) -> None:
+        """Elites of species ``s`` plus ``count - elites`` children, added to ``out``."""
+        ranked = sorted(s.members.values(), key=lambda g: (-g.fitness, g.key))
+        elites = ranked[: min(self.config.reproduction.elitism, count)]
+        for genome in elites:
+            out[genome.key] = genome
+        survival = self.config.reproduction.survival_threshold
+        for _ in range(count - len(elites)):
+            parents = select_parents(ranked, survival, rng)
+            key = self._new_key()
+            out[key] = make_offspring(parents, key, self.config, rng, tracker)

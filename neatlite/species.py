@@ -1,0 +1,128 @@
+"""Speciation: genomes grouped by compatibility distance to each species' representative.
+
+Each existing species is represented by a random member of the previous generation; each
+genome, in order, joins the first species whose representative is within the compatibility
+threshold δt, or founds a new species with itself as representative. Species left empty
+disappear. Optionally (``target_num_species``) δt moves by ``compatibility_threshold_step``
+per generation toward that number of species; the moving threshold is run state and lives
+here, on the SpeciesSet that the Population owns.
+
+Implements: Stanley & Miikkulainen (2002), sec. 3.3 (speciation with representatives from
+the previous generation; first compatible species). The adaptive threshold is a widespread
+NEAT extension, not part of the 2002 paper; it is off unless target_num_species is set.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from neatlite.config import GenomeSection, SpeciesSetSection
+from neatlite.distance import compatibility_distance
+from neatlite.genome import Genome
+
+
+@dataclass
+class Species:
+    """One species: its members this generation and its history.
+
+    Attributes:
+        key: species id.
+        created: generation in which it was founded.
+        last_improved: last generation its species fitness rose above all earlier values.
+        representative: the genome new genomes are compared with.
+        members: this generation's members by genome id.
+        fitness: species fitness this generation (set by stagnation).
+        adjusted_fitness: share of offspring weight (set by reproduction).
+        fitness_history: species fitness of every generation it lived.
+    """
+
+    key: int
+    created: int
+    last_improved: int
+    representative: Genome
+    members: dict[int, Genome] = field(default_factory=dict)
+    fitness: float | None = None
+    adjusted_fitness: float | None = None
+    fitness_history: list[float] = field(default_factory=list)
+
+    def get_fitnesses(self) -> list[float]:
+        """Members' fitnesses, in member order."""
+        return [g.fitness for g in self.members.values()]
+
+
+class SpeciesSet:
+    """All species of a run, and the current compatibility threshold.
+
+    Args:
+        section: the ``[DefaultSpeciesSet]`` config.
+
+    Implements: Stanley & Miikkulainen (2002), sec. 3.3.
+    """
+
+    def __init__(self, section: SpeciesSetSection) -> None:
+        self.section = section
+        self.threshold = section.compatibility_threshold
+        self.species: dict[int, Species] = {}
+        self.genome_to_species: dict[int, int] = {}
+        self.next_key = 1
+
+    def speciate(
+        self,
+        population: dict[int, Genome],
+        generation: int,
+        gc: GenomeSection,
+        rng: np.random.Generator,
+    ) -> None:
+        """Assign every genome of ``population`` to a species (see the module docstring)."""
+        reps = [(sid, s.representative) for sid, s in self.species.items()]
+        groups: dict[int, dict[int, Genome]] = {sid: {} for sid, _ in reps}
+        threshold = self.threshold
+        for gid, genome in population.items():
+            for sid, rep in reps:
+                if compatibility_distance(rep, genome, gc) < threshold:
+                    groups[sid][gid] = genome
+                    break
+            else:
+                sid = self.next_key
+                self.next_key += 1
+                self.species[sid] = Species(sid, generation, generation, genome)
+                reps.append((sid, genome))
+                groups[sid] = {gid: genome}
+        self._settle(groups, rng)
+        self._adapt_threshold()
+
+    def _settle(self, groups: dict[int, dict[int, Genome]], rng: np.random.Generator) -> None:
+        """Keep non-empty species, store members, pick next generation's representatives."""
+        self.genome_to_species = {}
+        for sid in list(self.species):
+            members = groups.get(sid)
+            if not members:
+                del self.species[sid]
+                continue
+            s = self.species[sid]
+            s.members = members
+            ids = list(members)
+            s.representative = members[ids[int(rng.random() * len(ids))]]
+            for gid in ids:
+                self.genome_to_species[gid] = sid
+
+    def _adapt_threshold(self) -> None:
+        """Move δt one step toward target_num_species, if a target is set."""
+        target = self.section.target_num_species
+        if target is None:
+            return
+        step = self.section.compatibility_threshold_step
+        if len(self.species) > target:
+            self.threshold += step
+        elif len(self.species) < target:
+            self.threshold = max(self.section.compatibility_threshold_min, self.threshold - step)
+
+    def get_species_id(self, genome_id: int) -> int:
+        """The species id of a genome of the current population."""
+        return self.genome_to_species[genome_id]
+
+    def get_species(self, genome_id: int) -> Species:
+        """The species of a genome of the current population."""
+        return self.species[self.genome_to_species[genome_id]]

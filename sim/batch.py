@@ -23,7 +23,7 @@ import numpy as np
 
 from sim.actions import STUDY_ACTIONS, Action
 from sim.car import CarParams, Kinematics
-from sim.env import as_track, check_seed, resolve_reward
+from sim.env import as_track, check_seed, check_start_pose, resolve_reward
 from sim.errors import ActionError
 from sim.progress import crosses_segment_batch
 from sim.radar import RadarTable
@@ -69,6 +69,7 @@ class BatchRace:
         self.params = params or CarParams()
         self.max_steps = max_steps
         self.reward_fn = resolve_reward(reward)
+        check_start_pose(self.track, self.params, Kinematics.of(self.params))
         self.radar = radar_table or RadarTable.for_track(
             self.track.wall, self.params.turn_step, self.params.radar_range
         )

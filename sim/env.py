@@ -15,6 +15,7 @@ import numpy as np
 
 from sim.actions import STUDY_ACTIONS, Action, check_action
 from sim.car import Car, CarParams, Kinematics, apply_action, corners, move
+from sim.errors import TrackError
 from sim.progress import crosses_segment, in_checkpoint
 from sim.radar import RadarTable
 from sim.rewards import REWARDS
@@ -44,6 +45,18 @@ def check_seed(seed) -> int | None:
 
 def as_track(track: Track | str) -> Track:
     return track if isinstance(track, Track) else load_track(track)
+
+
+def check_start_pose(track: Track, params: CarParams, kin: Kinematics) -> None:
+    """A start pose must leave the whole car on the road: none of its corners on a wall."""
+    s = track.start
+    car = Car.at(s.x, s.y, s.angle, params)
+    if any(track.is_wall(x, y) for x, y in corners(car, kin, params.turn_step)):
+        where = track.json_path or track.image_path
+        raise TrackError(
+            f"{where}: at the start pose ({s.x}, {s.y}, {s.angle}) a corner of the "
+            f"{params.size} px car is on a wall; move the start away from the edge"
+        )
 
 
 class RaceEnv:
@@ -119,6 +132,7 @@ class RaceEnv:
         self.actions = tuple(actions)
         self.params = params or CarParams()
         self.kinematics = Kinematics.of(self.params)
+        check_start_pose(self.track, self.params, self.kinematics)
         self.max_steps = max_steps
         self.reward_fn = resolve_reward(reward)
         self.render_mode = render_mode

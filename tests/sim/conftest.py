@@ -8,15 +8,24 @@ import pytest
 import sim
 
 
-def write_track(folder, name="oval", size=(480, 320), outer=(20, 20, 440, 280), inner=None,
-                start=(240, 230, 0), checkpoints=None, finish=None):
+def write_track(
+    folder,
+    name="oval",
+    size=(480, 320),
+    outer=(20, 20, 440, 280),
+    inner=None,
+    start=(240, 230, 0),
+    checkpoints=None,
+    finish=None,
+):
     """A stadium-like ring: grass, a white wall band, an asphalt ring with a white island."""
     w, h = size
     surf = pygame.Surface(size)
     surf.fill((255, 255, 255))
     x, y, ow, oh = outer
-    pygame.draw.rect(surf, (90, 90, 90), pygame.Rect(x + 20, y + 20, ow - 40, oh - 40),
-                     border_radius=70)
+    pygame.draw.rect(
+        surf, (90, 90, 90), pygame.Rect(x + 20, y + 20, ow - 40, oh - 40), border_radius=70
+    )
     inner = inner or (140, 140, 200, 40)
     pygame.draw.rect(surf, (255, 255, 255), pygame.Rect(*inner), border_radius=20)
     image = folder / f"{name}.png"
@@ -33,8 +42,13 @@ def write_track(folder, name="oval", size=(480, 320), outer=(20, 20, 440, 280), 
         "checkpoints": checkpoints,
         "finish_line": finish or [[200, 180], [200, 280]],
         "wall_color": [255, 255, 255],
-        "aspects": {"total_distance": 1000, "straight_sections": 4, "turn_sections": 4,
-                    "turn_sharpness": 90, "track_width": 80},
+        "aspects": {
+            "total_distance": 1000,
+            "straight_sections": 4,
+            "turn_sections": 4,
+            "turn_sharpness": 90,
+            "track_width": 80,
+        },
     }
     path = folder / f"{name}.json"
     path.write_text(json.dumps(data))

@@ -1,0 +1,151 @@
+import numpy as np
+import pytest
+from sim_policies import follow_walls
+
+import sim
+from sim.actions import THREE_ACTIONS
+from sim.rewards import study_reward, tutorial_copy_reward
+
+
+def drive(env, steps, policy=follow_walls, seed=None):
+    obs, info = env.reset(seed=seed)
+    rewards, infos = [], [info]
+    for _ in range(steps):
+        obs, r, term, trunc, info = env.step(int(policy(obs)[0]))
+        rewards.append(r)
+        infos.append(info)
+        if term or trunc:
+            break
+    return rewards, infos, term, trunc
+
+
+def test_reset_returns_radars_and_info(oval):
+    env = sim.RaceEnv(oval)
+    obs, info = env.reset(seed=3)
+    assert obs.dtype == np.float32 and obs.shape == (5,)
+    assert env.observation_space.contains(obs)
+    # from (240, 230) heading east: the outer edge (row 280) is 50 px to the right (down), the
+    # island (rows 140..179) 51 px to the left (up)
+    assert obs[0] == 50 and obs[4] == 51 and obs[2] == 197
+    for key in ("distance", "speed", "checkpoints", "laps", "steps"):
+        assert key in info
+    assert info["speed"] == 10 and info["laps"] == 0
+
+
+def test_laps_count_only_after_checkpoints_in_order(oval):
+    env = sim.RaceEnv(oval)
+    rewards, infos, term, trunc = drive(env, 400)
+    assert not term
+    lap_steps = [i for i, r in enumerate(rewards) if r == 50.0]
+    cp_steps = [i for i, r in enumerate(rewards) if r == 10.0]
+    assert len(lap_steps) >= 2
+    assert len(cp_steps) == 3 * len(lap_steps) + infos[-1]["next_checkpoint"]
+    # exactly three checkpoint rewards between consecutive laps
+    for a, b in zip(lap_steps, lap_steps[1:]):
+        assert sum(a < c < b for c in cp_steps) == 3
+    assert infos[-1]["laps"] == len(lap_steps)
+    assert infos[-1]["checkpoints"] == len(cp_steps)
+
+
+def test_crossing_the_finish_line_backwards_or_early_gives_nothing(oval):
+    env = sim.RaceEnv(oval)
+    # start just before the finish line, heading east: crossing it before any checkpoint
+    env.reset(options={"pose": (185, 230, 0)})
+    _, r, *_ = env.step(0)
+    _, r2, *_ = env.step(0)
+    assert (r, r2) == (0.0, 0.0) and env.laps == 0
+
+
+def test_crash_ends_episode_with_study_penalty(oval):
+    env = sim.RaceEnv(oval)
+    env.reset()
+    total_distance = 0
+    for _ in range(100):
+        obs, r, term, trunc, info = env.step(0)  # full speed straight into the wall
+        if term:
+            break
+    assert term and not trunc and info["crashed"]
+    assert r == pytest.approx(-1000 + info["distance"] / 10)
+    total_distance = info["distance"]
+    assert total_distance == sum([12, 14, 16, 18, 20] + [20] * (info["steps"] - 5))
+    with pytest.raises(RuntimeError, match="crashed"):
+        env.step(0)
+
+
+def test_truncated_at_max_steps(oval):
+    env = sim.RaceEnv(oval, max_steps=50)
+    rewards, infos, term, trunc = drive(env, 1000)
+    assert trunc and not term and infos[-1]["steps"] == 50
+
+
+def test_same_seed_same_run(oval):
+    env = sim.RaceEnv(oval)
+    a = drive(env, 200, seed=7)
+    b = drive(env, 200, seed=7)
+    assert a[0] == b[0] and [i["x"] for i in a[1]] == [i["x"] for i in b[1]]
+    env.reset(seed=5)
+    s1 = [env.action_space.sample() for _ in range(5)]
+    env.reset(seed=5)
+    assert s1 == [env.action_space.sample() for _ in range(5)]
+
+
+@pytest.mark.parametrize("seed", [1.5, "3", -1, True])
+def test_non_integer_seed_is_rejected(oval, seed):
+    with pytest.raises(TypeError, match="seed"):
+        sim.RaceEnv(oval).reset(seed=seed)
+
+
+def test_action_outside_set_is_rejected(oval):
+    env = sim.RaceEnv(oval, actions=THREE_ACTIONS)
+    env.reset()
+    with pytest.raises(sim.ActionError, match="outside the action set"):
+        env.step(3)
+    env.step(np.int64(1))  # numpy ints are fine
+
+
+def test_reward_functions():
+    assert study_reward(1, 0, False, 123.0) == 10.0
+    assert study_reward(1, 1, False, 123.0) == 60.0
+    assert study_reward(0, 0, True, 500.0) == -950.0
+    assert tutorial_copy_reward(1, 0, False, 500.0) == 50.0
+    assert tutorial_copy_reward(0, 1, False, 500.0) == 50.0
+
+
+def test_custom_reward_callable(oval):
+    env = sim.RaceEnv(oval, reward=lambda cp, lap, crashed, d: 1.0)
+    env.reset()
+    assert env.step(0)[1] == 1.0
+    with pytest.raises(ValueError, match="unknown reward"):
+        sim.RaceEnv(oval, reward="nope")
+
+
+def test_bad_render_mode(oval):
+    with pytest.raises(ValueError, match="render_mode"):
+        sim.RaceEnv(oval, render_mode="fullscreen")
+
+
+def test_gymnasium_check_env(oval):
+    gym = pytest.importorskip("gymnasium")
+    from gymnasium.utils.env_checker import check_env
+
+    env = sim.make_gym_env(oval, render_mode="rgb_array")
+    assert isinstance(env, gym.Env)
+    check_env(env)
+    obs, _ = env.reset(seed=0)
+    frame = env.render()
+    assert frame.shape == (oval.height, oval.width, 3) and frame.dtype == np.uint8
+
+
+def test_make_gym_env_without_gymnasium(oval, monkeypatch):
+    import builtins
+
+    real_import = builtins.__import__
+
+    def no_gym(name, *args, **kwargs):
+        if name == "gymnasium" or name.startswith("gymnasium."):
+            raise ImportError("no gymnasium here")
+        return real_import(name, *args, **kwargs)
+
+    monkeypatch.setattr(builtins, "__import__", no_gym)
+    with pytest.raises(ImportError, match=r"\[test\]"):
+        sim.make_gym_env(oval)

@@ -1,0 +1,114 @@
+import json
+
+import pytest
+
+import sim
+from sim.track import load_wall_mask
+
+
+def _rewrite(path, **changes):
+    data = json.loads(path.read_text())
+    for key, value in changes.items():
+        if value is None:
+            data.pop(key)
+        else:
+            data[key] = value
+    path.write_text(json.dumps(data))
+    return path
+
+
+def test_load_track_reads_fields_and_wall_mask(oval):
+    assert oval.name == "oval"
+    assert (oval.width, oval.height) == (480, 320)
+    assert oval.start.angle == 0 and len(oval.checkpoints) == 3
+    # the island in the middle and the outer border are wall, the road is not
+    assert oval.is_wall(240, 160) and oval.is_wall(5, 5)
+    assert not oval.is_wall(240, 230)
+    assert oval.is_wall(-1, 10) and oval.is_wall(10, 320)  # off the map counts as wall
+
+
+def test_unknown_name_lists_bundled_tracks():
+    with pytest.raises(sim.TrackError, match="unknown track 'nope'; bundled tracks"):
+        sim.load_track("nope")
+
+
+def test_missing_json_file_is_named(tmp_path):
+    with pytest.raises(sim.TrackError, match="does not exist"):
+        sim.load_track(tmp_path / "absent.json")
+
+
+def test_invalid_json_names_the_file(tmp_path):
+    bad = tmp_path / "bad.json"
+    bad.write_text("{not json")
+    with pytest.raises(sim.TrackError, match="bad.json: not valid JSON"):
+        sim.load_track(bad)
+
+
+def test_missing_field(oval_path):
+    _rewrite(oval_path, checkpoints=None)
+    with pytest.raises(sim.TrackError, match=r"missing field\(s\) \['checkpoints'\]"):
+        sim.load_track(oval_path)
+
+
+def test_unknown_field(oval_path):
+    _rewrite(oval_path, colour="red")
+    with pytest.raises(sim.TrackError, match=r"unknown field\(s\) \['colour'\]"):
+        sim.load_track(oval_path)
+
+
+@pytest.mark.parametrize(
+    "changes, message",
+    [
+        ({"start": {"x": 240, "y": 230, "angle": 10}}, "start.angle"),
+        ({"start": {"x": "a", "y": 230, "angle": 0}}, "start.x"),
+        ({"checkpoints": [{"x": 1, "y": 2}]}, r"checkpoints\[0\]"),
+        ({"checkpoints": [{"x": 240, "y": 230, "radius": -1}]}, "radius"),
+        ({"wall_color": [255, 255]}, "wall_color"),
+        ({"finish_line": [[0, 0]]}, "finish_line"),
+        ({"aspects": {"track_width": 3}}, "aspects"),
+        ({"name": 5}, "'name'"),
+    ],
+)
+def test_mistyped_fields_are_named(oval_path, changes, message):
+    _rewrite(oval_path, **changes)
+    with pytest.raises(sim.TrackError, match=message):
+        sim.load_track(oval_path)
+
+
+def test_start_on_a_wall_is_rejected(oval_path):
+    _rewrite(oval_path, start={"x": 240, "y": 160, "angle": 0})
+    with pytest.raises(sim.TrackError, match="start pose .* is on a wall"):
+        sim.load_track(oval_path)
+
+
+def test_checkpoint_on_a_wall_is_rejected(oval_path):
+    _rewrite(oval_path, checkpoints=[{"x": 5, "y": 5, "radius": 10}])
+    with pytest.raises(sim.TrackError, match="checkpoint 0 centre"):
+        sim.load_track(oval_path)
+
+
+def test_missing_or_unreadable_image(oval_path, tmp_path):
+    (tmp_path / "oval.png").write_bytes(b"this is not a png")
+    with pytest.raises(sim.TrackError, match="cannot read image"):
+        sim.load_track(oval_path)
+    (tmp_path / "oval.png").unlink()
+    with pytest.raises(sim.TrackError, match="image .* does not exist"):
+        sim.load_track(oval_path)
+
+
+def test_wall_mask_matches_colour_exactly(oval):
+    mask = load_wall_mask(oval.image_path, (255, 255, 255), oval.image_path)
+    assert mask.shape == (320, 480) and mask.dtype == bool
+    assert (mask == oval.wall).all()
+    grey = load_wall_mask(oval.image_path, (90, 90, 90), oval.image_path)
+    assert not (grey & mask).any() and grey[230, 240]
+
+
+def test_start_pose_too_close_to_the_edge_is_rejected_by_envs(oval_path):
+    # centre on the road (y = 270) but the 40 px car's corners reach the wall at row 280
+    _rewrite(oval_path, start={"x": 240, "y": 270, "angle": 0})
+    track = sim.load_track(oval_path)
+    with pytest.raises(sim.TrackError, match="corner of the 40 px car is on a wall"):
+        sim.RaceEnv(track)
+    with pytest.raises(sim.TrackError, match="corner"):
+        sim.BatchRace(track, 2)

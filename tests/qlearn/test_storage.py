@@ -1,0 +1,135 @@
+"""Saving and loading: round trip, bit-for-bit resume, atomic writes, corrupt and wrong files."""
+
+import json
+import zipfile
+
+import numpy as np
+import pytest
+
+from qlearn import Discretizer, ExponentialDecay, LinearDecay, QLearner, QTableFileError
+
+
+def trained_agent(seed=0):
+    agent = QLearner(
+        (4, 3),
+        2,
+        alpha=0.3,
+        gamma=0.95,
+        epsilon=0.25,
+        initial_value=0.5,
+        seed=seed,
+        action_names=["left", "right"],
+        discretizer=Discretizer([0, 0], [1, 1], [4, 3]),
+        metadata={"track": "oval"},
+    )
+    agent.epsilon_schedule = ExponentialDecay(0.8, 0.001, 0.99)
+    agent.alpha_schedule = LinearDecay(0.8, 0.4, 100)
+    agent.episodes_trained = 17
+    rng = np.random.default_rng(1)
+    for _ in range(200):
+        s, s2 = tuple(rng.integers(0, [4, 3])), tuple(rng.integers(0, [4, 3]))
+        agent.update(s, agent.act(s), float(rng.normal()), s2, False)
+    return agent
+
+
+def test_round_trip_keeps_table_parameters_and_metadata(tmp_path):
+    agent = trained_agent()
+    path = tmp_path / "agent.npz"
+    agent.save(path)
+    back = QLearner.load(path)
+    assert np.array_equal(back.q, agent.q)
+    assert back.state_shape == (4, 3) and back.n_actions == 2
+    assert (back.alpha, back.gamma, back.epsilon) == (0.3, 0.95, 0.25)
+    assert back.initial_value == 0.5
+    assert back.action_names == ["left", "right"]
+    assert back.discretizer == agent.discretizer
+    np.testing.assert_array_equal(back.discretizer.edges[1], [0, 1 / 3, 2 / 3, 1])
+    assert back.metadata == {"track": "oval"}
+    assert back.epsilon_schedule == agent.epsilon_schedule
+    assert back.alpha_schedule == agent.alpha_schedule
+    assert (back.episodes_trained, back.updates) == (17, 200)
+
+
+def test_loaded_learner_continues_the_random_sequence_bit_for_bit(tmp_path):
+    agent = trained_agent()
+    agent.save(tmp_path / "a.npz")
+    back = QLearner.load(tmp_path / "a.npz")
+    assert [agent.act((1, 1)) for _ in range(5000)] == [back.act((1, 1)) for _ in range(5000)]
+    reseeded = QLearner.load(tmp_path / "a.npz", seed=123)
+    fresh = QLearner((4, 3), 2, alpha=0.3, gamma=0.95, epsilon=0.25, seed=123)
+    fresh.q = reseeded.q.copy()
+    assert [reseeded.act((0, 0)) for _ in range(100)] == [fresh.act((0, 0)) for _ in range(100)]
+
+
+def test_save_is_atomic_and_leaves_no_temporary_files(tmp_path):
+    path = tmp_path / "sub" / "agent.npz"
+    trained_agent().save(path)
+    first = path.read_bytes()
+    agent = trained_agent()
+    agent.metadata = {"bad": object()}  # not JSON: the save must fail before touching the file
+    with pytest.raises(ValueError, match="JSON"):
+        agent.save(path)
+    assert path.read_bytes() == first
+    assert sorted(p.name for p in path.parent.iterdir()) == ["agent.npz"]
+
+
+def test_expected_shape_mismatch_is_reported(tmp_path):
+    trained_agent().save(tmp_path / "a.npz")
+    with pytest.raises(QTableFileError, match=r"state_shape \(4, 3\), expected \(11, 11\)"):
+        QLearner.load(tmp_path / "a.npz", state_shape=(11, 11))
+    with pytest.raises(QTableFileError, match="2 actions, expected 6"):
+        QLearner.load(tmp_path / "a.npz", n_actions=6)
+
+
+def test_missing_and_corrupt_files_raise_named_errors(tmp_path):
+    with pytest.raises(QTableFileError, match="no such Q-table file"):
+        QLearner.load(tmp_path / "nope.npz")
+    garbage = tmp_path / "garbage.npz"
+    garbage.write_bytes(b"this is not a zip file")
+    with pytest.raises(QTableFileError, match="garbage.npz: corrupt"):
+        QLearner.load(garbage)
+    good = tmp_path / "good.npz"
+    trained_agent().save(good)
+    truncated = tmp_path / "truncated.npz"
+    truncated.write_bytes(good.read_bytes()[:300])
+    with pytest.raises(QTableFileError, match="truncated.npz"):
+        QLearner.load(truncated)
+    other = tmp_path / "other.npz"
+    np.savez(other, weights=np.zeros(3))
+    with pytest.raises(QTableFileError, match="missing"):
+        QLearner.load(other)
+
+
+def _rewrite(src, dst, **replace):
+    with np.load(src) as data:
+        arrays = {k: data[k] for k in data.files}
+    arrays.update(replace)
+    np.savez(dst, **arrays)
+
+
+def test_table_inconsistent_with_its_header_is_rejected(tmp_path):
+    src = tmp_path / "a.npz"
+    trained_agent().save(src)
+    _rewrite(src, tmp_path / "b.npz", q=np.zeros((4, 4, 2)))
+    with pytest.raises(QTableFileError, match="declared shape"):
+        QLearner.load(tmp_path / "b.npz")
+    _rewrite(src, tmp_path / "c.npz", q=np.full((4, 3, 2), np.nan))
+    with pytest.raises(QTableFileError, match="finite"):
+        QLearner.load(tmp_path / "c.npz")
+    with np.load(src) as data:
+        meta = json.loads(str(data["meta"]))
+    meta["alpha"] = 7.0
+    _rewrite(src, tmp_path / "d.npz", meta=np.array(json.dumps(meta)))
+    with pytest.raises(QTableFileError, match="invalid metadata.*alpha"):
+        QLearner.load(tmp_path / "d.npz")
+    _rewrite(src, tmp_path / "e.npz", meta=np.array("{not json"))
+    with pytest.raises(QTableFileError, match="corrupt"):
+        QLearner.load(tmp_path / "e.npz")
+
+
+def test_file_is_a_plain_npz_without_pickles(tmp_path):
+    trained_agent().save(tmp_path / "a.npz")
+    with zipfile.ZipFile(tmp_path / "a.npz") as z:
+        assert sorted(z.namelist()) == ["meta.npy", "q.npy", "uniforms.npy"]
+    with np.load(tmp_path / "a.npz", allow_pickle=False) as data:
+        assert data["q"].shape == (4, 3, 2)

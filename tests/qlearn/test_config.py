@@ -1,0 +1,76 @@
+"""QConfig: the study's Table I, the documented decay reading, presets and strict validation."""
+
+import pytest
+
+from qlearn import ExponentialDecay, LinearDecay, QConfig, QConfigError
+
+
+def test_paper_preset_is_table_1():
+    c = QConfig.paper()
+    assert (c.train_episodes, c.test_episodes, c.max_steps) == (30_000, 100, 2000)
+    assert (c.epsilon_start, c.epsilon_end) == (0.8, 0.001)
+    assert (c.alpha_start, c.alpha_end, c.gamma) == (0.8, 0.4, 0.99)
+    assert c.state_shape == (11, 11, 11, 11, 11)
+    assert c == QConfig()
+
+
+def test_paper_decay_reaches_the_floors_at_half_of_training():
+    c = QConfig.paper()
+    eps, alpha = c.epsilon_schedule(), c.alpha_schedule()
+    assert isinstance(eps, ExponentialDecay) and c.decay_episodes == 15_000
+    assert eps(0) == 0.8 and alpha(0) == 0.8
+    assert eps(15_000) == pytest.approx(0.001) and alpha(15_000) == pytest.approx(0.4)
+    assert eps(14_000) > 0.001 and alpha(14_000) > 0.4
+    assert eps(29_999) == 0.001 and alpha(29_999) == 0.4
+
+
+def test_linear_reading_and_other_fraction():
+    c = QConfig(decay="linear", decay_fraction=1.0)
+    eps = c.epsilon_schedule()
+    assert isinstance(eps, LinearDecay) and eps.steps == 30_000
+    assert eps(15_000) == pytest.approx((0.8 + 0.001) / 2)
+
+
+def test_quick_preset_is_small():
+    q = QConfig.quick()
+    assert q.train_episodes * q.max_steps <= 300 * 500 and q.gamma == 0.99
+
+
+def test_make_learner_carries_shape_schedules_and_discretizer():
+    agent = QConfig.paper().make_learner(6, action_names=list("abcdef"))
+    assert agent.q.shape == (11, 11, 11, 11, 11, 6)
+    assert (agent.alpha, agent.epsilon, agent.gamma) == (0.8, 0.8, 0.99)
+    assert agent.epsilon_schedule == QConfig().epsilon_schedule()
+    assert agent.discretizer([0, 19.9, 20, 210, 500]) == (0, 0, 1, 10, 10)
+    assert agent.metadata["qconfig"]["train_episodes"] == 30_000
+
+
+def test_from_dict_round_trip_and_unknown_key():
+    c = QConfig(gamma=0.9, seed=3)
+    assert QConfig.from_dict(c.to_dict()) == c
+    with pytest.raises(QConfigError, match=r"unknown key\(s\) \['epsilon_min'\].*epsilon_end"):
+        QConfig.from_dict({"epsilon_min": 0.01})
+
+
+@pytest.mark.parametrize(
+    ("field", "value", "message"),
+    [
+        ("train_episodes", "30000", "train_episodes must be int"),
+        ("train_episodes", 0, "train_episodes must be >= 1"),
+        ("gamma", 1.5, r"gamma must be in \[0.0, 1.0\]"),
+        ("decay", "cosine", "decay must be"),
+        ("epsilon_end", 0.9, "must not exceed"),
+        ("alpha_end", 0.0, "exponential decay needs"),
+        ("buckets", True, "buckets must be int"),
+        ("radar_high", -1.0, "radar_high must be greater"),
+    ],
+)
+def test_bad_fields_are_named(field, value, message):
+    with pytest.raises(QConfigError, match=message):
+        QConfig(**{field: value})
+
+
+def test_table_lists_every_field():
+    table = QConfig().table()
+    assert "| epsilon_end | 0.001 |" in table and "| train_episodes | 30000 |" in table
+    assert len(table.splitlines()) == 2 + len(QConfig().to_dict())

@@ -1,0 +1,31 @@
+"""The gridworld example runs as a script (its real entry point) and finds the optimal walk."""
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from qlearn import QLearner
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def test_gridworld_example_learns_the_optimal_walk(tmp_path):
+    env = {**os.environ, "PYTHONPATH": str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", "")}
+    result = subprocess.run(
+        [sys.executable, str(ROOT / "examples" / "gridworld.py"), "--episodes", "300",
+         "--out", str(tmp_path / "run")],
+        cwd=tmp_path, env=env, capture_output=True, text=True, timeout=120,
+    )  # fmt: skip
+    assert result.returncode == 0, result.stderr
+    out = result.stdout
+    assert "greedy return: -13 (optimal: -13)" in out
+    assert "max |Q - Q*| over reachable states: 0.00e+00" in out
+    assert out.splitlines()[3] == "^ C C C C C C C C C C G"
+    files = sorted(p.name for p in (tmp_path / "run").iterdir())
+    assert files == ["agent.npz", "train.csv", "train.json", "train.png"]
+    agent = QLearner.load(tmp_path / "run" / "agent.npz")
+    assert agent.episodes_trained == 300 and agent.action_names == ["up", "right", "down", "left"]
+    assert np.isfinite(agent.q).all()

@@ -1,0 +1,85 @@
+"""History: block means (the study's training figure), summaries, CSV/JSON files and plots."""
+
+import csv
+import json
+
+import numpy as np
+import pytest
+
+from qlearn import History, QLearnError
+from qlearn.loop import EpisodeRecord
+
+
+def history_of(returns, infos=None):
+    h = History(meta={"mode": "train"})
+    for k, r in enumerate(returns):
+        info = infos[k] if infos else {}
+        h.append(EpisodeRecord(k, r, k + 1, k % 2 == 0, k % 2 == 1, 0.5, 0.8, info))
+    return h
+
+
+def test_window_means_are_means_of_consecutive_blocks():
+    ends, means = history_of([1, 2, 3, 4, 5, 6, 7]).window_means(3)
+    assert ends.tolist() == [3, 6, 7]
+    assert means.tolist() == [2.0, 5.0, 7.0]
+    ends, means = history_of(list(range(200))).window_means(100)
+    assert ends.tolist() == [100, 200] and means.tolist() == [49.5, 149.5]
+    with pytest.raises(QLearnError):
+        history_of([1]).window_means(0)
+
+
+def test_summary():
+    s = history_of([1.0, 3.0]).summary()
+    assert s == {
+        "episodes": 2,
+        "mean_return": 2.0,
+        "std_return": 1.0,
+        "min_return": 1.0,
+        "max_return": 3.0,
+        "mean_length": 1.5,
+    }
+
+
+def test_csv_has_one_row_per_episode_with_scalar_info_fields(tmp_path):
+    infos = [{"laps": np.int64(2), "pos": np.array([1.0, 2.0])}, {"laps": 3, "crashed": True}]
+    path = history_of([1.5, -2.0], infos).to_csv(tmp_path / "h.csv")
+    rows = list(csv.DictReader(path.open()))
+    assert [r["returns"] for r in rows] == ["1.5", "-2.0"]
+    assert [r["laps"] for r in rows] == ["2", "3"]
+    assert rows[1]["crashed"] == "True" and rows[0]["crashed"] == ""
+    assert "pos" not in rows[0]  # arrays go to JSON only
+    assert list(rows[0])[:7] == [
+        "episode", "returns", "lengths", "terminated", "truncated", "epsilons", "alphas",
+    ]  # fmt: skip
+
+
+def test_json_round_trip_keeps_columns_infos_and_meta(tmp_path):
+    infos = [{"laps": np.int64(2), "pos": np.array([1.0, 2.0])}, {"laps": 3, "x": float("nan")}]
+    h = history_of([1.5, -2.0], infos)
+    h.to_json(tmp_path / "h.json")
+    back = History.from_json(tmp_path / "h.json")
+    assert back.returns == [1.5, -2.0] and back.lengths == [1, 2]
+    assert back.terminated == [True, False] and back.meta == {"mode": "train"}
+    assert back.infos == [{"laps": 2, "pos": [1.0, 2.0]}, {"laps": 3, "x": None}]
+    json.loads((tmp_path / "h.json").read_text())  # strict JSON: NaN was written as null
+
+
+def test_from_json_rejects_broken_files(tmp_path):
+    (tmp_path / "bad.json").write_text("{")
+    with pytest.raises(QLearnError, match="bad.json: not a History"):
+        History.from_json(tmp_path / "bad.json")
+    h = history_of([1.0, 2.0])
+    h.to_json(tmp_path / "h.json")
+    data = json.loads((tmp_path / "h.json").read_text())
+    data["lengths"] = [1]
+    (tmp_path / "h.json").write_text(json.dumps(data))
+    with pytest.raises(QLearnError, match="different lengths"):
+        History.from_json(tmp_path / "h.json")
+
+
+def test_plots_write_png_files(tmp_path):
+    h = history_of(list(np.sin(np.arange(250) / 20)))
+    for path in (h.plot_training(tmp_path / "train.png"), h.plot_inference(tmp_path / "i.png")):
+        assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+        assert path.stat().st_size > 5000
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["i.png", "train.png"]

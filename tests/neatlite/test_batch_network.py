@@ -8,7 +8,11 @@ from phenotype_helpers import HandGenome, make_config, make_genome
 
 from neatlite.activations import ACTIVATIONS
 from neatlite.aggregations import AGGREGATIONS
+from neatlite.config import Config, GenomeSection
 from neatlite.genes import HIDDEN, OUTPUT, ConnectionGene, NodeGene
+from neatlite.genome import Genome
+from neatlite.innovation import InnovationTracker
+from neatlite.mutation import mutate
 from neatlite.nn import BatchNetwork, FeedForwardNetwork, NetworkInputError
 
 finite = st.floats(-2.0, 2.0, allow_nan=False)
@@ -131,3 +135,43 @@ def test_non_finite_inputs_are_a_clear_error(bad):
     batch = BatchNetwork.create([make_genome(1), make_genome(1)], make_config(2, 1))
     with pytest.raises(NetworkInputError, match="input 0 of genome row 1 is"):
         batch.activate([[0.0, 0.0], [bad, 0.0]])
+
+
+# --- the same property on genomes evolved by neatlite's own mutation operators -----------------
+
+MIXED = GenomeSection(
+    num_inputs=4,
+    num_outputs=3,
+    initial_connection="partial_direct 0.6",
+    activation_default="random",
+    activation_options=("tanh", "sigmoid", "relu", "identity", "clamped", "sin", "gauss", "abs"),
+    activation_mutate_rate=0.3,
+    aggregation_default="sum",
+    aggregation_options=("sum", "product", "max", "min", "mean"),
+    aggregation_mutate_rate=0.2,
+    response_mutate_rate=0.3,
+    response_mutate_power=0.5,
+    enabled_mutate_rate=0.2,
+    node_add_prob=0.5,
+    node_delete_prob=0.1,
+    conn_add_prob=0.6,
+    conn_delete_prob=0.2,
+)
+MIXED_CONFIG = Config(genome=MIXED)
+
+
+@settings(max_examples=40, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), rounds=st.integers(0, 25))
+def test_batch_equals_one_network_per_genome_on_mutated_genomes(seed, rounds):
+    rng = np.random.default_rng(seed)
+    tracker = InnovationTracker(0, MIXED.num_outputs)
+    genomes = [Genome.create(key, MIXED, rng, tracker) for key in range(8)]
+    for _ in range(rounds):
+        tracker.start_generation()
+        for genome in genomes:
+            mutate(genome, MIXED, rng, tracker)
+    inputs = rng.uniform(-2.0, 2.0, size=(len(genomes), MIXED.num_inputs))
+    got = BatchNetwork.create(genomes, MIXED_CONFIG).activate(inputs)
+    expected = one_by_one(genomes, MIXED_CONFIG, inputs)
+    np.testing.assert_allclose(got, expected, rtol=1e-9, atol=1e-9)
+    assert np.isfinite(got).all()

@@ -25,6 +25,7 @@ from sim.actions import STUDY_ACTIONS, Action
 from sim.car import CarParams, Kinematics
 from sim.env import as_track, check_seed, check_start_pose, resolve_reward
 from sim.errors import ActionError
+from sim.footprint import build_crash_table
 from sim.progress import crosses_segment_batch
 from sim.radar import RadarTable
 from sim.spaces import Box, Discrete
@@ -69,7 +70,8 @@ class BatchRace:
         self.params = params or CarParams()
         self.max_steps = max_steps
         self.reward_fn = resolve_reward(reward)
-        check_start_pose(self.track, self.params, Kinematics.of(self.params))
+        self.crash_table = build_crash_table(self.track.wall, Kinematics.of(self.params))
+        check_start_pose(self.track, self.params, self.crash_table)
         self.radar = radar_table or RadarTable.for_track(
             self.track.wall, self.params.turn_step, self.params.radar_range
         )
@@ -87,14 +89,12 @@ class BatchRace:
         self._accel = np.array([a.accel * self.params.speed_step for a in self.actions])
         self._dx = np.array([d[0] for d in kin.dirs])
         self._dy = np.array([d[1] for d in kin.dirs])
-        self._corner_dx = np.array([[o[0] for o in offs] for offs in kin.corner_offsets])
-        self._corner_dy = np.array([[o[1] for o in offs] for offs in kin.corner_offsets])
         self._radar_dirs = np.array(kin.radar_dirs, dtype=np.int64)
         cps = self.track.checkpoints
         self._cp_x = np.array([c.x for c in cps])
         self._cp_y = np.array([c.y for c in cps])
         self._cp_r2 = np.array([c.radius * c.radius for c in cps])
-        self._wall_flat = self.track.wall.reshape(-1)
+        self._crash_flat = self.crash_table.reshape(-1)
         self._w, self._h = self.track.width, self.track.height
         self._plane = self._w * self._h
 
@@ -125,9 +125,9 @@ class BatchRace:
         self.checkpoints = np.zeros(n, dtype=np.int64)
         self.laps = np.zeros(n, dtype=np.int64)
         self.steps = np.zeros(n, dtype=np.int64)
-        cx, cy = self.px + half, self.py + half
-        self.alive = ~self._crashed(cx, cy)
-        self.radars = self._read_radars(cx, cy)
+        pixel = self._pixel(self.px + half, self.py + half)
+        self.alive = ~self._crash_flat[self.heading * self._plane + pixel]
+        self.radars = self._read_radars(pixel)
         return self.radars.copy(), self._info()
 
     def step(self, actions):
@@ -150,8 +150,9 @@ class BatchRace:
         self.distance = np.where(alive, self.distance + self.speed, self.distance)
         self.steps += alive
         cx, cy = self.px + half, self.py + half
-        crashed = alive & self._crashed(cx, cy)
-        self.radars = self._read_radars(cx, cy)
+        pixel = self._pixel(cx, cy)
+        crashed = alive & self._crash_flat[self.heading * self._plane + pixel]
+        self.radars = self._read_radars(pixel)
         driving = alive & ~crashed
         gained_cp, gained_lap = self._progress(before_x, before_y, cx, cy, driving)
         reward = self.reward_fn(gained_cp, gained_lap, crashed, self.distance) * alive
@@ -161,17 +162,12 @@ class BatchRace:
         return self.radars.copy(), reward.astype(np.float64), terminated, truncated, self._info()
 
     # -- the mechanics, for all cars at once ------------------------------------------------
-    def _crashed(self, cx: np.ndarray, cy: np.ndarray) -> np.ndarray:
-        """Any corner on a wall pixel or off the map."""
-        xs = np.floor(cx[:, None] + self._corner_dx[self.heading]).astype(np.int64)
-        ys = np.floor(cy[:, None] + self._corner_dy[self.heading]).astype(np.int64)
-        off = (xs < 0) | (ys < 0) | (xs >= self._w) | (ys >= self._h)
-        idx = np.where(off, 0, ys * self._w + xs)
-        return np.any(off | self._wall_flat[idx], axis=1)
+    def _pixel(self, cx: np.ndarray, cy: np.ndarray) -> np.ndarray:
+        """Flat index ``y * width + x`` of the pixel holding each car's centre."""
+        return np.floor(cy).astype(np.int64) * self._w + np.floor(cx).astype(np.int64)
 
-    def _read_radars(self, cx: np.ndarray, cy: np.ndarray) -> np.ndarray:
-        base = np.floor(cy).astype(np.int64) * self._w + np.floor(cx).astype(np.int64)
-        idx = self._radar_dirs[self.heading] * self._plane + base[:, None]
+    def _read_radars(self, pixel: np.ndarray) -> np.ndarray:
+        idx = self._radar_dirs[self.heading] * self._plane + pixel[:, None]
         return self.radar.flat[idx].astype(np.float32)
 
     def _progress(self, bx, by, cx, cy, driving):
@@ -182,8 +178,10 @@ class BatchRace:
         inside = driving & (self.next_checkpoint < n_cp) & (dx * dx + dy * dy <= self._cp_r2[k])
         self.next_checkpoint += inside
         self.checkpoints += inside
-        p, q = self.track.finish_line
         at_finish = driving & (self.next_checkpoint == n_cp)
+        if not at_finish.any():  # the common case: nobody is on the last stretch
+            return inside.astype(np.int64), np.zeros(self.n_cars, dtype=np.int64)
+        p, q = self.track.finish_line
         lap = at_finish & crosses_segment_batch(bx, by, cx, cy, p, q)
         self.laps += lap
         self.next_checkpoint = np.where(lap, 0, self.next_checkpoint)

@@ -7,6 +7,7 @@ cars; tests hold the two to the same trajectories, bit for bit.
 
 from __future__ import annotations
 
+import math
 import numbers
 from collections.abc import Callable, Sequence
 from typing import Any
@@ -14,8 +15,9 @@ from typing import Any
 import numpy as np
 
 from sim.actions import STUDY_ACTIONS, Action, check_action
-from sim.car import Car, CarParams, Kinematics, apply_action, corners, move
+from sim.car import Car, CarParams, Kinematics, apply_action, move
 from sim.errors import TrackError
+from sim.footprint import build_crash_table
 from sim.progress import crosses_segment, in_checkpoint
 from sim.radar import RadarTable
 from sim.rewards import REWARDS
@@ -47,11 +49,11 @@ def as_track(track: Track | str) -> Track:
     return track if isinstance(track, Track) else load_track(track)
 
 
-def check_start_pose(track: Track, params: CarParams, kin: Kinematics) -> None:
+def check_start_pose(track: Track, params: CarParams, crash_table: np.ndarray) -> None:
     """A start pose must leave the whole car on the road: none of its corners on a wall."""
     s = track.start
-    car = Car.at(s.x, s.y, s.angle, params)
-    if any(track.is_wall(x, y) for x, y in corners(car, kin, params.turn_step)):
+    k = (s.angle % 360) // params.turn_step
+    if crash_table[k, math.floor(s.y), math.floor(s.x)]:
         where = track.json_path or track.image_path
         raise TrackError(
             f"{where}: at the start pose ({s.x}, {s.y}, {s.angle}) a corner of the "
@@ -132,7 +134,8 @@ class RaceEnv:
         self.actions = tuple(actions)
         self.params = params or CarParams()
         self.kinematics = Kinematics.of(self.params)
-        check_start_pose(self.track, self.params, self.kinematics)
+        self.crash_table = build_crash_table(self.track.wall, self.kinematics)
+        check_start_pose(self.track, self.params, self.crash_table)
         self.max_steps = max_steps
         self.reward_fn = resolve_reward(reward)
         self.render_mode = render_mode
@@ -222,11 +225,10 @@ class RaceEnv:
 
     # -- the mechanics -----------------------------------------------------------------------
     def is_crashed(self) -> bool:
-        """A crash: any corner of the car on a wall pixel or off the map."""
-        is_wall = self.track.is_wall
-        return any(
-            is_wall(x, y) for x, y in corners(self.car, self.kinematics, self.params.turn_step)
-        )
+        """A crash: any corner of the car on a wall pixel or off the map (``sim.footprint``)."""
+        cx, cy = self.car.center
+        k = self.car.angle // self.params.turn_step
+        return bool(self.crash_table[k, math.floor(cy), math.floor(cx)])
 
     def read_radars(self) -> None:
         cx, cy = self.car.center

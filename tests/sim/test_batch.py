@@ -1,8 +1,8 @@
 import numpy as np
 import pytest
-from sim_policies import follow_walls
 
 import sim
+from sim.drivers import follow_walls
 
 
 def noisy_policy(rng, noise):

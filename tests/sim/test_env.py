@@ -1,9 +1,9 @@
 import numpy as np
 import pytest
-from sim_policies import follow_walls
 
 import sim
 from sim.actions import THREE_ACTIONS
+from sim.drivers import follow_walls
 from sim.rewards import study_reward, tutorial_copy_reward
 
 

@@ -1,4 +1,10 @@
-"""Simple hand-written drivers used by simulator tests (no learning involved)."""
+"""A hand-written driver: no learning, just a rule on the radars.
+
+It gives the simulator a demo (``python -m sim``), its benchmarks cars that stay on the road,
+and the study a baseline any learned agent should beat.
+"""
+
+from __future__ import annotations
 
 import numpy as np
 
@@ -6,7 +12,9 @@ import numpy as np
 def follow_walls(obs: np.ndarray) -> np.ndarray:
     """Steer toward the side with more room; slow down when the road ahead is short.
 
-    Works on one observation (5,) or a batch (n, 5); returns action indices.
+    Actions are those of ``sim.actions.STUDY_ACTIONS`` (0 speed up, 1 left, 2 right, 3 slow
+    down). Works on one observation of shape (5,) or a batch (n, 5); returns an int64 array
+    of shape (n,).
     """
     obs = np.atleast_2d(obs)
     right, front_right, front, front_left, left = obs.T

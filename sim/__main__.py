@@ -1,0 +1,58 @@
+"""``python -m sim``: a headless drive on a bundled map that writes a PNG (and optionally a GIF).
+
+The hand-written wall follower (``sim.drivers.follow_walls``) drives; the picture shows the track,
+the car's path, its final radars, the checkpoints and the finish line.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+import sim
+from sim.drivers import follow_walls
+from sim.render import save_gif, save_png
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m sim", description=__doc__)
+    parser.add_argument("--map", default=None, help="bundled map name or track .json path")
+    parser.add_argument("--steps", type=int, default=2000, help="maximum steps (default 2000)")
+    parser.add_argument("--out", type=Path, default=Path("drive.png"), help="PNG to write")
+    parser.add_argument("--gif", type=Path, default=None, help="also write an animated GIF")
+    parser.add_argument("--list", action="store_true", help="list the bundled maps and exit")
+    args = parser.parse_args(argv)
+    if args.list:
+        for name in sim.list_tracks():
+            print(name)
+        return 0
+    try:
+        track = sim.load_track(args.map or sim.list_tracks()[0])
+    except sim.TrackError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    env = sim.RaceEnv(track, max_steps=args.steps, render_mode="rgb_array")
+    obs, info = env.reset(seed=0)
+    frames = [env.render()] if args.gif else []
+    total = 0.0
+    terminated = truncated = False
+    while not (terminated or truncated):
+        obs, reward, terminated, truncated, info = env.step(int(follow_walls(obs)[0]))
+        total += reward
+        if args.gif and info["steps"] % 10 == 0:
+            frames.append(env.render())
+    save_png(env.render(), args.out)
+    if args.gif:
+        save_gif(frames, args.gif)
+    ending = "crashed" if terminated else "time limit"
+    print(
+        f"{track.name}: {info['steps']} steps ({ending}), distance {info['distance']:.0f} px, "
+        f"checkpoints {info['checkpoints']}, laps {info['laps']}, return {total:.1f}"
+    )
+    print(f"wrote {args.out}" + (f" and {args.gif}" if args.gif else ""))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -52,8 +52,10 @@ def draw_chequer(surface, finish: np.ndarray, heading: np.ndarray, width: float)
     for row in (-1, 0):
         for col in range(count):
             a, b = -(width - 2) / 2 + col * size, row * size
-            corners = [finish + normal * u + heading * v for u, v in
-                       ((a, b), (a + size, b), (a + size, b + size), (a, b + size))]
+            corners = [
+                finish + normal * u + heading * v
+                for u, v in ((a, b), (a + size, b), (a + size, b + size), (a, b + size))
+            ]
             colour = CHEQUER_DARK if (row + col) % 2 == 0 else CHEQUER_LIGHT
             pygame.draw.polygon(surface, colour, [tuple(map(float, c)) for c in corners])
 
@@ -95,6 +97,14 @@ def wall_mask(surface) -> np.ndarray:
     return np.ascontiguousarray(np.all(rgb == np.asarray(WALL), axis=2).T)
 
 
+def _publish(tmp: str, path: Path) -> None:
+    """Give the temporary file ordinary permissions (mkstemp makes it private), then rename."""
+    umask = os.umask(0)
+    os.umask(umask)
+    os.chmod(tmp, 0o666 & ~umask)
+    os.replace(tmp, path)
+
+
 def save_png_atomic(surface, path: str | Path) -> Path:
     """Write a Surface as PNG through a temporary file in the same folder, then os.replace."""
     path = Path(path)
@@ -102,7 +112,7 @@ def save_png_atomic(surface, path: str | Path) -> Path:
     os.close(fd)
     try:
         _pygame().image.save(surface, tmp)
-        os.replace(tmp, path)
+        _publish(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
@@ -116,7 +126,7 @@ def write_text_atomic(text: str, path: str | Path) -> Path:
     try:
         with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as handle:
             handle.write(text)
-        os.replace(tmp, path)
+        _publish(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
@@ -132,8 +142,11 @@ def aspect_lines(aspects: dict) -> list[str]:
     ]
 
 
-def draw_preview(entries: Sequence[tuple[str, object, dict]], columns: int = 3,
-                 thumb: tuple[int, int] = (480, 270)):
+def draw_preview(
+    entries: Sequence[tuple[str, object, dict]],
+    columns: int = 3,
+    thumb: tuple[int, int] = (480, 270),
+):
     """A grid of track thumbnails, each captioned with its name and measured aspects.
 
     Args:

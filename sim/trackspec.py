@@ -8,7 +8,8 @@ study's five map aspects:
   image; random polygons are scaled to fill ``image_size``);
 * straight sections: what is left of each polygon edge once its corners are rounded
   (``corner_radius`` small against the edges gives long straights);
-* turn sections: one turn per corner (``n_points``, ``angle_jitter``, ``radial_jitter``);
+* turn sections: one turn per corner (``n_points``, ``angle_jitter``, ``radial_jitter``,
+  ``wave``);
 * turn sharpness: ``corner_radius`` (the largest arc radius, in px) and the corner angles;
 * track width: ``width`` (road width in px), with ``wall_thickness`` px of wall on each side.
 
@@ -46,6 +47,8 @@ class TrackSpec:
         n_points: corners of a random polygon (>= 3).
         radial_jitter: random corner distance from the centre varies by this fraction (0..0.9).
         angle_jitter: random corner bearings vary by this fraction of their even spacing (0..0.9).
+        wave: every second random corner sits this fraction closer to the centre (0..0.9):
+            corners alternating in and out make the track twist from one bend into the next.
         corner_radius: the largest arc radius a corner is rounded with (one value, or one per
             corner); a corner whose neighbours are too close gets the largest radius that fits.
         width: road width.
@@ -66,6 +69,7 @@ class TrackSpec:
     n_points: int = 8
     radial_jitter: float = 0.25
     angle_jitter: float = 0.3
+    wave: float = 0.0
     corner_radius: float | tuple[float, ...] = 200.0
     width: float = 140.0
     wall_thickness: float = 40.0
@@ -132,6 +136,7 @@ def validate_spec(spec: TrackSpec) -> None:
         raise _fail("n_points", f"must be an integer >= 3, got {spec.n_points!r}")
     _check_number(spec, "radial_jitter", 0.0, 0.9)
     _check_number(spec, "angle_jitter", 0.0, 0.9)
+    _check_number(spec, "wave", 0.0, 0.9)
     radii = spec.corner_radius if isinstance(spec.corner_radius, tuple) else (spec.corner_radius,)
     if not all(_is_number(r) and r > 0 for r in radii) or (
         isinstance(spec.corner_radius, tuple) and len(radii) != spec.n_corners

@@ -72,18 +72,25 @@ class Discretizer:
             ObservationError: ``x`` has the wrong length, or holds NaN or a non-number.
         """
         values = x.tolist() if isinstance(x, np.ndarray) else x
+        out = []
         try:
-            if len(values) != len(self._plan):
-                raise ObservationError(
-                    f"observation has {len(values)} values, the Discretizer expects "
-                    f"{len(self._plan)}"
-                )
-            pairs = zip(values, self._plan, strict=True)
-            return tuple(_bucket(v, lo, s, top) for v, (lo, s, top) in pairs)
+            for v, (lo, scale, top) in zip(values, self._plan, strict=True):
+                z = (v - lo) * scale
+                # z < 1 also catches -inf and values just below low (int() truncates toward 0)
+                out.append(0 if z < 1.0 else top if z >= top else int(z))
+        except ValueError as exc:  # int(NaN) or a length mismatch (zip strict)
+            raise ObservationError(self._why(values)) from exc
         except TypeError as exc:
             raise ObservationError(
                 f"observation {x!r} is not a sequence of {len(self._plan)} numbers"
             ) from exc
+        return tuple(out)
+
+    def _why(self, values) -> str:
+        n = len(self._plan)
+        if len(values) != n:
+            return f"observation has {len(values)} values, the Discretizer expects {n}"
+        return f"observation {list(values)} holds NaN; a state needs finite readings"
 
     def transform(self, xs: np.ndarray) -> np.ndarray:
         """Bucket indices of a batch ``xs`` of shape (N, dims), as an int array (N, dims).
@@ -112,18 +119,6 @@ class Discretizer:
 
     def __eq__(self, other: object) -> bool:
         return isinstance(other, Discretizer) and self.to_dict() == other.to_dict()
-
-
-def _bucket(v: float, lo: float, scale: float, top: int) -> int:
-    """Index of the bucket holding ``v``, clipped to ``0..top``."""
-    if v != v:
-        raise ObservationError("observation holds NaN; a state needs finite readings")
-    z = (v - lo) * scale
-    if z < 1.0:  # also catches -inf and values just below low (int() truncates toward zero)
-        return 0
-    if z >= top:  # also catches +inf
-        return top
-    return int(z)
 
 
 def _broadcast(low, high, buckets, dims):

@@ -138,12 +138,28 @@ class QLearner:
             StateError: ``state`` is not a valid index tuple (or int for a 1-D table).
         """
         try:
-            return self._offsets[state]
-        except (KeyError, TypeError):
-            return self._new_offset(state)
+            offset = self._offsets.get(state)
+        except TypeError:  # unhashable: a list or an array
+            return self._checked_offset(state)
+        return self._new_offset(state) if offset is None else offset
 
     def _new_offset(self, state: Any) -> int:
-        """Validates a state not seen before, computes its offset and caches it."""
+        """Offset of a state not seen before, cached; plain-int tuples take a quick check."""
+        if type(state) is tuple and len(state) == len(self.state_shape):
+            offset = 0
+            for i, n, stride in zip(state, self.state_shape, self._strides, strict=True):
+                if type(i) is not int or not 0 <= i < n:
+                    break
+                offset += i * stride
+            else:
+                self._offsets[state] = offset
+                return offset
+        offset = self._checked_offset(state)
+        self._offsets[state] = offset
+        return offset
+
+    def _checked_offset(self, state: Any) -> int:
+        """Offset of any state form (int, tuple, list, integer array), with named errors."""
         key = state
         if isinstance(state, np.ndarray):
             state = tuple(state.tolist())
@@ -164,8 +180,6 @@ class QLearner:
             if not 0 <= i < n:
                 raise StateError(f"state {key!r}: component {j} = {i} is outside 0..{n - 1}")
             offset += int(i) * stride
-        if not isinstance(key, (np.ndarray, list)):
-            self._offsets[key] = offset
         return offset
 
     def _action(self, action: int) -> int:

@@ -120,7 +120,7 @@ class BatchNetwork:
             for g, plan in enumerate(plans)
             for n, node in enumerate(plan.nodes)
         ]
-        entries.sort(key=lambda e: e[:4])
+        entries.sort()  # (layer, activation, genome, position) never ties, so nodes never compare
         order = [(g, node) for _, _, g, _, node in entries]
         for offset, (g, node) in enumerate(order):
             slot_of[g, node.key] = self._input_size + offset

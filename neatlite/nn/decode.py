@@ -58,49 +58,39 @@ class NetworkPlan:
         return self.nodes[-1].layer + 1 if self.nodes else 0
 
 
-def _node_eval(genome, key: int, layer: int, links: list[tuple[int, float]]) -> NodeEval:
-    gene = genome.nodes.get(key)
+def _bad_node(genome, key: int, gene) -> NetworkStructureError:
+    """The error for a required node that is missing or names an unknown function."""
     if gene is None:
-        raise NetworkStructureError(
+        return NetworkStructureError(
             f"genome {getattr(genome, 'key', '?')}: node {key} is connected toward an output "
             "but has no node gene; every non-input node needs an entry in genome.nodes"
         )
     if gene.activation not in ACTIVATIONS:
-        raise NetworkStructureError(
+        return NetworkStructureError(
             f"node {key}: unknown activation {gene.activation!r}; "
             f"known: {', '.join(sorted(ACTIVATIONS))}"
         )
-    if gene.aggregation not in AGGREGATIONS:
-        raise NetworkStructureError(
-            f"node {key}: unknown aggregation {gene.aggregation!r}; "
-            f"known: {', '.join(sorted(AGGREGATIONS))}"
-        )
-    links.sort()
-    sources, weights = zip(*links, strict=True) if links else ((), ())
-    return NodeEval(
-        key, layer, gene.activation, gene.aggregation, gene.bias, gene.response, sources, weights
+    return NetworkStructureError(
+        f"node {key}: unknown aggregation {gene.aggregation!r}; "
+        f"known: {', '.join(sorted(AGGREGATIONS))}"
     )
 
 
-def _check_finite(genome, nodes: tuple[NodeEval, ...]) -> None:
-    """Raise NetworkStructureError naming the first non-finite bias, response or weight."""
-    # One sum is the fast check; a finite sum means every term is finite.
-    total = sum(node.bias + node.response + sum(node.weights) for node in nodes)
-    if math.isfinite(total):
-        return
+def _non_finite(genome, nodes: list[NodeEval]) -> NetworkStructureError | None:
+    """The error naming the first non-finite bias, response or weight, if there is one."""
     for node in nodes:
-        parameters = [("bias", node.bias), ("response", node.response)]
-        parameters += [
-            (f"connection {(s, node.key)} weight", w)
-            for s, w in zip(node.sources, node.weights, strict=True)
+        named = [(f"node {node.key} bias", node.bias), (f"node {node.key} response", node.response)]
+        named += [
+            (f"connection {(source, node.key)} weight", weight)
+            for source, weight in zip(node.sources, node.weights, strict=True)
         ]
-        for name, value in parameters:
+        for name, value in named:
             if not math.isfinite(value):
-                where = name if name.startswith("connection") else f"node {node.key} {name}"
-                raise NetworkStructureError(
-                    f"genome {getattr(genome, 'key', '?')}: {where} is {value}; "
+                return NetworkStructureError(
+                    f"genome {getattr(genome, 'key', '?')}: {name} is {value}; "
                     "network parameters must be finite"
                 )
+    return None
 
 
 def decode_genome(genome, input_keys, output_keys) -> NetworkPlan:
@@ -129,16 +119,34 @@ def decode_genome(genome, input_keys, output_keys) -> NetworkPlan:
     output_keys = tuple(output_keys)
     enabled = [(cg.key, cg.weight) for cg in genome.connections.values() if cg.enabled]
     layers = feed_forward_layers(input_keys, output_keys, [key for key, _ in enabled])
-    layer_of = {key: index for index, layer in enumerate(layers) for key in layer}
-    inputs = set(input_keys)
-    links_to: dict[int, list[tuple[int, float]]] = {key: [] for key in layer_of}
+    links_to: dict[int, list[tuple[int, float]]] = {key: [] for layer in layers for key in layer}
     for (source, target), weight in enabled:
-        if target in layer_of and (source in inputs or source in layer_of):
+        if target in links_to:  # then the source is an input or required as well
             links_to[target].append((source, weight))
-    nodes = tuple(
-        _node_eval(genome, key, index, links_to[key])
-        for index, layer in enumerate(layers)
-        for key in layer
-    )
-    _check_finite(genome, nodes)
-    return NetworkPlan(input_keys, output_keys, nodes)
+    nodes = []
+    total = 0.0  # a finite sum means every parameter is finite: one cheap check
+    for index, layer in enumerate(layers):
+        for key in layer:
+            gene = genome.nodes.get(key)
+            if gene is None or gene.activation not in ACTIVATIONS:
+                raise _bad_node(genome, key, gene)
+            if gene.aggregation not in AGGREGATIONS:
+                raise _bad_node(genome, key, gene)
+            links = sorted(links_to[key])
+            sources, weights = zip(*links, strict=True) if links else ((), ())
+            total += gene.bias + gene.response + sum(weights)
+            nodes.append(
+                NodeEval(
+                    key,
+                    index,
+                    gene.activation,
+                    gene.aggregation,
+                    gene.bias,
+                    gene.response,
+                    sources,
+                    weights,
+                )
+            )
+    if not math.isfinite(total) and (error := _non_finite(genome, nodes)):
+        raise error
+    return NetworkPlan(input_keys, output_keys, tuple(nodes))

@@ -92,7 +92,7 @@ class Population:
         self.species = SpeciesSet(config.species_set)
         self.generation = 0
         self.best_genome: Genome | None = None
-        self.species.speciate(self.population, self.generation, gc, self.rng)
+        self.species.speciate(self.population, self.generation, gc)
 
     def _adopt(self, state: PopulationState) -> None:
         self.seed = None
@@ -196,6 +196,6 @@ class Population:
                 self.config.neat.pop_size, self.rng, self.innovation_tracker
             )
         self.reporters.post_reproduction(self.config, self.population, self.species)
-        self.species.speciate(self.population, self.generation, self.config.genome, self.rng)
+        self.species.speciate(self.population, self.generation, self.config.genome)
         self.generation += 1
         self.reporters.end_generation(self.config, self.population, self.species)

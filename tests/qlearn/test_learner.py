@@ -171,3 +171,23 @@ def test_bad_hyperparameters_and_table_assignment():
         agent.q = np.zeros((4, 2))
     agent.q = np.ones((3, 2))
     assert agent.values(1).tolist() == [1.0, 1.0]
+
+
+def test_step_update_matches_unfused_calls_when_states_repeat_often():
+    # Two states only, so s' == s happens on about half of the steps (the fused path's patch).
+    def fresh():
+        return QLearner(2, 3, alpha=0.7, gamma=0.9, epsilon=0.2, seed=11)
+
+    rng = np.random.default_rng(0)
+    states = rng.integers(0, 2, size=2000).tolist()
+    rewards = rng.integers(-2, 3, size=2000).astype(float).tolist()
+    a, b = fresh(), fresh()
+    act_a = act_b = a.act(states[0])
+    assert b.act(states[0]) == act_a
+    for k in range(len(states) - 1):
+        s, r, s2 = states[k], rewards[k], states[k + 1]
+        a.update(s, act_a, r, s2, False)
+        act_a = a.act(s2)
+        act_b = b.step_update(s, act_b, r, s2, False)
+        assert act_a == act_b, k
+    assert np.array_equal(a.q, b.q)

@@ -13,7 +13,7 @@ from sim.trackspec import TrackSpec
 
 MAP1_LOOP = TrackSpec(
     name="map1_loop",
-    description="The study's map 1: a simple loop, long straights and four wide corners.",
+    description="The study's map 1: a simple loop of long straights and wide turns.",
     points=((330, 920), (1560, 920), (1760, 640), (1640, 200), (720, 160), (180, 420)),
     corner_radius=240,
     start_edge=0,

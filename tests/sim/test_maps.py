@@ -1,6 +1,7 @@
 """Every bundled map is drivable: start, checkpoints and finish on one enclosed road, thick walls,
 and the committed files are what the generator makes from the bundled specs."""
 
+import json
 import math
 from collections import deque
 from functools import cache
@@ -165,3 +166,35 @@ def test_the_checks_catch_a_thin_wall_and_a_gap():
     wall[0:80, 200:202] = False  # a 2 px gap through the top wall to the border
     cells = flood(~wall.reshape(50, CELL, 100, CELL).all(axis=(1, 3)), (100 // CELL, 100 // CELL))
     assert cells[0].any()
+
+
+def _readme():
+    from maps import MAPS_DIR
+
+    return (MAPS_DIR / "README.md").read_text(encoding="utf-8")
+
+
+def test_readme_example_json_is_a_valid_track_file(tmp_path):
+    from sim.track import parse_track_spec
+
+    text = _readme()
+    example = json.loads(text.split("```json\n", 1)[1].split("```", 1)[0])
+    spec = parse_track_spec(example, tmp_path / "my_track.json")
+    assert spec["start"].angle == 0 and len(spec["checkpoints"]) == 6
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_readme_table_shows_the_measured_aspects(name):
+    row = next(line for line in _readme().splitlines() if line.startswith(f"| `{name}`"))
+    cells = [c.strip() for c in row.strip("|").split("|")]
+    track = sim.load_track(name)
+    a = track.aspects
+    expected = [
+        f"{a['total_distance']:.0f}",
+        str(a["straight_sections"]),
+        str(a["turn_sections"]),
+        str(a["turn_sharpness"]),
+        f"{a['track_width']:.0f}",
+        str(len(track.checkpoints)),
+    ]
+    assert cells[2:] == expected

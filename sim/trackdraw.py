@@ -79,6 +79,8 @@ def draw_track(
         finish: the finish point on the centre line.
         heading: unit driving direction at the finish point.
         checkpoint_marks: segments (a, b) painted thinly across the road at checkpoints.
+
+    Implements: the study, "Simulator" (a track image whose white border is the wall).
     """
     pygame = _pygame()
     surface = pygame.Surface(size)

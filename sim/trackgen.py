@@ -126,7 +126,7 @@ def generate_track(spec: TrackSpec) -> GeneratedTrack:
     """
     points, start = control_polygon(spec)
     angle = start_heading(points, start)
-    centre, _ = centre_line(points, corner_radii(points, start, spec), start)
+    centre = centre_line(points, corner_radii(points, start, spec), start)
     check_clearance(centre, spec)
     plan = layout(centre, angle, spec)
     heading = np.array([math.cos(math.radians(angle)), -math.sin(math.radians(angle))])

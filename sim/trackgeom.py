@@ -35,6 +35,8 @@ def random_polygon(spec: TrackSpec, rng: np.random.Generator | None = None) -> n
     Corner k sits at bearing 2 pi k / n (jittered by ``angle_jitter`` of the spacing) and
     distance 1 from the origin (jittered by ``radial_jitter``; odd corners times 1 - ``wave``).
     The draws come from ``rng``, by default ``numpy.random.default_rng(spec.seed)``.
+
+    Implements: random closed tracks as star-shaped polygons (each corner a turn).
     """
     rng = rng if rng is not None else np.random.default_rng(spec.seed)
     n = spec.n_points
@@ -82,6 +84,8 @@ def control_polygon(spec: TrackSpec) -> tuple[np.ndarray, int]:
 
     A random polygon is turned so that its start edge (the longest, unless ``start_edge`` says
     otherwise) points east or west, then stretched to fill the image.
+
+    Implements: the start on a straight whose heading is a multiple of the 15-degree turn step.
     """
     points = np.asarray(spec.points, dtype=float) if spec.points else random_polygon(spec)
     lengths = np.linalg.norm(edge_vectors(points), axis=1)
@@ -103,7 +107,7 @@ def fit_curve(points: np.ndarray, start: int, spec: TrackSpec, rounds: int = 6) 
     """
     room = np.asarray(spec.image_size, dtype=float) - 2 * border(spec) - 8.0
     for _ in range(rounds):
-        curve, _ = centre_line(points, corner_radii(points, start, spec), start)
+        curve = centre_line(points, corner_radii(points, start, spec), start)
         low = curve.min(axis=0)
         scale = room / np.ptp(curve, axis=0)
         points = (points - low) * scale + border(spec) + 4.0
@@ -124,6 +128,9 @@ def corner_radii(points: np.ndarray, start: int, spec: TrackSpec) -> np.ndarray:
     Corner i's arc starts ``r_i * tan(|turn_i| / 2)`` before it (its tangent length). Where
     the two tangent lengths on an edge exceed the edge (minus ``START_STRAIGHT`` on the start
     edge), both shrink by the same factor, so the arcs just meet.
+
+    Implements: turn sharpness as arc radius, bounded below so the road's inner edge stays a
+    curve (radius >= width / 2 + ``TURN_CLEARANCE``).
     """
     lengths = np.linalg.norm(edge_vectors(points), axis=1)
     if np.any(lengths < 1.0):
@@ -169,11 +176,12 @@ def arc_points(corner: np.ndarray, inc: np.ndarray, out: np.ndarray, radius: flo
     )
 
 
-def centre_line(points: np.ndarray, radii: np.ndarray, start: int) -> tuple[np.ndarray, float]:
-    """The closed centre line sampled every ~``CENTRE_STEP`` px, starting at the finish point.
+def centre_line(points: np.ndarray, radii: np.ndarray, start: int) -> np.ndarray:
+    """The closed centre line (N, 2) sampled every ~``CENTRE_STEP`` px in driving order,
+    starting at the finish point, ``START_OFFSET / 2`` before the middle of the straight left
+    on the start edge.
 
-    The finish point lies ``START_OFFSET / 2`` before the middle of the start edge's straight.
-    Returns the samples (N, 2) and the start heading in degrees.
+    Implements: corner rounding by tangent circular arcs (straights and constant-radius bends).
     """
     n = len(points)
     edges = edge_vectors(points)
@@ -187,12 +195,19 @@ def centre_line(points: np.ndarray, radii: np.ndarray, start: int) -> tuple[np.n
     raw = np.vstack(pieces)
     keep = np.ones(len(raw), dtype=bool)
     keep[1:] = np.linalg.norm(np.diff(raw, axis=0), axis=1) > 1e-9
-    return resample_closed(raw[keep], CENTRE_STEP), heading_degrees(unit[start])
+    return resample_closed(raw[keep], CENTRE_STEP)
 
 
 def check_clearance(centre: np.ndarray, spec: TrackSpec) -> None:
     """Parts of the centre line far apart along it must be far apart in space, and away from the
-    image border; otherwise raise ``TrackSpecError`` naming what to change."""
+    image border; otherwise raise ``TrackSpecError`` naming what to change.
+
+    "Far apart along it" means more than pi / 2 times the needed gap, the arc of a hairpin
+    whose two legs are just the needed gap apart.
+
+    Implements: a track that neither overlaps nor nearly touches itself, with a wall band of
+    ``wall_thickness`` on each side of every road and ``margin`` between them.
+    """
     needed = spec.width + 2 * spec.wall_thickness + spec.margin
     coarse = centre[:: max(1, int(round(10.0 / CENTRE_STEP)))]
     n = len(coarse)

@@ -80,6 +80,8 @@ class TrackSpec:
     image_size: tuple[int, int] = (1920, 1080)
 
     def __post_init__(self) -> None:
+        for key in ("points", "corner_radius", "image_size"):  # accept JSON-style lists
+            object.__setattr__(self, key, _as_tuple(getattr(self, key)))
         validate_spec(self)
 
     @property
@@ -175,7 +177,7 @@ def spec_from_dict(data: Any, source: str | Path = "<spec>") -> TrackSpec:
             f"{source}: unknown field(s) {unknown}, or no 'name'; allowed fields: {names}"
         )
     try:
-        return TrackSpec(**{k: _as_tuple(v) for k, v in data.items()})
+        return TrackSpec(**data)
     except TrackSpecError as exc:
         raise TrackSpecError(f"{source}: {exc}") from exc
 

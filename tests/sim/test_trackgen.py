@@ -5,8 +5,11 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import sim
+from sim.trackdraw import wall_mask
 from sim.trackgen import generate_track, main, write_track
 from sim.trackgeom import centre_line
 from sim.trackmeasure import (
@@ -68,7 +71,7 @@ def test_notch_turns_the_other_way_and_counts_separately():
     pts = np.array(
         [(0, 0), (1200, 0), (1200, 600), (800, 600), (600, 300), (400, 600), (0, 600)], float
     )
-    centre, _ = centre_line(pts, np.full(len(pts), 100.0), 0)
+    centre = centre_line(pts, np.full(len(pts), 100.0), 0)
     a = centreline_aspects(centre)
     assert (a["straight_sections"], a["turn_sections"]) == (7, 7)
     signs = [label for label, _, _ in cyclic_runs(label_samples(resample_closed(centre, 5.0)))]
@@ -156,3 +159,28 @@ def test_bad_spec_fields_are_named(field, value):
 def test_unknown_spec_field_is_named_with_the_file():
     with pytest.raises(TrackSpecError, match=r"my\.json.*\['widht'\]"):
         spec_from_dict({"name": "x", "seed": 1, "widht": 100}, "my.json")
+
+
+@settings(max_examples=20, deadline=None)
+@given(
+    seed=st.integers(0, 2**32 - 1),
+    n_points=st.integers(4, 9),
+    corner_radius=st.sampled_from([60.0, 120.0, 300.0]),
+    wave=st.sampled_from([0.0, 0.3]),
+)
+def test_any_seed_gives_a_drivable_track_or_a_named_error(seed, n_points, corner_radius, wave):
+    try:
+        spec = TrackSpec(
+            name="p", seed=seed, n_points=n_points, corner_radius=corner_radius, wave=wave, **SMALL
+        )
+        track = generate_track(spec)
+    except TrackSpecError as exc:
+        assert "'" in str(exc)  # names a parameter
+        return
+    wall = wall_mask(track.surface)
+    start = track.document["start"]
+    assert start["angle"] in (0, 180)
+    for cp in [start, *track.document["checkpoints"]]:
+        assert not wall[int(cp["y"]), int(cp["x"])]
+    assert track.aspects["track_width"] == pytest.approx(SMALL["width"], abs=1)
+    assert track.aspects["turn_sections"] >= 1

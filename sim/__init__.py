@@ -6,6 +6,10 @@ when gymnasium is installed), ``CarParams``, ``ACTIONS`` / ``STUDY_ACTIONS`` /
 ``THREE_ACTIONS``, ``RadarTable``, ``TrackError``, ``ActionError``.
 """
 
+import os
+
+os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")  # no banner on stdout
+
 from sim.actions import ACTIONS, STUDY_ACTIONS, THREE_ACTIONS, Action
 from sim.batch import BatchRace
 from sim.car import RADAR_ANGLES, Car, CarParams

@@ -59,6 +59,8 @@ def check_action(action, actions: Sequence[Action]) -> int:
 
     Accepts Python ints, numpy integers and 0-d integer arrays; rejects bools, floats, strings.
     """
+    if type(action) is int and 0 <= action < len(actions):  # the hot path: a plain valid int
+        return action
     if isinstance(action, np.ndarray) and action.shape == () and action.dtype.kind in "iu":
         action = action.item()
     if isinstance(action, bool) or not isinstance(action, numbers.Integral):

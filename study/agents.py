@@ -1,0 +1,97 @@
+"""Saved agents, whatever learned them: a NEAT genome (.json) or a Q-table (.npz).
+
+``load_agent(path)`` returns an ``Agent`` whose ``act(obs)`` drives one car, so ``play``,
+``compare`` and the cross-map tests treat both learners alike.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+
+class AgentFileError(ValueError):
+    """An agent file that is missing, corrupt, or of a kind we cannot drive with."""
+
+
+@dataclass
+class Agent:
+    """A policy for one car: ``act(obs) -> action index``."""
+
+    kind: str  # "neat" or "qlearn"
+    path: Path
+    policy: Any
+
+    def act(self, obs: np.ndarray) -> int:
+        return self.policy(obs)
+
+
+def neat_agent(genome, config, path: Path = Path("<memory>")) -> Agent:
+    from study.neat_driver import genome_policy
+
+    return Agent("neat", path, genome_policy(genome, config))
+
+
+def q_agent(learner, cfg, path: Path = Path("<memory>")) -> Agent:
+    from study.q_run import fast_state_of
+
+    state_of = fast_state_of(cfg)
+    return Agent("qlearn", path, lambda obs: learner.greedy(state_of(obs)))
+
+
+def load_agent(path: str | Path) -> Agent:
+    """Load a genome JSON written by ``study neat`` or a Q-table .npz written by ``study qlearn``.
+
+    A run folder is accepted too: its ``best_genome.json`` or ``qtable.npz`` is used.
+
+    Raises:
+        AgentFileError: the file is missing, corrupt, or neither kind.
+    """
+    path = Path(path)
+    if path.is_dir():
+        for name in ("best_genome.json", "qtable.npz"):
+            if (path / name).is_file():
+                return load_agent(path / name)
+        raise AgentFileError(f"{path}: a run folder needs best_genome.json or qtable.npz")
+    if not path.is_file():
+        raise AgentFileError(f"agent file {path} does not exist")
+    if path.suffix == ".npz":
+        return _load_q(path)
+    if path.suffix == ".json":
+        return _load_genome(path)
+    raise AgentFileError(f"{path}: unknown agent file type; expected .json (NEAT) or .npz (Q)")
+
+
+def _load_q(path: Path) -> Agent:
+    from qlearn import QConfig, QLearner
+    from qlearn.errors import QLearnError
+
+    try:
+        learner = QLearner.load(path)
+    except (QLearnError, ValueError, OSError) as exc:
+        raise AgentFileError(f"{path}: not a readable Q-table: {exc}") from exc
+    meta = getattr(learner, "metadata", {}) or {}
+    cfg = QConfig.from_dict(meta["qconfig"]) if "qconfig" in meta else QConfig()
+    return q_agent(learner, cfg, path)
+
+
+def _load_genome(path: Path) -> Agent:
+    from neatlite.config import Config
+    from neatlite.genome import Genome
+
+    config_path = path.with_name("config.ini")
+    try:
+        genome = Genome.load(path)
+    except (ValueError, OSError, KeyError, json.JSONDecodeError) as exc:
+        raise AgentFileError(f"{path}: not a readable NEAT genome: {exc}") from exc
+    if config_path.is_file():
+        config = Config.from_file(config_path)
+    else:
+        from study.neat_run import preset_config_path
+
+        config = Config.from_file(preset_config_path("paper"))
+    return neat_agent(genome, config, path)

@@ -1,0 +1,192 @@
+"""The ``study`` command line: ``qlearn``, ``neat``, ``compare``, ``play``, ``maps``.
+
+Every command has ``--help``, writes into its own run folder (``--out``, default
+``runs/<command>-<map>-s<seed>-<time>``), never overwrites an existing folder, and can continue
+an interrupted run with ``--resume DIR``. Ctrl-C stops cleanly: what was saved stays saved.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+import sim
+
+
+def _add_common(p: argparse.ArgumentParser, preset_default: str = "quick") -> None:
+    p.add_argument("--seed", type=int, default=0, help="seed of the run (default 0)")
+    p.add_argument(
+        "--preset",
+        choices=["paper", "quick"],
+        default=preset_default,
+        help=f"paper: the study's tables exactly; quick: a small budget (default {preset_default})",
+    )
+    p.add_argument("--out", type=Path, default=None, help="run folder to create")
+    p.add_argument("--resume", type=Path, default=None, metavar="DIR", help="continue this run")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="study",
+        description="Q-learning vs NEAT self-driving cars: the comparative study, reproduced.",
+    )
+    sub = parser.add_subparsers(dest="command", required=True)
+
+    q = sub.add_parser("qlearn", help="train and test the study's Q-learner on one map")
+    q.add_argument("--map", default="map1_loop", help="bundled map name or track .json")
+    q.add_argument("--episodes", type=int, default=None, help="training episodes")
+    q.add_argument("--test-episodes", type=int, default=None, help="inference episodes")
+    q.add_argument("--max-steps", type=int, default=None, help="steps per episode")
+    _add_common(q)
+    q.set_defaults(func=cmd_qlearn)
+
+    n = sub.add_parser("neat", help="evolve NEAT drivers on one map")
+    n.add_argument("--map", default="map1_loop", help="bundled map name or track .json")
+    n.add_argument("--generations", type=int, default=None, help="generations to run")
+    n.add_argument("--pop", type=int, default=None, help="population size (overrides the INI)")
+    n.add_argument("--config", type=Path, default=None, help="a neat-python-format INI file")
+    n.add_argument("--max-steps", type=int, default=2000, help="steps per generation")
+    n.add_argument("--fitness", default="study", help="fitness function: study or distance")
+    _add_common(n)
+    n.set_defaults(func=cmd_neat)
+
+    c = sub.add_parser("compare", help="both learners on every map, equal budgets, report")
+    c.add_argument("--maps", default="all", help="'all' or comma-separated map names")
+    c.add_argument("--seeds", type=int, default=None, help="seeds per map and learner")
+    c.add_argument("--budget", type=int, default=None, help="environment steps per run")
+    c.add_argument("--test-episodes", type=int, default=None, help="test episodes per agent")
+    c.add_argument("--jobs", type=int, default=None, help="parallel worker processes")
+    c.add_argument("--report-dir", type=Path, default=None, help="also copy the report here")
+    _add_common(c)
+    c.set_defaults(func=cmd_compare)
+
+    p = sub.add_parser("play", help="watch a saved genome or Q-table drive")
+    p.add_argument("--map", default="map1_loop", help="bundled map name or track .json")
+    p.add_argument(
+        "--agent", type=Path, required=True, help="genome .json, Q-table .npz or run dir"
+    )
+    p.add_argument("--record", type=Path, default=None, help="write a GIF instead of a window")
+    p.add_argument("--max-steps", type=int, default=2000, help="steps to drive")
+    p.set_defaults(func=cmd_play)
+
+    m = sub.add_parser("maps", help="list the bundled maps with their five aspects")
+    m.add_argument("--preview", type=Path, default=None, help="render a preview sheet PNG here")
+    m.set_defaults(func=cmd_maps)
+    return parser
+
+
+def _run_dir(args, command: str, label: str):
+    from study.runs import default_run_dir, prepare_run_dir, write_run_info
+
+    if args.resume is not None:
+        return prepare_run_dir(args.resume, resume=True)
+    out = prepare_run_dir(args.out or default_run_dir(command, label, args.seed))
+    write_run_info(out, command, vars(args))
+    return out
+
+
+def cmd_qlearn(args) -> int:
+    from study.q_run import preset_qconfig, run_qlearning
+
+    track = sim.load_track(args.map)
+    cfg = preset_qconfig(
+        args.preset,
+        train_episodes=args.episodes,
+        test_episodes=args.test_episodes,
+        max_steps=args.max_steps,
+        seed=args.seed,
+    )
+    out = _run_dir(args, "qlearn", track.name)
+    print(f"Q-learning on {track.name} -> {out}\n{cfg.table()}")
+    summary = run_qlearning(track, out, cfg=cfg, seed=args.seed, resume=args.resume is not None)
+    print(_format_summary(summary))
+    print(f"results in {out}")
+    return 0
+
+
+def cmd_neat(args) -> int:
+    from neatlite.config import Config
+    from study.neat_run import NEAT_GENERATIONS, preset_config_path, run_neat
+
+    track = sim.load_track(args.map)
+    out = _run_dir(args, "neat", track.name)
+    if args.resume is not None and (out / "config.ini").is_file():
+        config = Config.from_file(out / "config.ini")
+    else:
+        config = Config.from_file(args.config or preset_config_path(args.preset))
+        if args.pop is not None:
+            config = config.replace(neat={"pop_size": args.pop})
+    generations = args.generations or NEAT_GENERATIONS[args.preset]
+    print(f"NEAT on {track.name}: population {config.neat.pop_size}, {generations} generations")
+    print(f"-> {out}")
+    summary = run_neat(
+        track,
+        out,
+        config=config,
+        generations=generations,
+        seed=args.seed,
+        max_steps=args.max_steps,
+        fitness=args.fitness,
+        resume=args.resume is not None,
+    )
+    print(_format_summary(summary))
+    print(f"results in {out}")
+    return 0
+
+
+def cmd_compare(args) -> int:
+    from study.compare import run_compare
+
+    return run_compare(args)
+
+
+def cmd_play(args) -> int:
+    from study.play import play
+
+    return play(args.agent, args.map, record=args.record, max_steps=args.max_steps)
+
+
+def cmd_maps(args) -> int:
+    from sim.track import ASPECT_KEYS
+
+    names = sim.list_tracks()
+    header = ["map", *ASPECT_KEYS]
+    rows = []
+    for name in names:
+        t = sim.load_track(name)
+        rows.append([name, *(str(t.aspects[k]) for k in ASPECT_KEYS)])
+    widths = [max(len(r[i]) for r in [header, *rows]) for i in range(len(header))]
+    for r in [header, *rows]:
+        print("  ".join(c.ljust(w) for c, w in zip(r, widths)))
+    if args.preview is not None:
+        from study.play import preview_sheet
+
+        print(f"wrote {preview_sheet(names, args.preview)}")
+    return 0
+
+
+def _format_summary(summary: dict) -> str:
+    return "\n".join(
+        f"  {k}: {v:.4g}" if isinstance(v, float) else f"  {k}: {v}" for k, v in summary.items()
+    )
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    from study.agents import AgentFileError
+    from study.runs import RunFolderError
+
+    try:
+        return args.func(args)
+    except KeyboardInterrupt:
+        print("\ninterrupted: what was saved is kept; continue with --resume DIR", file=sys.stderr)
+        return 130
+    except (sim.TrackError, RunFolderError, AgentFileError, ValueError) as exc:
+        print(f"study {args.command}: error: {exc}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

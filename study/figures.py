@@ -1,0 +1,118 @@
+"""The study's figures, drawn with matplotlib from the records each run writes.
+
+NEAT: best fitness, best and mean fitness, mean fitness, species fitness, and species diversity
+(a stackplot of species sizes) over generations, plus a drawing of the best network.
+Q-learning: average reward per 100 training episodes, and reward per inference episode.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+from study.runs import write_atomic  # noqa: E402
+
+
+def save_figure(fig, path: Path) -> Path:
+    """Save a matplotlib figure as PNG atomically and close it."""
+    import io
+
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=110, bbox_inches="tight")
+    plt.close(fig)
+    return write_atomic(path, buf.getvalue())
+
+
+def _series(records, key):
+    return [r["generation"] for r in records], [r[key] for r in records]
+
+
+def neat_figures(records: list[dict], out: Path) -> list[Path]:
+    """The five NEAT figures of the study, as PNGs in ``out``."""
+    if not records:
+        return []
+    paths = []
+    gens, best = _series(records, "best_fitness")
+    _, mean = _series(records, "mean_fitness")
+    for name, curves, title in (
+        ("fitness_best.png", [("best", best)], "Best fitness"),
+        ("fitness_best_mean.png", [("best", best), ("mean", mean)], "Best and mean fitness"),
+        ("fitness_mean.png", [("mean", mean)], "Mean fitness"),
+    ):
+        fig, ax = plt.subplots(figsize=(6, 3.6))
+        for label, ys in curves:
+            ax.plot(gens, ys, label=label)
+        ax.set(xlabel="generation", ylabel="fitness", title=title)
+        ax.legend() if len(curves) > 1 else None
+        ax.grid(alpha=0.3)
+        paths.append(save_figure(fig, out / name))
+    paths.append(_species_fitness(records, out / "species_fitness.png"))
+    paths.append(_species_sizes(records, out / "species_diversity.png"))
+    return paths
+
+
+def _species_ids(records) -> list[str]:
+    ids = {sid for r in records for sid in r["species_sizes"]}
+    return sorted(ids, key=int)
+
+
+def _species_fitness(records, path: Path) -> Path:
+    fig, ax = plt.subplots(figsize=(6, 3.6))
+    for sid in _species_ids(records):
+        gens = [r["generation"] for r in records if sid in r["species_fitness"]]
+        ys = [r["species_fitness"][sid] for r in records if sid in r["species_fitness"]]
+        ax.plot(gens, ys, linewidth=1)
+    ax.set(xlabel="generation", ylabel="best fitness in species", title="Species fitness")
+    ax.grid(alpha=0.3)
+    return save_figure(fig, path)
+
+
+def _species_sizes(records, path: Path) -> Path:
+    ids = _species_ids(records)
+    gens = [r["generation"] for r in records]
+    sizes = [[r["species_sizes"].get(sid, 0) for r in records] for sid in ids]
+    fig, ax = plt.subplots(figsize=(6, 3.6))
+    ax.stackplot(gens, sizes)
+    ax.set(xlabel="generation", ylabel="genomes", title="Species diversity (size per species)")
+    return save_figure(fig, path)
+
+
+def draw_network(config, genome, path: Path) -> Path:
+    """The best genome's network, drawn by ``neatlite.visualize`` (matplotlib, no graphviz)."""
+    from neatlite import visualize
+
+    names = {-1: "r-90", -2: "r-45", -3: "r0", -4: "r+45", -5: "r+90"}
+    names.update({i: n for i, n in enumerate(["up", "left", "right", "down", "L+up", "R+up"])})
+    visualize.draw_net(config, genome, str(path), node_names=names)
+    return path
+
+
+def q_training_figure(returns: list[float], path: Path, window: int = 100, title="") -> Path:
+    """Average reward per ``window`` training episodes (the study's Q-learning training plot)."""
+    n = len(returns)
+    xs, ys = [], []
+    for start in range(0, n, window):
+        chunk = returns[start : start + window]
+        xs.append(start + len(chunk))
+        ys.append(sum(chunk) / len(chunk))
+    fig, ax = plt.subplots(figsize=(6, 3.6))
+    ax.plot(xs, ys, marker="." if len(xs) < 50 else None)
+    ax.set(xlabel="episode", ylabel=f"mean reward per {window} episodes", title=title)
+    ax.grid(alpha=0.3)
+    return save_figure(fig, path)
+
+
+def q_inference_figure(returns: list[float], path: Path, title="") -> Path:
+    """Reward per inference episode (the study's Q-learning test plot)."""
+    fig, ax = plt.subplots(figsize=(6, 3.6))
+    ax.plot(range(1, len(returns) + 1), returns, marker=".")
+    ax.set(xlabel="test episode", ylabel="reward", title=title)
+    ax.grid(alpha=0.3)
+    return save_figure(fig, path)
+
+
+__all__ = ["neat_figures", "draw_network", "q_training_figure", "q_inference_figure"]

@@ -1,0 +1,192 @@
+"""``study qlearn``: the study's tabular Q-learner on RaceEnv (Table I).
+
+State: the five radars, each cut into 11 buckets of 20 px over [0, 220] (a reading of 220 px or
+more is bucket 10), as in the Q-learning copies of the tutorial simulator (``int(d / 20)``
+clipped to 0..10). Actions: the study's six. Reward: the study's (``sim.rewards.study_reward``).
+
+Writes into its run folder: ``qconfig.json``, ``qtable.npz`` (the table with its metadata,
+saved every ``save_every`` episodes and at the end), ``train.csv`` / ``train.json`` (per
+episode: return, length, laps, checkpoints, distance, epsilon, alpha), ``test.csv``, and the
+study's two figures: ``train_reward.png`` (average reward per 100 episodes) and
+``test_reward.png`` (reward per inference episode).
+
+Implements: the study, Q-Learning (Table I, eq. (1), the training and inference figures).
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+from typing import Any
+
+from qlearn import QConfig, QLearner, evaluate, train
+from qlearn.history import History
+from sim import RaceEnv, Track
+from sim.actions import STUDY_ACTIONS
+from study import figures
+from study.runs import Progress, write_csv, write_json
+
+Q_PRESETS = {"paper": QConfig.paper, "quick": QConfig.quick}
+
+
+def preset_qconfig(preset: str, **overrides) -> QConfig:
+    if preset not in Q_PRESETS:
+        raise ValueError(f"unknown Q-learning preset {preset!r}; known: {', '.join(Q_PRESETS)}")
+    base = Q_PRESETS[preset]().to_dict()
+    base.update({k: v for k, v in overrides.items() if v is not None})
+    return QConfig.from_dict(base)
+
+
+def fast_state_of(cfg: QConfig):
+    """Radar readings -> bucket tuple; the same buckets as ``cfg.discretizer()`` (tested), in
+    plain Python because it runs on every one of millions of steps."""
+    low, buckets = cfg.radar_low, cfg.buckets
+    width = (cfg.radar_high - cfg.radar_low) / buckets
+    top = buckets - 1
+
+    def state_of(obs) -> tuple[int, ...]:
+        out = []
+        for d in obs.tolist():
+            if d != d:  # NaN
+                raise ValueError(f"radar reading is NaN in observation {obs!r}")
+            b = int((d - low) // width)
+            out.append(0 if b < 0 else (top if b > top else b))
+        return tuple(out)
+
+    return state_of
+
+
+class TrainingLog:
+    """Callback for ``qlearn.train``: progress lines, periodic saves, budget and first lap."""
+
+    def __init__(self, out: Path, total: int, save_every: int, step_budget: int | None):
+        self.out, self.save_every, self.step_budget = out, save_every, step_budget
+        self.progress = Progress(total, "qlearn", every=max(1, total // 20))
+        self.env_steps = 0
+        self.first_lap_env_steps: int | None = None
+        self.first_lap_seconds: float | None = None
+        self.started = time.perf_counter()
+        self.window: list[float] = []
+        self.done = 0
+
+    def __call__(self, record, agent: QLearner) -> bool | None:
+        self.env_steps += record.length
+        self.done += 1
+        if self.first_lap_env_steps is None and record.info.get("laps", 0) > 0:
+            self.first_lap_env_steps = self.env_steps
+            self.first_lap_seconds = time.perf_counter() - self.started
+        self.window = (self.window + [record.total_reward])[-100:]
+        mean = sum(self.window) / len(self.window)
+        self.progress.update(self.done, f"mean reward(100) {mean:.1f} epsilon {record.epsilon:.4f}")
+        if self.save_every and self.done % self.save_every == 0:
+            agent.save(self.out / "qtable.npz")
+        if self.step_budget is not None and self.env_steps >= self.step_budget:
+            return True
+        return None
+
+
+def history_rows(history: History, first_episode: int = 0) -> list[dict[str, Any]]:
+    """One row per episode: return, length, end, schedules and the env's lap/progress info."""
+    keep = ("laps", "checkpoints", "distance", "crashed")
+    rows = []
+    for k in range(len(history)):
+        info = history.infos[k]
+        row = {
+            "episode": first_episode + k,
+            "return": history.returns[k],
+            "length": history.lengths[k],
+            "terminated": history.terminated[k],
+            "truncated": history.truncated[k],
+            "epsilon": history.epsilons[k],
+            "alpha": history.alphas[k],
+        }
+        row.update({key: info.get(key) for key in keep})
+        rows.append(row)
+    return rows
+
+
+def run_qlearning(
+    track: Track,
+    out: Path,
+    *,
+    cfg: QConfig,
+    seed: int,
+    step_budget: int | None = None,
+    resume: bool = False,
+    save_every: int = 1000,
+    progress: bool = True,
+) -> dict[str, Any]:
+    """Train and test the study's Q-learner on ``track``; all files go to ``out``."""
+    env = RaceEnv(track, max_steps=cfg.max_steps)
+    state_of = fast_state_of(cfg)
+    saved = out / "qtable.npz"
+    previous = _read_rows(out / "train.json") if resume and saved.is_file() else []
+    if previous:
+        agent = QLearner.load(saved)
+        previous = previous[: agent.episodes_trained]
+    else:
+        agent = cfg.make_learner(len(STUDY_ACTIONS), [a.name for a in STUDY_ACTIONS], seed)
+        write_json(out / "qconfig.json", cfg.to_dict())
+    remaining = cfg.train_episodes - agent.episodes_trained
+    log = TrainingLog(out, cfg.train_episodes, save_every, step_budget)
+    log.done = agent.episodes_trained
+    log.env_steps = sum(r["length"] for r in previous)
+    started = time.perf_counter()
+    history = History()
+    try:
+        if remaining > 0:
+            history = train(
+                env,
+                agent,
+                remaining,
+                state_of=state_of,
+                callback=log,
+                seed=seed if not previous else None,
+            )
+    finally:
+        agent.save(saved)
+        rows = previous + history_rows(history, len(previous))
+        write_json(out / "train.json", rows)
+        write_csv(out / "train.csv", rows)
+    train_seconds = time.perf_counter() - started
+    test = evaluate(env, agent, cfg.test_episodes, state_of=state_of)
+    test_rows = history_rows(test)
+    write_csv(out / "test.csv", test_rows)
+    returns = [r["return"] for r in rows]
+    figures.q_training_figure(
+        returns, out / "train_reward.png", title=f"Q-learning on {track.name}"
+    )
+    figures.q_inference_figure(
+        [r["return"] for r in test_rows],
+        out / "test_reward.png",
+        title=f"Inference on {track.name}",
+    )
+    summary = {
+        "episodes": len(rows),
+        "env_steps": sum(r["length"] for r in rows),
+        "train_seconds": train_seconds,
+        "first_lap_env_steps": first_lap(rows),
+        "test_mean_return": sum(r["return"] for r in test_rows) / max(1, len(test_rows)),
+        "test_mean_laps": sum(r["laps"] for r in test_rows) / max(1, len(test_rows)),
+        "visited_states": int((abs(agent.q).sum(axis=-1) > 0).sum()),
+    }
+    write_json(out / "summary.json", summary)
+    return summary
+
+
+def first_lap(rows: list[dict]) -> int | None:
+    spent = 0
+    for r in rows:
+        spent += r["length"]
+        if (r.get("laps") or 0) > 0:
+            return spent
+    return None
+
+
+def _read_rows(path: Path) -> list[dict]:
+    import json
+
+    return json.loads(path.read_text()) if path.is_file() else []
+
+
+__all__ = ["run_qlearning", "preset_qconfig", "fast_state_of"]

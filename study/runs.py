@@ -1,0 +1,164 @@
+"""Run folders: every command writes into its own folder, never over an existing one.
+
+A run folder holds ``run.json`` (the command, its arguments, the seed, the configuration and the
+versions of Python and the libraries), and whatever results the command produces. All files are
+written atomically (temp file + ``os.replace``) so an interrupted run never leaves half a file.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import os
+import platform
+import subprocess
+import sys
+import tempfile
+import time
+from collections.abc import Iterable, Mapping
+from pathlib import Path
+from typing import Any
+
+
+class RunFolderError(ValueError):
+    """An output folder that cannot be used (it exists, or it is not a run folder)."""
+
+
+def write_atomic(path: str | Path, data: str | bytes) -> Path:
+    """Write ``data`` to ``path`` through a temp file in the same folder and ``os.replace``."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(data.encode("utf-8") if isinstance(data, str) else data)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+    return path
+
+
+def write_json(path: str | Path, obj: Any) -> Path:
+    return write_atomic(path, json.dumps(obj, indent=2, sort_keys=False, default=_jsonable) + "\n")
+
+
+def write_csv(path: str | Path, rows: Iterable[Mapping[str, Any]]) -> Path:
+    rows = list(rows)
+    buf = io.StringIO()
+    if rows:
+        fields = list(rows[0])
+        for row in rows[1:]:
+            fields += [k for k in row if k not in fields]
+        writer = csv.DictWriter(buf, fieldnames=fields)
+        writer.writeheader()
+        writer.writerows(rows)
+    return write_atomic(path, buf.getvalue())
+
+
+def _jsonable(value: Any) -> Any:
+    if hasattr(value, "tolist"):
+        return value.tolist()
+    if isinstance(value, Path):
+        return str(value)
+    return str(value)
+
+
+def versions() -> dict[str, str]:
+    """Versions of Python, the libraries and (when run from a checkout) the git commit."""
+    import matplotlib
+    import numpy
+    import pygame
+
+    import study
+
+    out = {
+        "python": platform.python_version(),
+        "numpy": numpy.__version__,
+        "matplotlib": matplotlib.__version__,
+        "pygame": pygame.version.ver,
+        "study": study.__version__,
+        "platform": platform.platform(),
+    }
+    try:
+        commit = subprocess.run(
+            ["git", "rev-parse", "HEAD"],
+            cwd=Path(__file__).resolve().parent,
+            capture_output=True,
+            text=True,
+            timeout=5,
+        )
+        if commit.returncode == 0:
+            out["git_commit"] = commit.stdout.strip()
+    except (OSError, subprocess.SubprocessError):
+        pass
+    return out
+
+
+def default_run_dir(command: str, label: str, seed: int | None) -> Path:
+    stamp = time.strftime("%Y%m%d-%H%M%S")
+    seed_part = f"-s{seed}" if seed is not None else ""
+    return Path("runs") / f"{command}-{label}{seed_part}-{stamp}"
+
+
+def prepare_run_dir(out: Path, resume: bool = False) -> Path:
+    """Create a fresh run folder, or accept an existing one only when resuming.
+
+    Raises:
+        RunFolderError: ``out`` exists and is not empty (and we are not resuming), or we are
+            resuming and ``out`` holds no ``run.json``.
+    """
+    out = Path(out)
+    if resume:
+        if not (out / "run.json").is_file():
+            raise RunFolderError(f"--resume {out}: not a run folder (no run.json in it)")
+        return out
+    if out.exists() and any(out.iterdir()):
+        raise RunFolderError(
+            f"output folder {out} already exists and is not empty; choose another --out, "
+            f"or continue it with --resume {out}"
+        )
+    out.mkdir(parents=True, exist_ok=True)
+    return out
+
+
+def write_run_info(out: Path, command: str, args: Mapping[str, Any], **extra: Any) -> Path:
+    info = {
+        "command": command,
+        "argv": sys.argv[1:],
+        "args": {k: v for k, v in args.items() if k != "func"},
+        "versions": versions(),
+        "started": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
+        **extra,
+    }
+    return write_json(out / "run.json", info)
+
+
+def read_run_info(out: Path) -> dict[str, Any]:
+    path = Path(out) / "run.json"
+    try:
+        return json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, json.JSONDecodeError) as exc:
+        raise RunFolderError(f"{path}: cannot read run info: {exc}") from exc
+
+
+class Progress:
+    """Prints a line every ``every`` units of work with the rate and an ETA."""
+
+    def __init__(self, total: int, label: str, every: int = 1, file=None):
+        self.total, self.label, self.every = total, label, max(1, every)
+        self.start = time.perf_counter()
+        self.file = file or sys.stdout
+
+    def update(self, done: int, message: str = "") -> None:
+        if done % self.every and done != self.total:
+            return
+        elapsed = time.perf_counter() - self.start
+        eta = elapsed / done * (self.total - done) if done else float("nan")
+        print(
+            f"[{self.label}] {done}/{self.total} {message}  elapsed {elapsed:.0f}s  eta {eta:.0f}s",
+            file=self.file,
+            flush=True,
+        )

@@ -135,10 +135,15 @@ def test_walls_around_the_road_are_at_least_32_px_thick(name):
 
 @pytest.mark.parametrize("spec", BUNDLED_SPECS, ids=NAMES)
 def test_committed_maps_match_the_generator(spec):
+    """The committed files are what ``python -m sim.trackgen --all`` makes now. The geometry is
+    numpy only (exact); the painted walls may differ by a few edge pixels under another pygame's
+    rasteriser, while any change to a spec moves thousands."""
     track = sim.load_track(spec.name)
     generated = generate_track(spec)
-    assert np.array_equal(wall_mask(generated.surface), track.wall)
-    assert generated.aspects == track.aspects
+    assert np.mean(wall_mask(generated.surface) != track.wall) < 1e-4
+    got, expected = dict(generated.aspects), dict(track.aspects)
+    assert got.pop("track_width") == pytest.approx(expected.pop("track_width"), abs=1)
+    assert got == expected
     assert [(c.x, c.y) for c in track.checkpoints] == [
         (c["x"], c["y"]) for c in generated.document["checkpoints"]
     ]

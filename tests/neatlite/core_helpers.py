@@ -45,3 +45,37 @@ def xor_eval_genome(genome, config) -> float:
 
     net = FeedForwardNetwork.create(genome, config)
     return 4.0 - math.fsum((net.activate(x)[0] - y) ** 2 for x, y in XOR)
+
+
+class FixedDraws:
+    """A stand-in generator whose ``random(size)`` returns given numbers, in order."""
+
+    def __init__(self, values):
+        self.values = list(values)
+
+    def random(self, size=None):
+        import numpy as np
+
+        if size is None:
+            return self.values.pop(0)
+        taken, self.values = self.values[:size], self.values[size:]
+        assert len(taken) == size, "test supplied too few draws"
+        return np.array(taken)
+
+
+def fig4_parents():
+    """Two hand-built parents in the spirit of Fig. 4 of the NEAT paper (1 output, 3 inputs).
+
+    Parent 1 (fitness 2): innovations 1-5 and 8; parent 2 (fitness 1): 1-7, 9, 10.
+    Every matching weight differs by exactly 1.0.
+    """
+    p1 = make_genome(1, [(0, 0.0), (4, 0.4)], [
+        (-1, 0, 0.1, True, 1), (-2, 0, 0.2, False, 2), (-3, 0, 0.3, True, 3),
+        (-2, 4, 0.4, True, 4), (4, 0, 0.5, True, 5), (-1, 4, 0.8, True, 8),
+    ], fitness=2.0)  # fmt: skip
+    p2 = make_genome(2, [(0, 1.0), (4, 1.4), (5, 1.5)], [
+        (-1, 0, 1.1, True, 1), (-2, 0, 1.2, True, 2), (-3, 0, 1.3, True, 3),
+        (-2, 4, 1.4, True, 4), (4, 0, 1.5, False, 5), (4, 5, 1.6, True, 6),
+        (5, 0, 1.7, True, 7), (-3, 5, 1.9, True, 9), (-1, 5, 2.0, True, 10),
+    ], fitness=1.0)  # fmt: skip
+    return p1, p2

@@ -215,7 +215,11 @@ def main(argv: list[str] | None = None) -> int:
         if args.all:
             written = regenerate_bundled(args.out)
         else:
-            track = generate_track(load_spec(args.spec))
+            spec = load_spec(args.spec)
+            try:
+                track = generate_track(spec)
+            except TrackSpecError as exc:
+                raise TrackSpecError(f"{args.spec}: {exc}") from exc
             if (args.out / f"{track.spec.name}.json").resolve() == args.spec.resolve():
                 parser.error(f"writing {args.spec} would overwrite the spec; use another --out")
             written = list(write_track(track, args.out))

@@ -184,3 +184,13 @@ def test_any_seed_gives_a_drivable_track_or_a_named_error(seed, n_points, corner
         assert not wall[int(cp["y"]), int(cp["x"])]
     assert track.aspects["track_width"] == pytest.approx(SMALL["width"], abs=1)
     assert track.aspects["turn_sections"] >= 1
+
+
+def test_cli_reports_an_impossible_spec_with_its_file(tmp_path, capsys):
+    spec_file = tmp_path / "over.json"
+    pts = [[300, 800], [1600, 800], [1600, 600], [300, 600]]
+    spec_file.write_text(json.dumps({"name": "u", "points": pts, "corner_radius": 100}))
+    with pytest.raises(SystemExit) as stop:
+        main(["--spec", str(spec_file), "--out", str(tmp_path / "out")])
+    assert stop.value.code == 2
+    assert "over.json" in capsys.readouterr().err and not (tmp_path / "out" / "u.json").exists()

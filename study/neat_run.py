@@ -127,8 +127,13 @@ def run_neat(
     fitness: str = "study",
     resume: bool = False,
     progress: bool = True,
+    step_budget: int | None = None,
 ) -> dict[str, Any]:
-    """Evolve drivers for ``track``; returns a summary and leaves all files in ``out``."""
+    """Evolve drivers for ``track``; returns a summary and leaves all files in ``out``.
+
+    With ``step_budget``, evolution also stops after the generation in which the environment
+    steps spent (every car's every step) reach the budget.
+    """
     driver = NeatDriver(track, max_steps=max_steps, fitness=fitness)
     records: list[dict] = []
     checkpoint = latest_checkpoint(out) if resume else None
@@ -143,10 +148,11 @@ def run_neat(
     population.add_reporter(PruningCheckpointer(out))
     if progress:
         population.add_reporter(ProgressReporter(generations, recorder))
-    remaining = generations - population.generation
     started = time.perf_counter()
-    if remaining > 0:
-        population.run(driver, remaining)
+    spent = sum(r["env_steps"] for r in records)
+    while population.generation < generations and (step_budget is None or spent < step_budget):
+        population.run(driver, 1)
+        spent += recorder.records[-1]["env_steps"]
     best = population.best_genome
     best.save(out / "best_genome.json")
     summary = {
@@ -154,7 +160,8 @@ def run_neat(
         "best_fitness": best.fitness,
         "env_steps": sum(r["env_steps"] for r in recorder.records),
         "first_lap_env_steps": first_lap_env_steps(recorder.records),
-        "seconds": time.perf_counter() - started,
+        "first_lap_seconds": first_lap_seconds(recorder.records),
+        "train_seconds": time.perf_counter() - started,
         "nodes": len(best.nodes),
         "enabled_connections": sum(c.enabled for c in best.connections.values()),
     }
@@ -171,6 +178,16 @@ def first_lap_env_steps(records: list[dict]) -> int | None:
         if r["first_lap_step"] is not None:
             return spent + r["first_lap_step"]
         spent += r["env_steps"]
+    return None
+
+
+def first_lap_seconds(records: list[dict]) -> float | None:
+    """Wall time until the end of the generation in which a car first completed a lap."""
+    spent = 0.0
+    for r in records:
+        spent += r.get("seconds", 0.0)
+        if r["first_lap_step"] is not None:
+            return spent
     return None
 
 

@@ -59,9 +59,11 @@ def fast_state_of(cfg: QConfig):
 class TrainingLog:
     """Callback for ``qlearn.train``: progress lines, periodic saves, budget and first lap."""
 
-    def __init__(self, out: Path, total: int, save_every: int, step_budget: int | None):
+    def __init__(
+        self, out: Path, total: int, save_every: int, step_budget: int | None, show: bool = True
+    ):
         self.out, self.save_every, self.step_budget = out, save_every, step_budget
-        self.progress = Progress(total, "qlearn", every=max(1, total // 20))
+        self.progress = Progress(total, "qlearn", every=max(1, total // 20)) if show else None
         self.env_steps = 0
         self.first_lap_env_steps: int | None = None
         self.first_lap_seconds: float | None = None
@@ -128,7 +130,7 @@ def run_qlearning(
         agent = cfg.make_learner(len(STUDY_ACTIONS), [a.name for a in STUDY_ACTIONS], seed)
         write_json(out / "qconfig.json", cfg.to_dict())
     remaining = cfg.train_episodes - agent.episodes_trained
-    log = TrainingLog(out, cfg.train_episodes, save_every, step_budget)
+    log = TrainingLog(out, cfg.train_episodes, save_every, step_budget, show=progress)
     log.done = agent.episodes_trained
     log.env_steps = sum(r["length"] for r in previous)
     started = time.perf_counter()
@@ -166,6 +168,7 @@ def run_qlearning(
         "env_steps": sum(r["length"] for r in rows),
         "train_seconds": train_seconds,
         "first_lap_env_steps": first_lap(rows),
+        "first_lap_seconds": log.first_lap_seconds,
         "test_mean_return": sum(r["return"] for r in test_rows) / max(1, len(test_rows)),
         "test_mean_laps": sum(r["laps"] for r in test_rows) / max(1, len(test_rows)),
         "visited_states": int((abs(agent.q).sum(axis=-1) > 0).sum()),

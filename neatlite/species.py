@@ -1,7 +1,8 @@
 """Speciation: genomes grouped by compatibility distance to each species' representative.
 
 Each species that existed in the previous generation takes as its new representative the
-genome of the new generation closest to its old representative. Every other genome joins the
+genome of the new generation closest to its old representative (if that one is within δt;
+otherwise the species ends). Every other genome joins the
 species whose representative is closest, if that distance is below the compatibility
 threshold δt, or else founds a new species with itself as representative. Species left empty
 disappear.
@@ -107,13 +108,17 @@ class SpeciesSet:
         """For each old species, the new genome closest to its old representative.
 
         The chosen genomes are removed from ``unplaced`` and become the species' first members.
+        A species with no new genome within the threshold of its old representative ends.
         """
         reps, groups = [], {}
         for sid, s in self.species.items():
             if not unplaced:
                 break
             old = s.representative
-            gid = min(unplaced, key=lambda k: compatibility_distance(old, unplaced[k], gc))
+            distances = {k: compatibility_distance(old, g, gc) for k, g in unplaced.items()}
+            gid = min(distances, key=distances.__getitem__)
+            if distances[gid] >= self.threshold:
+                continue  # nothing close to the species any more: it dies out
             genome = unplaced.pop(gid)
             reps.append((sid, genome))
             groups[sid] = {gid: genome}

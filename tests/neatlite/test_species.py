@@ -1,0 +1,100 @@
+"""Speciation and stagnation on hand-built genomes with known distances."""
+
+from core_helpers import make_genome, small_config
+
+from neatlite.config import SpeciesSetSection, StagnationSection
+from neatlite.species import SpeciesSet
+from neatlite.stagnation import update_stagnation
+
+
+def _genome(key, bias, fitness=None):
+    # One output node, no connections: the neat-python distance between two such genomes is
+    # 0.5 * |bias difference| (compatibility_weight_coefficient 0.5).
+    return make_genome(key, [(0, bias)], [], fitness=fitness)
+
+
+GC = small_config(num_outputs=1).genome
+
+
+def test_genomes_group_by_distance_to_representatives():
+    species = SpeciesSet(SpeciesSetSection(compatibility_threshold=1.0))
+    pop = {k: _genome(k, b) for k, b in [(1, 0.0), (2, 1.0), (3, 5.0), (4, 5.5), (5, 1.9)]}
+    species.speciate(pop, 0, GC)
+    groups = sorted(sorted(s.members) for s in species.species.values())
+    # 1 founds a species; 2 is 0.5 away; 3 founds; 4 is 0.25 from 3; 5 is 0.95 from 1
+    assert groups == [[1, 2, 5], [3, 4]]
+    assert species.get_species(4).representative is pop[3]
+    assert species.get_species_id(5) == species.get_species_id(1)
+
+
+def test_closest_species_wins_and_representatives_carry_over():
+    species = SpeciesSet(SpeciesSetSection(compatibility_threshold=2.0))
+    species.speciate({1: _genome(1, 0.0), 2: _genome(2, 3.0)}, 0, GC)
+    sid_low, sid_high = species.get_species_id(1), species.get_species_id(2)
+    # next generation: 10 is 0.9 from rep 1 and 0.6 from rep 2 -> the closer species
+    nxt = {10: _genome(10, 1.8), 11: _genome(11, 0.1), 12: _genome(12, 3.2)}
+    species.speciate(nxt, 1, GC)
+    assert species.get_species_id(11) == sid_low and species.get_species_id(12) == sid_high
+    assert species.get_species_id(10) == sid_high
+    assert species.species[sid_low].representative is nxt[11]  # closest to the old rep
+
+
+def test_empty_species_disappear_and_new_ones_get_new_keys():
+    species = SpeciesSet(SpeciesSetSection(compatibility_threshold=1.0))
+    species.speciate({1: _genome(1, 0.0), 2: _genome(2, 10.0)}, 0, GC)
+    species.speciate({3: _genome(3, 0.2), 4: _genome(4, 0.3)}, 1, GC)
+    assert len(species.species) == 1 and species.next_key == 3
+    species.speciate({5: _genome(5, 0.2), 6: _genome(6, -20.0)}, 2, GC)
+    assert sorted(species.species) == [1, 3]
+    assert species.species[3].created == 2
+
+
+def test_threshold_adapts_toward_target():
+    section = SpeciesSetSection(compatibility_threshold=1.0, target_num_species=1,
+                                compatibility_threshold_step=0.5)  # fmt: skip
+    species = SpeciesSet(section)
+    pop = {k: _genome(k, 1.5 * k) for k in range(1, 5)}
+    species.speciate(pop, 0, GC)
+    assert len(species.species) > 1 and species.threshold == 1.5
+    low = SpeciesSet(SpeciesSetSection(compatibility_threshold=1.0, target_num_species=3,
+                                       compatibility_threshold_min=0.8))  # fmt: skip
+    low.speciate({1: _genome(1, 0.0)}, 0, GC)
+    assert low.threshold == 0.9
+    low.speciate({1: _genome(1, 0.0)}, 1, GC)
+    assert low.threshold == 0.8  # never below the minimum
+    assert section.compatibility_threshold == 1.0  # the config is not run state
+
+
+def _species_set(fitness_by_species):
+    species = SpeciesSet(SpeciesSetSection(compatibility_threshold=0.1))
+    pop, key = {}, 1
+    for i, fits in enumerate(fitness_by_species):
+        for f in fits:
+            pop[key] = _genome(key, 10.0 * i, fitness=f)
+            key += 1
+    species.speciate(pop, 0, GC)
+    return species
+
+
+def test_stagnation_after_max_stagnation_generations():
+    species = _species_set([[1.0, 3.0], [2.0]])
+    section = StagnationSection(species_fitness_func="max", max_stagnation=3, species_elitism=0)
+    for gen in range(3):
+        result = update_stagnation(species.species, gen, section)
+        assert not any(stagnant for _, _, stagnant in result)
+    result = update_stagnation(species.species, 3, section)
+    assert [stagnant for _, _, stagnant in result] == [True, True]
+    first = species.species[1]
+    assert first.fitness == 3.0 and first.fitness_history == [3.0] * 4 and first.last_improved == 0
+
+
+def test_improvement_resets_the_clock_and_species_elitism_protects_the_best():
+    species = _species_set([[1.0], [2.0], [5.0]])
+    section = StagnationSection(species_fitness_func="mean", max_stagnation=2, species_elitism=1)
+    update_stagnation(species.species, 0, section)
+    species.species[1].members[1].fitness = 1.5  # species 1 improves in generation 1
+    update_stagnation(species.species, 1, section)
+    result = update_stagnation(species.species, 2, section)
+    stagnant = {sid: flag for sid, _, flag in result}
+    assert stagnant == {1: False, 2: True, 3: False}  # 3 is the best species: protected
+    assert [sid for sid, _, _ in result] == [1, 2, 3]  # worst first

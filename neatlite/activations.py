@@ -25,7 +25,8 @@ ArrayLike = float | np.ndarray
 
 
 def _clip(z: ArrayLike, lo: float, hi: float) -> ArrayLike:
-    return np.clip(z, lo, hi)
+    # two ufunc calls: np.clip's Python-level wrapper costs more than the work on small arrays
+    return np.minimum(np.maximum(z, lo), hi)
 
 
 def sigmoid(z: ArrayLike) -> ArrayLike:
@@ -34,8 +35,11 @@ def sigmoid(z: ArrayLike) -> ArrayLike:
 
 
 def tanh(z: ArrayLike) -> ArrayLike:
-    """neat-python's tanh: tanh(2.5 z). The study's networks use this one (Table II)."""
-    return np.tanh(2.5 * _clip(z, -60.0, 60.0))
+    """neat-python's tanh: tanh(2.5 z). The study's networks use this one (Table II).
+
+    (No clipping needed: tanh saturates without overflow.)
+    """
+    return np.tanh(2.5 * z)
 
 
 def std_sigmoid(z: ArrayLike) -> ArrayLike:

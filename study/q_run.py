@@ -79,7 +79,8 @@ class TrainingLog:
             self.first_lap_seconds = time.perf_counter() - self.started
         self.window = (self.window + [record.total_reward])[-100:]
         mean = sum(self.window) / len(self.window)
-        self.progress.update(self.done, f"mean reward(100) {mean:.1f} epsilon {record.epsilon:.4f}")
+        if self.progress is not None:
+            self.progress.update(self.done, f"mean reward(100) {mean:.1f} eps {record.epsilon:.4f}")
         if self.save_every and self.done % self.save_every == 0:
             agent.save(self.out / "qtable.npz")
         if self.step_budget is not None and self.env_steps >= self.step_budget:

@@ -35,3 +35,16 @@ def test_batch_frame_and_files(oval, tmp_path):
     with Image.open(gif) as im:
         assert im.n_frames == 3 and im.size[0] == 240
     assert not list(tmp_path.rglob("*.tmp"))
+
+
+def test_human_mode_opens_a_window_under_the_dummy_driver(oval):
+    # SDL_VIDEODRIVER=dummy (tests/conftest.py) lets pygame create a display without a screen
+    env = sim.RaceEnv(oval, render_mode="human")
+    env.reset()
+    env.step(0)
+    import pygame
+
+    assert pygame.display.get_init() and pygame.display.get_surface() is not None
+    assert env.render() is None  # human mode shows frames, it does not return them
+    env.close()
+    assert not pygame.display.get_init()

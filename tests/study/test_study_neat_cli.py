@@ -1,0 +1,105 @@
+"""``study neat`` through the real entry point: the run folder, reproducibility, resume."""
+
+import pytest
+from study_helpers import NEAT_ARGS, read_csv, read_json, run_cli
+
+from neatlite.checkpoint import restore_checkpoint
+from neatlite.config import Config
+from neatlite.genome import Genome
+
+FIGURES = {
+    "fitness_best.png", "fitness_best_mean.png", "fitness_mean.png",
+    "species_fitness.png", "species_diversity.png", "best_network.png",
+}  # fmt: skip
+RECORD_KEYS = {
+    "generation", "best_fitness", "mean_fitness", "stdev_fitness", "best_ever_fitness",
+    "n_species", "species_sizes", "species_fitness", "env_steps", "max_laps", "first_lap_step",
+    "best_distance", "steps", "seconds",
+}  # fmt: skip
+
+
+def fitness_curve(run) -> list[tuple[float, float]]:
+    return [(r["best_fitness"], r["mean_fitness"]) for r in read_json(run / "generations.json")]
+
+
+@pytest.fixture(scope="module")
+def straight4(tmp_path_factory):
+    """An uninterrupted 4-generation run, seed 3."""
+    out = tmp_path_factory.mktemp("neat4") / "run"
+    assert run_cli(["neat", *NEAT_ARGS, "--generations", "4", "--seed", "3", "--out", out]) == 0
+    return out
+
+
+def test_config_ini_is_the_config_used(neat_run):
+    config = Config.from_file(neat_run / "config.ini")
+    assert config.neat.pop_size == 10
+    assert (config.genome.num_inputs, config.genome.num_outputs) == (5, 6)
+
+
+def test_one_generation_record_per_generation(neat_run):
+    records = read_json(neat_run / "generations.json")
+    assert [r["generation"] for r in records] == [0, 1]
+    for r in records:
+        assert RECORD_KEYS <= set(r)
+        assert sum(r["species_sizes"].values()) == 10
+        assert r["n_species"] == len(r["species_sizes"])
+        assert r["best_fitness"] == max(r["species_fitness"].values())
+        assert 0 < r["env_steps"] <= 10 * 200
+    rows = read_csv(neat_run / "generations.csv")
+    assert [float(row["best_fitness"]) for row in rows] == [r["best_fitness"] for r in records]
+
+
+def test_best_genome_loads_and_is_the_best_ever(neat_run):
+    config = Config.from_file(neat_run / "config.ini")
+    genome = Genome.load(neat_run / "best_genome.json", config)
+    records = read_json(neat_run / "generations.json")
+    assert genome.fitness == max(r["best_fitness"] for r in records)
+    assert read_json(neat_run / "summary.json")["best_fitness"] == genome.fitness
+
+
+def test_figures_are_pngs(neat_run):
+    for name in FIGURES:
+        assert (neat_run / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n", name
+
+
+def test_only_the_two_newest_checkpoints_are_kept(straight4):
+    kept = sorted(p.name for p in straight4.glob("checkpoint-*"))
+    assert kept == ["checkpoint-3", "checkpoint-4"]
+    assert restore_checkpoint(straight4 / "checkpoint-4").generation == 4
+
+
+def test_same_seed_gives_the_same_fitness_curve(neat_run, tmp_path):
+    out = tmp_path / "again"
+    assert run_cli(["neat", *NEAT_ARGS, "--generations", "2", "--seed", "3", "--out", out]) == 0
+    assert fitness_curve(out) == fitness_curve(neat_run)
+
+
+def test_resume_continues_to_the_straight_runs_result(straight4, tmp_path):
+    out = tmp_path / "cut"
+    assert run_cli(["neat", *NEAT_ARGS, "--generations", "2", "--seed", "3", "--out", out]) == 0
+    assert run_cli(["neat", "--generations", "4", "--max-steps", "200", "--resume", out]) == 0
+    assert [r["generation"] for r in read_json(out / "generations.json")] == [0, 1, 2, 3]
+    assert fitness_curve(out) == fitness_curve(straight4)
+    assert read_json(out / "best_genome.json") == read_json(straight4 / "best_genome.json")
+
+
+@pytest.mark.xfail(
+    reason="cli.cmd_neat takes --max-steps (and --fitness) from the command line on --resume, "
+    "not from run.json: a bare resume drives 2000 steps per generation instead of the run's 200",
+    strict=True,
+)
+def test_bare_resume_keeps_the_runs_settings(straight4, tmp_path):
+    out = tmp_path / "cut"
+    assert run_cli(["neat", *NEAT_ARGS, "--generations", "2", "--seed", "3", "--out", out]) == 0
+    assert run_cli(["neat", "--generations", "4", "--resume", out]) == 0
+    assert fitness_curve(out) == fitness_curve(straight4)
+
+
+@pytest.mark.xfail(
+    reason="cli.cmd_neat: `args.generations or NEAT_GENERATIONS[preset]` turns --generations 0 "
+    "into the preset's 20 generations; 0 should be rejected (exit 2) before any work",
+    strict=True,
+)
+def test_zero_generations_is_rejected(tmp_path):
+    out = tmp_path / "zero"
+    assert run_cli(["neat", *NEAT_ARGS, "--generations", "0", "--out", out]) == 2

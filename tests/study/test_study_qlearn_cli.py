@@ -1,0 +1,187 @@
+"""``study qlearn`` through the real entry point: the run folder, reproducibility, resume."""
+
+import numpy as np
+import pytest
+from study_helpers import Q_ARGS, folder_state, read_csv, read_json, run_cli
+
+import study.q_run
+from qlearn import QLearner
+
+Q_FILES = {
+    "run.json", "qconfig.json", "qtable.npz", "train.csv", "test.csv",
+    "train_reward.png", "test_reward.png", "summary.json",
+}  # fmt: skip
+
+
+def test_run_folder_holds_every_result_file(q_run):
+    names = {p.name for p in q_run.iterdir()}
+    assert Q_FILES <= names
+    for png in ("train_reward.png", "test_reward.png"):
+        assert (q_run / png).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_run_json_records_seed_args_and_versions(q_run):
+    info = read_json(q_run / "run.json")
+    assert info["command"] == "qlearn"
+    assert info["args"]["seed"] == 3
+    assert info["args"]["episodes"] == 30
+    assert info["args"]["max_steps"] == 200
+    assert info["args"]["map"] == "map1_loop"
+    assert {"python", "numpy", "matplotlib", "pygame", "study"} <= set(info["versions"])
+
+
+def test_qconfig_and_table_describe_the_run(q_run):
+    cfg = read_json(q_run / "qconfig.json")
+    assert (cfg["train_episodes"], cfg["test_episodes"], cfg["max_steps"]) == (30, 2, 200)
+    assert cfg["seed"] == 3
+    agent = QLearner.load(q_run / "qtable.npz")
+    assert agent.q.shape == (11, 11, 11, 11, 11, 6)
+    assert agent.episodes_trained == 30
+
+
+def test_csvs_have_one_row_per_episode_and_summary_matches_them(q_run):
+    train = read_csv(q_run / "train.csv")
+    test = read_csv(q_run / "test.csv")
+    assert [int(r["episode"]) for r in train] == list(range(30))
+    assert len(test) == 2
+    assert all(1 <= int(r["length"]) <= 200 for r in train + test)
+    summary = read_json(q_run / "summary.json")
+    assert summary["episodes"] == 30
+    assert summary["env_steps"] == sum(int(r["length"]) for r in train)
+    mean_test = sum(float(r["return"]) for r in test) / 2
+    assert summary["test_mean_return"] == pytest.approx(mean_test)
+
+
+def test_same_seed_gives_identical_train_csv(q_run, tmp_path):
+    assert run_cli(["qlearn", *Q_ARGS, "--seed", "3", "--out", tmp_path / "again"]) == 0
+    assert (tmp_path / "again" / "train.csv").read_bytes() == (q_run / "train.csv").read_bytes()
+
+
+def test_another_seed_gives_another_training(q_run, tmp_path):
+    assert run_cli(["qlearn", *Q_ARGS, "--seed", "4", "--out", tmp_path / "other"]) == 0
+    assert (tmp_path / "other" / "train.csv").read_bytes() != (q_run / "train.csv").read_bytes()
+
+
+@pytest.fixture
+def finished_copy(tmp_path):
+    """A finished 30-episode run (seed 3) of the test's own, to resume."""
+    out = tmp_path / "run"
+    assert run_cli(["qlearn", *Q_ARGS, "--seed", "3", "--out", out]) == 0
+    return out
+
+
+def test_resume_of_finished_run_with_its_arguments_trains_nothing(finished_copy):
+    before = (finished_copy / "train.csv").read_bytes()
+    table = QLearner.load(finished_copy / "qtable.npz").q.copy()
+    assert run_cli(["qlearn", *Q_ARGS, "--seed", "3", "--resume", finished_copy]) == 0
+    assert (finished_copy / "train.csv").read_bytes() == before
+    again = QLearner.load(finished_copy / "qtable.npz")
+    assert again.episodes_trained == 30
+    assert np.array_equal(again.q, table)
+
+
+@pytest.mark.xfail(
+    reason="cli.cmd_qlearn builds the QConfig from the preset on --resume and ignores the run's "
+    "qconfig.json: a bare --resume trains the quick preset's 300 episodes of 500 steps",
+    strict=True,
+)
+def test_bare_resume_of_finished_run_trains_nothing(finished_copy):
+    before = folder_state(finished_copy)["train.csv"]
+    assert run_cli(["qlearn", "--resume", finished_copy]) == 0
+    assert QLearner.load(finished_copy / "qtable.npz").episodes_trained == 30
+    assert folder_state(finished_copy)["train.csv"] == before
+
+
+def _interrupt_after(monkeypatch, episodes: int) -> None:
+    """Make training raise KeyboardInterrupt (a simulated Ctrl-C) after ``episodes`` episodes."""
+    original = study.q_run.TrainingLog.__call__
+
+    def call(self, record, agent):
+        result = original(self, record, agent)
+        if self.done >= episodes:
+            raise KeyboardInterrupt
+        return result
+
+    monkeypatch.setattr(study.q_run.TrainingLog, "__call__", call)
+
+
+def _count_episodes(monkeypatch) -> list:
+    """Record every training episode's number from now on."""
+    seen = []
+    original = study.q_run.TrainingLog.__call__
+
+    def call(self, record, agent):
+        seen.append(record.episode)
+        return original(self, record, agent)
+
+    monkeypatch.setattr(study.q_run.TrainingLog, "__call__", call)
+    return seen
+
+
+@pytest.fixture
+def interrupted(tmp_path, monkeypatch, capsys):
+    """A 30-episode run stopped by Ctrl-C after 12 episodes: (folder, exit code, stderr)."""
+    out = tmp_path / "cut"
+    _interrupt_after(monkeypatch, 12)
+    code = run_cli(["qlearn", *Q_ARGS, "--seed", "3", "--out", out])
+    monkeypatch.undo()
+    return out, code, capsys.readouterr().err
+
+
+def test_ctrl_c_exits_130_and_keeps_the_trained_table(interrupted):
+    out, code, err = interrupted
+    assert code == 130
+    assert "--resume" in err
+    assert QLearner.load(out / "qtable.npz").episodes_trained == 12
+
+
+@pytest.mark.xfail(
+    reason="q_run.run_qlearning: KeyboardInterrupt escapes qlearn.train before `history` is "
+    "assigned, so the finally block writes train.json/train.csv with no rows",
+    strict=True,
+)
+def test_ctrl_c_keeps_the_training_log(interrupted):
+    out, _, _ = interrupted
+    assert [int(r["episode"]) for r in read_csv(out / "train.csv")] == list(range(12))
+
+
+def test_resume_after_ctrl_c_ends_like_a_straight_run(q_run, interrupted):
+    out, _, _ = interrupted
+    assert run_cli(["qlearn", *Q_ARGS, "--seed", "3", "--resume", out]) == 0
+    assert (out / "train.csv").read_bytes() == (q_run / "train.csv").read_bytes()
+    straight = QLearner.load(q_run / "qtable.npz").q
+    assert np.array_equal(QLearner.load(out / "qtable.npz").q, straight)
+
+
+@pytest.mark.xfail(
+    reason="q_run.run_qlearning resumes only when train.json has rows; after Ctrl-C it has none "
+    "(see above), so it builds a fresh learner and retrains all 30 episodes",
+    strict=True,
+)
+def test_resume_after_ctrl_c_trains_only_the_rest(interrupted, monkeypatch):
+    out, _, _ = interrupted
+    seen = _count_episodes(monkeypatch)
+    assert run_cli(["qlearn", *Q_ARGS, "--seed", "3", "--resume", out]) == 0
+    assert seen == list(range(12, 30))
+
+
+def test_resume_with_more_episodes_appends_them(finished_copy):
+    first = read_csv(finished_copy / "train.csv")
+    args = ["--episodes", "45", "--max-steps", "200", "--test-episodes", "2"]
+    assert run_cli(["qlearn", *args, "--seed", "3", "--resume", finished_copy]) == 0
+    rows = read_csv(finished_copy / "train.csv")
+    assert [int(r["episode"]) for r in rows] == list(range(45))
+    assert rows[:30] == first
+    assert QLearner.load(finished_copy / "qtable.npz").episodes_trained == 45
+    assert read_json(finished_copy / "summary.json")["episodes"] == 45
+
+
+@pytest.mark.xfail(
+    reason="q_run.run_qlearning writes qconfig.json only for a fresh run: after a resume with "
+    "--episodes 45 the folder still says train_episodes 30",
+    strict=True,
+)
+def test_resume_with_more_episodes_updates_qconfig(finished_copy):
+    args = ["--episodes", "45", "--max-steps", "200", "--test-episodes", "2"]
+    assert run_cli(["qlearn", *args, "--seed", "3", "--resume", finished_copy]) == 0
+    assert read_json(finished_copy / "qconfig.json")["train_episodes"] == 45

@@ -12,6 +12,8 @@ parameterisation of neat-python's INI keys.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from neatlite.config import GenomeSection
@@ -86,6 +88,38 @@ def new_connection_gene(
     return ConnectionGene(key, weight, init_enabled(gc, rng), innovation)
 
 
+@dataclass(frozen=True)
+class AttributeParams:
+    """The mutation settings of one float attribute, read from the config once."""
+
+    mutate_rate: float
+    replace_rate: float
+    power: float
+    low: float
+    high: float
+
+
+_PARAMS: dict[tuple[int, str], tuple[GenomeSection, AttributeParams]] = {}
+
+
+def attribute_params(gc: GenomeSection, name: str) -> AttributeParams:
+    """``name``'s mutation settings in ``gc`` (cached per config object)."""
+    cached = _PARAMS.get((id(gc), name))
+    if cached is not None and cached[0] is gc:
+        return cached[1]
+    params = AttributeParams(
+        getattr(gc, f"{name}_mutate_rate"),
+        getattr(gc, f"{name}_replace_rate"),
+        getattr(gc, f"{name}_mutate_power"),
+        getattr(gc, f"{name}_min_value"),
+        getattr(gc, f"{name}_max_value"),
+    )
+    if len(_PARAMS) > 256:
+        _PARAMS.clear()
+    _PARAMS[(id(gc), name)] = (gc, params)
+    return params
+
+
 def perturb_or_replace(
     values: list[float], gc: GenomeSection, name: str, rng: np.random.Generator
 ) -> list[float]:
@@ -94,21 +128,20 @@ def perturb_or_replace(
     Returns:
         The new values (same length); values not chosen are returned unchanged.
     """
-    mutate_rate = getattr(gc, f"{name}_mutate_rate")
-    replace_rate = getattr(gc, f"{name}_replace_rate")
+    p = attribute_params(gc, name)
     n = len(values)
+    mutate_rate, replace_rate = p.mutate_rate, p.replace_rate
     if n == 0 or mutate_rate + replace_rate <= 0.0:
         return values
-    power = getattr(gc, f"{name}_mutate_power")
     draws = rng.random(n).tolist()
     noise = rng.standard_normal(n).tolist()
-    low = getattr(gc, f"{name}_min_value")
-    high = getattr(gc, f"{name}_max_value")
+    power, low, high = p.power, p.low, p.high
     out = list(values)
+    either = mutate_rate + replace_rate
     for i, r in enumerate(draws):
         if r < mutate_rate:
             v = out[i] + power * noise[i]
             out[i] = low if v < low else high if v > high else v
-        elif r < mutate_rate + replace_rate:
+        elif r < either:
             out[i] = init_value(gc, name, rng)
     return out

@@ -63,11 +63,17 @@ def crossover(
     other_by_innovation = {c.innovation: c for c in parent2.connections.values()}
     n = len(parent1.connections)
     draws = rng.random(2 * n).tolist() if n else []
-    for i, gene in enumerate(parent1.connections.values()):
+    conns = child.connections
+    i = 0
+    for gene in parent1.connections.values():
         other = other_by_innovation.get(gene.innovation)
-        child.connections[gene.key] = _inherit(
-            gene, other, draws[2 * i], draws[2 * i + 1], disable_probability
-        )
+        # inlined _inherit (this loop runs for every gene of every child)
+        source = gene if other is None or draws[i] < 0.5 else other
+        enabled = gene.enabled and (other is None or other.enabled)
+        if not enabled:
+            enabled = draws[i + 1] >= disable_probability
+        conns[gene.key] = ConnectionGene(gene.key, source.weight, enabled, source.innovation)
+        i += 2
     node_draws = rng.random(len(parent1.nodes)).tolist() if parent1.nodes else []
     for (k, node), r in zip(parent1.nodes.items(), node_draws, strict=True):
         match = parent2.nodes.get(k)

@@ -79,39 +79,44 @@ def paper_distance(
 def neat_python_distance(genome1: Genome, genome2: Genome, cd: float, cw: float) -> float:
     """neat-python's δ: node part plus connection part, genes lined up by key.
 
+    Written as one flat loop per gene kind: speciation calls this thousands of times per
+    generation.
+
     Implements: the genomic distance that neat-python's compatibility_disjoint_coefficient
     and compatibility_weight_coefficient keys mean.
     """
-    return _node_part(genome1.nodes, genome2.nodes, cd, cw) + _connection_part(
-        genome1.connections, genome2.connections, cd, cw
-    )
-
-
-def _node_part(nodes1: dict, nodes2: dict, cd: float, cw: float) -> float:
-    if not nodes1 and not nodes2:
-        return 0.0
-    total, matching = 0.0, 0
-    for key, a in nodes1.items():
-        b = nodes2.get(key)
-        if b is not None:
-            matching += 1
-            total += abs(a.bias - b.bias) + abs(a.response - b.response)
-            total += (a.activation != b.activation) + (a.aggregation != b.aggregation)
-    non_matching = len(nodes1) + len(nodes2) - 2 * matching
-    return (cw * total + cd * non_matching) / max(len(nodes1), len(nodes2))
-
-
-def _connection_part(conns1: dict, conns2: dict, cd: float, cw: float) -> float:
-    if not conns1 and not conns2:
-        return 0.0
-    total, matching = 0.0, 0
-    for key, a in conns1.items():
-        b = conns2.get(key)
-        if b is not None:
-            matching += 1
-            total += abs(a.weight - b.weight) + (a.enabled != b.enabled)
-    non_matching = len(conns1) + len(conns2) - 2 * matching
-    return (cw * total + cd * non_matching) / max(len(conns1), len(conns2))
+    distance = 0.0
+    nodes1, nodes2 = genome1.nodes, genome2.nodes
+    n1, n2 = len(nodes1), len(nodes2)
+    if n1 or n2:
+        if n1 > n2:
+            nodes1, nodes2 = nodes2, nodes1
+        total, matching, get = 0.0, 0, nodes2.get
+        for key, a in nodes1.items():
+            b = get(key)
+            if b is not None:
+                matching += 1
+                total += abs(a.bias - b.bias) + abs(a.response - b.response)
+                if a.activation != b.activation:
+                    total += 1.0
+                if a.aggregation != b.aggregation:
+                    total += 1.0
+        distance += (cw * total + cd * (n1 + n2 - 2 * matching)) / (n1 if n1 > n2 else n2)
+    conns1, conns2 = genome1.connections, genome2.connections
+    c1, c2 = len(conns1), len(conns2)
+    if c1 or c2:
+        if c1 > c2:
+            conns1, conns2 = conns2, conns1
+        total, matching, get = 0.0, 0, conns2.get
+        for key, a in conns1.items():
+            b = get(key)
+            if b is not None:
+                matching += 1
+                total += abs(a.weight - b.weight)
+                if a.enabled != b.enabled:
+                    total += 1.0
+        distance += (cw * total + cd * (c1 + c2 - 2 * matching)) / (c1 if c1 > c2 else c2)
+    return distance
 
 
 def compatibility_distance(genome1: Genome, genome2: Genome, gc: GenomeSection) -> float:

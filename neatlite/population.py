@@ -28,6 +28,7 @@ from neatlite.genome import Genome
 from neatlite.innovation import InnovationTracker
 from neatlite.reporting import ReporterSet
 from neatlite.reproduction import Reproduction
+from neatlite.rng import BufferedRandom
 from neatlite.species import SpeciesSet
 
 FITNESS_CRITERIA = {"max": max, "min": min, "mean": statistics.fmean}
@@ -182,8 +183,9 @@ class Population:
 
     def _next_generation(self) -> None:
         """Reproduce, handle extinction, speciate, advance the generation counter."""
+        draws = BufferedRandom(self.rng)  # dropped after this generation's reproduction
         self.population = self.reproduction.reproduce(
-            self.species, self.generation, self.rng, self.innovation_tracker
+            self.species, self.generation, draws, self.innovation_tracker
         )
         if not self.species.species:
             self.reporters.complete_extinction()
@@ -193,7 +195,7 @@ class Population:
                     "(set reset_on_extinction = True to start afresh instead)"
                 )
             self.population = self.reproduction.create_new(
-                self.config.neat.pop_size, self.rng, self.innovation_tracker
+                self.config.neat.pop_size, draws, self.innovation_tracker
             )
         self.reporters.post_reproduction(self.config, self.population, self.species)
         self.species.speciate(self.population, self.generation, self.config.genome)

@@ -1,11 +1,10 @@
 """Speciation: genomes grouped by compatibility distance to each species' representative.
 
-Each species that existed in the previous generation takes as its new representative the
-genome of the new generation closest to its old representative (if that one is within δt;
-otherwise the species ends). Every other genome joins the
-species whose representative is closest, if that distance is below the compatibility
-threshold δt, or else founds a new species with itself as representative. Species left empty
-disappear.
+Every genome joins the species whose representative (from the previous generation, or the
+founder of a species new in this generation) is closest, if that distance is below the
+compatibility threshold δt; otherwise it founds a new species and represents it. Species left
+empty disappear. Each species' representative for the next generation is its member closest
+to its old representative, so a species drifts smoothly instead of jumping to a random member.
 
 Where this differs from the paper: sec. 3.3 compares each genome with a *random* member of
 the previous generation's species and places it in the *first* compatible species. Choosing
@@ -76,17 +75,13 @@ class SpeciesSet:
         self.genome_to_species: dict[int, int] = {}
         self.next_key = 1
 
-    def speciate(
-        self,
-        population: dict[int, Genome],
-        generation: int,
-        gc: GenomeSection,
-    ) -> None:
+    def speciate(self, population: dict[int, Genome], generation: int, gc: GenomeSection) -> None:
         """Assign every genome of ``population`` to a species (see the module docstring)."""
-        unplaced = dict(population)
-        reps, groups = self._new_representatives(unplaced, gc)
+        reps = [(sid, s.representative) for sid, s in self.species.items()]
+        groups: dict[int, dict[int, Genome]] = {sid: {} for sid, _ in reps}
+        closest: dict[int, tuple[float, int]] = {}  # species -> (distance to old rep, genome)
         threshold = self.threshold
-        for gid, genome in unplaced.items():
+        for gid, genome in population.items():
             best_sid, best_d = None, threshold
             for sid, rep in reps:
                 d = compatibility_distance(rep, genome, gc)
@@ -98,31 +93,13 @@ class SpeciesSet:
                 self.species[best_sid] = Species(best_sid, generation, generation, genome)
                 reps.append((best_sid, genome))
                 groups[best_sid] = {}
+                best_d = 0.0
             groups[best_sid][gid] = genome
-        self._settle(groups, dict(reps))
+            if best_sid not in closest or best_d < closest[best_sid][0]:
+                closest[best_sid] = (best_d, gid)
+        new_reps = {sid: population[gid] for sid, (_, gid) in closest.items()}
+        self._settle(groups, new_reps)
         self._adapt_threshold()
-
-    def _new_representatives(
-        self, unplaced: dict[int, Genome], gc: GenomeSection
-    ) -> tuple[list[tuple[int, Genome]], dict[int, dict[int, Genome]]]:
-        """For each old species, the new genome closest to its old representative.
-
-        The chosen genomes are removed from ``unplaced`` and become the species' first members.
-        A species with no new genome within the threshold of its old representative ends.
-        """
-        reps, groups = [], {}
-        for sid, s in self.species.items():
-            if not unplaced:
-                break
-            old = s.representative
-            distances = {k: compatibility_distance(old, g, gc) for k, g in unplaced.items()}
-            gid = min(distances, key=distances.__getitem__)
-            if distances[gid] >= self.threshold:
-                continue  # nothing close to the species any more: it dies out
-            genome = unplaced.pop(gid)
-            reps.append((sid, genome))
-            groups[sid] = {gid: genome}
-        return reps, groups
 
     def _settle(self, groups: dict[int, dict[int, Genome]], reps: dict[int, Genome]) -> None:
         """Keep the non-empty species, store their members and representatives."""

@@ -17,6 +17,7 @@ Stanley & Miikkulainen (2002), sec. 3.
 from __future__ import annotations
 
 import math
+import numbers
 import statistics
 from dataclasses import dataclass
 
@@ -169,7 +170,7 @@ class Population:
         best = None
         for gid, genome in self.population.items():
             f = genome.fitness
-            if f is None or isinstance(f, bool) or not isinstance(f, (int, float, np.floating)):
+            if f is None or isinstance(f, bool) or not isinstance(f, numbers.Real):
                 raise FitnessError(
                     f"genome {gid}: fitness is {f!r} after evaluation; the fitness function "
                     "must set genome.fitness to a finite number for every genome"

@@ -71,6 +71,15 @@ def test_bad_fitness_names_the_genome(bad):
         Population(_config(), seed=0).run(fitness, 1)
 
 
+def test_numpy_fitness_values_are_accepted():
+    def fitness(genomes, config):
+        for k, g in genomes:
+            g.fitness = np.float32(k) if k % 2 else np.int64(k)
+
+    best = Population(_config(fitness_threshold=1e9), seed=0).run(fitness, 1)
+    assert best.fitness == 30.0 and type(best.fitness) is float
+
+
 @pytest.mark.parametrize("criterion, stops", [("max", True), ("mean", False), ("min", False)])
 def test_fitness_criterion(criterion, stops):
     def fitness(genomes, config):

@@ -1,0 +1,120 @@
+"""``study compare`` through the real entry point on two maps with a tiny budget: results, the
+report and its numbers, equal budgets, and ``--resume``."""
+
+import re
+import statistics
+
+import pytest
+from study_helpers import folder_state, read_json, run_cli
+
+MAPS = ["map1_loop", "map2_curves"]
+BUDGET = 5000
+ARGS = ["--maps", ",".join(MAPS), "--seeds", "1", "--budget", BUDGET, "--test-episodes", 2]
+FIGURES = ["fig_laps.png", "fig_crash.png", "fig_first_lap.png", "fig_learning.png",
+           "fig_generalisation.png"]  # fmt: skip
+LABEL = {"neat": "NEAT", "qlearn": "Q-learning"}
+
+
+@pytest.fixture(scope="module")
+def compared(tmp_path_factory):
+    out = tmp_path_factory.mktemp("compare") / "cmp"
+    assert run_cli(["compare", *ARGS, "--jobs", "1", "--out", out]) == 0
+    return out
+
+
+def conclusion_lines(report: str) -> list[str]:
+    section = report.split("## Conclusion", 1)[1].split("\n## ", 1)[0]
+    return [line[2:] for line in section.splitlines() if line.startswith("- ")]
+
+
+def test_results_has_one_run_per_learner_map_and_seed(compared):
+    results = read_json(compared / "results.json")
+    assert sorted((r["learner"], r["map"], r["seed"]) for r in results) == sorted(
+        (learner, m, 0) for learner in LABEL for m in MAPS
+    )
+    for r in results:
+        assert r["test"]["episodes"] == 2
+        assert 0.0 <= r["test"]["crash_rate"] <= 1.0
+        assert r["env_steps"] >= BUDGET
+        other = [m for m in MAPS if m != r["map"]]
+        assert sorted(r["cross"]) == other
+        assert read_json(compared / "runs" / f"{r['learner']}-{r['map']}-s0" / "result.json") == r
+
+
+@pytest.mark.xfail(
+    reason="compare: a NEAT run stops only after the generation that crosses the budget (up to "
+    "pop x max_steps = 100,000 steps more), while the report says both learners get the same "
+    "number of environment steps",
+    strict=True,
+)
+def test_runs_spend_equal_budgets(compared):
+    max_steps = read_json(compared / "run.json")["preset"]["max_steps"]
+    for r in read_json(compared / "results.json"):
+        assert BUDGET <= r["env_steps"] < BUDGET + max_steps, r["learner"]
+
+
+def test_report_names_every_map_both_learners_and_the_budget(compared):
+    report = (compared / "report.md").read_text(encoding="utf-8")
+    for m in MAPS:
+        assert f"| {m} | NEAT |" in report and f"| {m} | Q-learning |" in report
+    assert f"At an equal budget of {BUDGET:,} environment steps" in report
+    for fig in FIGURES:
+        assert (compared / fig).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+        assert f"]({fig})" in report
+
+
+def test_conclusion_numbers_are_the_results(compared):
+    """Recompute each learner's mean laps and crash rate, and the win count, by hand."""
+    results = read_json(compared / "results.json")
+    lines = conclusion_lines((compared / "report.md").read_text(encoding="utf-8"))
+
+    def seed_mean(learner, m, key):
+        return statistics.fmean(
+            r["test"][key] for r in results if r["learner"] == learner and r["map"] == m
+        )
+
+    for learner, label in LABEL.items():
+        laps = statistics.fmean(seed_mean(learner, m, "mean_laps") for m in MAPS)
+        crash = statistics.fmean(seed_mean(learner, m, "crash_rate") for m in MAPS)
+        line = next(s for s in lines if s.startswith(f"{label}: "))
+        assert f"{label}: {laps:.2f} laps per test episode" in line
+        assert f"crash rate {crash:.2f}" in line
+    neat_wins = sum(seed_mean("neat", m, "mean_laps") > seed_mean("qlearn", m, "mean_laps")
+                    for m in MAPS)  # fmt: skip
+    assert re.search(rf"than Q-learning's on {neat_wins} of {len(MAPS)} maps", lines[0])
+
+
+def test_generalisation_line_averages_the_cross_map_tests(compared):
+    results = read_json(compared / "results.json")
+    lines = conclusion_lines((compared / "report.md").read_text(encoding="utf-8"))
+    for learner, label in LABEL.items():
+        cross = [c["mean_laps"] for r in results if r["learner"] == learner
+                 for c in r["cross"].values()]  # fmt: skip
+        line = next(s for s in lines if s.startswith(f"Generalisation, {label}:"))
+        assert f"{statistics.fmean(cross):.2f} laps per episode" in line
+        assert f"({len(cross)} agent x map pairs)" in line
+
+
+def test_resume_skips_completed_runs(compared):
+    before = folder_state(compared / "runs")
+    results = read_json(compared / "results.json")
+    assert run_cli(["compare", *ARGS, "--jobs", "1", "--resume", compared]) == 0
+    assert folder_state(compared / "runs") == before
+    assert read_json(compared / "results.json") == results
+
+
+def test_resume_reruns_only_an_unfinished_run_and_gets_the_same_result(compared):
+    run = compared / "runs" / "qlearn-map1_loop-s0"
+    old = read_json(run / "result.json")
+    (run / "result.json").unlink()
+    others = {
+        k: v for k, v in folder_state(compared / "runs").items() if not k.startswith(run.name)
+    }
+    assert run_cli(["compare", *ARGS, "--jobs", "1", "--resume", compared]) == 0
+    state = folder_state(compared / "runs")
+    assert {k: v for k, v in state.items() if not k.startswith(run.name)} == others
+    new = read_json(run / "result.json")
+    timing = ("train_seconds", "first_lap_seconds")
+    assert {k: v for k, v in new.items() if k not in timing} == {
+        k: v for k, v in old.items() if k not in timing
+    }

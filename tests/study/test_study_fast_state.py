@@ -1,0 +1,72 @@
+"""``study.q_run.fast_state_of`` buckets radar readings exactly like ``qlearn.Discretizer``."""
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from qlearn import QConfig
+from study.q_run import fast_state_of
+
+BOUNDARIES = [0.0, 19.999, 20.0, 20.001, 199.99, 200.0, 219.99, 220.0, 220.01, 300.0]
+reading = st.one_of(
+    st.sampled_from(BOUNDARIES),
+    st.floats(0.0, 300.0, allow_nan=False),
+    st.integers(0, 300).map(float),
+)
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.lists(reading, min_size=5, max_size=5), st.sampled_from([np.float32, np.float64]))
+def test_study_config_buckets_agree(readings, dtype):
+    cfg = QConfig()
+    obs = np.array(readings, dtype=dtype)
+    assert fast_state_of(cfg)(obs) == cfg.discretizer()(obs)
+
+
+@pytest.mark.parametrize(
+    ("reading", "bucket"),
+    [(0.0, 0), (19.99, 0), (20.0, 1), (199.99, 9), (200.0, 10), (219.99, 10), (220.0, 10),
+     (300.0, 10)],
+)  # fmt: skip
+def test_study_buckets_are_int_d_over_20_capped_at_10(reading, bucket):
+    """The Q copies' ``min(int(d / 20), 10)``, computed by hand."""
+    obs = np.full(5, reading, dtype=np.float32)
+    assert fast_state_of(QConfig())(obs) == (bucket,) * 5
+
+
+EDGE_BUG = (
+    "q_run.fast_state_of computes int((d - low) // width) with width = (high - low) / buckets, "
+    "while Discretizer computes int((d - low) * buckets / (high - low)); when the width is not "
+    "exact in binary (10 px / 6 buckets) a reading on an edge lands one bucket lower"
+)
+
+
+@pytest.mark.xfail(reason=EDGE_BUG, strict=True)
+@settings(max_examples=300, deadline=None, derandomize=True)
+@given(
+    low=st.integers(0, 50).map(float),
+    span=st.floats(10.0, 300.0, allow_nan=False),
+    buckets=st.integers(2, 15),
+    data=st.data(),
+)
+def test_any_config_buckets_agree(low, span, buckets, data):
+    cfg = QConfig(radar_low=low, radar_high=low + span, buckets=buckets)
+    edges = [low + k * span / buckets for k in range(buckets + 1)]
+    value = st.one_of(st.sampled_from(edges), st.floats(0.0, 400.0, allow_nan=False))
+    obs = np.array(data.draw(st.lists(value, min_size=5, max_size=5)))
+    assert fast_state_of(cfg)(obs) == cfg.discretizer()(obs)
+
+
+@pytest.mark.xfail(reason=EDGE_BUG, strict=True)
+def test_reading_on_an_edge_of_an_inexact_width():
+    """0..10 px in 6 buckets: 5 px is exactly 3 widths, the first reading of bucket 3."""
+    cfg = QConfig(radar_low=0.0, radar_high=10.0, buckets=6)
+    obs = np.full(5, 5.0)
+    assert cfg.discretizer()(obs) == (3,) * 5
+    assert fast_state_of(cfg)(obs) == (3,) * 5
+
+
+def test_nan_reading_is_a_named_value_error():
+    with pytest.raises(ValueError, match="NaN"):
+        fast_state_of(QConfig())(np.array([1.0, np.nan, 3.0, 4.0, 5.0]))

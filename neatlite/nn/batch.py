@@ -179,7 +179,11 @@ class BatchNetwork:
         )
 
     def _check_inputs(self, inputs) -> np.ndarray:
-        x = np.asarray(inputs, dtype=float)
+        try:
+            x = np.asarray(inputs, dtype=float)
+        except (TypeError, ValueError) as error:
+            message = f"network inputs must be an array of numbers: {error}"
+            raise NetworkInputError(message) from None
         if x.shape not in ((self.num_genomes, self.num_inputs), (self.num_inputs,)):
             raise NetworkInputError(
                 f"expected inputs of shape ({self.num_genomes}, {self.num_inputs}) (one row per "

@@ -28,12 +28,17 @@ def check_inputs(values: Sequence[float], num_inputs: int) -> list[float]:
 
     Implements: the input contract of the networks (one finite value per input node).
     """
+    if not hasattr(values, "__len__"):
+        raise NetworkInputError(f"expected a sequence of {num_inputs} inputs, got {values!r}")
     if len(values) != num_inputs:
         raise NetworkInputError(
             f"expected {num_inputs} inputs (one per input node -1..-{num_inputs}), "
             f"got {len(values)}"
         )
-    floats = [float(v) for v in values]
+    try:
+        floats = [float(v) for v in values]
+    except (TypeError, ValueError) as error:
+        raise NetworkInputError(f"network inputs must be numbers: {error}") from None
     for index, value in enumerate(floats):
         if not math.isfinite(value):
             raise NetworkInputError(

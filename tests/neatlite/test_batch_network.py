@@ -175,3 +175,11 @@ def test_batch_equals_one_network_per_genome_on_mutated_genomes(seed, rounds):
     expected = one_by_one(genomes, MIXED_CONFIG, inputs)
     np.testing.assert_allclose(got, expected, rtol=1e-9, atol=1e-9)
     assert np.isfinite(got).all()
+
+
+def test_ragged_or_non_numeric_inputs_are_a_clear_error():
+    batch = BatchNetwork.create([make_genome(1), make_genome(1)], make_config(2, 1))
+    with pytest.raises(NetworkInputError, match="array of numbers"):
+        batch.activate([[0.0, 1.0], [0.0]])
+    with pytest.raises(NetworkInputError, match="array of numbers"):
+        batch.activate([["x", 1.0], [0.0, 1.0]])

@@ -117,3 +117,10 @@ def test_errors_are_value_errors():
     assert issubclass(NetworkInputError, ValueError)
     assert issubclass(NetworkStructureError, ValueError)
     assert issubclass(GraphCycleError, ValueError)
+
+
+@pytest.mark.parametrize("bad", [["a", 1.0], [None, 1.0], 3.0])
+def test_inputs_that_are_not_numbers_are_a_clear_error(bad):
+    network = net(make_genome(1, links=[(-1, 0, 1.0)]))
+    with pytest.raises(NetworkInputError, match="inputs"):
+        network.activate(bad)

@@ -28,13 +28,21 @@ def test_add_node_splits_an_enabled_connection():
     g.validate(gc)
 
 
-def test_add_node_without_enabled_connection():
+def test_add_node_splits_a_disabled_connection_too():
     gc, tracker, rng = _setup(num_inputs=1, num_outputs=1)
     g = make_genome(1, [(0, 0.3)], [(-1, 0, 0.7, False, 5)])
-    assert not m.add_node(g, gc, rng, tracker)
+    assert m.add_node(g, gc, rng, tracker)
+    assert not g.connections[(-1, 0)].enabled
+    assert g.connections[(-1, 10)].enabled and g.connections[(10, 0)].weight == 0.7
+
+
+def test_add_node_without_connections():
+    gc, tracker, rng = _setup(num_inputs=1, num_outputs=1)
+    g = make_genome(1, [(0, 0.3)], [])
+    assert not m.add_node(g, gc, rng, tracker) and g.connections == {}
     surer = small_config(num_inputs=1, num_outputs=1, structural_mutation_surer="true").genome
-    assert m.add_node(g, surer, rng, tracker)  # falls back to add connection: re-enables
-    assert g.connections[(-1, 0)].enabled
+    assert m.add_node(g, surer, rng, tracker)  # falls back to add connection
+    assert list(g.connections) == [(-1, 0)]
 
 
 def test_add_connection_never_duplicates_or_closes_a_cycle():

@@ -13,14 +13,32 @@ from pathlib import Path
 
 import sim
 
+DEFAULTS = {"seed": 0, "preset": "quick", "fitness": "study", "map": "map1_loop"}
+"""Defaults applied after a ``--resume`` has filled in the run's own settings (options left
+out on the command line are None until then, so a resumed run keeps what it was started with)."""
 
-def _add_common(p: argparse.ArgumentParser, preset_default: str = "quick") -> None:
-    p.add_argument("--seed", type=int, default=0, help="seed of the run (default 0)")
+
+def positive_int(text: str) -> int:
+    value = int(text)
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be a positive integer, got {text}")
+    return value
+
+
+def non_negative_int(text: str) -> int:
+    value = int(text)
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"must be a non-negative integer, got {text}")
+    return value
+
+
+def _add_common(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--seed", type=non_negative_int, default=None, help="seed of the run (0)")
     p.add_argument(
         "--preset",
         choices=["paper", "quick"],
-        default=preset_default,
-        help=f"paper: the study's tables exactly; quick: a small budget (default {preset_default})",
+        default=None,
+        help="paper: the study's tables exactly; quick: a small budget (the default)",
     )
     p.add_argument("--out", type=Path, default=None, help="run folder to create")
     p.add_argument("--resume", type=Path, default=None, metavar="DIR", help="continue this run")
@@ -34,29 +52,29 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", required=True)
 
     q = sub.add_parser("qlearn", help="train and test the study's Q-learner on one map")
-    q.add_argument("--map", default="map1_loop", help="bundled map name or track .json")
-    q.add_argument("--episodes", type=int, default=None, help="training episodes")
-    q.add_argument("--test-episodes", type=int, default=None, help="inference episodes")
-    q.add_argument("--max-steps", type=int, default=None, help="steps per episode")
+    q.add_argument("--map", default=None, help="bundled map name or track .json (map1_loop)")
+    q.add_argument("--episodes", type=positive_int, default=None, help="training episodes")
+    q.add_argument("--test-episodes", type=positive_int, default=None, help="inference episodes")
+    q.add_argument("--max-steps", type=positive_int, default=None, help="steps per episode")
     _add_common(q)
     q.set_defaults(func=cmd_qlearn)
 
     n = sub.add_parser("neat", help="evolve NEAT drivers on one map")
-    n.add_argument("--map", default="map1_loop", help="bundled map name or track .json")
-    n.add_argument("--generations", type=int, default=None, help="generations to run")
-    n.add_argument("--pop", type=int, default=None, help="population size (overrides the INI)")
+    n.add_argument("--map", default=None, help="bundled map name or track .json (map1_loop)")
+    n.add_argument("--generations", type=positive_int, default=None, help="generations to run")
+    n.add_argument("--pop", type=positive_int, default=None, help="population (overrides INI)")
     n.add_argument("--config", type=Path, default=None, help="a neat-python-format INI file")
-    n.add_argument("--max-steps", type=int, default=2000, help="steps per generation")
-    n.add_argument("--fitness", default="study", help="fitness function: study or distance")
+    n.add_argument("--max-steps", type=positive_int, default=None, help="steps per generation")
+    n.add_argument("--fitness", default=None, help="fitness function: study (default), distance")
     _add_common(n)
     n.set_defaults(func=cmd_neat)
 
     c = sub.add_parser("compare", help="both learners on every map, equal budgets, report")
     c.add_argument("--maps", default="all", help="'all' or comma-separated map names")
-    c.add_argument("--seeds", type=int, default=None, help="seeds per map and learner")
-    c.add_argument("--budget", type=int, default=None, help="environment steps per run")
-    c.add_argument("--test-episodes", type=int, default=None, help="test episodes per agent")
-    c.add_argument("--jobs", type=int, default=None, help="parallel worker processes")
+    c.add_argument("--seeds", type=positive_int, default=None, help="seeds per map and learner")
+    c.add_argument("--budget", type=positive_int, default=None, help="env steps per run")
+    c.add_argument("--test-episodes", type=positive_int, default=None, help="test episodes")
+    c.add_argument("--jobs", type=positive_int, default=None, help="parallel worker processes")
     c.add_argument("--report-dir", type=Path, default=None, help="also copy the report here")
     _add_common(c)
     c.set_defaults(func=cmd_compare)
@@ -67,13 +85,31 @@ def build_parser() -> argparse.ArgumentParser:
         "--agent", type=Path, required=True, help="genome .json, Q-table .npz or run dir"
     )
     p.add_argument("--record", type=Path, default=None, help="write a GIF instead of a window")
-    p.add_argument("--max-steps", type=int, default=2000, help="steps to drive")
+    p.add_argument("--max-steps", type=positive_int, default=2000, help="steps to drive")
     p.set_defaults(func=cmd_play)
 
     m = sub.add_parser("maps", help="list the bundled maps with their five aspects")
     m.add_argument("--preview", type=Path, default=None, help="render a preview sheet PNG here")
     m.set_defaults(func=cmd_maps)
     return parser
+
+
+def apply_resume(args) -> argparse.Namespace:
+    """Fill options left out on the command line from the resumed run's ``run.json``, then
+    apply the defaults. Options given again on the command line win (e.g. more episodes)."""
+    from study.runs import read_run_info
+
+    if getattr(args, "resume", None) is not None:
+        saved = read_run_info(args.resume).get("args", {})
+        for key, value in saved.items():
+            if key in ("resume", "out", "command") or not hasattr(args, key):
+                continue
+            if getattr(args, key) is None:
+                setattr(args, key, Path(value) if key == "config" and value else value)
+    for key, value in DEFAULTS.items():
+        if hasattr(args, key) and getattr(args, key) is None:
+            setattr(args, key, value)
+    return args
 
 
 def _run_dir(args, command: str, label: str):
@@ -89,6 +125,7 @@ def _run_dir(args, command: str, label: str):
 def cmd_qlearn(args) -> int:
     from study.q_run import preset_qconfig, run_qlearning
 
+    args = apply_resume(args)
     track = sim.load_track(args.map)
     cfg = preset_qconfig(
         args.preset,
@@ -109,6 +146,7 @@ def cmd_neat(args) -> int:
     from neatlite.config import Config
     from study.neat_run import NEAT_GENERATIONS, preset_config_path, run_neat
 
+    args = apply_resume(args)
     track = sim.load_track(args.map)
     out = _run_dir(args, "neat", track.name)
     if args.resume is not None and (out / "config.ini").is_file():
@@ -126,7 +164,7 @@ def cmd_neat(args) -> int:
         config=config,
         generations=generations,
         seed=args.seed,
-        max_steps=args.max_steps,
+        max_steps=args.max_steps or 2000,
         fitness=args.fitness,
         resume=args.resume is not None,
     )

@@ -159,9 +159,11 @@ def run_compare(args) -> int:
     """The ``study compare`` command."""
     from dataclasses import replace
 
+    from study.cli import apply_resume
     from study.report import write_report
     from study.runs import default_run_dir
 
+    args = apply_resume(args)
     preset = COMPARE_PRESETS[args.preset]
     overrides = {
         "seeds": args.seeds,

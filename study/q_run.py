@@ -38,22 +38,10 @@ def preset_qconfig(preset: str, **overrides) -> QConfig:
 
 
 def fast_state_of(cfg: QConfig):
-    """Radar readings -> bucket tuple; the same buckets as ``cfg.discretizer()`` (tested), in
-    plain Python because it runs on every one of millions of steps."""
-    low, buckets = cfg.radar_low, cfg.buckets
-    width = (cfg.radar_high - cfg.radar_low) / buckets
-    top = buckets - 1
-
-    def state_of(obs) -> tuple[int, ...]:
-        out = []
-        for d in obs.tolist():
-            if d != d:  # NaN
-                raise ValueError(f"radar reading is NaN in observation {obs!r}")
-            b = int((d - low) // width)
-            out.append(0 if b < 0 else (top if b > top else b))
-        return tuple(out)
-
-    return state_of
+    """Radar readings -> bucket tuple: the config's ``qlearn.Discretizer`` (11 buckets of 20 px
+    over [0, 220] for the study), which is plain Python per call and so cheap enough to run on
+    every one of millions of steps."""
+    return cfg.discretizer()
 
 
 class TrainingLog:
@@ -70,8 +58,10 @@ class TrainingLog:
         self.started = time.perf_counter()
         self.window: list[float] = []
         self.done = 0
+        self.rows: list[dict[str, Any]] = []
 
     def __call__(self, record, agent: QLearner) -> bool | None:
+        self.rows.append(episode_row(record))
         self.env_steps += record.length
         self.done += 1
         if self.first_lap_env_steps is None and record.info.get("laps", 0) > 0:
@@ -88,14 +78,30 @@ class TrainingLog:
         return None
 
 
-def history_rows(history: History, first_episode: int = 0) -> list[dict[str, Any]]:
-    """One row per episode: return, length, end, schedules and the env's lap/progress info."""
-    keep = ("laps", "checkpoints", "distance", "crashed")
+INFO_KEYS = ("laps", "checkpoints", "distance", "crashed")
+
+
+def episode_row(record) -> dict[str, Any]:
+    """One CSV row of an episode: return, length, end, schedules and the env's lap info."""
+    row = {
+        "episode": record.episode,
+        "return": record.total_reward,
+        "length": record.length,
+        "terminated": record.terminated,
+        "truncated": record.truncated,
+        "epsilon": record.epsilon,
+        "alpha": record.alpha,
+    }
+    row.update({key: record.info.get(key) for key in INFO_KEYS})
+    return row
+
+
+def history_rows(history: History) -> list[dict[str, Any]]:
+    """Rows of a ``History`` (e.g. the test episodes), in the same columns as training rows."""
     rows = []
     for k in range(len(history)):
-        info = history.infos[k]
         row = {
-            "episode": first_episode + k,
+            "episode": k,
             "return": history.returns[k],
             "length": history.lengths[k],
             "terminated": history.terminated[k],
@@ -103,7 +109,7 @@ def history_rows(history: History, first_episode: int = 0) -> list[dict[str, Any
             "epsilon": history.epsilons[k],
             "alpha": history.alphas[k],
         }
-        row.update({key: info.get(key) for key in keep})
+        row.update({key: history.infos[k].get(key) for key in INFO_KEYS})
         rows.append(row)
     return rows
 
@@ -123,32 +129,25 @@ def run_qlearning(
     env = RaceEnv(track, max_steps=cfg.max_steps)
     state_of = fast_state_of(cfg)
     saved = out / "qtable.npz"
-    previous = _read_rows(out / "train.json") if resume and saved.is_file() else []
-    if previous:
+    previous: list[dict] = []
+    if resume and saved.is_file():
         agent = QLearner.load(saved)
-        previous = previous[: agent.episodes_trained]
+        previous = _read_rows(out / "train.json")[: agent.episodes_trained]
     else:
         agent = cfg.make_learner(len(STUDY_ACTIONS), [a.name for a in STUDY_ACTIONS], seed)
-        write_json(out / "qconfig.json", cfg.to_dict())
+    write_json(out / "qconfig.json", cfg.to_dict())
     remaining = cfg.train_episodes - agent.episodes_trained
     log = TrainingLog(out, cfg.train_episodes, save_every, step_budget, show=progress)
     log.done = agent.episodes_trained
     log.env_steps = sum(r["length"] for r in previous)
     started = time.perf_counter()
-    history = History()
     try:
         if remaining > 0:
-            history = train(
-                env,
-                agent,
-                remaining,
-                state_of=state_of,
-                callback=log,
-                seed=seed if not previous else None,
-            )
-    finally:
+            first_seed = None if agent.episodes_trained else seed
+            train(env, agent, remaining, state_of=state_of, callback=log, seed=first_seed)
+    finally:  # also on Ctrl-C: the table and the log of the finished episodes are kept
         agent.save(saved)
-        rows = previous + history_rows(history, len(previous))
+        rows = previous + log.rows
         write_json(out / "train.json", rows)
         write_csv(out / "train.csv", rows)
     train_seconds = time.perf_counter() - started

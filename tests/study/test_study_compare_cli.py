@@ -41,12 +41,6 @@ def test_results_has_one_run_per_learner_map_and_seed(compared):
         assert read_json(compared / "runs" / f"{r['learner']}-{r['map']}-s0" / "result.json") == r
 
 
-@pytest.mark.xfail(
-    reason="compare: a NEAT run stops only after the generation that crosses the budget (up to "
-    "pop x max_steps = 100,000 steps more), while the report says both learners get the same "
-    "number of environment steps",
-    strict=True,
-)
 def test_runs_spend_equal_budgets(compared):
     max_steps = read_json(compared / "run.json")["preset"]["max_steps"]
     for r in read_json(compared / "results.json"):

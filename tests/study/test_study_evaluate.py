@@ -40,12 +40,6 @@ def test_same_seed_same_poses_and_zero_jitter_repeats_the_start(envs):
     assert set(jittered_poses(env, 4, 0.0, 5)) == {jittered_poses(env, 1, 0.0, 5)[0]}
 
 
-@pytest.mark.xfail(
-    reason="evaluate.jittered_poses indexes crash_table[k, floor(y), floor(x)] without a bounds "
-    "check: a draw below the map's bottom raises IndexError, one above its top (negative y) "
-    "wraps around to the bottom rows",
-    strict=True,
-)
 @pytest.mark.parametrize("name", ["map1_loop", "map2_curves"])
 def test_large_jitter_keeps_poses_on_the_map(envs, name):
     env = envs[name]

@@ -83,11 +83,6 @@ def test_resume_continues_to_the_straight_runs_result(straight4, tmp_path):
     assert read_json(out / "best_genome.json") == read_json(straight4 / "best_genome.json")
 
 
-@pytest.mark.xfail(
-    reason="cli.cmd_neat takes --max-steps (and --fitness) from the command line on --resume, "
-    "not from run.json: a bare resume drives 2000 steps per generation instead of the run's 200",
-    strict=True,
-)
 def test_bare_resume_keeps_the_runs_settings(straight4, tmp_path):
     out = tmp_path / "cut"
     assert run_cli(["neat", *NEAT_ARGS, "--generations", "2", "--seed", "3", "--out", out]) == 0
@@ -95,11 +90,6 @@ def test_bare_resume_keeps_the_runs_settings(straight4, tmp_path):
     assert fitness_curve(out) == fitness_curve(straight4)
 
 
-@pytest.mark.xfail(
-    reason="cli.cmd_neat: `args.generations or NEAT_GENERATIONS[preset]` turns --generations 0 "
-    "into the preset's 20 generations; 0 should be rejected (exit 2) before any work",
-    strict=True,
-)
 def test_zero_generations_is_rejected(tmp_path):
     out = tmp_path / "zero"
     assert run_cli(["neat", *NEAT_ARGS, "--generations", "0", "--out", out]) == 2

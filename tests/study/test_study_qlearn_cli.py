@@ -80,11 +80,6 @@ def test_resume_of_finished_run_with_its_arguments_trains_nothing(finished_copy)
     assert np.array_equal(again.q, table)
 
 
-@pytest.mark.xfail(
-    reason="cli.cmd_qlearn builds the QConfig from the preset on --resume and ignores the run's "
-    "qconfig.json: a bare --resume trains the quick preset's 300 episodes of 500 steps",
-    strict=True,
-)
 def test_bare_resume_of_finished_run_trains_nothing(finished_copy):
     before = folder_state(finished_copy)["train.csv"]
     assert run_cli(["qlearn", "--resume", finished_copy]) == 0
@@ -135,11 +130,6 @@ def test_ctrl_c_exits_130_and_keeps_the_trained_table(interrupted):
     assert QLearner.load(out / "qtable.npz").episodes_trained == 12
 
 
-@pytest.mark.xfail(
-    reason="q_run.run_qlearning: KeyboardInterrupt escapes qlearn.train before `history` is "
-    "assigned, so the finally block writes train.json/train.csv with no rows",
-    strict=True,
-)
 def test_ctrl_c_keeps_the_training_log(interrupted):
     out, _, _ = interrupted
     assert [int(r["episode"]) for r in read_csv(out / "train.csv")] == list(range(12))
@@ -153,11 +143,6 @@ def test_resume_after_ctrl_c_ends_like_a_straight_run(q_run, interrupted):
     assert np.array_equal(QLearner.load(out / "qtable.npz").q, straight)
 
 
-@pytest.mark.xfail(
-    reason="q_run.run_qlearning resumes only when train.json has rows; after Ctrl-C it has none "
-    "(see above), so it builds a fresh learner and retrains all 30 episodes",
-    strict=True,
-)
 def test_resume_after_ctrl_c_trains_only_the_rest(interrupted, monkeypatch):
     out, _, _ = interrupted
     seen = _count_episodes(monkeypatch)
@@ -176,11 +161,6 @@ def test_resume_with_more_episodes_appends_them(finished_copy):
     assert read_json(finished_copy / "summary.json")["episodes"] == 45
 
 
-@pytest.mark.xfail(
-    reason="q_run.run_qlearning writes qconfig.json only for a fresh run: after a resume with "
-    "--episodes 45 the folder still says train_episodes 30",
-    strict=True,
-)
 def test_resume_with_more_episodes_updates_qconfig(finished_copy):
     args = ["--episodes", "45", "--max-steps", "200", "--test-episodes", "2"]
     assert run_cli(["qlearn", *args, "--seed", "3", "--resume", finished_copy]) == 0

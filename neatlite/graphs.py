@@ -17,7 +17,7 @@ Three questions are answered here, each by one function:
 from __future__ import annotations
 
 from collections import defaultdict
-from collections.abc import Iterable
+from collections.abc import Iterable, Mapping, Sequence
 
 Edge = tuple[int, int]
 
@@ -96,16 +96,66 @@ def creates_cycle(connections: Iterable[Edge], test: Edge) -> bool:
     return False
 
 
+def node_depths(
+    inputs: Iterable[int], outputs: Iterable[int], sources_of: Mapping[int, Sequence[int]]
+) -> dict[int, int]:
+    """The layer of every node an output depends on: its longest path from the inputs.
+
+    A node fed only by inputs, or by nothing, is at depth 0; any other node is one deeper
+    than its deepest non-input source. Found by one depth-first search backwards from the
+    outputs, which visits exactly the required nodes (see :func:`required_for_output`).
+
+    Args:
+        inputs: the input node keys.
+        outputs: the output node keys.
+        sources_of: for each node, the keys of the nodes feeding it (expressed connections).
+
+    Returns:
+        node key -> depth, for the outputs and every node on a path to one.
+
+    Raises:
+        GraphCycleError: if the required nodes contain a cycle (it is named).
+
+    Implements: a topological order by depth-first search (Tarjan 1976), grouped by
+    longest-path depth: the layered form in which a feed-forward NEAT network is activated.
+    """
+    input_set = set(inputs)
+    depth: dict[int, int] = {}
+    for root in outputs:
+        if root in depth:
+            continue
+        path = [root]  # the nodes whose sources are being explored, deepest last
+        pending = [iter(sources_of.get(root, ()))]
+        while path:
+            for source in pending[-1]:
+                if source in input_set or source in depth:
+                    continue
+                if source in path:
+                    cycle = path[path.index(source) :]
+                    raise GraphCycleError(
+                        f"the network is not feed-forward: nodes {sorted(cycle)} form a cycle; "
+                        "a feed-forward genome must have an acyclic graph of enabled connections"
+                    )
+                path.append(source)
+                pending.append(iter(sources_of.get(source, ())))
+                break
+            else:
+                node = path.pop()
+                pending.pop()
+                below = [depth[s] for s in sources_of.get(node, ()) if s not in input_set]
+                depth[node] = max(below) + 1 if below else 0
+    return depth
+
+
 def feed_forward_layers(
     inputs: Iterable[int], outputs: Iterable[int], connections: Iterable[Edge]
 ) -> list[list[int]]:
     """Split the required nodes into layers that can be evaluated one after another.
 
-    A node's layer is one more than the deepest of its sources, inputs being layer 0, so the
-    first returned layer holds the nodes fed only by inputs and the nodes with no incoming
-    connection at all (they output ``activation(bias)``). Nodes that no output depends on
-    are left out (see :func:`required_for_output`). Each layer is sorted by node key, so the
-    order is deterministic.
+    Layer ``d`` holds the nodes of depth ``d`` (see :func:`node_depths`): the first layer has
+    the nodes fed only by inputs and the nodes with no incoming connection at all (they output
+    ``activation(bias)``). Nodes that no output depends on are left out. Each layer is sorted
+    by node key, so the order is deterministic.
 
     Args:
         inputs: the input node keys.
@@ -119,35 +169,13 @@ def feed_forward_layers(
     Raises:
         GraphCycleError: if the required nodes contain a cycle.
 
-    Implements: a topological sort (Kahn 1962) grouped by longest-path depth, the layered
-    form in which a feed-forward NEAT network is activated.
+    Implements: the layered evaluation order of a feed-forward NEAT network.
     """
-    input_set = set(inputs)
-    edges = list(connections)
-    required = required_for_output(input_set, outputs, edges)
-    targets_of: dict[int, list[int]] = defaultdict(list)
-    pending = dict.fromkeys(required, 0)
-    for a, b in edges:
-        if a in required and b in required:
-            targets_of[a].append(b)
-            pending[b] += 1
-    layers: list[list[int]] = []
-    current = sorted(node for node, count in pending.items() if count == 0)
-    placed = 0
-    while current:
-        layers.append(current)
-        placed += len(current)
-        following = []
-        for node in current:
-            for target in targets_of.get(node, ()):
-                pending[target] -= 1
-                if pending[target] == 0:
-                    following.append(target)
-        current = sorted(following)
-    if placed != len(required):
-        stuck = sorted(node for node, count in pending.items() if count > 0)
-        raise GraphCycleError(
-            f"the network is not feed-forward: nodes {stuck} lie on or behind a cycle; "
-            "a feed-forward genome must have an acyclic graph of enabled connections"
-        )
+    sources_of: dict[int, list[int]] = defaultdict(list)
+    for a, b in connections:
+        sources_of[b].append(a)
+    depth = node_depths(inputs, outputs, sources_of)
+    layers: list[list[int]] = [[] for _ in range(max(depth.values(), default=-1) + 1)]
+    for node in sorted(depth):
+        layers[depth[node]].append(node)
     return layers

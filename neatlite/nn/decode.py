@@ -14,7 +14,7 @@ from typing import NamedTuple
 
 from neatlite.activations import ACTIVATIONS
 from neatlite.aggregations import AGGREGATIONS
-from neatlite.graphs import feed_forward_layers
+from neatlite.graphs import node_depths
 
 
 class NetworkStructureError(ValueError):
@@ -117,36 +117,36 @@ def decode_genome(genome, input_keys, output_keys) -> NetworkPlan:
     """
     input_keys = tuple(input_keys)
     output_keys = tuple(output_keys)
-    enabled = [(cg.key, cg.weight) for cg in genome.connections.values() if cg.enabled]
-    layers = feed_forward_layers(input_keys, output_keys, [key for key, _ in enabled])
-    links_to: dict[int, list[tuple[int, float]]] = {key: [] for layer in layers for key in layer}
-    for (source, target), weight in enabled:
-        if target in links_to:  # then the source is an input or required as well
-            links_to[target].append((source, weight))
+    connections = genome.connections
+    sources_of: dict[int, list[int]] = {}
+    for (source, target), cg in connections.items():
+        if cg.enabled:
+            sources_of.setdefault(target, []).append(source)
+    depth = node_depths(input_keys, output_keys, sources_of)
     nodes = []
     total = 0.0  # a finite sum means every parameter is finite: one cheap check
-    for index, layer in enumerate(layers):
-        for key in layer:
-            gene = genome.nodes.get(key)
-            if gene is None or gene.activation not in ACTIVATIONS:
-                raise _bad_node(genome, key, gene)
-            if gene.aggregation not in AGGREGATIONS:
-                raise _bad_node(genome, key, gene)
-            links = sorted(links_to[key])
-            sources, weights = zip(*links, strict=True) if links else ((), ())
-            total += gene.bias + gene.response + sum(weights)
-            nodes.append(
-                NodeEval(
-                    key,
-                    index,
-                    gene.activation,
-                    gene.aggregation,
-                    gene.bias,
-                    gene.response,
-                    sources,
-                    weights,
-                )
+    for key in sorted(depth, key=lambda k: (depth[k], k)):
+        gene = genome.nodes.get(key)
+        if gene is None or gene.activation not in ACTIVATIONS:
+            raise _bad_node(genome, key, gene)
+        if gene.aggregation not in AGGREGATIONS:
+            raise _bad_node(genome, key, gene)
+        # every source of a required node is an input or required itself
+        sources = tuple(sorted(sources_of.get(key, ())))
+        weights = tuple([connections[source, key].weight for source in sources])
+        total += gene.bias + gene.response + sum(weights)
+        nodes.append(
+            NodeEval(
+                key,
+                depth[key],
+                gene.activation,
+                gene.aggregation,
+                gene.bias,
+                gene.response,
+                sources,
+                weights,
             )
+        )
     if not math.isfinite(total) and (error := _non_finite(genome, nodes)):
         raise error
     return NetworkPlan(input_keys, output_keys, tuple(nodes))

@@ -4,6 +4,7 @@ from neatlite.graphs import (
     GraphCycleError,
     creates_cycle,
     feed_forward_layers,
+    node_depths,
     required_for_output,
 )
 
@@ -67,10 +68,21 @@ def test_feed_forward_layers_every_source_precedes_its_target():
 
 def test_feed_forward_layers_reject_a_cycle_naming_its_nodes():
     edges = [(-1, 5), (5, 6), (6, 5), (6, 0)]
-    with pytest.raises(GraphCycleError, match=r"\[0, 5, 6\] lie on or behind a cycle"):
+    with pytest.raises(GraphCycleError, match=r"nodes \[5, 6\] form a cycle"):
         feed_forward_layers(INPUTS, OUTPUTS, edges)
 
 
 def test_a_cycle_among_dangling_nodes_does_not_matter():
     edges = [(-1, 0), (8, 9), (9, 8)]
     assert feed_forward_layers(INPUTS, OUTPUTS, edges) == [[0]]
+
+
+def test_node_depths_are_longest_paths_and_skip_inputs():
+    sources_of = {0: [-1, 6], 6: [5, -2], 5: [-1], 9: [-1]}  # 9 dangles
+    assert node_depths([-1, -2], [0], sources_of) == {5: 0, 6: 1, 0: 2}
+
+
+def test_node_depths_name_the_cycle_only():
+    sources_of = {0: [7], 7: [8], 8: [9], 9: [7]}
+    with pytest.raises(GraphCycleError, match=r"nodes \[7, 8, 9\] form a cycle"):
+        node_depths([-1], [0], sources_of)

@@ -15,7 +15,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from neatlite.attributes import new_connection_gene, perturb_or_replace, split_node_gene
+from neatlite.attributes import (
+    attribute_params,
+    new_connection_gene,
+    perturb_or_replace,
+    split_node_gene,
+)
 from neatlite.config import GenomeSection
 from neatlite.genes import ConnectionGene
 from neatlite.genome import Genome
@@ -142,8 +147,15 @@ _STRUCTURAL = (
 )
 
 
+def _is_active(gc: GenomeSection, name: str) -> bool:
+    p = attribute_params(gc, name)
+    return p.mutate_rate + p.replace_rate > 0.0
+
+
 def mutate_weights(genome: Genome, gc: GenomeSection, rng: np.random.Generator) -> None:
     """Perturb (weight_mutate_rate) or replace (weight_replace_rate) each connection weight."""
+    if not genome.connections or not _is_active(gc, "weight"):
+        return
     conns = list(genome.connections.values())
     new = perturb_or_replace([c.weight for c in conns], gc, "weight", rng)
     for conn, weight in zip(conns, new, strict=True):
@@ -152,14 +164,18 @@ def mutate_weights(genome: Genome, gc: GenomeSection, rng: np.random.Generator) 
 
 def mutate_biases(genome: Genome, gc: GenomeSection, rng: np.random.Generator) -> None:
     """Perturb (bias_mutate_rate) or replace (bias_replace_rate) each node bias."""
+    if not genome.nodes or not _is_active(gc, "bias"):
+        return
     nodes = list(genome.nodes.values())
-    for node, bias in zip(nodes, perturb_or_replace([n.bias for n in nodes], gc, "bias", rng),
-                          strict=True):  # fmt: skip
+    new = perturb_or_replace([n.bias for n in nodes], gc, "bias", rng)
+    for node, bias in zip(nodes, new, strict=True):
         node.bias = bias
 
 
 def mutate_responses(genome: Genome, gc: GenomeSection, rng: np.random.Generator) -> None:
     """Perturb (response_mutate_rate) or replace (response_replace_rate) each node response."""
+    if not genome.nodes or not _is_active(gc, "response"):
+        return
     nodes = list(genome.nodes.values())
     new = perturb_or_replace([n.response for n in nodes], gc, "response", rng)
     for node, response in zip(nodes, new, strict=True):

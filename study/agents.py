@@ -13,6 +13,8 @@ from typing import Any
 
 import numpy as np
 
+from sim.actions import STUDY_ACTIONS
+
 
 class AgentFileError(ValueError):
     """An agent file that is missing, corrupt, or of a kind we cannot drive with."""
@@ -76,22 +78,23 @@ def _load_q(path: Path) -> Agent:
         raise AgentFileError(f"{path}: not a readable Q-table: {exc}") from exc
     meta = getattr(learner, "metadata", {}) or {}
     cfg = QConfig.from_dict(meta["qconfig"]) if "qconfig" in meta else QConfig()
+    if tuple(learner.state_shape) != cfg.state_shape or learner.n_actions != len(STUDY_ACTIONS):
+        raise AgentFileError(
+            f"{path}: a Q-table of shape {tuple(learner.state_shape)} x {learner.n_actions} "
+            f"actions cannot drive the car; it needs {cfg.state_shape} x {len(STUDY_ACTIONS)}"
+        )
     return q_agent(learner, cfg, path)
 
 
 def _load_genome(path: Path) -> Agent:
     from neatlite.config import Config
     from neatlite.genome import Genome
+    from study.neat_run import preset_config_path
 
     config_path = path.with_name("config.ini")
+    config = Config.from_file(config_path if config_path.is_file() else preset_config_path("paper"))
     try:
-        genome = Genome.load(path)
+        genome = Genome.load(path, config)  # with the config: checks the genome's inputs/outputs
     except (ValueError, OSError, KeyError, json.JSONDecodeError) as exc:
-        raise AgentFileError(f"{path}: not a readable NEAT genome: {exc}") from exc
-    if config_path.is_file():
-        config = Config.from_file(config_path)
-    else:
-        from study.neat_run import preset_config_path
-
-        config = Config.from_file(preset_config_path("paper"))
+        raise AgentFileError(f"{path}: not a NEAT genome that can drive the car: {exc}") from exc
     return neat_agent(genome, config, path)

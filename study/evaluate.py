@@ -4,7 +4,7 @@ A trained agent is deterministic (NEAT's argmax; Q's greedy table lookup, with r
 is the simulator, so test episodes from one start pose repeat one another. To make a crash rate
 mean something, ``jitter`` moves each test episode's start (after the first) by up to ``jitter``
 px in x and y and turns it by -15, 0 or +15 degrees, drawn from a seeded generator; a pose that
-would start the car on a wall is drawn again.
+would start the car on a wall (or off the map) is drawn again.
 """
 
 from __future__ import annotations
@@ -40,8 +40,9 @@ def jittered_poses(env: RaceEnv, episodes: int, jitter: float, seed: int) -> lis
         x = s.x + rng.uniform(-jitter, jitter)
         y = s.y + rng.uniform(-jitter, jitter)
         angle = (s.angle + step * int(rng.integers(-1, 2))) % 360
-        k = angle // step
-        if not env.crash_table[k, math.floor(y), math.floor(x)]:
+        k, ix, iy = angle // step, math.floor(x), math.floor(y)
+        on_map = 0 <= ix < env.track.width and 0 <= iy < env.track.height
+        if on_map and not env.crash_table[k, iy, ix]:
             poses.append((x, y, angle))
     return poses
 

@@ -66,12 +66,15 @@ class NeatDriver:
     """The NEAT fitness function for one track, in neat-python's ``eval_genomes`` form.
 
     Call it as ``driver(genomes, config)``; it sets every ``genome.fitness`` and appends a
-    ``GenerationDrive`` to ``self.generations``.
+    ``GenerationDrive`` to ``self.generations``. With ``step_allowance`` set, the drive also
+    stops (for all cars at the same step) once that many environment steps are spent, so that a
+    step budget is kept to within one step of the population.
     """
 
     track: object
     max_steps: int = 2000
     fitness: str = "study"
+    step_allowance: int | None = None
     generations: list[GenerationDrive] = field(default_factory=list)
     _envs: dict[int, BatchRace] = field(default_factory=dict, repr=False)
 
@@ -101,7 +104,10 @@ class NeatDriver:
         fitness = np.zeros(len(genomes))
         env_steps, first_lap, t = 0, None, 0
         info = {"laps": np.zeros(1, dtype=int), "distance": np.zeros(1)}
+        allowance = self.step_allowance
         while t < self.max_steps and env.alive.any():
+            if allowance is not None and env_steps >= allowance:
+                break
             alive = env.alive.copy()
             actions = np.argmax(networks.activate(network_inputs(obs)), axis=1)
             obs, _, _, _, info = env.step(actions)

@@ -151,6 +151,8 @@ def run_neat(
     started = time.perf_counter()
     spent = sum(r["env_steps"] for r in records)
     while population.generation < generations and (step_budget is None or spent < step_budget):
+        if step_budget is not None:
+            driver.step_allowance = step_budget - spent
         population.run(driver, 1)
         spent += recorder.records[-1]["env_steps"]
     best = population.best_genome

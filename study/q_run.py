@@ -141,15 +141,15 @@ def run_qlearning(
     log.done = agent.episodes_trained
     log.env_steps = sum(r["length"] for r in previous)
     started = time.perf_counter()
-    try:
-        if remaining > 0:
+    if remaining > 0:
+        try:
             first_seed = None if agent.episodes_trained else seed
             train(env, agent, remaining, state_of=state_of, callback=log, seed=first_seed)
-    finally:  # also on Ctrl-C: the table and the log of the finished episodes are kept
-        agent.save(saved)
-        rows = previous + log.rows
-        write_json(out / "train.json", rows)
-        write_csv(out / "train.csv", rows)
+        finally:  # also on Ctrl-C: the table and the log of the finished episodes are kept
+            agent.save(saved)
+            write_json(out / "train.json", previous + log.rows)
+            write_csv(out / "train.csv", previous + log.rows)
+    rows = previous + log.rows
     train_seconds = time.perf_counter() - started
     test = evaluate(env, agent, cfg.test_episodes, state_of=state_of)
     test_rows = history_rows(test)

@@ -128,12 +128,6 @@ def test_missing_agent_file_and_agentless_folder(tmp_path, capsys):
     assert "best_genome.json" in err and "qtable.npz" in err
 
 
-@pytest.mark.xfail(
-    reason="agents.load_agent accepts a Q-table or genome of the wrong shape (here a 3x3x2 table "
-    "and a 2-input XOR genome): the error comes later, from QLearner.greedy or BatchNetwork, "
-    "without the file's name; checking the shape at load time would name it",
-    strict=True,
-)
 @pytest.mark.parametrize("name", ["small.npz", "xor.json"])
 def test_agent_of_the_wrong_shape_is_named_at_load(name, tmp_path, capsys):
     path = tmp_path / name
@@ -157,11 +151,6 @@ def test_unknown_preset_is_rejected_by_argparse(argv, tmp_path, capsys):
     assert not (tmp_path / "o").exists()
 
 
-@pytest.mark.xfail(
-    reason="cli.cmd_neat creates the run folder (run.json) before the NEAT config is checked: "
-    "--pop 0 fails but leaves a non-empty --out, so the corrected command is refused",
-    strict=True,
-)
 def test_rejected_neat_settings_leave_no_run_folder(tmp_path, capsys):
     out = tmp_path / "n"
     assert run_cli(["neat", "--pop", "0", "--generations", "1", "--out", out]) == 2

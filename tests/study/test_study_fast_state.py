@@ -35,14 +35,6 @@ def test_study_buckets_are_int_d_over_20_capped_at_10(reading, bucket):
     assert fast_state_of(QConfig())(obs) == (bucket,) * 5
 
 
-EDGE_BUG = (
-    "q_run.fast_state_of computes int((d - low) // width) with width = (high - low) / buckets, "
-    "while Discretizer computes int((d - low) * buckets / (high - low)); when the width is not "
-    "exact in binary (10 px / 6 buckets) a reading on an edge lands one bucket lower"
-)
-
-
-@pytest.mark.xfail(reason=EDGE_BUG, strict=True)
 @settings(max_examples=300, deadline=None, derandomize=True)
 @given(
     low=st.integers(0, 50).map(float),
@@ -58,7 +50,6 @@ def test_any_config_buckets_agree(low, span, buckets, data):
     assert fast_state_of(cfg)(obs) == cfg.discretizer()(obs)
 
 
-@pytest.mark.xfail(reason=EDGE_BUG, strict=True)
 def test_reading_on_an_edge_of_an_inexact_width():
     """0..10 px in 6 buckets: 5 px is exactly 3 widths, the first reading of bucket 3."""
     cfg = QConfig(radar_low=0.0, radar_high=10.0, buckets=6)

@@ -134,7 +134,7 @@ def _curve(run_dir: Path, learner: str) -> tuple[list[int], list[float]]:
 
 
 def _heatmaps(results, maps, path: Path) -> Path:
-    fig, axes = plt.subplots(1, 2, figsize=(12, 4.6))
+    fig, axes = plt.subplots(1, 2, figsize=(12, 5), sharey=True, constrained_layout=True)
     grids = [generalisation_matrix(results, maps, learner) for learner in LEARNERS]
     vmax = max(1.0, float(np.nanmax([np.nanmax(g) for g in grids])))
     for ax, learner, grid in zip(axes, LEARNERS, grids):
@@ -144,7 +144,8 @@ def _heatmaps(results, maps, path: Path) -> Path:
                     color="white" if v < vmax / 2 else "black", fontsize=8)  # fmt: skip
         ax.set_xticks(range(len(maps)), maps, rotation=45, ha="right", fontsize=8)
         ax.set_yticks(range(len(maps)), maps, fontsize=8)
-        ax.set(xlabel="test map", ylabel="training map", title=f"{LABEL[learner]}: mean laps")
+        ax.set(xlabel="test map", title=f"{LABEL[learner]}: mean laps")
+    axes[0].set_ylabel("training map")
     fig.colorbar(im, ax=axes, shrink=0.8)
     return save_figure(fig, path)
 
@@ -253,7 +254,10 @@ def write_report(out: Path, results: list[dict], preset, maps: list[str], second
         "car of every generation counts, for Q-learning every step of every training episode. "
         "Test episodes start from the track's start pose (the first) and from poses jittered by "
         f"up to {preset.jitter:g} px and ±15°, so that a crash rate measures robustness rather "
-        "than repeating one deterministic drive.",
+        'than repeating one deterministic drive. "Steps to first lap" counts environment '
+        'steps until some car first completed a lap during training; "seconds to first lap" '
+        "is wall time until the end of the episode (Q-learning) or generation (NEAT) in which "
+        "that happened. Wall times depend on the machine and its load.",
         "",
         "## Results per map (mean ± sd over seeds)",
         "",

@@ -68,7 +68,10 @@ def split_node_gene(key: int, gc: GenomeSection, rng: np.random.Generator) -> No
     """The hidden node an add-node mutation inserts: bias 0, response 1, default functions.
 
     Starting neutral (instead of a random bias) keeps the split close to the old behaviour, as
-    sec. 3.2 of Stanley & Miikkulainen (2002) intends ("minimizes the initial effect").
+    sec. 3.1 of Stanley & Miikkulainen (2002) intends ("to minimize the initial effect of the
+    mutation").
+
+    Implements: Stanley & Miikkulainen (2002), sec. 3.1 (the node added by splitting).
     """
     return NodeGene(
         key,

@@ -13,6 +13,7 @@ os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")  # no banner on stdout
 from sim.actions import ACTIONS, STUDY_ACTIONS, THREE_ACTIONS, Action
 from sim.batch import BatchRace
 from sim.car import RADAR_ANGLES, Car, CarParams
+from sim.course import Course
 from sim.env import RaceEnv
 from sim.errors import ActionError, TrackError
 from sim.gym_adapter import make_gym_env
@@ -31,6 +32,7 @@ __all__ = [
     "Car",
     "CarParams",
     "Checkpoint",
+    "Course",
     "Pose",
     "RaceEnv",
     "RadarTable",

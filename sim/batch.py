@@ -22,13 +22,13 @@ from typing import Any
 import numpy as np
 
 from sim.actions import STUDY_ACTIONS, Action
-from sim.car import CarParams, Kinematics
+from sim.car import CarParams
+from sim.course import Course
 from sim.env import as_track, check_seed, check_start_pose, resolve_reward
 from sim.errors import ActionError
-from sim.footprint import build_crash_table
 from sim.progress import crosses_segment_batch
 from sim.radar import RadarTable
-from sim.spaces import Box, Discrete
+from sim.spaces import Discrete
 from sim.track import Track
 
 
@@ -67,24 +67,19 @@ class BatchRace:
         self.track = as_track(track)
         self.n_cars = self.num_envs = n_cars
         self.actions = tuple(actions)
-        self.params = params or CarParams()
+        course = Course.build(self.track, params, radar_table)
+        self.params, self.crash_table, self.radar = course.params, course.crash_table, course.radar
+        self.kinematics = course.kinematics
+        check_start_pose(self.track, self.params, self.crash_table)
         self.max_steps = max_steps
         self.reward_fn = resolve_reward(reward)
-        self.crash_table = build_crash_table(self.track.wall, Kinematics.of(self.params))
-        check_start_pose(self.track, self.params, self.crash_table)
-        self.radar = radar_table or RadarTable.for_track(
-            self.track.wall, self.params.turn_step, self.params.radar_range
-        )
-        n_radars = len(self.params.radar_angles)
         self.single_action_space = Discrete(len(self.actions))
-        self.single_observation_space = Box(
-            np.zeros(n_radars, np.float32), np.full(n_radars, self.params.radar_range, np.float32)
-        )
+        self.single_observation_space = course.observation_space()
         self.np_random = np.random.default_rng()
         self._build_tables()
 
     def _build_tables(self) -> None:
-        kin = Kinematics.of(self.params)
+        kin = self.kinematics
         self._turn = np.array([a.turn for a in self.actions], dtype=np.int64)
         self._accel = np.array([a.accel * self.params.speed_step for a in self.actions])
         self._dx = np.array([d[0] for d in kin.dirs])

@@ -15,13 +15,13 @@ from typing import Any
 import numpy as np
 
 from sim.actions import STUDY_ACTIONS, Action, check_action
-from sim.car import Car, CarParams, Kinematics, apply_action, move
+from sim.car import Car, CarParams, apply_action, move
+from sim.course import Course
 from sim.errors import TrackError
-from sim.footprint import build_crash_table
 from sim.progress import crosses_segment, in_checkpoint
 from sim.radar import RadarTable
 from sim.rewards import REWARDS
-from sim.spaces import Box, Discrete
+from sim.spaces import Discrete
 from sim.track import Track, load_track
 
 
@@ -132,21 +132,15 @@ class RaceEnv:
             raise ValueError(f"max_steps must be a positive int, got {max_steps!r}")
         self.track = as_track(track)
         self.actions = tuple(actions)
-        self.params = params or CarParams()
-        self.kinematics = Kinematics.of(self.params)
-        self.crash_table = build_crash_table(self.track.wall, self.kinematics)
+        course = Course.build(self.track, params, radar_table)
+        self.params, self.kinematics = course.params, course.kinematics
+        self.crash_table, self.radar = course.crash_table, course.radar
         check_start_pose(self.track, self.params, self.crash_table)
         self.max_steps = max_steps
         self.reward_fn = resolve_reward(reward)
         self.render_mode = render_mode
-        self.radar = radar_table or RadarTable.for_track(
-            self.track.wall, self.params.turn_step, self.params.radar_range
-        )
-        n_radars = len(self.params.radar_angles)
         self.action_space = Discrete(len(self.actions))
-        self.observation_space = Box(
-            np.zeros(n_radars, np.float32), np.full(n_radars, self.params.radar_range, np.float32)
-        )
+        self.observation_space = course.observation_space()
         self.np_random = np.random.default_rng()
         self._size = (self.track.width, self.track.height)
         self._renderer = None

@@ -28,7 +28,10 @@ def clamp(value: float, gc: GenomeSection, name: str) -> float:
 
 
 def init_value(gc: GenomeSection, name: str, rng: np.random.Generator) -> float:
-    """Draw a fresh value of the float attribute ``name`` from its init distribution."""
+    """Draw a fresh value of the float attribute ``name`` from its init distribution.
+
+    Implements: neat-python's *_init_mean/_init_stdev/_init_type keys.
+    """
     mean = getattr(gc, f"{name}_init_mean")
     stdev = getattr(gc, f"{name}_init_stdev")
     if getattr(gc, f"{name}_init_type") == "uniform":
@@ -130,6 +133,9 @@ def perturb_or_replace(
 
     Returns:
         The new values (same length); values not chosen are returned unchanged.
+
+    Implements: Stanley & Miikkulainen (2002), sec. 4.1 (perturb or replace), with the
+    *_mutate_rate/_replace_rate/_mutate_power keys.
     """
     p = attribute_params(gc, name)
     n = len(values)

@@ -111,7 +111,10 @@ def population_from_dict(data: dict, config: Config | None = None) -> Population
 
 
 def save_checkpoint(population: Population, path: str | os.PathLike) -> None:
-    """Write ``population``'s whole state to ``path`` (gzip JSON, atomic)."""
+    """Write ``population``'s whole state to ``path`` (gzip JSON, atomic).
+
+    Implements: an atomic, complete checkpoint write.
+    """
     text = json.dumps(population_to_dict(population), allow_nan=False, separators=(",", ":"))
     atomic_write_bytes(os.fspath(path), gzip.compress(text.encode("utf-8"), mtime=0))
 
@@ -125,6 +128,8 @@ def restore_checkpoint(path: str | os.PathLike, config: Config | None = None) ->
 
     Raises:
         CheckpointError: missing, unreadable, corrupt or not a neatlite checkpoint.
+
+    Implements: exact resumption of a checkpointed run.
     """
     path = os.fspath(path)
     try:
@@ -194,7 +199,10 @@ class Checkpointer(BaseReporter):
             self.save_checkpoint(self.population)
 
     def save_checkpoint(self, population: Population) -> str:
-        """Save now; returns the file name."""
+        """Save now; returns the file name.
+
+        Implements: an atomic, complete checkpoint write.
+        """
         path = f"{self.filename_prefix}{population.generation}"
         save_checkpoint(population, path)
         self.last_time = time.monotonic()
@@ -203,5 +211,8 @@ class Checkpointer(BaseReporter):
 
     @staticmethod
     def restore_checkpoint(path: str | os.PathLike, config: Config | None = None) -> Population:
-        """neat-python spelling: ``Checkpointer.restore_checkpoint(path)``."""
+        """neat-python spelling: ``Checkpointer.restore_checkpoint(path)``.
+
+        Implements: exact resumption of a checkpointed run.
+        """
         return restore_checkpoint(path, config)

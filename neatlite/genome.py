@@ -201,6 +201,9 @@ def initial_connection_pairs(gc: GenomeSection, rng: np.random.Generator) -> lis
     ``partial*``: the same candidates as the full mode, a random ``fraction`` of them kept.
     Recurrent genomes (feed_forward false) also get a self-loop on every non-input node in
     the full and partial modes.
+
+    Implements: neat-python's initial_connection modes; Stanley & Miikkulainen (2002), sec. 3.4
+    (minimal initial structure).
     """
     mode = gc.connection_mode
     hidden = list(range(gc.num_outputs, gc.num_outputs + gc.num_hidden))
@@ -229,7 +232,10 @@ def initial_connection_pairs(gc: GenomeSection, rng: np.random.Generator) -> lis
 
 
 def has_cycle(connections: dict[tuple[int, int], ConnectionGene]) -> bool:
-    """Whether the directed graph of all connection pairs has a cycle (self-loops count)."""
+    """Whether the directed graph of all connection pairs has a cycle (self-loops count).
+
+    Implements: the feed-forward invariant (no recurrent loop), by depth-first search.
+    """
     succ: dict[int, list[int]] = {}
     for a, b in connections:
         succ.setdefault(a, []).append(b)

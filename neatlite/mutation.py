@@ -65,7 +65,10 @@ def add_node(
 
 
 def delete_node(genome: Genome, gc: GenomeSection, rng: np.random.Generator) -> bool:
-    """Remove a random hidden node together with every connection touching it."""
+    """Remove a random hidden node together with every connection touching it.
+
+    Implements: neat-python's node deletion mutation (node_delete_prob).
+    """
     hidden = [k for k in genome.nodes if k >= gc.num_outputs]
     if not hidden:
         return False
@@ -108,7 +111,10 @@ def add_connection(
 
 
 def delete_connection(genome: Genome, gc: GenomeSection, rng: np.random.Generator) -> bool:
-    """Remove a random connection gene (enabled or not)."""
+    """Remove a random connection gene (enabled or not).
+
+    Implements: neat-python's connection deletion mutation (conn_delete_prob).
+    """
     if not genome.connections:
         return False
     del genome.connections[_pick(rng, list(genome.connections))]
@@ -123,6 +129,9 @@ def structural_mutation(
     With single_structural_mutation, at most one of them: the probabilities are scaled by
     ``max(1, their sum)`` and one draw picks add node, delete node, add connection, delete
     connection or nothing. Otherwise each fires independently, in that order.
+
+    Implements: Stanley & Miikkulainen (2002), sec. 3.1 (structural mutations), with neat-python's
+    single_structural_mutation semantics.
     """
     probs = (gc.node_add_prob, gc.node_delete_prob, gc.conn_add_prob, gc.conn_delete_prob)
     if gc.single_structural_mutation:
@@ -153,7 +162,10 @@ def _is_active(gc: GenomeSection, name: str) -> bool:
 
 
 def mutate_weights(genome: Genome, gc: GenomeSection, rng: np.random.Generator) -> None:
-    """Perturb (weight_mutate_rate) or replace (weight_replace_rate) each connection weight."""
+    """Perturb (weight_mutate_rate) or replace (weight_replace_rate) each connection weight.
+
+    Implements: Stanley & Miikkulainen (2002), sec. 4.1 (weights perturbed or replaced).
+    """
     if not genome.connections or not _is_active(gc, "weight"):
         return
     conns = list(genome.connections.values())
@@ -163,7 +175,10 @@ def mutate_weights(genome: Genome, gc: GenomeSection, rng: np.random.Generator) 
 
 
 def mutate_biases(genome: Genome, gc: GenomeSection, rng: np.random.Generator) -> None:
-    """Perturb (bias_mutate_rate) or replace (bias_replace_rate) each node bias."""
+    """Perturb (bias_mutate_rate) or replace (bias_replace_rate) each node bias.
+
+    Implements: node bias mutation, as for weights (sec. 4.1), with the bias_* keys.
+    """
     if not genome.nodes or not _is_active(gc, "bias"):
         return
     nodes = list(genome.nodes.values())
@@ -173,7 +188,10 @@ def mutate_biases(genome: Genome, gc: GenomeSection, rng: np.random.Generator) -
 
 
 def mutate_responses(genome: Genome, gc: GenomeSection, rng: np.random.Generator) -> None:
-    """Perturb (response_mutate_rate) or replace (response_replace_rate) each node response."""
+    """Perturb (response_mutate_rate) or replace (response_replace_rate) each node response.
+
+    Implements: node response mutation with the response_* keys.
+    """
     if not genome.nodes or not _is_active(gc, "response"):
         return
     nodes = list(genome.nodes.values())
@@ -183,7 +201,10 @@ def mutate_responses(genome: Genome, gc: GenomeSection, rng: np.random.Generator
 
 
 def mutate_activations(genome: Genome, gc: GenomeSection, rng: np.random.Generator) -> None:
-    """With activation_mutate_rate per node, draw its activation anew from activation_options."""
+    """With activation_mutate_rate per node, draw its activation anew from activation_options.
+
+    Implements: neat-python's activation_mutate_rate (the study's Table II: 0.02).
+    """
     if gc.activation_mutate_rate <= 0.0 or not genome.nodes:
         return
     for node, r in zip(genome.nodes.values(), rng.random(len(genome.nodes)).tolist(), strict=True):
@@ -192,7 +213,10 @@ def mutate_activations(genome: Genome, gc: GenomeSection, rng: np.random.Generat
 
 
 def mutate_aggregations(genome: Genome, gc: GenomeSection, rng: np.random.Generator) -> None:
-    """With aggregation_mutate_rate per node, draw its aggregation anew from the options."""
+    """With aggregation_mutate_rate per node, draw its aggregation anew from the options.
+
+    Implements: neat-python's aggregation_mutate_rate.
+    """
     if gc.aggregation_mutate_rate <= 0.0 or not genome.nodes:
         return
     for node, r in zip(genome.nodes.values(), rng.random(len(genome.nodes)).tolist(), strict=True):
@@ -206,6 +230,8 @@ def mutate_enabled(genome: Genome, gc: GenomeSection, rng: np.random.Generator) 
     The rate grows by enabled_rate_to_true_add for disabled genes and by
     enabled_rate_to_false_add for enabled ones (the meaning of these neat-python keys).
     Re-enabling is always safe: acyclicity is kept over disabled connections too.
+
+    Implements: neat-python's enabled_mutate_rate and enabled_rate_to_*_add keys.
     """
     base = gc.enabled_mutate_rate
     if base + gc.enabled_rate_to_true_add + gc.enabled_rate_to_false_add <= 0.0:
@@ -224,7 +250,10 @@ def mutate_enabled(genome: Genome, gc: GenomeSection, rng: np.random.Generator) 
 def mutate(
     genome: Genome, gc: GenomeSection, rng: np.random.Generator, tracker: InnovationTracker
 ) -> None:
-    """One generation's mutation of a child: structure first, then every gene's attributes."""
+    """One generation's mutation of a child: structure first, then every gene's attributes.
+
+    Implements: Stanley & Miikkulainen (2002), sec. 3.1 and 4.1 (mutation of an offspring).
+    """
     structural_mutation(genome, gc, rng, tracker)
     mutate_weights(genome, gc, rng)
     mutate_enabled(genome, gc, rng)

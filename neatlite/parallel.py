@@ -39,6 +39,8 @@ class ParallelEvaluator:
             with ``num_workers`` processes, created on first use and shut down by ``close``.
         num_workers: worker count for the default pool (default: ``os.cpu_count()``).
         chunks_per_worker: how many tasks each worker gets per generation.
+
+    Implements: concurrent fitness evaluation over concurrent.futures.
     """
 
     def __init__(

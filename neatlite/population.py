@@ -41,6 +41,8 @@ class PopulationState:
 
     Attributes mirror the Population's: population, species_set, generation, tracker,
     rng_state (``Generator.bit_generator.state``), next_genome_key, best_genome.
+
+    Implements: the complete run state that checkpoints store.
     """
 
     population: dict[int, Genome]
@@ -70,6 +72,9 @@ class Population:
         rng: the run's generator.
         innovation_tracker: the run's InnovationTracker.
         reporters: the ReporterSet.
+
+    Implements: Stanley & Miikkulainen (2002), sec. 3 (the NEAT generational loop); neat-python's
+    Population contract.
     """
 
     def __init__(

@@ -32,6 +32,8 @@ def study_table2(num_inputs: int = 5, num_outputs: int = 4, **overrides: dict) -
     mutate 0.8 / 0.7 (power 0.5, replace 0.1), survival threshold 0.2, min species size 2,
     full initial connection, reset on extinction, an unreachable fitness threshold so a run
     always lasts its generation budget. Inputs 5 (radars), outputs 4 (actions) by default.
+
+    Implements: the study, Table II.
     """
     base = Config(
         neat=NeatSection(
@@ -67,6 +69,8 @@ def paper_sec41(num_inputs: int = 2, num_outputs: int = 1, **overrides: dict) ->
     Not representable with these keys: 25 % of offspring without crossover and interspecies
     mating 0.001 (every neatlite offspring comes from crossover within a species, possibly
     of a genome with itself), and the champion rule's "more than five members".
+
+    Implements: Stanley & Miikkulainen (2002), sec. 4.1.
     """
     base = Config(
         neat=NeatSection(pop_size=150, fitness_criterion="max", fitness_threshold=3.9),

@@ -24,7 +24,10 @@ from neatlite.config import atomic_write_text
 
 
 class BaseReporter:
-    """A reporter that does nothing; subclass it and override the hooks you need."""
+    """A reporter that does nothing; subclass it and override the hooks you need.
+
+    Implements: neat-python's reporter hooks.
+    """
 
     def bind(self, population) -> None:
         pass
@@ -61,7 +64,10 @@ _HOOKS = (
 
 
 class ReporterSet:
-    """Forwards every hook call to each added reporter, in the order they were added."""
+    """Forwards every hook call to each added reporter, in the order they were added.
+
+    Implements: neat-python's reporter fan-out.
+    """
 
     def __init__(self) -> None:
         self.reporters: list = []
@@ -91,6 +97,8 @@ class StdOutReporter(BaseReporter):
     Args:
         show_species_detail: also print one line per species (id, age, size, fitness,
             adjusted fitness, stagnation).
+
+    Implements: neat-python's StdOutReporter output (generation, fitness, species, timing).
     """
 
     def __init__(self, show_species_detail: bool = False) -> None:
@@ -150,6 +158,8 @@ class StatisticsReporter(BaseReporter):
     Attributes:
         most_fit_genomes: a copy of the best genome of each generation.
         generation_statistics: per generation, ``{species id: {genome id: fitness}}``.
+
+    Implements: the per-generation statistics behind the study's fitness and species figures.
     """
 
     def __init__(self) -> None:

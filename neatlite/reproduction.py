@@ -57,6 +57,9 @@ def spawn_counts(adjusted: list[float], pop_size: int, minimum: int) -> list[int
     Every species first gets ``minimum``; the remaining places are shared in proportion to
     adjusted fitness (equally if all are 0) by largest remainders, ties to the earlier species.
     If the minima alone exceed pop_size, each species gets just ``minimum``.
+
+    Implements: Stanley & Miikkulainen (2002), sec. 3.3 (offspring in proportion to the species'
+    summed adjusted fitness), with min_species_size.
     """
     n = len(adjusted)
     free = pop_size - n * minimum
@@ -74,7 +77,11 @@ def spawn_counts(adjusted: list[float], pop_size: int, minimum: int) -> list[int
 def select_parents(
     ranked: list[Genome], survival_threshold: float, rng: np.random.Generator
 ) -> tuple[Genome, Genome]:
-    """Two parents (possibly the same genome) from the best part of a ranked species."""
+    """Two parents (possibly the same genome) from the best part of a ranked species.
+
+    Implements: Stanley & Miikkulainen (2002), sec. 3.3 (the lowest-performing members are
+    eliminated), with survival_threshold.
+    """
     cutoff = min(len(ranked), max(2, math.ceil(survival_threshold * len(ranked))))
     r1, r2 = rng.random(2).tolist()
     return ranked[int(r1 * cutoff)], ranked[int(r2 * cutoff)]
@@ -87,7 +94,10 @@ def make_offspring(
     rng: np.random.Generator,
     tracker: InnovationTracker,
 ) -> Genome:
-    """Crossover then mutation: one child of the next generation."""
+    """Crossover then mutation: one child of the next generation.
+
+    Implements: Stanley & Miikkulainen (2002), sec. 3.2 and 3.1 (crossover, then mutation).
+    """
     gc = config.genome
     child = crossover(
         parents[0], parents[1], key, rng,
@@ -105,6 +115,8 @@ class Reproduction:
         config: the run's config.
         reporters: a ReporterSet told about stagnant species (or ``None``).
         next_genome_key: the first genome id to give out.
+
+    Implements: the reproduction phase of the NEAT loop (sec. 3.3), in named steps.
     """
 
     def __init__(self, config: Config, reporters=None, next_genome_key: int = 1) -> None:

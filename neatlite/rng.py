@@ -23,6 +23,8 @@ class BufferedRandom:
     Args:
         rng: the run's generator.
         block: numbers fetched per refill.
+
+    Implements: fast, reproducible draws from one seeded Generator.
     """
 
     def __init__(self, rng: np.random.Generator, block: int = 2048) -> None:

@@ -44,6 +44,8 @@ class Species:
         fitness: species fitness this generation (set by stagnation).
         adjusted_fitness: share of offspring weight (set by reproduction).
         fitness_history: species fitness of every generation it lived.
+
+    Implements: Stanley & Miikkulainen (2002), sec. 3.3 (a species and its representative).
     """
 
     key: int

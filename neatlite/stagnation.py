@@ -32,6 +32,9 @@ def update_stagnation(
 
     Returns:
         ``(species id, species, is_stagnant)`` for every species, worst species fitness first.
+
+    Implements: Stanley & Miikkulainen (2002), sec. 4.1 (stagnant species stop reproducing), with
+    neat-python's species_elitism.
     """
     func = SPECIES_FITNESS[section.species_fitness_func]
     for s in species.values():

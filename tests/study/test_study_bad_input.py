@@ -1,6 +1,8 @@
 """Bad input through ``study.cli.main``: exit code 2, a message that says what is wrong and
 what would be right, and nothing created or overwritten."""
 
+import re
+
 import numpy as np
 import pytest
 from study_helpers import NEAT_ARGS, Q_ARGS, folder_state, run_cli
@@ -151,8 +153,35 @@ def test_unknown_preset_is_rejected_by_argparse(argv, tmp_path, capsys):
     assert not (tmp_path / "o").exists()
 
 
-def test_rejected_neat_settings_leave_no_run_folder(tmp_path, capsys):
+def test_zero_population_is_rejected_by_argparse(tmp_path, capsys):
     out = tmp_path / "n"
     assert run_cli(["neat", "--pop", "0", "--generations", "1", "--out", out]) == 2
     assert "pop" in error_of(capsys)
+    assert not out.exists()
+
+
+@pytest.fixture
+def bad_ini(tmp_path):
+    """The quick preset with ``pop_size = 0``."""
+    from study.neat_run import preset_config_path
+
+    text = preset_config_path("quick").read_text(encoding="utf-8")
+    path = tmp_path / "bad.ini"
+    path.write_text(re.sub(r"(?m)^pop_size\s*=.*$", "pop_size = 0", text), encoding="utf-8")
+    return path
+
+
+@pytest.mark.xfail(
+    reason="cli.cmd_neat creates the run folder (run.json) before the NEAT config and the fitness "
+    "name are checked: the command fails but leaves a non-empty --out, so the corrected command "
+    "is refused; check both before _run_dir",
+    strict=True,
+)
+@pytest.mark.parametrize("bad", ["config", "fitness"])
+def test_rejected_neat_settings_leave_no_run_folder(bad, bad_ini, tmp_path, capsys):
+    out = tmp_path / "n"
+    extra = ["--config", bad_ini] if bad == "config" else ["--fitness", "speed"]
+    assert run_cli(["neat", *NEAT_ARGS, "--generations", "1", *extra, "--out", out]) == 2
+    err = error_of(capsys)
+    assert ("pop_size" in err) if bad == "config" else ("speed" in err and "study" in err)
     assert not out.exists() or not any(out.iterdir())

@@ -112,3 +112,61 @@ def test_resume_reruns_only_an_unfinished_run_and_gets_the_same_result(compared)
     assert {k: v for k, v in new.items() if k not in timing} == {
         k: v for k, v in old.items() if k not in timing
     }
+
+
+class NewRun(Exception):
+    """Raised by the guarded ``run_one`` when a resumed compare starts a run it should not."""
+
+
+@pytest.mark.xfail(
+    reason="cli: compare's --maps defaults to 'all' (not None), so apply_resume never fills it "
+    "from run.json and a bare `compare --resume DIR` starts runs on all six maps",
+    strict=True,
+)
+def test_bare_resume_keeps_the_maps_and_budget(compared, monkeypatch):
+    import study.compare
+
+    original = study.compare.run_one
+
+    def only_finished(job):
+        if not (compared / "runs" / job["out"].rsplit("/", 1)[-1] / "result.json").is_file():
+            raise NewRun(job["out"])
+        return original(job)
+
+    monkeypatch.setattr(study.compare, "run_one", only_finished)
+    results = read_json(compared / "results.json")
+    assert run_cli(["compare", "--jobs", "1", "--resume", compared]) == 0
+    assert read_json(compared / "results.json") == results
+
+
+@pytest.mark.xfail(
+    reason="cli._add_common gives compare a --seed option that compare.make_jobs never reads "
+    "(seeds are always 0..N-1)",
+    strict=True,
+)
+def test_compare_seed_option_is_not_silently_ignored(tmp_path, monkeypatch):
+    """``--seed`` is accepted by ``study compare``: it must move the seeds (or be refused)."""
+    import study.compare
+
+    seen = []
+
+    def record(job):
+        seen.append(job["seed"])
+        raise KeyboardInterrupt  # stop before any training
+
+    monkeypatch.setattr(study.compare, "run_one", record)
+    argv = ["compare", "--maps", "map1_loop", "--seeds", "2", "--seed", "5", "--jobs", "1"]
+    code = run_cli([*argv, "--out", tmp_path / "c"])
+    assert code == 2 or (code == 130 and seen and seen[0] == 5)
+
+
+def test_two_workers_give_the_same_results_as_one(compared, tmp_path):
+    out = tmp_path / "par"
+    argv = ["compare", "--maps", "map1_loop", "--seeds", "1", "--budget", BUDGET]
+    assert run_cli([*argv, "--test-episodes", 2, "--jobs", 2, "--out", out]) == 0
+    serial = {r["learner"]: r for r in read_json(compared / "results.json")
+              if r["map"] == "map1_loop"}  # fmt: skip
+    for r in read_json(out / "results.json"):
+        same = serial[r["learner"]]
+        for key in ("env_steps", "first_lap_env_steps", "test"):
+            assert r[key] == same[key], (r["learner"], key)

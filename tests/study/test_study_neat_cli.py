@@ -93,3 +93,24 @@ def test_bare_resume_keeps_the_runs_settings(straight4, tmp_path):
 def test_zero_generations_is_rejected(tmp_path):
     out = tmp_path / "zero"
     assert run_cli(["neat", *NEAT_ARGS, "--generations", "0", "--out", out]) == 2
+
+
+def test_ctrl_c_mid_run_then_resume_ends_like_the_straight_run(straight4, tmp_path, monkeypatch):
+    import study.neat_driver
+
+    original = study.neat_driver.NeatDriver.__call__
+
+    def stop_in_third_generation(self, genomes, config):
+        if len(self.generations) == 2:
+            raise KeyboardInterrupt
+        return original(self, genomes, config)
+
+    monkeypatch.setattr(study.neat_driver.NeatDriver, "__call__", stop_in_third_generation)
+    out = tmp_path / "cut"
+    assert run_cli(["neat", *NEAT_ARGS, "--generations", "4", "--seed", "3", "--out", out]) == 130
+    assert [r["generation"] for r in read_json(out / "generations.json")] == [0, 1]
+    assert sorted(p.name for p in out.glob("checkpoint-*")) == ["checkpoint-1", "checkpoint-2"]
+    monkeypatch.undo()
+    assert run_cli(["neat", "--resume", out]) == 0
+    assert fitness_curve(out) == fitness_curve(straight4)
+    assert read_json(out / "best_genome.json") == read_json(straight4 / "best_genome.json")

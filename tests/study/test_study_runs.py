@@ -1,0 +1,89 @@
+"""``study.runs``: atomic files, CSV rows, run folders and their errors."""
+
+import os
+import stat
+
+import pytest
+from study_helpers import Q_ARGS, read_csv, run_cli
+
+from study.runs import (
+    Progress,
+    RunFolderError,
+    prepare_run_dir,
+    read_run_info,
+    write_atomic,
+    write_csv,
+    write_json,
+)
+
+
+def test_write_atomic_replaces_and_leaves_no_temp_file(tmp_path):
+    path = tmp_path / "sub" / "a.txt"
+    write_atomic(path, "one")
+    write_atomic(path, b"two")
+    assert path.read_bytes() == b"two"
+    assert [p.name for p in path.parent.iterdir()] == ["a.txt"]
+
+
+def test_write_atomic_keeps_the_old_file_when_writing_fails(tmp_path):
+    path = tmp_path / "a.json"
+    write_json(path, {"kept": 1})
+    with pytest.raises(TypeError):
+        write_atomic(path, 12345)  # neither str nor bytes
+    assert path.read_text() == '{\n  "kept": 1\n}\n'
+    assert [p.name for p in tmp_path.iterdir()] == ["a.json"]
+
+
+@pytest.mark.xfail(
+    reason="runs.write_atomic writes through tempfile.mkstemp, whose file is mode 0600 whatever "
+    "the umask: every run file and report figure is unreadable to other users; chmod the temp "
+    "file to 0o666 & ~umask before os.replace",
+    strict=True,
+)
+def test_written_files_follow_the_umask(tmp_path):
+    old = os.umask(0o022)
+    try:
+        path = write_atomic(tmp_path / "a.txt", "x")
+    finally:
+        os.umask(old)
+    assert stat.S_IMODE(path.stat().st_mode) == 0o644
+
+
+def test_write_csv_takes_the_union_of_the_rows_keys(tmp_path):
+    write_csv(tmp_path / "r.csv", [{"a": 1, "b": 2}, {"b": 3, "c": 4}])
+    assert (tmp_path / "r.csv").read_text().splitlines()[0] == "a,b,c"
+    assert read_csv(tmp_path / "r.csv") == [
+        {"a": "1", "b": "2", "c": ""},
+        {"a": "", "b": "3", "c": "4"},
+    ]
+
+
+def test_prepare_run_dir_creates_accepts_empty_and_refuses_non_empty(tmp_path):
+    fresh = prepare_run_dir(tmp_path / "a" / "b")
+    assert fresh.is_dir()
+    assert prepare_run_dir(fresh) == fresh  # still empty: fine
+    (fresh / "x").write_text("x")
+    with pytest.raises(RunFolderError, match="already exists"):
+        prepare_run_dir(fresh)
+    with pytest.raises(RunFolderError, match="run.json"):
+        prepare_run_dir(fresh, resume=True)
+
+
+def test_corrupt_run_json_is_a_named_error(tmp_path, capsys):
+    (tmp_path / "run.json").write_text("{half")
+    with pytest.raises(RunFolderError, match="run.json"):
+        read_run_info(tmp_path)
+    assert run_cli(["qlearn", *Q_ARGS, "--resume", tmp_path]) == 2
+    assert "run.json" in capsys.readouterr().err
+
+
+def test_progress_prints_every_n_and_the_last():
+    import io
+
+    buf = io.StringIO()
+    progress = Progress(10, "job", every=4, file=buf)
+    for done in range(1, 11):
+        progress.update(done, "m")
+    lines = buf.getvalue().splitlines()
+    assert [line.split()[1] for line in lines] == ["4/10", "8/10", "10/10"]
+    assert all("eta" in line for line in lines)

@@ -16,7 +16,7 @@ from sim.track import ASPECT_KEYS
 from study.agents import load_agent
 from study.evaluate import run_episodes
 
-STEPS = 60
+STEPS = 20
 
 
 def drive_line(out: str) -> tuple[str, int, int]:

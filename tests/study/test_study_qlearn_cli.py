@@ -165,3 +165,27 @@ def test_resume_with_more_episodes_updates_qconfig(finished_copy):
     args = ["--episodes", "45", "--max-steps", "200", "--test-episodes", "2"]
     assert run_cli(["qlearn", *args, "--seed", "3", "--resume", finished_copy]) == 0
     assert read_json(finished_copy / "qconfig.json")["train_episodes"] == 45
+
+
+@pytest.mark.xfail(
+    reason="q_run.run_qlearning: on a resume with more --episodes the learner keeps the epsilon/"
+    "alpha schedules saved in qtable.npz (decaying over 0.5 x 10 episodes) but qconfig.json is "
+    "rewritten for 40 episodes (decay over 20): the folder no longer reproduces its own run; "
+    "e.g. write decay_fraction scaled to keep decay_episodes, or refuse the change",
+    strict=True,
+)
+def test_extended_run_follows_the_schedules_its_qconfig_describes(tmp_path):
+    from qlearn import QConfig
+
+    out = tmp_path / "ext"
+    small = ["--max-steps", "100", "--test-episodes", "1", "--seed", "1"]
+    assert run_cli(["qlearn", "--episodes", "10", *small, "--out", out]) == 0
+    assert run_cli(["qlearn", "--episodes", "40", "--resume", out]) == 0
+    cfg = QConfig.from_dict(read_json(out / "qconfig.json"))
+    epsilon, alpha = cfg.epsilon_schedule(), cfg.alpha_schedule()
+    rows = read_csv(out / "train.csv")
+    assert len(rows) == cfg.train_episodes == 40
+    for r in rows:
+        k = int(r["episode"])
+        assert float(r["epsilon"]) == pytest.approx(epsilon(k)), k
+        assert float(r["alpha"]) == pytest.approx(alpha(k)), k

@@ -185,3 +185,39 @@ def test_rejected_neat_settings_leave_no_run_folder(bad, bad_ini, tmp_path, caps
     err = error_of(capsys)
     assert ("pop_size" in err) if bad == "config" else ("speed" in err and "study" in err)
     assert not out.exists() or not any(out.iterdir())
+
+
+class Reached(Exception):
+    """Raised by a guarded trainer: the command got as far as training."""
+
+
+def _guard(monkeypatch, module: str, name: str) -> None:
+    def refuse(*args, **kwargs):
+        raise Reached(name)
+
+    monkeypatch.setattr(f"{module}.{name}", refuse)
+
+
+@pytest.mark.xfail(
+    reason="cli._run_dir/prepare_run_dir accept any folder with a run.json on --resume: "
+    "`study neat --resume <a qlearn run>` trains NEAT into it and overwrites its summary.json "
+    "(and vice versa); compare run.json's command with the command resuming it",
+    strict=True,
+)
+@pytest.mark.parametrize(
+    ("command", "fixture", "trainer"),
+    [("neat", "q_run", ("study.neat_run", "run_neat")),
+     ("qlearn", "neat_run", ("study.q_run", "run_qlearning"))],
+)  # fmt: skip
+def test_resume_refuses_a_run_of_another_command(
+    command, fixture, trainer, request, tmp_path, monkeypatch, capsys
+):
+    import shutil
+
+    other = tmp_path / "other"
+    shutil.copytree(request.getfixturevalue(fixture), other)
+    before = folder_state(other)
+    _guard(monkeypatch, *trainer)
+    assert run_cli([command, "--resume", other]) == 2
+    assert "qlearn" in error_of(capsys)
+    assert folder_state(other) == before

@@ -56,15 +56,23 @@ def spawn_counts(adjusted: list[float], pop_size: int, minimum: int) -> list[int
 
     Every species first gets ``minimum``; the remaining places are shared in proportion to
     adjusted fitness (equally if all are 0) by largest remainders, ties to the earlier species.
-    If the minima alone exceed pop_size, each species gets just ``minimum``.
+    When there are too many species for every one to get ``minimum`` within pop_size, only
+    the ``pop_size // minimum`` species of highest adjusted fitness reproduce (the others get 0
+    and die out), so the population never grows beyond pop_size (unless pop_size < minimum).
 
     Implements: Stanley & Miikkulainen (2002), sec. 3.3 (offspring in proportion to the species'
     summed adjusted fitness), with min_species_size.
     """
     n = len(adjusted)
+    if n * minimum > pop_size:
+        keep = max(1, pop_size // minimum)
+        best = sorted(range(n), key=lambda i: (-adjusted[i], i))[:keep]
+        counts = [0] * n
+        kept = spawn_counts([adjusted[i] for i in sorted(best)], max(pop_size, minimum), minimum)
+        for i, c in zip(sorted(best), kept, strict=True):
+            counts[i] = c
+        return counts
     free = pop_size - n * minimum
-    if free <= 0:
-        return [minimum] * n
     total = math.fsum(adjusted)
     shares = [a / total * free for a in adjusted] if total > 0 else [free / n] * n
     counts = [math.floor(s) for s in shares]

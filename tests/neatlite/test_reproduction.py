@@ -31,7 +31,10 @@ def test_spawn_counts_by_hand():
     # 2 each first; 14 free places shared 1 : 3 -> 3.5 and 10.5; remainders tie -> first
     assert spawn_counts([0.25, 0.75], 18, 2) == [6, 12]
     assert spawn_counts([0.0, 0.0, 0.0], 10, 1) == [4, 3, 3]
-    assert spawn_counts([1.0, 2.0], 3, 2) == [2, 2]  # minima win when they exceed pop_size
+    # too many species for the minima: only the best pop_size // minimum reproduce
+    assert spawn_counts([1.0, 2.0], 3, 2) == [0, 3]
+    assert spawn_counts([0.5, 0.1, 0.9, 0.2], 7, 2) == [2, 0, 3, 2]
+    assert spawn_counts([0.5, 0.7], 1, 2) == [0, 2]
     counts = spawn_counts([0.3, 0.1, 0.6, 0.0], 150, 2)
     assert sum(counts) == 150 and min(counts) == 2
 

@@ -114,3 +114,17 @@ def test_ctrl_c_mid_run_then_resume_ends_like_the_straight_run(straight4, tmp_pa
     assert run_cli(["neat", "--resume", out]) == 0
     assert fitness_curve(out) == fitness_curve(straight4)
     assert read_json(out / "best_genome.json") == read_json(straight4 / "best_genome.json")
+
+
+@pytest.mark.xfail(
+    reason="neat_run.run_neat: summary.json's train_seconds is measured from the resume, so after "
+    "a resume it leaves out the generations trained before it",
+    strict=True,
+)
+def test_resumed_summary_counts_all_training_time(tmp_path):
+    out = tmp_path / "cut"
+    assert run_cli(["neat", *NEAT_ARGS, "--generations", "2", "--seed", "3", "--out", out]) == 0
+    assert run_cli(["neat", "--generations", "3", "--resume", out]) == 0
+    records = read_json(out / "generations.json")
+    assert len(records) == 3
+    assert read_json(out / "summary.json")["train_seconds"] >= sum(r["seconds"] for r in records)

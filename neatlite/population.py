@@ -59,8 +59,9 @@ class Population:
 
     Args:
         config: the run's Config.
-        seed: seed of the run's generator; ``None`` uses ``config.neat.seed``, and if that is
-            also ``None``, fresh OS entropy (not reproducible).
+        seed: seed of the run's generator (an int, or a ``numpy.random.Generator`` to use
+            as it is); ``None`` uses ``config.neat.seed``, and if that is also ``None``, fresh
+            OS entropy (not reproducible).
         initial_state: a ``PopulationState`` to continue from (what ``restore_checkpoint``
             passes); ``seed`` is then ignored.
 
@@ -78,7 +79,10 @@ class Population:
     """
 
     def __init__(
-        self, config: Config, seed: int | None = None, initial_state: PopulationState | None = None
+        self,
+        config: Config,
+        seed: int | np.random.Generator | None = None,
+        initial_state: PopulationState | None = None,
     ) -> None:
         self.config = config
         self.reporters = ReporterSet()
@@ -87,7 +91,7 @@ class Population:
         else:
             self._adopt(initial_state)
 
-    def _start_fresh(self, config: Config, seed: int | None) -> None:
+    def _start_fresh(self, config: Config, seed: int | np.random.Generator | None) -> None:
         self.seed = seed
         self.rng = np.random.default_rng(seed)
         gc = config.genome

@@ -40,6 +40,12 @@ def test_two_populations_interleaved_do_not_disturb_each_other():
     assert _fingerprint(a) == _fingerprint(b)
 
 
+def test_a_generator_can_be_passed_as_seed():
+    a = Population(_config(), seed=np.random.default_rng(12))
+    b = Population(_config(), seed=12)
+    assert _fingerprint(a) == _fingerprint(b)
+
+
 def test_seed_from_config_when_not_given():
     a = Population(_config(seed=3))
     b = Population(_config(), seed=3)

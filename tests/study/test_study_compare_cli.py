@@ -170,3 +170,30 @@ def test_two_workers_give_the_same_results_as_one(compared, tmp_path):
         same = serial[r["learner"]]
         for key in ("env_steps", "first_lap_env_steps", "test"):
             assert r[key] == same[key], (r["learner"], key)
+
+
+@pytest.mark.xfail(
+    reason="compare.resolve_maps accepts an empty list (`--maps ,`): compare then writes empty "
+    "figures and dies in matplotlib ('Number of rows must be a positive integer'), leaving a "
+    "folder; reject it up front with the bundled names",
+    strict=True,
+)
+def test_empty_map_list_is_rejected_before_any_work(tmp_path, capsys):
+    out = tmp_path / "c"
+    assert run_cli(["compare", "--maps", ",", "--jobs", "1", "--out", out]) == 2
+    assert "map1_loop" in capsys.readouterr().err
+    assert not out.exists()
+
+
+@pytest.mark.xfail(
+    reason="compare.resolve_maps keeps duplicates: `--maps map1_loop,map1_loop` makes two jobs "
+    "per learner and seed with the same run folder, and the report counts the map twice",
+    strict=True,
+)
+def test_duplicate_maps_make_one_job_each(tmp_path):
+    from study.compare import COMPARE_PRESETS, make_jobs, resolve_maps
+
+    maps = resolve_maps("map1_loop, map2_curves,map1_loop")
+    assert maps == ["map1_loop", "map2_curves"]
+    jobs = make_jobs(tmp_path, maps, COMPARE_PRESETS["quick"])
+    assert len({j["out"] for j in jobs}) == len(jobs) == 2 * 2 * COMPARE_PRESETS["quick"].seeds

@@ -12,6 +12,27 @@ Where each mechanism lives: genes.py, genome.py, innovation.py, mutation.py, cro
 distance.py, species.py, stagnation.py, reproduction.py, population.py, reporting.py,
 checkpoint.py, parallel.py, config.py (+ config_rules.py), presets.py; phenotypes in nn/,
 drawing in visualize.py (imported on demand: ``import neatlite.visualize``).
+
+Guarantees: all randomness goes through the Population's one ``numpy.random.Generator``, so
+the same config and seed give the same run bit for bit, a checkpointed-and-restored run ends
+exactly where the uninterrupted run ends, and a ParallelEvaluator run equals the serial run.
+
+Where neatlite differs from neat-python (same INI files, same meanings otherwise):
+
+* unknown keys are errors in every section, with the closest valid key suggested; missing
+  keys take documented defaults; omitting single_structural_mutation means false;
+* run state (innovation tracker, node ids, generator) lives on the Population, not the config;
+* the same structural mutation in one generation really gets the same innovation number and
+  node id (sec. 3.2 of the paper); the 75 % disable rule is 75 %, not 87.5 %;
+* crossover aligns connection genes by innovation number (the paper), not by key;
+* checkpoints are gzip JSON (no pickle, no reporters) holding the exact generator state;
+* ``compatibility_excess_coefficient`` (an extension key) switches δ to the paper's eq. 1.
+
+Where neatlite differs from the paper (Stanley & Miikkulainen 2002), for neat-python
+compatibility or because it measured better: genomes join the *closest* compatible species
+(not the first); fitness sharing is normalised by the population's fitness range so negative
+fitnesses work; every offspring comes from crossover (possibly of a genome with itself) and
+there is no interspecies mating; deletion mutations exist (off in ``paper_sec41()``).
 """
 
 from neatlite.checkpoint import Checkpointer, restore_checkpoint, save_checkpoint

@@ -20,11 +20,48 @@ from neatlite.config import GenomeSection
 from neatlite.genes import HIDDEN, ConnectionGene, NodeGene
 
 
+@dataclass(frozen=True)
+class AttributeParams:
+    """The settings of one float attribute (``X_...`` keys), read from the config once."""
+
+    init_mean: float
+    init_stdev: float
+    uniform: bool
+    mutate_rate: float
+    replace_rate: float
+    power: float
+    low: float
+    high: float
+
+
+_PARAMS: dict[tuple[int, str], tuple[GenomeSection, AttributeParams]] = {}
+
+
+def attribute_params(gc: GenomeSection, name: str) -> AttributeParams:
+    """``name``'s settings in ``gc`` (cached per config object: configs are frozen)."""
+    cached = _PARAMS.get((id(gc), name))
+    if cached is not None and cached[0] is gc:
+        return cached[1]
+    params = AttributeParams(
+        getattr(gc, f"{name}_init_mean"),
+        getattr(gc, f"{name}_init_stdev"),
+        getattr(gc, f"{name}_init_type") == "uniform",
+        getattr(gc, f"{name}_mutate_rate"),
+        getattr(gc, f"{name}_replace_rate"),
+        getattr(gc, f"{name}_mutate_power"),
+        getattr(gc, f"{name}_min_value"),
+        getattr(gc, f"{name}_max_value"),
+    )
+    if len(_PARAMS) > 256:
+        _PARAMS.clear()
+    _PARAMS[(id(gc), name)] = (gc, params)
+    return params
+
+
 def clamp(value: float, gc: GenomeSection, name: str) -> float:
     """Keep ``value`` inside ``[name_min_value, name_max_value]``."""
-    low = getattr(gc, f"{name}_min_value")
-    high = getattr(gc, f"{name}_max_value")
-    return low if value < low else high if value > high else value
+    p = attribute_params(gc, name)
+    return p.low if value < p.low else p.high if value > p.high else value
 
 
 def init_value(gc: GenomeSection, name: str, rng: np.random.Generator) -> float:
@@ -32,13 +69,13 @@ def init_value(gc: GenomeSection, name: str, rng: np.random.Generator) -> float:
 
     Implements: neat-python's *_init_mean/_init_stdev/_init_type keys.
     """
-    mean = getattr(gc, f"{name}_init_mean")
-    stdev = getattr(gc, f"{name}_init_stdev")
-    if getattr(gc, f"{name}_init_type") == "uniform":
-        low = max(getattr(gc, f"{name}_min_value"), mean - 2.0 * stdev)
-        high = min(getattr(gc, f"{name}_max_value"), mean + 2.0 * stdev)
+    p = attribute_params(gc, name)
+    if p.uniform:
+        low = max(p.low, p.init_mean - 2.0 * p.init_stdev)
+        high = min(p.high, p.init_mean + 2.0 * p.init_stdev)
         return float(low + (high - low) * rng.random())
-    return clamp(float(mean + stdev * rng.standard_normal()), gc, name)
+    value = float(p.init_mean + p.init_stdev * rng.standard_normal())
+    return p.low if value < p.low else p.high if value > p.high else value
 
 
 def init_enabled(gc: GenomeSection, rng: np.random.Generator) -> bool:
@@ -92,38 +129,6 @@ def new_connection_gene(
     """A connection gene with its weight and enable bit drawn from their init settings."""
     weight = init_value(gc, "weight", rng)
     return ConnectionGene(key, weight, init_enabled(gc, rng), innovation)
-
-
-@dataclass(frozen=True)
-class AttributeParams:
-    """The mutation settings of one float attribute, read from the config once."""
-
-    mutate_rate: float
-    replace_rate: float
-    power: float
-    low: float
-    high: float
-
-
-_PARAMS: dict[tuple[int, str], tuple[GenomeSection, AttributeParams]] = {}
-
-
-def attribute_params(gc: GenomeSection, name: str) -> AttributeParams:
-    """``name``'s mutation settings in ``gc`` (cached per config object)."""
-    cached = _PARAMS.get((id(gc), name))
-    if cached is not None and cached[0] is gc:
-        return cached[1]
-    params = AttributeParams(
-        getattr(gc, f"{name}_mutate_rate"),
-        getattr(gc, f"{name}_replace_rate"),
-        getattr(gc, f"{name}_mutate_power"),
-        getattr(gc, f"{name}_min_value"),
-        getattr(gc, f"{name}_max_value"),
-    )
-    if len(_PARAMS) > 256:
-        _PARAMS.clear()
-    _PARAMS[(id(gc), name)] = (gc, params)
-    return params
 
 
 def perturb_or_replace(

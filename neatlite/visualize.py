@@ -39,6 +39,8 @@ def save_figure(fig: Figure, filename) -> Path:
     """Write ``fig`` to ``filename`` atomically (a temporary file, then ``os.replace``).
 
     The format comes from the file's extension (png, svg, pdf, ...).
+
+    Implements: the project's atomic-write rule (temporary file in the same directory).
     """
     path = Path(filename)
     fmt = path.suffix.lstrip(".").lower()
@@ -204,6 +206,8 @@ def plot_stats(statistics, filename, ylog: bool = False) -> Path:
 
     Returns:
         The path written.
+
+    Implements: the fitness curves of a NEAT run (best, mean and spread per generation).
     """
     generations = np.arange(_generations(statistics))
     best = np.array([g.fitness for g in statistics.most_fit_genomes], dtype=float)
@@ -235,6 +239,9 @@ def plot_species(statistics, filename) -> Path:
 
     Returns:
         The path written.
+
+    Implements: the usual picture of NEAT speciation (sec. 3.3 of Stanley & Miikkulainen
+    2002): species sizes stacked over generations.
     """
     sizes = statistics.get_species_sizes()
     if not sizes:

@@ -104,3 +104,13 @@ def test_corrupt_or_foreign_files_raise_checkpoint_error(tmp_path):
 def test_checkpointer_needs_add_reporter():
     with pytest.raises(CheckpointError, match="add_reporter"):
         Checkpointer(1).end_generation(None, {}, None)
+
+
+def test_time_interval_saves_every_generation_when_zero(tmp_path):
+    pop = Population(_config(), seed=0)
+    checkpointer = Checkpointer(None, time_interval_seconds=0.0,
+                                filename_prefix=str(tmp_path / "t-"))  # fmt: skip
+    pop.add_reporter(checkpointer)
+    pop.run(xor_eval_genomes, 3)
+    assert [p.rsplit("-", 1)[1] for p in checkpointer.saved] == ["1", "2", "3"]
+    assert restore_checkpoint(checkpointer.saved[-1]).generation == 3

@@ -209,3 +209,19 @@ def test_accepts_every_neat_python_key():
                          ("DefaultReproduction", neat.DefaultReproduction)]:  # fmt: skip
         expected = declared(cls.parse_config)
         assert expected and expected <= {f.name for f in dataclasses.fields(SECTIONS[section])}
+
+
+def test_written_ini_loads_in_neat_python(tmp_path):
+    neat = pytest.importorskip("neat")
+    from neatlite.presets import study_table2
+
+    ours = study_table2()
+    path = tmp_path / "table2.ini"
+    ours.save(path)
+    theirs = neat.Config(neat.DefaultGenome, neat.DefaultReproduction, neat.DefaultSpeciesSet,
+                         neat.DefaultStagnation, str(path))  # fmt: skip
+    assert theirs.pop_size == 200
+    assert theirs.genome_config.conn_add_prob == ours.genome.conn_add_prob
+    assert theirs.genome_config.activation_options == list(ours.genome.activation_options)
+    assert theirs.stagnation_config.max_stagnation == 10
+    assert theirs.reproduction_config.elitism == 2

@@ -196,3 +196,16 @@ def test_ten_thousand_random_mutations_stay_valid(seed):
         m.mutate(g, gc, rng, tracker)
         g.validate(gc)
     assert len(g.nodes) > 2
+
+
+def test_surer_add_connection_reenables_an_existing_disabled_gene():
+    surer = small_config(num_inputs=1, num_outputs=1, structural_mutation_surer="true").genome
+    plain = small_config(num_inputs=1, num_outputs=1).genome
+    tracker, rng = InnovationTracker(0, 1), np.random.default_rng(1)
+    g = make_genome(1, [(0, 0.0)], [(-1, 0, 0.5, False, 0)])
+    for _ in range(50):
+        m.add_connection(g, plain, rng, tracker)
+    assert not g.connections[(-1, 0)].enabled  # without surer: nothing changes
+    for _ in range(50):
+        m.add_connection(g, surer, rng, tracker)
+    assert g.connections[(-1, 0)].enabled and len(g.connections) == 1

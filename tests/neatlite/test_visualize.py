@@ -101,3 +101,12 @@ def test_empty_statistics_and_missing_extension_are_clear_errors(tmp_path):
         plot_stats(fake_statistics(0), tmp_path / "x.png")
     with pytest.raises(PlotError, match="extension"):
         plot_species(fake_statistics(), tmp_path / "species")
+
+
+def test_a_recurrent_genome_can_still_be_drawn(tmp_path):
+    genome = make_genome(
+        1, hidden=[3, 4], links=[(-1, 3, 1.0), (3, 4, 1.0), (4, 3, -1.0)] + [(4, 0, 1.0)]
+    )
+    pos = layered_positions([-1, -2], [0], [3, 4], list(genome.connections))
+    assert 0.0 < pos[3][0] < pos[0][0] and 0.0 < pos[4][0] < pos[0][0]
+    read_png(draw_net(make_config(2, 1, feed_forward=False), genome, tmp_path / "rnn.png"))

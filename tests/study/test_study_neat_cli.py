@@ -121,10 +121,25 @@ def test_ctrl_c_mid_run_then_resume_ends_like_the_straight_run(straight4, tmp_pa
     "a resume it leaves out the generations trained before it",
     strict=True,
 )
-def test_resumed_summary_counts_all_training_time(tmp_path):
+def test_resumed_summary_counts_all_training_time(tmp_path, monkeypatch):
+    """On a clock that advances one second per generation's drive and stands still otherwise,
+    three generations take three seconds, however many of them came before the resume."""
+    import time
+
+    import study.neat_driver
+
+    clock = [0.0]
+    drive = study.neat_driver.NeatDriver.drive
+
+    def timed_drive(self, genomes, config):
+        clock[0] += 1.0
+        return drive(self, genomes, config)
+
+    monkeypatch.setattr(time, "perf_counter", lambda: clock[0])
+    monkeypatch.setattr(study.neat_driver.NeatDriver, "drive", timed_drive)
     out = tmp_path / "cut"
     assert run_cli(["neat", *NEAT_ARGS, "--generations", "2", "--seed", "3", "--out", out]) == 0
+    assert read_json(out / "summary.json")["train_seconds"] == 2.0
     assert run_cli(["neat", "--generations", "3", "--resume", out]) == 0
-    records = read_json(out / "generations.json")
-    assert len(records) == 3
-    assert read_json(out / "summary.json")["train_seconds"] >= sum(r["seconds"] for r in records)
+    assert [r["seconds"] for r in read_json(out / "generations.json")] == [1.0, 1.0, 1.0]
+    assert read_json(out / "summary.json")["train_seconds"] == 3.0

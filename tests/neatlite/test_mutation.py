@@ -209,3 +209,23 @@ def test_surer_add_connection_reenables_an_existing_disabled_gene():
     for _ in range(50):
         m.add_connection(g, surer, rng, tracker)
     assert g.connections[(-1, 0)].enabled and len(g.connections) == 1
+
+
+def test_independent_structural_mutations_fire_at_their_rates():
+    gc = small_config(node_add_prob=0.2, node_delete_prob=0.0, conn_add_prob=0.0,
+                      conn_delete_prob=0.5).genome  # fmt: skip
+    tracker = InnovationTracker(100, 10)
+    rng = np.random.default_rng(9)
+    added = deleted = both = 0
+    trials = 3000
+    for trial in range(trials):
+        g = Genome.create(trial, gc, rng, tracker)  # 6 connections, no hidden node
+        m.structural_mutation(g, gc, rng, tracker)
+        node_added = len(g.nodes) == 3
+        conn_deleted = len(g.connections) == (6 + 2 if node_added else 6) - 1
+        added += node_added
+        deleted += conn_deleted
+        both += node_added and conn_deleted
+    assert added / trials == pytest.approx(0.2, abs=0.025)
+    assert deleted / trials == pytest.approx(0.5, abs=0.03)
+    assert both / trials == pytest.approx(0.1, abs=0.02)  # independent: 0.2 * 0.5

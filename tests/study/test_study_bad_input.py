@@ -171,12 +171,6 @@ def bad_ini(tmp_path):
     return path
 
 
-@pytest.mark.xfail(
-    reason="cli.cmd_neat creates the run folder (run.json) before the NEAT config and the fitness "
-    "name are checked: the command fails but leaves a non-empty --out, so the corrected command "
-    "is refused; check both before _run_dir",
-    strict=True,
-)
 @pytest.mark.parametrize("bad", ["config", "fitness"])
 def test_rejected_neat_settings_leave_no_run_folder(bad, bad_ini, tmp_path, capsys):
     out = tmp_path / "n"
@@ -198,12 +192,6 @@ def _guard(monkeypatch, module: str, name: str) -> None:
     monkeypatch.setattr(f"{module}.{name}", refuse)
 
 
-@pytest.mark.xfail(
-    reason="cli._run_dir/prepare_run_dir accept any folder with a run.json on --resume: "
-    "`study neat --resume <a qlearn run>` trains NEAT into it and overwrites its summary.json "
-    "(and vice versa); compare run.json's command with the command resuming it",
-    strict=True,
-)
 @pytest.mark.parametrize(
     ("command", "fixture", "trainer"),
     [("neat", "q_run", ("study.neat_run", "run_neat")),

@@ -118,11 +118,6 @@ class NewRun(Exception):
     """Raised by the guarded ``run_one`` when a resumed compare starts a run it should not."""
 
 
-@pytest.mark.xfail(
-    reason="cli: compare's --maps defaults to 'all' (not None), so apply_resume never fills it "
-    "from run.json and a bare `compare --resume DIR` starts runs on all six maps",
-    strict=True,
-)
 def test_bare_resume_keeps_the_maps_and_budget(compared, monkeypatch):
     import study.compare
 
@@ -139,11 +134,6 @@ def test_bare_resume_keeps_the_maps_and_budget(compared, monkeypatch):
     assert read_json(compared / "results.json") == results
 
 
-@pytest.mark.xfail(
-    reason="cli._add_common gives compare a --seed option that compare.make_jobs never reads "
-    "(seeds are always 0..N-1)",
-    strict=True,
-)
 def test_compare_seed_option_is_not_silently_ignored(tmp_path, monkeypatch):
     """``--seed`` is accepted by ``study compare``: it must move the seeds (or be refused)."""
     import study.compare

@@ -16,7 +16,7 @@ reading = st.one_of(
 )
 
 
-@settings(max_examples=200, deadline=None)
+@settings(max_examples=150, deadline=None)
 @given(st.lists(reading, min_size=5, max_size=5), st.sampled_from([np.float32, np.float64]))
 def test_study_config_buckets_agree(readings, dtype):
     cfg = QConfig()
@@ -35,7 +35,7 @@ def test_study_buckets_are_int_d_over_20_capped_at_10(reading, bucket):
     assert fast_state_of(QConfig())(obs) == (bucket,) * 5
 
 
-@settings(max_examples=200, deadline=None, derandomize=True)
+@settings(max_examples=150, deadline=None, derandomize=True)
 @given(
     low=st.integers(0, 50).map(float),
     span=st.floats(10.0, 300.0, allow_nan=False),

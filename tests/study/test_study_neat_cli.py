@@ -74,20 +74,14 @@ def test_same_seed_gives_the_same_fitness_curve(neat_run, tmp_path):
     assert fitness_curve(out) == fitness_curve(neat_run)
 
 
-def test_resume_continues_to_the_straight_runs_result(straight4, tmp_path):
-    out = tmp_path / "cut"
-    assert run_cli(["neat", *NEAT_ARGS, "--generations", "2", "--seed", "3", "--out", out]) == 0
-    assert run_cli(["neat", "--generations", "4", "--max-steps", "200", "--resume", out]) == 0
-    assert [r["generation"] for r in read_json(out / "generations.json")] == [0, 1, 2, 3]
-    assert fitness_curve(out) == fitness_curve(straight4)
-    assert read_json(out / "best_genome.json") == read_json(straight4 / "best_genome.json")
-
-
-def test_bare_resume_keeps_the_runs_settings(straight4, tmp_path):
+def test_bare_resume_continues_to_the_straight_runs_result(straight4, tmp_path):
+    """Resumed with only --generations: the run keeps its own settings (pop, steps, seed)."""
     out = tmp_path / "cut"
     assert run_cli(["neat", *NEAT_ARGS, "--generations", "2", "--seed", "3", "--out", out]) == 0
     assert run_cli(["neat", "--generations", "4", "--resume", out]) == 0
+    assert [r["generation"] for r in read_json(out / "generations.json")] == [0, 1, 2, 3]
     assert fitness_curve(out) == fitness_curve(straight4)
+    assert read_json(out / "best_genome.json") == read_json(straight4 / "best_genome.json")
 
 
 def test_zero_generations_is_rejected(tmp_path):
@@ -116,11 +110,6 @@ def test_ctrl_c_mid_run_then_resume_ends_like_the_straight_run(straight4, tmp_pa
     assert read_json(out / "best_genome.json") == read_json(straight4 / "best_genome.json")
 
 
-@pytest.mark.xfail(
-    reason="neat_run.run_neat: summary.json's train_seconds is measured from the resume, so after "
-    "a resume it leaves out the generations trained before it",
-    strict=True,
-)
 def test_resumed_summary_counts_all_training_time(tmp_path, monkeypatch):
     """On a clock that advances one second per generation's drive and stands still otherwise,
     three generations take three seconds, however many of them came before the resume."""

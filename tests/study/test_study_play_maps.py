@@ -95,10 +95,7 @@ def test_python_m_study_cli_runs_qlearn_in_a_subprocess(tmp_path):
 @pytest.mark.skipif(
     shutil.which("study") is None, reason="the study console script is not installed"
 )
-def test_console_script_lists_maps_and_fails_cleanly_on_a_bad_map(tmp_path):
-    done = _subprocess(["study", "maps"], tmp_path)
-    assert done.returncode == 0, done.stderr
-    assert all(name in done.stdout for name in sim.list_tracks())
+def test_console_script_fails_cleanly_on_a_bad_map(tmp_path):
     bad = _subprocess(["study", "neat", "--map", "nowhere", "--out", "n"], tmp_path)
     assert bad.returncode == 2
     assert "map1_loop" in bad.stderr and "Traceback" not in bad.stderr

@@ -167,13 +167,6 @@ def test_resume_with_more_episodes_updates_qconfig(finished_copy):
     assert read_json(finished_copy / "qconfig.json")["train_episodes"] == 45
 
 
-@pytest.mark.xfail(
-    reason="q_run.run_qlearning: on a resume with more --episodes the learner keeps the epsilon/"
-    "alpha schedules saved in qtable.npz (decaying over 0.5 x 10 episodes) but qconfig.json is "
-    "rewritten for 40 episodes (decay over 20): the folder no longer reproduces its own run; "
-    "e.g. write decay_fraction scaled to keep decay_episodes, or refuse the change",
-    strict=True,
-)
 def test_extended_run_follows_the_schedules_its_qconfig_describes(tmp_path):
     from qlearn import QConfig
 

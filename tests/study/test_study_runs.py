@@ -34,12 +34,6 @@ def test_write_atomic_keeps_the_old_file_when_writing_fails(tmp_path):
     assert [p.name for p in tmp_path.iterdir()] == ["a.json"]
 
 
-@pytest.mark.xfail(
-    reason="runs.write_atomic writes through tempfile.mkstemp, whose file is mode 0600 whatever "
-    "the umask: every run file and report figure is unreadable to other users; chmod the temp "
-    "file to 0o666 & ~umask before os.replace",
-    strict=True,
-)
 def test_written_files_follow_the_umask(tmp_path):
     old = os.umask(0o022)
     try:

@@ -187,3 +187,23 @@ def test_duplicate_maps_make_one_job_each(tmp_path):
     assert maps == ["map1_loop", "map2_curves"]
     jobs = make_jobs(tmp_path, maps, COMPARE_PRESETS["quick"])
     assert len({j["out"] for j in jobs}) == len(jobs) == 2 * 2 * COMPARE_PRESETS["quick"].seeds
+
+
+@pytest.mark.xfail(
+    reason="compare.run_compare on --resume applies a new --budget to the preset but run_one "
+    "skips every run with a result.json whatever budget it had: the report then states the new "
+    "budget for runs trained with the old one; refuse budget changes on resume (or redo runs)",
+    strict=True,
+)
+def test_resume_with_another_budget_does_not_misreport_it(compared, tmp_path):
+    import shutil
+
+    copy = tmp_path / "copy"
+    shutil.copytree(compared, copy)
+    code = run_cli(["compare", "--budget", 2 * BUDGET, "--jobs", "1", "--resume", copy])
+    if code == 2:
+        return  # refused: fine
+    assert code == 0
+    stated = re.search(r"At an equal budget of ([\d,]+)", (copy / "report.md").read_text())
+    budget = int(stated.group(1).replace(",", ""))
+    assert all(r["env_steps"] >= budget for r in read_json(copy / "results.json"))

@@ -160,15 +160,38 @@ def test_zero_population_is_rejected_by_argparse(tmp_path, capsys):
     assert not out.exists()
 
 
-@pytest.fixture
-def bad_ini(tmp_path):
-    """The quick preset with ``pop_size = 0``."""
+def _ini_with(tmp_path, key: str, value: str):
+    """The quick preset with one key changed."""
     from study.neat_run import preset_config_path
 
     text = preset_config_path("quick").read_text(encoding="utf-8")
-    path = tmp_path / "bad.ini"
-    path.write_text(re.sub(r"(?m)^pop_size\s*=.*$", "pop_size = 0", text), encoding="utf-8")
+    path = tmp_path / f"{key}.ini"
+    path.write_text(re.sub(rf"(?m)^{key}\s*=.*$", f"{key} = {value}", text), encoding="utf-8")
     return path
+
+
+@pytest.mark.xfail(
+    reason="cli.cmd_neat accepts a --config whose network does not fit the car: num_inputs 4 "
+    "fails later inside BatchNetwork with a shape message naming neither file nor key, and "
+    "num_outputs 3 trains silently with only the first 3 of the 6 actions; check "
+    "num_inputs == 5 radars and num_outputs == 6 actions when loading the config",
+    strict=True,
+)
+@pytest.mark.parametrize(("key", "value"), [("num_inputs", "4"), ("num_outputs", "3")])
+def test_config_that_does_not_fit_the_car_is_rejected(key, value, tmp_path, capsys):
+    ini = _ini_with(tmp_path, key, value)
+    out = tmp_path / "n"
+    argv = ["neat", *NEAT_ARGS, "--generations", "1", "--config", ini, "--out", out]
+    assert run_cli(argv) == 2
+    err = error_of(capsys)
+    assert key in err and str(ini) in err
+    assert not out.exists()
+
+
+@pytest.fixture
+def bad_ini(tmp_path):
+    """The quick preset with ``pop_size = 0``."""
+    return _ini_with(tmp_path, "pop_size", "0")
 
 
 @pytest.mark.parametrize("bad", ["config", "fitness"])

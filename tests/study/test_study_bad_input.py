@@ -170,13 +170,6 @@ def _ini_with(tmp_path, key: str, value: str):
     return path
 
 
-@pytest.mark.xfail(
-    reason="cli.cmd_neat accepts a --config whose network does not fit the car: num_inputs 4 "
-    "fails later inside BatchNetwork with a shape message naming neither file nor key, and "
-    "num_outputs 3 trains silently with only the first 3 of the 6 actions; check "
-    "num_inputs == 5 radars and num_outputs == 6 actions when loading the config",
-    strict=True,
-)
 @pytest.mark.parametrize(("key", "value"), [("num_inputs", "4"), ("num_outputs", "3")])
 def test_config_that_does_not_fit_the_car_is_rejected(key, value, tmp_path, capsys):
     ini = _ini_with(tmp_path, key, value)

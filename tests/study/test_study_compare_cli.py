@@ -89,12 +89,19 @@ def test_generalisation_line_averages_the_cross_map_tests(compared):
         assert f"({len(cross)} agent x map pairs)" in line
 
 
-def test_resume_skips_completed_runs(compared):
+def test_resume_skips_completed_runs_and_report_dir_gets_a_readable_copy(compared, tmp_path):
     before = folder_state(compared / "runs")
     results = read_json(compared / "results.json")
-    assert run_cli(["compare", *ARGS, "--jobs", "1", "--resume", compared]) == 0
+    docs = tmp_path / "docs"
+    argv = ["compare", *ARGS, "--jobs", "1", "--resume", compared, "--report-dir", docs]
+    assert run_cli(argv) == 0
     assert folder_state(compared / "runs") == before
     assert read_json(compared / "results.json") == results
+    report = (docs / "report.md").read_text(encoding="utf-8")
+    links = re.findall(r"\]\(([^)]+)\)", report)
+    assert set(FIGURES) <= set(links)
+    for link in links:  # every figure the copy links to is there
+        assert (docs / link).is_file(), link
 
 
 def test_resume_reruns_only_an_unfinished_run_and_gets_the_same_result(compared):
@@ -162,12 +169,6 @@ def test_two_workers_give_the_same_results_as_one(compared, tmp_path):
             assert r[key] == same[key], (r["learner"], key)
 
 
-@pytest.mark.xfail(
-    reason="compare.resolve_maps accepts an empty list (`--maps ,`): compare then writes empty "
-    "figures and dies in matplotlib ('Number of rows must be a positive integer'), leaving a "
-    "folder; reject it up front with the bundled names",
-    strict=True,
-)
 def test_empty_map_list_is_rejected_before_any_work(tmp_path, capsys):
     out = tmp_path / "c"
     assert run_cli(["compare", "--maps", ",", "--jobs", "1", "--out", out]) == 2
@@ -175,11 +176,6 @@ def test_empty_map_list_is_rejected_before_any_work(tmp_path, capsys):
     assert not out.exists()
 
 
-@pytest.mark.xfail(
-    reason="compare.resolve_maps keeps duplicates: `--maps map1_loop,map1_loop` makes two jobs "
-    "per learner and seed with the same run folder, and the report counts the map twice",
-    strict=True,
-)
 def test_duplicate_maps_make_one_job_each(tmp_path):
     from study.compare import COMPARE_PRESETS, make_jobs, resolve_maps
 
@@ -189,12 +185,6 @@ def test_duplicate_maps_make_one_job_each(tmp_path):
     assert len({j["out"] for j in jobs}) == len(jobs) == 2 * 2 * COMPARE_PRESETS["quick"].seeds
 
 
-@pytest.mark.xfail(
-    reason="compare.run_compare on --resume applies a new --budget to the preset but run_one "
-    "skips every run with a result.json whatever budget it had: the report then states the new "
-    "budget for runs trained with the old one; refuse budget changes on resume (or redo runs)",
-    strict=True,
-)
 def test_resume_with_another_budget_does_not_misreport_it(compared, tmp_path):
     import shutil
 

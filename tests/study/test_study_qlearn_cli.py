@@ -184,13 +184,6 @@ def test_extended_run_follows_the_schedules_its_qconfig_describes(tmp_path):
         assert float(r["alpha"]) == pytest.approx(alpha(k)), k
 
 
-@pytest.mark.xfail(
-    reason="q_run.run_qlearning: after a resume, summary.json's first_lap_seconds is the time "
-    "from the resume to the first lap *of the resumed episodes* (TrainingLog starts with no "
-    "lap seen) and train_seconds covers only the resumed part; carry both over from the saved "
-    "summary (or the rows)",
-    strict=True,
-)
 def test_resumed_summary_keeps_the_first_lap_and_the_training_time(tmp_path):
     out = tmp_path / "lapped"
     assert run_cli(["qlearn", "--episodes", "100", "--test-episodes", "1", "--out", out]) == 0

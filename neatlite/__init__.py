@@ -96,3 +96,12 @@ __all__ = [
     "save_checkpoint",
     "study_table2",
 ]
+
+
+def __getattr__(name: str):
+    """``neatlite.visualize`` on first use, so that ``import neatlite`` needs no matplotlib."""
+    if name == "visualize":
+        import importlib
+
+        return importlib.import_module("neatlite.visualize")
+    raise AttributeError(f"module 'neatlite' has no attribute {name!r}")

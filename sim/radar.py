@@ -21,12 +21,12 @@ from __future__ import annotations
 import hashlib
 import math
 import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
 
 from sim.car import unit_vector
+from sim.fileio import atomic_path
 
 
 def ray_offsets(angle_deg: float, radar_range: int) -> list[tuple[int, int]]:
@@ -153,11 +153,8 @@ def _save_cached(key: str, lengths: np.ndarray) -> None:
     if folder is None:
         return
     try:
-        folder.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(dir=folder, suffix=".tmp")
-        with os.fdopen(fd, "wb") as fh:
+        with atomic_path(folder / f"radar-{key}.npy") as tmp, open(tmp, "wb") as fh:
             np.save(fh, lengths)
-        os.replace(tmp, folder / f"radar-{key}.npy")
     except OSError:
         pass  # the cache is an optimisation: a read-only home must not stop a run
 

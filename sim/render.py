@@ -11,8 +11,6 @@ not ``pygame.init``), so "rgb_array" rendering works headless.
 from __future__ import annotations
 
 import math
-import os
-import tempfile
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -20,6 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from sim.car import CarParams, unit_vector
+from sim.fileio import atomic_path
 from sim.track import Track
 
 CAR_COLORS = [(220, 40, 40), (40, 110, 230), (250, 170, 0), (30, 160, 80), (160, 60, 200)]
@@ -171,20 +170,13 @@ class Renderer:
             self.window = None
 
 
-def _atomic_target(path: Path) -> tuple[int, str]:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    return tempfile.mkstemp(dir=path.parent, suffix=path.suffix)
-
-
 def save_png(frame: np.ndarray, path: str | Path) -> Path:
     """Write one (H, W, 3) frame as a PNG, atomically."""
     from PIL import Image
 
     path = Path(path)
-    fd, tmp = _atomic_target(path)
-    with os.fdopen(fd, "wb") as fh:
-        Image.fromarray(np.asarray(frame, dtype=np.uint8)).save(fh, format="PNG")
-    os.replace(tmp, path)
+    with atomic_path(path) as tmp:
+        Image.fromarray(np.asarray(frame, dtype=np.uint8)).save(tmp, format="PNG")
     return path
 
 
@@ -204,15 +196,13 @@ def save_gif(
             h = math.ceil(img.height * max_width / img.width)
             img = img.resize((max_width, h))
         images.append(img.convert("P", palette=Image.Palette.ADAPTIVE))
-    fd, tmp = _atomic_target(path)
-    with os.fdopen(fd, "wb") as fh:
+    with atomic_path(path) as tmp:
         images[0].save(
-            fh,
+            tmp,
             format="GIF",
             save_all=True,
             append_images=images[1:],
             duration=max(1, round(1000 / fps)),
             loop=0,
         )
-    os.replace(tmp, path)
     return path

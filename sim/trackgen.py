@@ -38,13 +38,13 @@ from typing import Any
 
 import numpy as np
 
+from sim.fileio import write_text_atomic
 from sim.trackdraw import (
     WALL,
     draw_preview,
     draw_track,
     save_png_atomic,
     wall_mask,
-    write_text_atomic,
 )
 from sim.trackgeom import (
     START_OFFSET,

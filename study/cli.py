@@ -13,7 +13,7 @@ from pathlib import Path
 
 import sim
 
-DEFAULTS = {"seed": 0, "preset": "quick", "fitness": "study", "map": "map1_loop"}
+DEFAULTS = {"seed": 0, "preset": "quick", "fitness": "study", "map": "map1_loop", "maps": "all"}
 """Defaults applied after a ``--resume`` has filled in the run's own settings (options left
 out on the command line are None until then, so a resumed run keeps what it was started with)."""
 
@@ -70,7 +70,7 @@ def build_parser() -> argparse.ArgumentParser:
     n.set_defaults(func=cmd_neat)
 
     c = sub.add_parser("compare", help="both learners on every map, equal budgets, report")
-    c.add_argument("--maps", default="all", help="'all' or comma-separated map names")
+    c.add_argument("--maps", default=None, help="'all' (default) or comma-separated map names")
     c.add_argument("--seeds", type=positive_int, default=None, help="seeds per map and learner")
     c.add_argument("--budget", type=positive_int, default=None, help="env steps per run")
     c.add_argument("--test-episodes", type=positive_int, default=None, help="test episodes")
@@ -96,10 +96,15 @@ def build_parser() -> argparse.ArgumentParser:
 
 def apply_resume(args) -> argparse.Namespace:
     """Fill options left out on the command line from the resumed run's ``run.json``, then
-    apply the defaults. Options given again on the command line win (e.g. more episodes)."""
-    from study.runs import read_run_info
+    apply the defaults. Options given again on the command line win (e.g. more episodes).
+
+    Raises:
+        RunFolderError: ``--resume`` names no run folder, or one of another command.
+    """
+    from study.runs import prepare_run_dir, read_run_info
 
     if getattr(args, "resume", None) is not None:
+        prepare_run_dir(args.resume, resume=True, command=args.command)
         saved = read_run_info(args.resume).get("args", {})
         for key, value in saved.items():
             if key in ("resume", "out", "command") or not hasattr(args, key):
@@ -116,24 +121,28 @@ def _run_dir(args, command: str, label: str):
     from study.runs import default_run_dir, prepare_run_dir, write_run_info
 
     if args.resume is not None:
-        return prepare_run_dir(args.resume, resume=True)
+        return prepare_run_dir(args.resume, resume=True, command=command)
     out = prepare_run_dir(args.out or default_run_dir(command, label, args.seed))
     write_run_info(out, command, vars(args))
     return out
 
 
 def cmd_qlearn(args) -> int:
-    from study.q_run import preset_qconfig, run_qlearning
+    from study.q_run import preset_qconfig, resumed_qconfig, run_qlearning
 
     args = apply_resume(args)
     track = sim.load_track(args.map)
-    cfg = preset_qconfig(
-        args.preset,
-        train_episodes=args.episodes,
-        test_episodes=args.test_episodes,
-        max_steps=args.max_steps,
-        seed=args.seed,
-    )
+    overrides = {
+        "train_episodes": args.episodes,
+        "test_episodes": args.test_episodes,
+        "max_steps": args.max_steps,
+        "seed": args.seed,
+    }
+    saved = args.resume / "qconfig.json" if args.resume is not None else None
+    if saved is not None and saved.is_file():
+        cfg = resumed_qconfig(saved, **overrides)
+    else:
+        cfg = preset_qconfig(args.preset, **overrides)
     out = _run_dir(args, "qlearn", track.name)
     print(f"Q-learning on {track.name} -> {out}\n{cfg.table()}")
     summary = run_qlearning(track, out, cfg=cfg, seed=args.seed, resume=args.resume is not None)
@@ -144,17 +153,22 @@ def cmd_qlearn(args) -> int:
 
 def cmd_neat(args) -> int:
     from neatlite.config import Config
+    from study.neat_driver import FITNESS_FUNCTIONS
     from study.neat_run import NEAT_GENERATIONS, preset_config_path, run_neat
 
     args = apply_resume(args)
     track = sim.load_track(args.map)
-    out = _run_dir(args, "neat", track.name)
-    if args.resume is not None and (out / "config.ini").is_file():
-        config = Config.from_file(out / "config.ini")
-    else:
+    if args.fitness not in FITNESS_FUNCTIONS:
+        raise ValueError(f"unknown fitness {args.fitness!r}; known: {', '.join(FITNESS_FUNCTIONS)}")
+    resumed_config = args.resume is not None and (args.resume / "config.ini").is_file()
+    if resumed_config:
+        config = Config.from_file(args.resume / "config.ini")
+    else:  # checked before the run folder exists, so a bad setting leaves nothing behind
         config = Config.from_file(args.config or preset_config_path(args.preset))
         if args.pop is not None:
             config = config.replace(neat={"pop_size": args.pop})
+    check_network_shape(config, args.config)
+    out = _run_dir(args, "neat", track.name)
     generations = args.generations or NEAT_GENERATIONS[args.preset]
     print(f"NEAT on {track.name}: population {config.neat.pop_size}, {generations} generations")
     print(f"-> {out}")
@@ -164,13 +178,27 @@ def cmd_neat(args) -> int:
         config=config,
         generations=generations,
         seed=args.seed,
-        max_steps=args.max_steps or 2000,
+        max_steps=args.max_steps or 2000,  # per generation
         fitness=args.fitness,
         resume=args.resume is not None,
     )
     print(_format_summary(summary))
     print(f"results in {out}")
     return 0
+
+
+def check_network_shape(config, source) -> None:
+    """The car has 5 radars and 6 actions: a NEAT config must build networks of that shape."""
+    from sim.actions import STUDY_ACTIONS
+
+    g = config.genome_config
+    want = (len(sim.RADAR_ANGLES), len(STUDY_ACTIONS))
+    if (g.num_inputs, g.num_outputs) != want:
+        raise ValueError(
+            f"{source or 'the NEAT config'}: num_inputs = {g.num_inputs}, num_outputs = "
+            f"{g.num_outputs}, but the car needs {want[0]} inputs (radars) and {want[1]} "
+            "outputs (actions)"
+        )
 
 
 def cmd_compare(args) -> int:

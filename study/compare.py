@@ -20,7 +20,7 @@ from pathlib import Path
 from typing import Any
 
 import sim
-from study.runs import Progress, prepare_run_dir, write_json, write_run_info
+from study.runs import Progress, prepare_run_dir, read_run_info, write_json, write_run_info
 
 
 @dataclass(frozen=True)
@@ -127,10 +127,13 @@ def _train_q(track, out: Path, preset: ComparePreset, seed: int):
     return summary, q_agent(QLearner.load(out / "qtable.npz"), cfg)
 
 
-def make_jobs(out: Path, maps: list[str], preset: ComparePreset) -> list[dict[str, Any]]:
+def make_jobs(
+    out: Path, maps: list[str], preset: ComparePreset, first_seed: int = 0
+) -> list[dict[str, Any]]:
+    """One job per map, seed (``first_seed`` .. ``first_seed + seeds - 1``) and learner."""
     jobs = []
     for name in maps:
-        for seed in range(preset.seeds):
+        for seed in range(first_seed, first_seed + preset.seeds):
             for learner in ("qlearn", "neat"):
                 jobs.append(
                     {
@@ -146,10 +149,13 @@ def make_jobs(out: Path, maps: list[str], preset: ComparePreset) -> list[dict[st
 
 
 def resolve_maps(spec: str) -> list[str]:
+    """``"all"`` or comma-separated names -> the maps, each once, in the order given."""
     names = sim.list_tracks()
     if spec == "all":
         return names
-    chosen = [m.strip() for m in spec.split(",") if m.strip()]
+    chosen = list(dict.fromkeys(m.strip() for m in spec.split(",") if m.strip()))
+    if not chosen:
+        raise ValueError(f"--maps {spec!r} names no map; use 'all' or some of: {', '.join(names)}")
     for m in chosen:
         sim.load_track(m)  # an unknown name raises TrackError listing the bundled ones
     return chosen
@@ -174,10 +180,17 @@ def run_compare(args) -> int:
     maps = resolve_maps(args.maps)
     if args.resume is not None:
         out = prepare_run_dir(args.resume, resume=True)
+        saved = read_run_info(out).get("preset")
+        if saved is not None and saved != asdict(preset):
+            changed = sorted(k for k, v in asdict(preset).items() if saved.get(k) != v)
+            raise ValueError(
+                f"--resume {out}: a resumed comparison keeps its settings ({', '.join(changed)} "
+                "would change); start a new comparison with --out instead"
+            )
     else:
         out = prepare_run_dir(args.out or default_run_dir("compare", args.preset, None))
         write_run_info(out, "compare", vars(args), preset=asdict(preset), maps=maps)
-    jobs = make_jobs(out, maps, preset)
+    jobs = make_jobs(out, maps, preset, first_seed=args.seed)
     workers = args.jobs or min(2, os.cpu_count() or 1)
     print(
         f"compare: {len(maps)} maps x {preset.seeds} seeds x 2 learners = {len(jobs)} runs, "

@@ -113,6 +113,3 @@ def q_inference_figure(returns: list[float], path: Path, title="") -> Path:
     ax.set(xlabel="test episode", ylabel="reward", title=title)
     ax.grid(alpha=0.3)
     return save_figure(fig, path)
-
-
-__all__ = ["neat_figures", "draw_network", "q_training_figure", "q_inference_figure"]

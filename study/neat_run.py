@@ -148,7 +148,6 @@ def run_neat(
     population.add_reporter(PruningCheckpointer(out))
     if progress:
         population.add_reporter(ProgressReporter(generations, recorder))
-    started = time.perf_counter()
     spent = sum(r["env_steps"] for r in records)
     while population.generation < generations and (step_budget is None or spent < step_budget):
         if step_budget is not None:
@@ -163,7 +162,7 @@ def run_neat(
         "env_steps": sum(r["env_steps"] for r in recorder.records),
         "first_lap_env_steps": first_lap_env_steps(recorder.records),
         "first_lap_seconds": first_lap_seconds(recorder.records),
-        "train_seconds": time.perf_counter() - started,
+        "train_seconds": sum(r.get("seconds", 0.0) for r in recorder.records),
         "nodes": len(best.nodes),
         "enabled_connections": sum(c.enabled for c in best.connections.values()),
     }

@@ -37,6 +37,23 @@ def preset_qconfig(preset: str, **overrides) -> QConfig:
     return QConfig.from_dict(base)
 
 
+def resumed_qconfig(path: Path, **overrides) -> QConfig:
+    """The QConfig of a run being resumed: its ``qconfig.json`` with the given overrides.
+
+    More (or fewer) training episodes must not bend the schedules of the episodes already run,
+    so ``decay_fraction`` is rescaled to keep the episode at which epsilon and alpha reach their
+    floors where it was.
+    """
+    import json
+
+    base = QConfig.from_dict(json.loads(Path(path).read_text()))
+    data = base.to_dict()
+    data.update({k: v for k, v in overrides.items() if v is not None})
+    if data["train_episodes"] != base.train_episodes:
+        data["decay_fraction"] = base.decay_episodes / data["train_episodes"]
+    return QConfig.from_dict(data)
+
+
 def fast_state_of(cfg: QConfig):
     """Radar readings -> bucket tuple: the config's ``qlearn.Discretizer`` (11 buckets of 20 px
     over [0, 220] for the study), which is plain Python per call and so cheap enough to run on
@@ -53,20 +70,18 @@ class TrainingLog:
         self.out, self.save_every, self.step_budget = out, save_every, step_budget
         self.progress = Progress(total, "qlearn", every=max(1, total // 20)) if show else None
         self.env_steps = 0
-        self.first_lap_env_steps: int | None = None
-        self.first_lap_seconds: float | None = None
         self.started = time.perf_counter()
         self.window: list[float] = []
         self.done = 0
         self.rows: list[dict[str, Any]] = []
+        self.seconds_before = 0.0  # training time of the episodes run before a resume
 
     def __call__(self, record, agent: QLearner) -> bool | None:
-        self.rows.append(episode_row(record))
+        row = episode_row(record)
+        row["seconds"] = self.seconds_before + time.perf_counter() - self.started
+        self.rows.append(row)
         self.env_steps += record.length
         self.done += 1
-        if self.first_lap_env_steps is None and record.info.get("laps", 0) > 0:
-            self.first_lap_env_steps = self.env_steps
-            self.first_lap_seconds = time.perf_counter() - self.started
         self.window = (self.window + [record.total_reward])[-100:]
         mean = sum(self.window) / len(self.window)
         if self.progress is not None:
@@ -140,7 +155,7 @@ def run_qlearning(
     log = TrainingLog(out, cfg.train_episodes, save_every, step_budget, show=progress)
     log.done = agent.episodes_trained
     log.env_steps = sum(r["length"] for r in previous)
-    started = time.perf_counter()
+    log.seconds_before = previous[-1].get("seconds", 0.0) if previous else 0.0
     if remaining > 0:
         try:
             first_seed = None if agent.episodes_trained else seed
@@ -148,9 +163,10 @@ def run_qlearning(
         finally:  # also on Ctrl-C: the table and the log of the finished episodes are kept
             agent.save(saved)
             write_json(out / "train.json", previous + log.rows)
-            write_csv(out / "train.csv", previous + log.rows)
+            # the CSV leaves out wall time, so the same seed gives the same file, byte for byte
+            write_csv(out / "train.csv", [without(r, "seconds") for r in previous + log.rows])
     rows = previous + log.rows
-    train_seconds = time.perf_counter() - started
+    train_seconds = rows[-1].get("seconds", 0.0) if rows else 0.0
     test = evaluate(env, agent, cfg.test_episodes, state_of=state_of)
     test_rows = history_rows(test)
     write_csv(out / "test.csv", test_rows)
@@ -168,7 +184,7 @@ def run_qlearning(
         "env_steps": sum(r["length"] for r in rows),
         "train_seconds": train_seconds,
         "first_lap_env_steps": first_lap(rows),
-        "first_lap_seconds": log.first_lap_seconds,
+        "first_lap_seconds": first_lap(rows, "seconds"),
         "test_mean_return": sum(r["return"] for r in test_rows) / max(1, len(test_rows)),
         "test_mean_laps": sum(r["laps"] for r in test_rows) / max(1, len(test_rows)),
         "visited_states": int((abs(agent.q).sum(axis=-1) > 0).sum()),
@@ -177,12 +193,18 @@ def run_qlearning(
     return summary
 
 
-def first_lap(rows: list[dict]) -> int | None:
+def without(row: dict, key: str) -> dict:
+    return {k: v for k, v in row.items() if k != key}
+
+
+def first_lap(rows: list[dict], measure: str = "env_steps"):
+    """Env steps (or, with ``measure="seconds"``, training seconds) until the end of the first
+    episode that completed a lap; None if none did."""
     spent = 0
     for r in rows:
         spent += r["length"]
         if (r.get("laps") or 0) > 0:
-            return spent
+            return spent if measure == "env_steps" else r.get("seconds")
     return None
 
 
@@ -190,6 +212,3 @@ def _read_rows(path: Path) -> list[dict]:
     import json
 
     return json.loads(path.read_text()) if path.is_file() else []
-
-
-__all__ = ["run_qlearning", "preset_qconfig", "fast_state_of"]

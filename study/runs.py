@@ -10,15 +10,15 @@ from __future__ import annotations
 import csv
 import io
 import json
-import os
 import platform
 import subprocess
 import sys
-import tempfile
 import time
 from collections.abc import Iterable, Mapping
 from pathlib import Path
 from typing import Any
+
+from sim.fileio import write_bytes_atomic
 
 
 class RunFolderError(ValueError):
@@ -26,19 +26,9 @@ class RunFolderError(ValueError):
 
 
 def write_atomic(path: str | Path, data: str | bytes) -> Path:
-    """Write ``data`` to ``path`` through a temp file in the same folder and ``os.replace``."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data.encode("utf-8") if isinstance(data, str) else data)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-    return path
+    """Write ``data`` to ``path`` through a temp file in the same folder and ``os.replace``
+    (``sim.fileio``: ordinary permissions, nothing half-written)."""
+    return write_bytes_atomic(path, data.encode("utf-8") if isinstance(data, str) else data)
 
 
 def write_json(path: str | Path, obj: Any) -> Path:
@@ -103,7 +93,7 @@ def default_run_dir(command: str, label: str, seed: int | None) -> Path:
     return Path("runs") / f"{command}-{label}{seed_part}-{stamp}"
 
 
-def prepare_run_dir(out: Path, resume: bool = False) -> Path:
+def prepare_run_dir(out: Path, resume: bool = False, command: str | None = None) -> Path:
     """Create a fresh run folder, or accept an existing one only when resuming.
 
     Raises:
@@ -114,6 +104,12 @@ def prepare_run_dir(out: Path, resume: bool = False) -> Path:
     if resume:
         if not (out / "run.json").is_file():
             raise RunFolderError(f"--resume {out}: not a run folder (no run.json in it)")
+        started_by = read_run_info(out).get("command")
+        if command is not None and started_by != command:
+            raise RunFolderError(
+                f"--resume {out}: that folder holds a `study {started_by}` run, "
+                f"not a `study {command}` one"
+            )
         return out
     if out.exists() and any(out.iterdir()):
         raise RunFolderError(

@@ -25,25 +25,27 @@ def study_table2(num_inputs: int = 5, num_outputs: int = 4, **overrides: dict) -
 
     From Table II: population 200, node add/remove 0.2, connection add/remove 0.5,
     activation mutation 0.02, max stagnation 10, species elitism 1, elitism 2, species
-    fitness max, tanh activation (neat-python's tanh(2.5 z), ``activation_options = tanh``,
-    so the 0.02 activation mutation only matters if more options are added).
-    Not in Table II, taken from the pygame car tutorial's neat-python config that the study's
-    setup descends from: compatibility threshold 2.0 (coefficients 1.0 / 0.5), weight and bias
+    fitness max, tanh activation (neat-python's tanh(2.5 z)) as the default of every node.
+    Not in Table II, and the same as the application's ``study/presets/neat_paper.ini``: the
+    activation mutation may choose tanh, sigmoid, relu or identity (with tanh alone the 0.02
+    would do nothing); ``no_fitness_termination`` so a run always lasts its generation
+    budget; and, from the pygame car tutorial's neat-python config that the study's setup
+    descends from, compatibility threshold 2.0 (coefficients 1.0 / 0.5), weight and bias
     mutate 0.8 / 0.7 (power 0.5, replace 0.1), survival threshold 0.2, min species size 2,
-    full initial connection, reset on extinction, an unreachable fitness threshold so a run
-    always lasts its generation budget. Inputs 5 (radars), outputs 4 (actions) by default.
+    full initial connection. Inputs 5 (radars), outputs 4 (actions) by default.
 
     Implements: the study, Table II.
     """
     base = Config(
         neat=NeatSection(
-            pop_size=200, fitness_criterion="max", fitness_threshold=1e18,
-            reset_on_extinction=True, no_fitness_termination=False,
+            pop_size=200, fitness_criterion="max", fitness_threshold=1e8,
+            reset_on_extinction=False, no_fitness_termination=True,
         ),
         genome=GenomeSection(
             num_inputs=num_inputs, num_outputs=num_outputs, num_hidden=0,
             node_add_prob=0.2, node_delete_prob=0.2, conn_add_prob=0.5, conn_delete_prob=0.5,
-            activation_default="tanh", activation_options=("tanh",), activation_mutate_rate=0.02,
+            activation_default="tanh", activation_options=("tanh", "sigmoid", "relu", "identity"),
+            activation_mutate_rate=0.02,
             initial_connection="full",
         ),
         species_set=SpeciesSetSection(compatibility_threshold=2.0),

@@ -11,6 +11,8 @@ def test_table2_values():
     assert (g.node_add_prob, g.node_delete_prob, g.conn_add_prob, g.conn_delete_prob) == (
         0.2, 0.2, 0.5, 0.5)  # fmt: skip
     assert g.activation_mutate_rate == 0.02 and g.activation_default == "tanh"
+    assert len(g.activation_options) > 1  # else the activation mutation could change nothing
+    assert c.neat.no_fitness_termination  # a run lasts its generation budget
     assert c.stagnation.max_stagnation == 10 and c.stagnation.species_elitism == 1
     assert c.stagnation.species_fitness_func == "max" and c.reproduction.elitism == 2
     assert Config.from_string(c.to_ini()) == c

@@ -132,3 +132,18 @@ def test_resumed_summary_counts_all_training_time(tmp_path, monkeypatch):
     assert run_cli(["neat", "--generations", "3", "--resume", out]) == 0
     assert [r["seconds"] for r in read_json(out / "generations.json")] == [1.0, 1.0, 1.0]
     assert read_json(out / "summary.json")["train_seconds"] == 3.0
+
+
+def test_ctrl_c_in_the_first_generation_then_resume_starts_over(neat_run, tmp_path, monkeypatch):
+    import study.neat_driver
+
+    def stop(self, genomes, config):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(study.neat_driver.NeatDriver, "__call__", stop)
+    out = tmp_path / "cut"
+    assert run_cli(["neat", *NEAT_ARGS, "--generations", "2", "--seed", "3", "--out", out]) == 130
+    assert not list(out.glob("checkpoint-*"))
+    monkeypatch.undo()
+    assert run_cli(["neat", "--resume", out]) == 0
+    assert fitness_curve(out) == fitness_curve(neat_run)

@@ -68,7 +68,8 @@ def save_learner(agent: QLearner, path: str | os.PathLike) -> Path:
     uniforms = np.array(agent._uniforms[::-1], dtype=float)  # in the order they will be used
 
     def write(f):
-        np.savez(f, q=agent.q, meta=np.array(meta), uniforms=uniforms)
+        # compressed: a study table is 7.8 MB raw and about 12 kB compressed (mostly zeros)
+        np.savez_compressed(f, q=agent.q, meta=np.array(meta), uniforms=uniforms)
 
     return atomic_write(path, write)
 

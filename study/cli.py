@@ -163,6 +163,11 @@ def cmd_neat(args) -> int:
     resumed_config = args.resume is not None and (args.resume / "config.ini").is_file()
     if resumed_config:
         config = Config.from_file(args.resume / "config.ini")
+        if args.pop is not None and args.pop != config.neat.pop_size:
+            raise ValueError(
+                f"--resume {args.resume}: the run's population is {config.neat.pop_size}; "
+                "--pop cannot change it (start a new run instead)"
+            )
     else:  # checked before the run folder exists, so a bad setting leaves nothing behind
         config = Config.from_file(args.config or preset_config_path(args.preset))
         if args.pop is not None:

@@ -29,6 +29,8 @@ class EpisodeResult:
 
 def jittered_poses(env: RaceEnv, episodes: int, jitter: float, seed: int) -> list[tuple]:
     """Start poses: the track's own first, then jittered ones that do not start on a wall."""
+    if episodes <= 0:
+        return []
     s = env.track.start
     poses = [(s.x, s.y, s.angle)]
     rng = np.random.default_rng(seed)

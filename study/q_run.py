@@ -19,12 +19,11 @@ import time
 from pathlib import Path
 from typing import Any
 
-from qlearn import QConfig, QLearner, evaluate, train
-from qlearn.history import History
+from qlearn import QConfig, QLearner, train
 from sim import RaceEnv, Track
 from sim.actions import STUDY_ACTIONS
 from study import figures
-from study.runs import Progress, write_csv, write_json
+from study.runs import Progress, RunFolderError, write_csv, write_json
 
 Q_PRESETS = {"paper": QConfig.paper, "quick": QConfig.quick}
 
@@ -47,11 +46,23 @@ def resumed_qconfig(path: Path, **overrides) -> QConfig:
     import json
 
     base = QConfig.from_dict(json.loads(Path(path).read_text()))
+    trained = _trained_episodes(Path(path).parent)
+    wanted = overrides.get("train_episodes")
+    if wanted is not None and wanted < trained:
+        raise RunFolderError(
+            f"--resume {Path(path).parent}: {trained} episodes are already trained; "
+            f"--episodes {wanted} would undo them (give at least {trained})"
+        )
     data = base.to_dict()
     data.update({k: v for k, v in overrides.items() if v is not None})
     if data["train_episodes"] != base.train_episodes:
         data["decay_fraction"] = base.decay_episodes / data["train_episodes"]
     return QConfig.from_dict(data)
+
+
+def _trained_episodes(out: Path) -> int:
+    saved = out / "qtable.npz"
+    return QLearner.load(saved).episodes_trained if saved.is_file() else 0
 
 
 def fast_state_of(cfg: QConfig):
@@ -111,24 +122,6 @@ def episode_row(record) -> dict[str, Any]:
     return row
 
 
-def history_rows(history: History) -> list[dict[str, Any]]:
-    """Rows of a ``History`` (e.g. the test episodes), in the same columns as training rows."""
-    rows = []
-    for k in range(len(history)):
-        row = {
-            "episode": k,
-            "return": history.returns[k],
-            "length": history.lengths[k],
-            "terminated": history.terminated[k],
-            "truncated": history.truncated[k],
-            "epsilon": history.epsilons[k],
-            "alpha": history.alphas[k],
-        }
-        row.update({key: history.infos[k].get(key) for key in INFO_KEYS})
-        rows.append(row)
-    return rows
-
-
 def run_qlearning(
     track: Track,
     out: Path,
@@ -139,8 +132,15 @@ def run_qlearning(
     resume: bool = False,
     save_every: int = 1000,
     progress: bool = True,
+    test_jitter: float = 10.0,
 ) -> dict[str, Any]:
-    """Train and test the study's Q-learner on ``track``; all files go to ``out``."""
+    """Train and test the study's Q-learner on ``track``; all files go to ``out``.
+
+    The inference episodes (the study's 100) drive the greedy policy from the start pose and
+    then from start poses jittered by up to ``test_jitter`` px and 15 degrees
+    (``study.evaluate``): from one pose, a greedy table in a deterministic simulator would
+    repeat one drive 100 times.
+    """
     env = RaceEnv(track, max_steps=cfg.max_steps)
     state_of = fast_state_of(cfg)
     saved = out / "qtable.npz"
@@ -167,8 +167,7 @@ def run_qlearning(
             write_csv(out / "train.csv", [without(r, "seconds") for r in previous + log.rows])
     rows = previous + log.rows
     train_seconds = rows[-1].get("seconds", 0.0) if rows else 0.0
-    test = evaluate(env, agent, cfg.test_episodes, state_of=state_of)
-    test_rows = history_rows(test)
+    test_rows = test_episodes(agent, cfg, track, jitter=test_jitter)
     write_csv(out / "test.csv", test_rows)
     returns = [r["return"] for r in rows]
     figures.q_training_figure(
@@ -191,6 +190,31 @@ def run_qlearning(
     }
     write_json(out / "summary.json", summary)
     return summary
+
+
+def test_episodes(agent: QLearner, cfg: QConfig, track: Track, jitter: float) -> list[dict]:
+    """Greedy test drives, as rows in the training CSV's columns."""
+    from study.agents import q_agent
+    from study.evaluate import run_episodes
+
+    results = run_episodes(
+        q_agent(agent, cfg), track, cfg.test_episodes, max_steps=cfg.max_steps, jitter=jitter,
+        seed=cfg.seed,
+    )  # fmt: skip
+    return [
+        {
+            "episode": i,
+            "return": r.total_reward,
+            "length": r.steps,
+            "terminated": r.crashed,
+            "truncated": not r.crashed,
+            "laps": r.laps,
+            "checkpoints": r.checkpoints,
+            "distance": r.distance,
+            "crashed": r.crashed,
+        }  # fmt: skip
+        for i, r in enumerate(results)
+    ]
 
 
 def without(row: dict, key: str) -> dict:

@@ -60,10 +60,5 @@ def test_run_episodes_drives_each_pose_with_the_agent():
     assert summary["mean_distance"] == pytest.approx(sum(r.distance for r in results) / 3)
 
 
-@pytest.mark.xfail(
-    reason="evaluate.jittered_poses starts its list with the track's start pose before looking "
-    "at `episodes`, so 0 test episodes still drive 1 (run_episodes(..., 0) returns one result)",
-    strict=True,
-)
 def test_zero_episodes_drive_none(envs):
     assert jittered_poses(envs["map1_loop"], 0, 10.0, 0) == []

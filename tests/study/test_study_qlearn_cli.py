@@ -196,13 +196,6 @@ def test_resumed_summary_keeps_the_first_lap_and_the_training_time(tmp_path):
     assert again["train_seconds"] >= first["train_seconds"]
 
 
-@pytest.mark.xfail(
-    reason="q_run.resumed_qconfig rescales decay_fraction to 15 / 5 = 3.0 when a 30-episode run "
-    "is resumed with --episodes 5, so the user gets 'QConfig.decay_fraction must be in "
-    "[1e-09, 1.0], got 3.0' for a setting they never gave; say that 30 episodes are already "
-    "trained (or leave the finished run as it is)",
-    strict=True,
-)
 def test_resume_with_fewer_episodes_says_what_is_wrong(finished_copy, capsys):
     before = (finished_copy / "train.csv").read_bytes()
     code = run_cli(["qlearn", "--episodes", "5", "--resume", finished_copy])

@@ -119,6 +119,8 @@ class GenomeSection:
     time_constant_replace_rate: float = 0.0
     #: neatlite extension: when set, δ is the NEAT paper's eq. 1 with c1 = this (see distance.py).
     compatibility_excess_coefficient: float | None = None
+    #: neatlite extension: add_node may split a disabled connection too (default: enabled only).
+    node_add_splits_disabled: bool = False
 
     def __post_init__(self) -> None:
         _coerce_all(self, "DefaultGenome")
@@ -213,6 +215,7 @@ SECTIONS: dict[str, type] = {
 _ATTRIBUTE_NAMES = ("neat", "genome", "species_set", "stagnation", "reproduction")
 _EXTENSIONS = {
     "compatibility_excess_coefficient",
+    "node_add_splits_disabled",
     "target_num_species",
     "compatibility_threshold_step",
     "compatibility_threshold_min",

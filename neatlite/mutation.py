@@ -35,24 +35,33 @@ def _pick(rng: np.random.Generator, items: list):
 def add_node(
     genome: Genome, gc: GenomeSection, rng: np.random.Generator, tracker: InnovationTracker
 ) -> bool:
-    """Split a random connection ``a -> b`` into ``a -> new -> b``.
+    """Split a random enabled connection ``a -> b`` into ``a -> new -> b``.
 
     The old connection is disabled; ``a -> new`` gets weight 1 and ``new -> b`` the old
     weight, so the network starts out close to what it computed before. The new node id and
     both innovation numbers come from the tracker (shared by every genome that splits the same
     connection in this generation). With structural_mutation_surer, a genome with no
-    connection gets an add-connection instead.
+    connection to split gets an add-connection instead.
 
-    Any connection gene can be split, a disabled one too (the paper says "an existing
-    connection"; neat-python does the same). Restricting the choice to enabled connections
-    was measured worse on XOR (pop 150, seeds 0-49, neat-python's example INI: 46/50 solved,
-    median 12,750 evaluations, against 48/50 and 9,600 when any connection can be split).
+    Only enabled connections are split by default, as the issue states the operator ("split an
+    enabled connection"): splitting a disabled one adds a node on a path that carries no
+    signal. ``node_add_splits_disabled = True`` (a neatlite extension key in
+    ``[DefaultGenome]``; neat-python ignores unknown keys there, so such a file still loads)
+    lets any connection gene be split, as neat-python does and as the paper's "an existing
+    connection" allows. Measured with ``benchmarks/bench_xor.py --seeds 100 --batched`` on
+    ``examples/xor_config.ini``: both settings solve 100/100 with a median of 4,875
+    evaluations (mean 5,840 enabled only, 5,517 any connection). An earlier measurement on
+    neat-python's example INI (seeds 0-49) favoured splitting any connection (48/50 solved,
+    median 9,600, against 46/50 and 12,750).
 
     Implements: Stanley & Miikkulainen (2002), sec. 3.1, Fig. 3 (bottom).
     """
-    if not genome.connections:
+    candidates = list(genome.connections.values())
+    if not gc.node_add_splits_disabled:
+        candidates = [c for c in candidates if c.enabled]
+    if not candidates:
         return add_connection(genome, gc, rng, tracker) if gc.surer else False
-    old = _pick(rng, list(genome.connections.values()))
+    old = _pick(rng, candidates)
     a, b = old.key
     node_id, innov_in, innov_out = tracker.split_innovation(a, b)
     if node_id in genome.nodes:  # the same split twice in one generation: nothing new

@@ -104,6 +104,23 @@ def test_extension_keys_written_only_when_used():
     assert Config.from_string(used.to_ini()).genome.compatibility_excess_coefficient == 1.0
 
 
+def test_node_add_splits_disabled_key_loads_here_and_in_neat_python(tmp_path):
+    assert "node_add_splits_disabled" not in Config().to_ini()
+    text = XOR_INI.replace("[DefaultGenome]", "[DefaultGenome]\nnode_add_splits_disabled = True")
+    ours = Config.from_string(text)
+    assert ours.genome.node_add_splits_disabled is True
+    assert "node_add_splits_disabled" in ours.to_ini()
+    assert Config.from_string(ours.to_ini()) == ours
+    with pytest.raises(ConfigError, match="node_add_splits_disabled"):
+        Config.from_string("[DefaultGenome]\nnode_add_splits_disabled = sometimes\n")
+    neat = pytest.importorskip("neat")
+    path = tmp_path / "splits.ini"
+    path.write_text(text)
+    theirs = neat.Config(neat.DefaultGenome, neat.DefaultReproduction, neat.DefaultSpeciesSet,
+                         neat.DefaultStagnation, str(path))  # fmt: skip
+    assert theirs.genome_config.num_inputs == ours.genome.num_inputs
+
+
 def test_save_writes_file_atomically(tmp_path):
     path = tmp_path / "out.ini"
     Config().save(path)

@@ -29,11 +29,36 @@ def test_add_node_splits_an_enabled_connection():
 
 
 def test_add_node_splits_a_disabled_connection_too():
-    gc, tracker, rng = _setup(num_inputs=1, num_outputs=1)
+    # only with the extension key; the default is enabled connections only (next test)
+    gc, tracker, rng = _setup(num_inputs=1, num_outputs=1, node_add_splits_disabled=True)
     g = make_genome(1, [(0, 0.3)], [(-1, 0, 0.7, False, 5)])
     assert m.add_node(g, gc, rng, tracker)
     assert not g.connections[(-1, 0)].enabled
     assert g.connections[(-1, 10)].enabled and g.connections[(10, 0)].weight == 0.7
+
+
+def test_add_node_by_default_never_splits_a_disabled_connection():
+    gc, tracker, rng = _setup(num_inputs=1, num_outputs=1)
+    assert gc.node_add_splits_disabled is False
+    only_disabled = make_genome(1, [(0, 0.3)], [(-1, 0, 0.7, False, 5)])
+    assert not m.add_node(only_disabled, gc, rng, tracker)
+    assert list(only_disabled.connections) == [(-1, 0)] and list(only_disabled.nodes) == [0]
+    surer = small_config(num_inputs=2, num_outputs=1, structural_mutation_surer="true").genome
+    assert m.add_node(only_disabled, surer, rng, tracker)  # no enabled one: add a connection
+    assert (-1, 0) in only_disabled.connections and len(only_disabled.nodes) == 1
+    split = {True: set(), False: set()}
+    for seed in range(40):
+        for splits_disabled in (True, False):
+            gc_seed = small_config(
+                num_inputs=2, num_outputs=1, node_add_splits_disabled=splits_disabled
+            ).genome
+            conns = [(-1, 0, 0.7, False, 5), (-2, 0, -0.4, True, 6)]
+            g = make_genome(1, [(0, 0.3)], conns)
+            tracker = InnovationTracker(100, 10)
+            assert m.add_node(g, gc_seed, np.random.default_rng(seed), tracker)
+            split[splits_disabled] |= {(a, b) for a, b, *_ in conns if (a, 10) in g.connections}
+    assert split[False] == {(-2, 0)}
+    assert split[True] == {(-1, 0), (-2, 0)}
 
 
 def test_add_node_without_connections():

@@ -26,13 +26,18 @@ Where neatlite differs from neat-python (same INI files, same meanings otherwise
   node id (sec. 3.2 of the paper); the 75 % disable rule is 75 %, not 87.5 %;
 * crossover aligns connection genes by innovation number (the paper), not by key;
 * checkpoints are gzip JSON (no pickle, no reporters) holding the exact generator state;
-* ``compatibility_excess_coefficient`` (an extension key) switches δ to the paper's eq. 1.
+* ``compatibility_excess_coefficient`` (an extension key) switches δ to the paper's eq. 1;
+* add node splits only enabled connections (``node_add_splits_disabled = True``, an extension
+  key, splits any connection gene as neat-python does).
 
 Where neatlite differs from the paper (Stanley & Miikkulainen 2002), for neat-python
 compatibility or because it measured better: genomes join the *closest* compatible species
 (not the first); fitness sharing is normalised by the population's fitness range so negative
-fitnesses work; every offspring comes from crossover (possibly of a genome with itself) and
-there is no interspecies mating; deletion mutations exist (off in ``paper_sec41()``).
+fitnesses work; by default every offspring comes from crossover within its species (possibly
+of a genome with itself), as in neat-python: the paper's 25 % mutation-only offspring and
+interspecies mating rate 0.001 are the extension keys ``mutate_only_fraction`` and
+``interspecies_mating_rate`` (on in ``paper_sec41()``); deletion mutations exist (off in
+``paper_sec41()``).
 """
 
 from neatlite.checkpoint import Checkpointer, restore_checkpoint, save_checkpoint

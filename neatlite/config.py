@@ -192,13 +192,27 @@ class StagnationSection:
 
 @dataclass(frozen=True)
 class ReproductionSection:
-    """``[DefaultReproduction]``: elitism, parent pool and species minimum size."""
+    """``[DefaultReproduction]``: elitism, parent pool, species minimum size, kinds of offspring.
+
+    ``mutate_only_fraction`` and ``interspecies_mating_rate`` are the NEAT paper's sec. 4.1
+    settings (0.25 and 0.001 there). Their defaults, 0, keep neat-python's behaviour (every
+    child is a crossover of two parents from its own species, then mutated). neat-python's
+    ``DefaultReproduction`` rejects unknown keys (``UnknownConfigItemError``), so an INI file
+    that *sets* any neatlite extension of this section no longer loads in neat-python;
+    ``to_ini`` leaves them out while they keep their defaults.
+    """
 
     elitism: int = 0  #: best members of each species copied unchanged.
     survival_threshold: float = 0.2  #: fraction of each species allowed to be a parent.
     min_species_size: int = 1  #: fewest offspring a surviving species gets.
     #: neatlite extension: parents of equal fitness both pass on disjoint and excess genes.
     crossover_both_if_equal: bool = False
+    #: neatlite extension: probability that a child is a mutated copy of one parent, without
+    #: crossover (the paper's 25 %, sec. 4.1).
+    mutate_only_fraction: float = 0.0
+    #: neatlite extension: probability that a crossover child's second parent comes from
+    #: another surviving species (the paper's 0.001, sec. 4.1).
+    interspecies_mating_rate: float = 0.0
 
     def __post_init__(self) -> None:
         _coerce_all(self, "DefaultReproduction")
@@ -220,6 +234,8 @@ _EXTENSIONS = {
     "compatibility_threshold_step",
     "compatibility_threshold_min",
     "crossover_both_if_equal",
+    "mutate_only_fraction",
+    "interspecies_mating_rate",
 }
 
 

@@ -232,3 +232,5 @@ def check_reproduction(s) -> None:
     check_at_least(sec, "min_species_size", s.min_species_size, 1)
     if not (0.0 < s.survival_threshold <= 1.0):
         _fail(sec, "survival_threshold", s.survival_threshold, "a fraction in (0, 1]")
+    check_probability(sec, "mutate_only_fraction", s.mutate_only_fraction)
+    check_probability(sec, "interspecies_mating_rate", s.interspecies_mating_rate)

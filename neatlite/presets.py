@@ -67,10 +67,12 @@ def paper_sec41(num_inputs: int = 2, num_outputs: int = 1, **overrides: dict) ->
     weight_mutate_rate 0.72 and weight_replace_rate 0.08 (biases alike: the paper's bias is an
     input weight); add node 0.03, add link 0.05, no deletions; the steepened sigmoid
     ``neat_sigmoid`` 1/(1+e^(-4.9x)); fitness threshold 3.9 of 4 (the paper's XOR fitness is
-    (4 - Σ|error|)^2; use a threshold that fits your fitness function).
-    Not representable with these keys: 25 % of offspring without crossover and interspecies
-    mating 0.001 (every neatlite offspring comes from crossover within a species, possibly
-    of a genome with itself), and the champion rule's "more than five members".
+    (4 - Σ|error|)^2; use a threshold that fits your fitness function); 25 % of offspring
+    from mutation without crossover and interspecies mating 0.001 (the neatlite extension
+    keys mutate_only_fraction and interspecies_mating_rate, so ``to_ini()`` of this preset
+    does not load in neat-python, whose [DefaultReproduction] rejects unknown keys).
+    Not representable with these keys: the champion rule's "more than five members" (here
+    every species keeps its champion).
 
     Implements: Stanley & Miikkulainen (2002), sec. 4.1.
     """
@@ -88,7 +90,10 @@ def paper_sec41(num_inputs: int = 2, num_outputs: int = 1, **overrides: dict) ->
         ),
         species_set=SpeciesSetSection(compatibility_threshold=3.0),
         stagnation=StagnationSection(species_fitness_func="max", max_stagnation=15),
-        reproduction=ReproductionSection(elitism=1, survival_threshold=0.2, min_species_size=1),
+        reproduction=ReproductionSection(
+            elitism=1, survival_threshold=0.2, min_species_size=1,
+            mutate_only_fraction=0.25, interspecies_mating_rate=0.001,
+        ),
     )  # fmt: skip
     return base.replace(**overrides) if overrides else base
 

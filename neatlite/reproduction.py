@@ -5,16 +5,21 @@
    scaled by the population's fitness range so negative fitnesses work too.
 2. ``spawn_counts``: offspring per species in proportion to that total, at least
    ``max(min_species_size, elitism)`` each, summing exactly to pop_size.
-3. ``select_parents``: parents drawn uniformly from the best ``survival_threshold`` fraction
-   of a species (at least two members, or the single member).
-4. ``make_offspring``: crossover of the two parents, then mutation.
+3. ``choose_parents``: parents drawn uniformly from the ``parent_pool``, the best
+   ``survival_threshold`` fraction of a species (at least two members, or the single
+   member): two (``select_parents``), of which the second comes from another species with
+   ``interspecies_mating_rate`` (``select_interspecies_mate``), or, with
+   ``mutate_only_fraction``, one (``select_parent``).
+4. ``make_offspring``: crossover of the two parents, then mutation; or ``mutate_copy``: a
+   mutated copy of the single parent.
 
 The best ``elitism`` members of each species are copied unchanged (same genome id).
 Stagnant species (see ``stagnation``) get no offspring at all.
 
 Implements: Stanley & Miikkulainen (2002), sec. 3.3 (explicit fitness sharing, eq. 2;
 offspring proportional to summed adjusted fitness; the lowest-performing members eliminated)
-and sec. 4.1 (species champions copied unchanged).
+and sec. 4.1 (species champions copied unchanged; 25 % of offspring from mutation without
+crossover; interspecies mating rate 0.001).
 """
 
 from __future__ import annotations
@@ -23,7 +28,7 @@ import math
 
 import numpy as np
 
-from neatlite.config import Config
+from neatlite.config import Config, ReproductionSection
 from neatlite.crossover import crossover
 from neatlite.genome import Genome
 from neatlite.innovation import InnovationTracker
@@ -82,6 +87,16 @@ def spawn_counts(adjusted: list[float], pop_size: int, minimum: int) -> list[int
     return [c + minimum for c in counts]
 
 
+def parent_pool(ranked: list[Genome], survival_threshold: float) -> list[Genome]:
+    """The members of a ranked species allowed to reproduce: the best fraction, at least two.
+
+    Implements: Stanley & Miikkulainen (2002), sec. 3.3 (the lowest-performing members are
+    eliminated), with survival_threshold.
+    """
+    cutoff = min(len(ranked), max(2, math.ceil(survival_threshold * len(ranked))))
+    return ranked[:cutoff]
+
+
 def select_parents(
     ranked: list[Genome], survival_threshold: float, rng: np.random.Generator
 ) -> tuple[Genome, Genome]:
@@ -90,9 +105,67 @@ def select_parents(
     Implements: Stanley & Miikkulainen (2002), sec. 3.3 (the lowest-performing members are
     eliminated), with survival_threshold.
     """
-    cutoff = min(len(ranked), max(2, math.ceil(survival_threshold * len(ranked))))
+    pool = parent_pool(ranked, survival_threshold)
     r1, r2 = rng.random(2).tolist()
-    return ranked[int(r1 * cutoff)], ranked[int(r2 * cutoff)]
+    return pool[int(r1 * len(pool))], pool[int(r2 * len(pool))]
+
+
+def select_parent(
+    ranked: list[Genome], survival_threshold: float, rng: np.random.Generator
+) -> Genome:
+    """One parent from the best part of a ranked species (for a mutation-only child).
+
+    Implements: Stanley & Miikkulainen (2002), sec. 3.3 and 4.1 (the parent of an offspring
+    that "resulted from mutation without crossover").
+    """
+    pool = parent_pool(ranked, survival_threshold)
+    return pool[int(rng.random() * len(pool))]
+
+
+def select_interspecies_mate(
+    other_species: list[list[Genome]], survival_threshold: float, rng: np.random.Generator
+) -> Genome:
+    """A mate from another species: a uniformly drawn species, then a member of its pool.
+
+    Args:
+        other_species: the ranked members of every other surviving species (not empty).
+        survival_threshold: as for ``select_parents``, applied to the chosen species.
+        rng: the run's generator.
+
+    The paper gives only the rate; drawing the species uniformly and the mate from its
+    parent pool is neatlite's choice.
+
+    Implements: Stanley & Miikkulainen (2002), sec. 4.1 (interspecies mating).
+    """
+    ranked = other_species[int(rng.random() * len(other_species))]
+    return select_parent(ranked, survival_threshold, rng)
+
+
+def choose_parents(
+    ranked: list[Genome],
+    others: list[list[Genome]],
+    rc: ReproductionSection,
+    rng: np.random.Generator,
+) -> tuple[Genome] | tuple[Genome, Genome]:
+    """The parents of one child: one (mutation only) or two (crossover).
+
+    With probability ``rc.mutate_only_fraction`` a single parent from the species' pool;
+    otherwise two, the second of which comes from another surviving species (``others``, the
+    ranked members of each) with probability ``rc.interspecies_mating_rate``. A rate of 0
+    draws no random number, so the defaults give exactly the runs of a neatlite without these
+    two settings (and neat-python's scheme: crossover within the species only).
+
+    Implements: Stanley & Miikkulainen (2002), sec. 4.1 ("25% of offspring resulted from
+    mutation without crossover"; "the interspecies mating rate was 0.001").
+    """
+    survival = rc.survival_threshold
+    if rc.mutate_only_fraction > 0.0 and rng.random() < rc.mutate_only_fraction:
+        return (select_parent(ranked, survival, rng),)
+    first, second = select_parents(ranked, survival, rng)
+    if others and rc.interspecies_mating_rate > 0.0:
+        if rng.random() < rc.interspecies_mating_rate:
+            second = select_interspecies_mate(others, survival, rng)
+    return first, second
 
 
 def make_offspring(
@@ -113,6 +186,27 @@ def make_offspring(
         feed_forward=gc.feed_forward,
     )  # fmt: skip
     mutate(child, gc, rng, tracker)
+    return child
+
+
+def mutate_copy(
+    parent: Genome,
+    key: int,
+    config: Config,
+    rng: np.random.Generator,
+    tracker: InnovationTracker,
+) -> Genome:
+    """A child without crossover: a gene-by-gene copy of ``parent`` under ``key``, mutated.
+
+    The parent itself is left untouched (it may be an elite of the next generation too).
+    Unlike crossing a genome with itself, no disabled gene is re-enabled by the 75 % rule.
+
+    Implements: Stanley & Miikkulainen (2002), sec. 4.1 ("25% of offspring resulted from
+    mutation without crossover").
+    """
+    child = parent.copy(key)
+    child.fitness = None
+    mutate(child, config.genome, rng, tracker)
     return child
 
 
@@ -181,26 +275,44 @@ class Reproduction:
         rc = self.config.reproduction
         minimum = max(rc.min_species_size, rc.elitism)
         counts = spawn_counts(adjusted_fitness(survivors), self.config.neat.pop_size, minimum)
+        ranked = [sorted(s.members.values(), key=lambda g: (-g.fitness, g.key)) for s in survivors]
         new_population: dict[int, Genome] = {}
-        for s, count in zip(survivors, counts, strict=True):
-            self._reproduce_species(s, count, new_population, rng, tracker)
+        for index, count in enumerate(counts):
+            others = ranked[:index] + ranked[index + 1 :]
+            self._reproduce_species(ranked[index], others, count, new_population, rng, tracker)
         return new_population
 
     def _reproduce_species(
         self,
-        s: Species,
+        ranked: list[Genome],
+        others: list[list[Genome]],
         count: int,
         out: dict[int, Genome],
         rng: np.random.Generator,
         tracker: InnovationTracker,
     ) -> None:
-        """Elites of species ``s`` plus ``count - elites`` children, added to ``out``."""
-        ranked = sorted(s.members.values(), key=lambda g: (-g.fitness, g.key))
+        """Elites of a ranked species plus ``count - elites`` children, added to ``out``.
+
+        ``others`` holds the ranked members of the other surviving species (interspecies
+        mates).
+        """
         elites = ranked[: min(self.config.reproduction.elitism, count)]
         for genome in elites:
             out[genome.key] = genome
-        survival = self.config.reproduction.survival_threshold
         for _ in range(count - len(elites)):
-            parents = select_parents(ranked, survival, rng)
             key = self._new_key()
-            out[key] = make_offspring(parents, key, self.config, rng, tracker)
+            out[key] = self._make_child(ranked, others, key, rng, tracker)
+
+    def _make_child(
+        self,
+        ranked: list[Genome],
+        others: list[list[Genome]],
+        key: int,
+        rng: np.random.Generator,
+        tracker: InnovationTracker,
+    ) -> Genome:
+        """One child: a mutated copy of one parent, or a crossover of two, then mutated."""
+        parents = choose_parents(ranked, others, self.config.reproduction, rng)
+        if len(parents) == 1:
+            return mutate_copy(parents[0], key, self.config, rng, tracker)
+        return make_offspring(parents, key, self.config, rng, tracker)

@@ -26,3 +26,6 @@ def test_paper_values_and_overrides():
             g.compatibility_weight_coefficient) == (1.0, 1.0, 0.4)  # fmt: skip
     assert (g.node_add_prob, g.conn_add_prob) == (0.03, 0.05)
     assert g.activation_default == "neat_sigmoid" and c.stagnation.max_stagnation == 15
+    rc = c.reproduction
+    assert (rc.mutate_only_fraction, rc.interspecies_mating_rate) == (0.25, 0.001)
+    assert Config.from_string(c.to_ini()) == c

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import json
 import os
+import sys
 import time
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import asdict, dataclass
@@ -211,7 +212,8 @@ def run_compare(args) -> int:
                 results.append(result)
                 progress.update(i + 1, _line(result))
     write_json(out / "results.json", results)
-    report = write_report(out, results, preset, maps, time.perf_counter() - started)
+    command = " ".join(["study", *sys.argv[1:]]) if sys.argv[1:2] == ["compare"] else ""
+    report = write_report(out, results, preset, maps, time.perf_counter() - started, command)
     print(f"report: {report}")
     if args.report_dir is not None:
         import shutil

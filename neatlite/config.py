@@ -162,7 +162,16 @@ class GenomeSection:
 
 @dataclass(frozen=True)
 class SpeciesSetSection:
-    """``[DefaultSpeciesSet]``: the compatibility threshold δt."""
+    """``[DefaultSpeciesSet]``: the compatibility threshold δt and how genomes pick a species.
+
+    ``species_assignment`` chooses between neat-python's rule (``closest``: a genome joins the
+    compatible species whose representative is nearest) and the NEAT paper's (``first``: the
+    first compatible species in key order, sec. 3.3); see ``neatlite.species``. neat-python
+    2.0's ``DefaultSpeciesSet`` rejects unknown keys (``UnknownConfigItemError: Unknown
+    configuration item species_assignment``, checked with neat-python 2.0.0), so an INI file
+    that *sets* any neatlite extension of this section no longer loads in neat-python;
+    ``to_ini`` leaves them out while they keep their defaults.
+    """
 
     compatibility_threshold: float = 3.0  #: genomes closer than this share a species.
     #: neatlite extension: adapt the threshold toward this many species (None: fixed).
@@ -171,9 +180,12 @@ class SpeciesSetSection:
     compatibility_threshold_step: float = 0.1
     #: neatlite extension: the adapted threshold never goes below this.
     compatibility_threshold_min: float = 0.1
+    #: neatlite extension: ``closest`` (default, neat-python) or ``first`` (the paper, sec. 3.3).
+    species_assignment: str = "closest"
 
     def __post_init__(self) -> None:
         _coerce_all(self, "DefaultSpeciesSet")
+        object.__setattr__(self, "species_assignment", self.species_assignment.lower())
         rules.check_species_set(self)
 
 
@@ -230,6 +242,7 @@ _ATTRIBUTE_NAMES = ("neat", "genome", "species_set", "stagnation", "reproduction
 _EXTENSIONS = {
     "compatibility_excess_coefficient",
     "node_add_splits_disabled",
+    "species_assignment",
     "target_num_species",
     "compatibility_threshold_step",
     "compatibility_threshold_min",

@@ -30,6 +30,7 @@ CONNECTION_MODES = (
 )
 FITNESS_CRITERIA = ("max", "min", "mean")
 SPECIES_FITNESS_FUNCS = ("max", "min", "mean", "median")
+SPECIES_ASSIGNMENTS = ("closest", "first")
 INIT_TYPES = ("gaussian", "normal", "uniform")
 FLOAT_ATTRIBUTES = ("bias", "response", "weight", "time_constant")
 
@@ -211,6 +212,7 @@ def check_species_set(s) -> None:
     sec = "DefaultSpeciesSet"
     if not (math.isfinite(s.compatibility_threshold) and s.compatibility_threshold > 0):
         _fail(sec, "compatibility_threshold", s.compatibility_threshold, "a number > 0")
+    check_choice(sec, "species_assignment", s.species_assignment, SPECIES_ASSIGNMENTS)
     if s.target_num_species is not None:
         check_at_least(sec, "target_num_species", s.target_num_species, 1)
     check_at_least(sec, "compatibility_threshold_step", s.compatibility_threshold_step, 0.0)

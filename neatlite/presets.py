@@ -61,20 +61,23 @@ def paper_sec41(num_inputs: int = 2, num_outputs: int = 1, **overrides: dict) ->
     """The NEAT paper's settings (sec. 4.1), mapped onto config keys; XOR-sized by default.
 
     From sec. 4.1: population 150; δ = 1.0·E/N + 1.0·D/N + 0.4·W̄ (eq. 1, selected by
-    compatibility_excess_coefficient) with δt = 3.0; stagnation after 15 generations;
-    species champions copied unchanged (elitism 1); 80 % of offspring get weight mutations,
-    each weight perturbed with 90 % and replaced with 10 %, i.e. per connection
-    weight_mutate_rate 0.72 and weight_replace_rate 0.08 (biases alike: the paper's bias is an
-    input weight); add node 0.03, add link 0.05, no deletions; the steepened sigmoid
+    compatibility_excess_coefficient) with δt = 3.0; each genome joins the first compatible
+    species (sec. 3.3, the extension key species_assignment = first); stagnation after 15
+    generations; species champions copied unchanged (elitism 1); 80 % of offspring get
+    weight mutations, each weight perturbed with 90 % and replaced with 10 %, i.e. per
+    connection weight_mutate_rate 0.72 and weight_replace_rate 0.08 (biases alike: the
+    paper's bias is an input weight); add node 0.03, add link 0.05, no deletions; the
+    steepened sigmoid
     ``neat_sigmoid`` 1/(1+e^(-4.9x)); fitness threshold 3.9 of 4 (the paper's XOR fitness is
     (4 - Σ|error|)^2; use a threshold that fits your fitness function); 25 % of offspring
     from mutation without crossover and interspecies mating 0.001 (the neatlite extension
-    keys mutate_only_fraction and interspecies_mating_rate, so ``to_ini()`` of this preset
-    does not load in neat-python, whose [DefaultReproduction] rejects unknown keys).
+    keys mutate_only_fraction and interspecies_mating_rate). ``to_ini()`` of this preset
+    does not load in neat-python, whose [DefaultSpeciesSet] and [DefaultReproduction] reject
+    unknown keys.
     Not representable with these keys: the champion rule's "more than five members" (here
     every species keeps its champion).
 
-    Implements: Stanley & Miikkulainen (2002), sec. 4.1.
+    Implements: Stanley & Miikkulainen (2002), sec. 4.1 (and sec. 3.3's first-match rule).
     """
     base = Config(
         neat=NeatSection(pop_size=150, fitness_criterion="max", fitness_threshold=3.9),
@@ -88,7 +91,7 @@ def paper_sec41(num_inputs: int = 2, num_outputs: int = 1, **overrides: dict) ->
             bias_mutate_rate=0.72, bias_replace_rate=0.08, bias_mutate_power=0.5,
             initial_connection="full",
         ),
-        species_set=SpeciesSetSection(compatibility_threshold=3.0),
+        species_set=SpeciesSetSection(compatibility_threshold=3.0, species_assignment="first"),
         stagnation=StagnationSection(species_fitness_func="max", max_stagnation=15),
         reproduction=ReproductionSection(
             elitism=1, survival_threshold=0.2, min_species_size=1,

@@ -1,25 +1,33 @@
 """Speciation: genomes grouped by compatibility distance to each species' representative.
 
-Every genome joins the species whose representative (from the previous generation, or the
-founder of a species new in this generation) is closest, if that distance is below the
-compatibility threshold δt; otherwise it founds a new species and represents it. Species left
-empty disappear. Each species' representative for the next generation is its member closest
-to its old representative, so a species drifts smoothly instead of jumping to a random member.
+Every genome is compared with the representatives of the existing species (carried over
+from the previous generation, or the founder of a species new in this generation) and joins
+one whose distance is below the compatibility threshold δt; if none is that close it founds a
+new species and represents it. Which compatible species it joins is the config key
+``[DefaultSpeciesSet] species_assignment``:
 
-Where this differs from the paper: sec. 3.3 compares each genome with a *random* member of
-the previous generation's species and places it in the *first* compatible species. Choosing
-the closest makes the result independent of the order of species; on XOR (pop 150, seeds
-0-19, neat-python's example INI, measured while building this) closest-match solved 18 of 20
-runs against 15 of 20 for first-match.
+* ``closest`` (the default, neat-python's rule): the species whose representative is nearest
+  (the first in key order on a tie). The result does not depend on the order of species; on
+  XOR (pop 150, seeds 0-19, neat-python's example INI, measured while building this)
+  closest-match solved 18 of 20 runs against 15 of 20 for first-match.
+* ``first`` (the NEAT paper's rule, sec. 3.3: a genome goes to the first species whose
+  representative it is compatible with, so species do not overlap): species are scanned
+  in the order of their keys, which is the order in which they were founded (species
+  founded earlier in the same generation included), and the genome joins the first one
+  within δt.
+
+Species left empty disappear. Each species' representative for the next generation is its
+member closest to its old representative, so a species drifts smoothly; the paper (sec. 3.3)
+takes a random member of the previous generation's species instead.
 
 Optionally (``target_num_species``) δt moves by ``compatibility_threshold_step``
 per generation toward that number of species; the moving threshold is run state and lives
 here, on the SpeciesSet that the Population owns.
 
 Implements: Stanley & Miikkulainen (2002), sec. 3.3 (speciation by compatibility with
-species representatives from the previous generation), with closest-match assignment.
-The adaptive threshold is a widespread NEAT extension, not part of the 2002 paper; it is off
-unless target_num_species is set.
+species representatives from the previous generation), with first-match (the paper) or
+closest-match (neat-python) assignment. The adaptive threshold is a widespread NEAT
+extension, not part of the 2002 paper; it is off unless target_num_species is set.
 """
 
 from __future__ import annotations
@@ -29,6 +37,54 @@ from dataclasses import dataclass, field
 from neatlite.config import GenomeSection, SpeciesSetSection
 from neatlite.distance import compatibility_distance
 from neatlite.genome import Genome
+
+Representatives = list[tuple[int, Genome]]  # (species id, representative), in key order
+
+
+def closest_species(
+    genome: Genome, reps: Representatives, threshold: float, gc: GenomeSection
+) -> tuple[int | None, float]:
+    """The species whose representative is nearest to ``genome``, if nearer than ``threshold``.
+
+    Args:
+        genome: the genome to place.
+        reps: ``(species id, representative)`` pairs in key order.
+        threshold: the compatibility threshold δt; only distances below it count.
+        gc: the genome config (chooses the distance, see ``neatlite.distance``).
+
+    Returns:
+        ``(species id, distance)``, the first in ``reps`` on a tie, or ``(None, threshold)``
+        when no representative is within δt.
+
+    Implements: neat-python's closest-match rule for Stanley & Miikkulainen (2002), sec. 3.3.
+    """
+    best_sid, best_d = None, threshold
+    for sid, rep in reps:
+        d = compatibility_distance(rep, genome, gc)
+        if d < best_d:
+            best_sid, best_d = sid, d
+    return best_sid, best_d
+
+
+def first_species(
+    genome: Genome, reps: Representatives, threshold: float, gc: GenomeSection
+) -> tuple[int | None, float]:
+    """The first species in ``reps`` (key order) whose representative is within ``threshold``.
+
+    Args and Returns: as ``closest_species``; no distance after the first match is computed.
+
+    Implements: Stanley & Miikkulainen (2002), sec. 3.3 (a genome joins the first species
+    whose representative it is compatible with).
+    """
+    for sid, rep in reps:
+        d = compatibility_distance(rep, genome, gc)
+        if d < threshold:
+            return sid, d
+    return None, threshold
+
+
+#: ``[DefaultSpeciesSet] species_assignment`` value -> the rule that picks a genome's species.
+ASSIGNMENT_RULES = {"closest": closest_species, "first": first_species}
 
 
 @dataclass
@@ -79,27 +135,25 @@ class SpeciesSet:
         self.next_key = 1
 
     def speciate(self, population: dict[int, Genome], generation: int, gc: GenomeSection) -> None:
-        """Assign every genome of ``population`` to a species (see the module docstring)."""
-        reps = [(sid, s.representative) for sid, s in self.species.items()]
+        """Assign every genome of ``population`` to a species (see the module docstring).
+
+        Implements: Stanley & Miikkulainen (2002), sec. 3.3 (speciation).
+        """
+        reps = [(sid, s.representative) for sid, s in sorted(self.species.items())]
         groups: dict[int, dict[int, Genome]] = {sid: {} for sid, _ in reps}
         closest: dict[int, tuple[float, int]] = {}  # species -> (distance to old rep, genome)
-        threshold = self.threshold
+        choose = ASSIGNMENT_RULES[self.section.species_assignment]
         for gid, genome in population.items():
-            best_sid, best_d = None, threshold
-            for sid, rep in reps:
-                d = compatibility_distance(rep, genome, gc)
-                if d < best_d:
-                    best_sid, best_d = sid, d
-            if best_sid is None:
-                best_sid = self.next_key
+            sid, d = choose(genome, reps, self.threshold, gc)
+            if sid is None:
+                sid, d = self.next_key, 0.0
                 self.next_key += 1
-                self.species[best_sid] = Species(best_sid, generation, generation, genome)
-                reps.append((best_sid, genome))
-                groups[best_sid] = {}
-                best_d = 0.0
-            groups[best_sid][gid] = genome
-            if best_sid not in closest or best_d < closest[best_sid][0]:
-                closest[best_sid] = (best_d, gid)
+                self.species[sid] = Species(sid, generation, generation, genome)
+                reps.append((sid, genome))
+                groups[sid] = {}
+            groups[sid][gid] = genome
+            if sid not in closest or d < closest[sid][0]:
+                closest[sid] = (d, gid)
         new_reps = {sid: population[gid] for sid, (_, gid) in closest.items()}
         self._settle(groups, new_reps)
         self._adapt_threshold()

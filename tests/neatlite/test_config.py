@@ -242,3 +242,31 @@ def test_written_ini_loads_in_neat_python(tmp_path):
     assert theirs.genome_config.activation_options == list(ours.genome.activation_options)
     assert theirs.stagnation_config.max_stagnation == 10
     assert theirs.reproduction_config.elitism == 2
+
+
+def test_species_assignment_key_loads_validates_and_is_written_only_when_first(tmp_path):
+    assert Config().species_set.species_assignment == "closest"
+    assert Config.from_string(XOR_INI).species_set.species_assignment == "closest"
+    assert "species_assignment" not in Config().to_ini()
+    text = XOR_INI.replace("[DefaultSpeciesSet]", "[DefaultSpeciesSet]\nspecies_assignment = First")
+    ours = Config.from_string(text)
+    assert ours.species_set.species_assignment == "first"
+    assert "species_assignment                   = first" in ours.to_ini()
+    assert Config.from_string(ours.to_ini()) == ours
+    with pytest.raises(ConfigError) as info:
+        Config.from_string("[DefaultSpeciesSet]\nspecies_assignment = nearest\n", "x.ini")
+    err = info.value
+    assert (err.section, err.key, err.value) == ("DefaultSpeciesSet", "species_assignment",
+                                                 "nearest")  # fmt: skip
+    assert err.allowed == "closest, first"
+    assert "x.ini" in str(err) and "closest, first" in str(err)
+    neat = pytest.importorskip("neat")
+    path = tmp_path / "first.ini"
+    path.write_text(ours.to_ini())
+    with pytest.raises(Exception, match="species_assignment"):  # neat-python 2.0 rejects it
+        neat.Config(neat.DefaultGenome, neat.DefaultReproduction, neat.DefaultSpeciesSet,
+                    neat.DefaultStagnation, str(path))  # fmt: skip
+    path.write_text(Config.from_string(XOR_INI).to_ini())
+    theirs = neat.Config(neat.DefaultGenome, neat.DefaultReproduction, neat.DefaultSpeciesSet,
+                         neat.DefaultStagnation, str(path))  # fmt: skip
+    assert theirs.species_set_config.compatibility_threshold == 3.0

@@ -28,4 +28,6 @@ def test_paper_values_and_overrides():
     assert g.activation_default == "neat_sigmoid" and c.stagnation.max_stagnation == 15
     rc = c.reproduction
     assert (rc.mutate_only_fraction, rc.interspecies_mating_rate) == (0.25, 0.001)
+    assert c.species_set.species_assignment == "first"  # sec. 3.3's rule
+    assert study_table2().species_set.species_assignment == "closest"  # neat-python's rule
     assert Config.from_string(c.to_ini()) == c

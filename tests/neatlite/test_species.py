@@ -1,8 +1,12 @@
 """Speciation and stagnation on hand-built genomes with known distances."""
 
-from core_helpers import make_genome, small_config
+import dataclasses
+from pathlib import Path
 
-from neatlite.config import SpeciesSetSection, StagnationSection
+from core_helpers import make_genome, small_config, xor_eval_genomes
+
+from neatlite.config import Config, SpeciesSetSection, StagnationSection
+from neatlite.population import Population
 from neatlite.species import SpeciesSet
 from neatlite.stagnation import update_stagnation
 
@@ -14,6 +18,7 @@ def _genome(key, bias, fitness=None):
 
 
 GC = small_config(num_outputs=1).genome
+XOR_CONFIG = Path(__file__).resolve().parents[2] / "examples" / "xor_config.ini"
 
 
 def test_genomes_group_by_distance_to_representatives():
@@ -98,3 +103,92 @@ def test_improvement_resets_the_clock_and_species_elitism_protects_the_best():
     stagnant = {sid: flag for sid, _, flag in result}
     assert stagnant == {1: False, 2: True, 3: False}  # 3 is the best species: protected
     assert [sid for sid, _, _ in result] == [1, 2, 3]  # worst first
+
+
+def _three_species(assignment):
+    # Founders 0.0, 10.0 and 4.4: pairwise distances 5.0, 2.2 and 2.8, all >= the threshold 2.0,
+    # so they found species 1, 2 and 3 in that order.
+    section = SpeciesSetSection(compatibility_threshold=2.0, species_assignment=assignment)
+    species = SpeciesSet(section)
+    species.speciate({1: _genome(1, 0.0), 2: _genome(2, 10.0), 3: _genome(3, 4.4)}, 0, GC)
+    assert [species.get_species_id(k) for k in (1, 2, 3)] == [1, 2, 3]
+    return species
+
+
+# Genome 10 (bias 3.0) is 1.5 from species 1's representative and 0.7 from species 3's, both
+# within 2.0, and 3.5 from species 2's. 11, 12 and 13 keep every species alive.
+NEXT = [(10, 3.0), (11, 0.1), (12, 10.1), (13, 4.5)]
+
+
+def test_first_assignment_joins_the_first_compatible_species_in_key_order():
+    species = _three_species("first")
+    species.speciate({k: _genome(k, b) for k, b in NEXT}, 1, GC)
+    assert species.get_species_id(10) == 1  # paper, sec. 3.3: first compatible, not closest
+    assert sorted(species.species[1].members) == [10, 11]
+    assert species.species[1].representative.key == 11  # still the member closest to old rep
+    assert sorted(species.species[3].members) == [13]
+
+
+def test_closest_assignment_joins_the_nearest_compatible_species():
+    species = _three_species("closest")
+    species.speciate({k: _genome(k, b) for k, b in NEXT}, 1, GC)
+    assert species.get_species_id(10) == 3
+    assert sorted(species.species[1].members) == [11]
+    assert sorted(species.species[3].members) == [10, 13]
+
+
+def test_first_assignment_scans_species_by_key_not_by_dict_order():
+    species = _three_species("first")
+    species.species = dict(reversed(species.species.items()))  # 3, 2, 1
+    species.speciate({k: _genome(k, b) for k, b in NEXT}, 1, GC)
+    assert species.get_species_id(10) == 1
+
+
+def test_first_assignment_sees_species_founded_earlier_in_the_same_generation():
+    section = SpeciesSetSection(compatibility_threshold=2.0, species_assignment="first")
+    first, closest = SpeciesSet(section), SpeciesSet(dataclasses.replace(section,
+                                                     species_assignment="closest"))  # fmt: skip
+    # 1 founds species 1; 5 (2.1 from it) founds species 2 in the same generation; 4 is 1.9
+    # from 1 and 0.2 from 5: the first rule puts it in species 1, the closest rule in 2
+    pop = {1: _genome(1, 0.0), 5: _genome(5, 4.2), 4: _genome(4, 3.8)}
+    first.speciate(pop, 0, GC)
+    closest.speciate(pop, 0, GC)
+    assert first.get_species_id(5) == 2 and first.get_species_id(4) == 1
+    assert closest.get_species_id(5) == 2 and closest.get_species_id(4) == 2
+
+
+# Captured at commit 1521ba1, before species_assignment existed (speciation was closest-match
+# only): examples/xor_config.ini with no_fitness_termination, 6 generations, per generation
+# (best fitness, sum of fitnesses), and the final (species id, size) pairs.
+BEFORE_SPECIES_ASSIGNMENT = {
+    0: ([(2.982959364838009, 337.31067193873804), (2.9997093861571127, 353.1188966955749),
+         (3.0689360414315066, 350.4100586657549), (3.0802601239047798, 360.59252966828797),
+         (3.09628767166433, 366.15380565100963), (3.09628767166433, 367.6031791894889)],
+        [(1, 44), (2, 82), (3, 24)]),
+    1: ([(2.99228455161426, 331.9998421064941), (2.99544195856631, 350.9729642392423),
+         (2.9999802485797042, 359.050721096653), (2.9999994462564534, 355.03602278537596),
+         (2.9999994462564534, 369.7187548326918), (2.9999999996427937, 379.4166978317294)],
+        [(1, 59), (2, 80), (3, 11)]),
+}  # fmt: skip
+
+
+def _xor_history(config, seed):
+    history = []
+
+    def fitness(genomes, cfg):
+        xor_eval_genomes(genomes, cfg)
+        history.append((max(g.fitness for _, g in genomes), sum(g.fitness for _, g in genomes)))
+
+    population = Population(config, seed=seed)
+    population.run(fitness, 6)
+    sizes = sorted((sid, len(s.members)) for sid, s in population.species.species.items())
+    return history, sizes
+
+
+def test_default_assignment_gives_the_same_xor_run_as_before_the_option_existed():
+    config = Config.from_file(XOR_CONFIG).replace(neat={"no_fitness_termination": True})
+    assert config.species_set.species_assignment == "closest"
+    for seed, expected in BEFORE_SPECIES_ASSIGNMENT.items():
+        assert _xor_history(config, seed) == expected
+    first = config.replace(species_set={"species_assignment": "first"})
+    assert _xor_history(first, 0) != BEFORE_SPECIES_ASSIGNMENT[0]  # the option is live

@@ -7,7 +7,7 @@ the success rate, the median (and mean) evaluations to solve over the solved run
 seconds per generation. An evaluation is one genome's fitness computed once, so a run that
 solves in generation g (counting from 0) used 150 * (g + 1) evaluations.
 
-Run:  python benchmarks/bench_xor.py [--seeds 100] [--generations 300] [--batched]
+Run:  python benchmarks/bench_xor.py [--seeds 100] [--first-seed 0] [--generations 300] [--batched]
 """
 
 from __future__ import annotations
@@ -112,14 +112,15 @@ def print_table(columns: dict[str, dict[str, float]]) -> None:
 
 def main(argv=None) -> None:
     parser = argparse.ArgumentParser(description="XOR over many seeds with neatlite.")
-    parser.add_argument("--seeds", type=int, default=100, help="runs, seeds 0..seeds-1")
+    parser.add_argument("--seeds", type=int, default=100, help="runs: seeds first..first+seeds-1")
+    parser.add_argument("--first-seed", type=int, default=0, help="first seed (default 0)")
     parser.add_argument("--generations", type=int, default=300, help="budget per run")
     parser.add_argument("--config", type=Path, default=CONFIG_PATH)
     parser.add_argument("--batched", action="store_true", help="evaluate with BatchNetwork")
     args = parser.parse_args(argv)
     config = Config.from_file(args.config)
     trials = []
-    for seed in range(args.seeds):
+    for seed in range(args.first_seed, args.first_seed + args.seeds):
         trial = neatlite_trial(config, seed, args.generations, args.batched)
         trials.append(trial)
         status = f"solved at {trial.evaluations} evaluations" if trial.solved else "NOT solved"

@@ -66,6 +66,10 @@ def build_parser() -> argparse.ArgumentParser:
     n.add_argument("--config", type=Path, default=None, help="a neat-python-format INI file")
     n.add_argument("--max-steps", type=positive_int, default=None, help="steps per generation")
     n.add_argument("--fitness", default=None, help="fitness function: study (default), distance")
+    n.add_argument(
+        "--test-episodes", type=non_negative_int, default=None,
+        help="test drives of the best genome (10; 0 for none)",
+    )  # fmt: skip
     _add_common(n)
     n.set_defaults(func=cmd_neat)
 
@@ -186,6 +190,7 @@ def cmd_neat(args) -> int:
         max_steps=args.max_steps or 2000,  # per generation
         fitness=args.fitness,
         resume=args.resume is not None,
+        test_episodes=10 if args.test_episodes is None else args.test_episodes,
     )
     print(_format_summary(summary))
     print(f"results in {out}")

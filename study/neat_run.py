@@ -128,8 +128,14 @@ def run_neat(
     resume: bool = False,
     progress: bool = True,
     step_budget: int | None = None,
+    test_episodes: int = 0,
+    test_jitter: float = 10.0,
 ) -> dict[str, Any]:
     """Evolve drivers for ``track``; returns a summary and leaves all files in ``out``.
+
+    With ``test_episodes``, the best genome then drives that many test episodes (from the start
+    pose, then from starts jittered by up to ``test_jitter`` px and 15 degrees, as
+    ``study.evaluate`` does) into ``test.csv``.
 
     With ``step_budget``, evolution also stops after the generation in which the environment
     steps spent (every car's every step) reach the budget.
@@ -166,10 +172,31 @@ def run_neat(
         "nodes": len(best.nodes),
         "enabled_connections": sum(c.enabled for c in best.connections.values()),
     }
+    if test_episodes:
+        summary.update(
+            _test_best(best, config, track, test_episodes, max_steps, test_jitter, seed, out)
+        )
     write_json(out / "summary.json", summary)
     figures.neat_figures(recorder.records, out)
     figures.draw_network(config, best, out / "best_network.png")
     return summary
+
+
+def _test_best(best, config, track, episodes, max_steps, jitter, seed, out) -> dict:
+    """Drive the best genome's test episodes; write test.csv; return their means."""
+    from study.agents import neat_agent
+    from study.evaluate import as_rows, run_episodes, summarize
+
+    results = run_episodes(
+        neat_agent(best, config), track, episodes, max_steps=max_steps, jitter=jitter, seed=seed
+    )
+    write_csv(out / "test.csv", as_rows(results))
+    stats = summarize(results)
+    return {
+        "test_mean_laps": stats["mean_laps"],
+        "test_crash_rate": stats["crash_rate"],
+        "test_mean_distance": stats["mean_distance"],
+    }
 
 
 def first_lap_env_steps(records: list[dict]) -> int | None:

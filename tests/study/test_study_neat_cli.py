@@ -147,3 +147,14 @@ def test_ctrl_c_in_the_first_generation_then_resume_starts_over(neat_run, tmp_pa
     monkeypatch.undo()
     assert run_cli(["neat", "--resume", out]) == 0
     assert fitness_curve(out) == fitness_curve(neat_run)
+
+
+def test_best_genome_drives_the_test_episodes(neat_run):
+    rows = read_csv(neat_run / "test.csv")
+    assert len(rows) == 10  # the default
+    assert all(1 <= int(r["steps"]) <= 200 for r in rows)
+    summary = read_json(neat_run / "summary.json")
+    mean_laps = sum(int(r["laps"]) for r in rows) / len(rows)
+    assert summary["test_mean_laps"] == pytest.approx(mean_laps)
+    crashes = sum(r["crashed"] == "True" for r in rows) / len(rows)
+    assert summary["test_crash_rate"] == pytest.approx(crashes)

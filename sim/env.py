@@ -159,6 +159,10 @@ class RaceEnv:
         x, y, angle = pose if pose is not None else (start.x, start.y, start.angle)
         if int(angle) % self.params.turn_step:
             raise ValueError(f"pose angle {angle} is not a multiple of {self.params.turn_step}")
+        if not (0 <= x < self.track.width and 0 <= y < self.track.height):
+            raise ValueError(
+                f"pose ({x}, {y}) is off the {self.track.width} x {self.track.height} map"
+            )
         self.car = Car.at(float(x), float(y), int(angle), self.params)
         self.steps = 0
         self.next_checkpoint = 0

@@ -149,3 +149,11 @@ def test_make_gym_env_without_gymnasium(oval, monkeypatch):
     monkeypatch.setattr(builtins, "__import__", no_gym)
     with pytest.raises(ImportError, match=r"\[test\]"):
         sim.make_gym_env(oval)
+
+
+def test_pose_off_the_map_is_rejected(oval):
+    env = sim.RaceEnv(oval)
+    with pytest.raises(ValueError, match="off the 480 x 320 map"):
+        env.reset(options={"pose": (500, 10, 0)})
+    with pytest.raises(ValueError, match="multiple of 15"):
+        env.reset(options={"pose": (240, 230, 10)})

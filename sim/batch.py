@@ -111,6 +111,9 @@ class BatchRace:
             raise ValueError(f"options['poses'] must have shape ({n}, 3), got {poses.shape}")
         if np.any(poses[:, 2] % self.params.turn_step):
             raise ValueError(f"pose angles must be multiples of {self.params.turn_step}")
+        on_map = (poses[:, 0] >= 0) & (poses[:, 0] < self._w) & (poses[:, 1] >= 0)
+        if not np.all(on_map & (poses[:, 1] < self._h)):
+            raise ValueError(f"every pose must lie on the {self._w} x {self._h} map")
         self.px = poses[:, 0] - half
         self.py = poses[:, 1] - half
         self.heading = (poses[:, 2].astype(np.int64) % 360) // self.params.turn_step

@@ -76,3 +76,13 @@ def test_bad_actions(oval):
         batch.step(np.zeros(4))
     with pytest.raises(ValueError, match="n_cars"):
         sim.BatchRace(oval, 0)
+
+
+def test_reset_poses_are_checked(oval):
+    batch = sim.BatchRace(oval, 2)
+    with pytest.raises(ValueError, match="shape"):
+        batch.reset(options={"poses": np.zeros((3, 3))})
+    with pytest.raises(ValueError, match="on the 480 x 320 map"):
+        batch.reset(options={"poses": [[240, 230, 0], [240, 400, 0]]})
+    obs, _ = batch.reset(options={"poses": [[240, 230, 0], [240, 230, 180]]})
+    assert obs[0, 2] != obs[1, 2]  # facing opposite ways, the front radars differ

@@ -7,14 +7,18 @@ new species and represents it. Which compatible species it joins is the config k
 ``[DefaultSpeciesSet] species_assignment``:
 
 * ``closest`` (the default, neat-python's rule): the species whose representative is nearest
-  (the first in key order on a tie). The result does not depend on the order of species; on
-  XOR (pop 150, seeds 0-19, neat-python's example INI, measured while building this)
-  closest-match solved 18 of 20 runs against 15 of 20 for first-match.
+  (the first in key order on a tie). The result does not depend on the order of species.
 * ``first`` (the NEAT paper's rule, sec. 3.3: a genome goes to the first species whose
   representative it is compatible with, so species do not overlap): species are scanned
   in the order of their keys, which is the order in which they were founded (species
   founded earlier in the same generation included), and the genome joins the first one
   within δt.
+
+Which is better depends on the settings. Measured on XOR (seeds 0-19, fitness 4 - squared
+error, threshold 3.9, at most 300 generations; solved runs, upper median of generations):
+``examples/xor_config.ini`` 20/20 in 30 generations (closest) against 20/20 in 55 (first);
+``benchmarks/xor_config_dense_mutation.ini`` 20/20 in 86 against 19/20 in 131; the paper's
+settings ``presets.paper_sec41()`` 17/20 in 56 (3 runs went extinct) against 20/20 in 42.
 
 Species left empty disappear. Each species' representative for the next generation is its
 member closest to its old representative, so a species drifts smoothly; the paper (sec. 3.3)

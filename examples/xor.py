@@ -10,7 +10,8 @@ no genome reached the threshold within the generation budget.
 ``--batched`` evaluates the whole population with one ``BatchNetwork`` instead of one
 ``FeedForwardNetwork`` per genome; both give exactly the same fitnesses, hence the same run.
 
-Implements: the XOR experiment of Stanley & Miikkulainen (2002), sec. 4.1.
+Implements: the XOR experiment of Stanley & Miikkulainen (2002), sec. 4.2 (with the
+parameter settings of sec. 4.1).
 """
 
 from __future__ import annotations

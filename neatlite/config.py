@@ -225,6 +225,9 @@ class ReproductionSection:
     #: neatlite extension: probability that a crossover child's second parent comes from
     #: another surviving species (the paper's 0.001, sec. 4.1).
     interspecies_mating_rate: float = 0.0
+    #: neatlite extension: elites are copied only from species of at least this many members
+    #: (the paper copies the champion of species of more than five networks: 6, sec. 4.1).
+    elitism_min_species_size: int = 0
 
     def __post_init__(self) -> None:
         _coerce_all(self, "DefaultReproduction")
@@ -249,6 +252,7 @@ _EXTENSIONS = {
     "crossover_both_if_equal",
     "mutate_only_fraction",
     "interspecies_mating_rate",
+    "elitism_min_species_size",
 }
 
 

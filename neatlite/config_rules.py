@@ -236,3 +236,4 @@ def check_reproduction(s) -> None:
         _fail(sec, "survival_threshold", s.survival_threshold, "a fraction in (0, 1]")
     check_probability(sec, "mutate_only_fraction", s.mutate_only_fraction)
     check_probability(sec, "interspecies_mating_rate", s.interspecies_mating_rate)
+    check_at_least(sec, "elitism_min_species_size", s.elitism_min_species_size, 0)

@@ -6,7 +6,7 @@ Two formulas, and the rule that picks one:
   ``δ = c1·E/N + c2·D/N + c3·W̄`` with E excess genes (beyond the other genome's highest
   innovation number), D disjoint genes, W̄ the mean weight difference of matching genes
   (disabled ones included) and N the gene count of the larger genome, taken as 1 when that
-  genome has fewer than ``small_genome_size`` (20) genes, as sec. 4.1 allows. Node genes do not
+  genome has fewer than ``small_genome_size`` (20) genes, as sec. 3.3 allows. Node genes do not
   enter.
 * **neat-python** (``neat_python_distance``), the meaning its INI keys have: genes lined up by
   *key* (node id, ``(in, out)`` pair), excess and disjoint not told apart, node genes counted
@@ -24,7 +24,7 @@ extension) uses eq. 1 with c1 = that key, c2 = compatibility_disjoint_coefficien
 c3 = compatibility_weight_coefficient. Without it (every neat-python file) the neat-python
 formula applies, so a neat-python INI means what it meant there.
 
-Implements: Stanley & Miikkulainen (2002), sec. 3.3, eq. 1 and sec. 4.1 (N = 1 for small
+Implements: Stanley & Miikkulainen (2002), sec. 3.3, eq. 1 (and N = 1 for small
 genomes); neat-python's genomic distance (its documented meaning, not its code).
 """
 

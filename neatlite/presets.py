@@ -20,7 +20,7 @@ from neatlite.config import (
 )
 
 
-def study_table2(num_inputs: int = 5, num_outputs: int = 4, **overrides: dict) -> Config:
+def study_table2(num_inputs: int = 5, num_outputs: int = 6, **overrides: dict) -> Config:
     """The study's NEAT settings (Table II); run it for 100 generations.
 
     From Table II: population 200, node add/remove 0.2, connection add/remove 0.5,
@@ -32,7 +32,7 @@ def study_table2(num_inputs: int = 5, num_outputs: int = 4, **overrides: dict) -
     budget; and, from the pygame car tutorial's neat-python config that the study's setup
     descends from, compatibility threshold 2.0 (coefficients 1.0 / 0.5), weight and bias
     mutate 0.8 / 0.7 (power 0.5, replace 0.1), survival threshold 0.2, min species size 2,
-    full initial connection. Inputs 5 (radars), outputs 4 (actions) by default.
+    full initial connection. Inputs 5 (radars), outputs 6 (the study's six actions) by default.
 
     Implements: the study, Table II.
     """
@@ -96,6 +96,7 @@ def paper_sec41(num_inputs: int = 2, num_outputs: int = 1, **overrides: dict) ->
         reproduction=ReproductionSection(
             elitism=1, survival_threshold=0.2, min_species_size=1,
             mutate_only_fraction=0.25, interspecies_mating_rate=0.001,
+            elitism_min_species_size=6,
         ),
     )  # fmt: skip
     return base.replace(**overrides) if overrides else base

@@ -13,7 +13,9 @@
 4. ``make_offspring``: crossover of the two parents, then mutation; or ``mutate_copy``: a
    mutated copy of the single parent.
 
-The best ``elitism`` members of each species are copied unchanged (same genome id).
+The best ``elitism`` members of each species are copied unchanged (same genome id); with the
+extension key ``elitism_min_species_size`` only in species at least that large (the paper:
+the champion of each species of more than five networks, sec. 4.1).
 Stagnant species (see ``stagnation``) get no offspring at all.
 
 Implements: Stanley & Miikkulainen (2002), sec. 3.3 (explicit fitness sharing, eq. 2;
@@ -296,7 +298,9 @@ class Reproduction:
         ``others`` holds the ranked members of the other surviving species (interspecies
         mates).
         """
-        elites = ranked[: min(self.config.reproduction.elitism, count)]
+        rc = self.config.reproduction
+        elitism = rc.elitism if len(ranked) >= rc.elitism_min_species_size else 0
+        elites = ranked[: min(elitism, count)]
         for genome in elites:
             out[genome.key] = genome
         for _ in range(count - len(elites)):

@@ -56,12 +56,12 @@ def test_select_parents_only_from_the_best_fraction():
     assert {p.key for _ in range(200) for p in select_parents(ranked, 0.01, rng)} == {0, 1}
 
 
-def _run_one_reproduction(elitism, pop_size=20):
+def _run_one_reproduction(elitism, pop_size=20, threshold=3.0, **reproduction):
     config = Config(
         neat=NeatSection(pop_size=pop_size),
         genome=small_config().genome,
-        species_set=SpeciesSetSection(compatibility_threshold=3.0),
-        reproduction=ReproductionSection(elitism=elitism, min_species_size=1),
+        species_set=SpeciesSetSection(compatibility_threshold=threshold),
+        reproduction=ReproductionSection(elitism=elitism, min_species_size=1, **reproduction),
     )
     rng = np.random.default_rng(4)
     tracker = InnovationTracker(0, 2)
@@ -86,6 +86,20 @@ def test_new_generation_has_pop_size_and_keeps_elites_unchanged():
     assert min(k for k in new if k not in old) == 21
     for g in new.values():
         g.validate(config.genome)
+
+
+def test_elites_only_from_species_large_enough_when_asked():
+    """The paper copies the champion only of species of more than five networks (sec. 4.1)."""
+    old, species, new, _ = _run_one_reproduction(
+        elitism=1, pop_size=40, threshold=1.0, elitism_min_species_size=6
+    )
+    sizes = [len(s.members) for s in species.species.values()]
+    assert min(sizes) < 6 <= max(sizes)  # the premise: small and large species both exist
+    for s in species.species.values():
+        champion = max(s.members.values(), key=lambda g: g.fitness)
+        assert (champion.key in new) == (len(s.members) >= 6)
+    _, _, everyone_new, _ = _run_one_reproduction(elitism=1, elitism_min_species_size=21)
+    assert all(g.fitness is None for g in everyone_new.values())
 
 
 def test_without_elitism_everyone_is_new():

@@ -1,7 +1,8 @@
 """XOR over many seeds with neatlite: success rate and evaluations to solve.
 
-The NEAT paper's XOR experiment (Stanley & Miikkulainen 2002, sec. 4.2; settings sec. 4.1): population 150,
-fitness ``4 - SSE`` over the four cases, solved at fitness >= 3.9, at most 300 generations.
+The NEAT paper's XOR experiment (Stanley & Miikkulainen 2002, sec. 4.2, with the settings
+of sec. 4.1): population 150, fitness ``4 - SSE`` over the four cases, solved at fitness
+>= 3.9, at most 300 generations.
 The paper solved 100 of 100 runs in 4,755 evaluations on average (32 generations). We report
 the success rate, the median (and mean) evaluations to solve over the solved runs, and the
 seconds per generation. An evaluation is one genome's fitness computed once, so a run that

@@ -213,8 +213,9 @@ class RaceEnv:
             hud=self.hud_text(),
             next_checkpoint=self.next_checkpoint,
             fps=self.metadata["render_fps"],
+            as_array=self.render_mode == "rgb_array",
         )
-        return frame if self.render_mode == "rgb_array" else None
+        return frame
 
     def close(self) -> None:
         if self._renderer is not None:

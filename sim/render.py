@@ -112,8 +112,9 @@ class Renderer:
         show_radars: bool = True,
         next_checkpoint: int | None = None,
         fps: int | None = None,
-    ) -> np.ndarray:
-        """Draw one frame and return it as an (H, W, 3) uint8 array."""
+        as_array: bool = True,
+    ) -> np.ndarray | None:
+        """Draw one frame; return it as an (H, W, 3) uint8 array (None if not ``as_array``)."""
         pg = self.pygame
         c = self.canvas
         c.blit(self.background, (0, 0))
@@ -127,6 +128,8 @@ class Renderer:
             c.blit(text, (10, 10))
         if self.window is not None:
             self._show(fps)
+        if not as_array:
+            return None
         return np.transpose(pg.surfarray.array3d(c), (1, 0, 2)).copy()
 
     def _draw_course(self, next_checkpoint: int | None) -> None:

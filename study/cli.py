@@ -220,7 +220,11 @@ def cmd_compare(args) -> int:
 def cmd_play(args) -> int:
     from study.play import play
 
-    return play(args.agent, args.map, record=args.record, max_steps=args.max_steps)
+    try:
+        return play(args.agent, args.map, record=args.record, max_steps=args.max_steps)
+    except KeyboardInterrupt:  # Ctrl-C or the window closed: watching simply stops
+        print("stopped")
+        return 0
 
 
 def cmd_maps(args) -> int:

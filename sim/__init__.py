@@ -16,7 +16,7 @@ from sim.car import RADAR_ANGLES, Car, CarParams
 from sim.course import Course
 from sim.env import RaceEnv
 from sim.errors import ActionError, TrackError
-from sim.gym_adapter import make_gym_env
+from sim.gym_adapter import make_gym_env, register_gym_env
 from sim.radar import RadarTable
 from sim.rewards import study_reward, tutorial_copy_reward
 from sim.track import Checkpoint, Pose, Track, list_tracks, load_track
@@ -41,6 +41,7 @@ __all__ = [
     "list_tracks",
     "load_track",
     "make_gym_env",
+    "register_gym_env",
     "study_reward",
     "tutorial_copy_reward",
 ]

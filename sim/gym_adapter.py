@@ -1,13 +1,24 @@
-"""An optional adapter that makes ``RaceEnv`` a real ``gymnasium.Env``.
+"""The optional door to gymnasium: ``make_gym_env`` and ``register_gym_env``.
 
-``sim`` itself never imports gymnasium; ``make_gym_env`` does, and only when called.
+``sim`` itself never imports gymnasium; these functions import ``sim.gym_env`` (which does)
+only when called, and say which extra to install when gymnasium is missing.
 """
 
 from __future__ import annotations
 
-from typing import Any
+_MISSING = (
+    "{what} needs gymnasium: pip install 'neat-vs-qlearning[test]' (or pip install gymnasium)"
+)
 
-import numpy as np
+
+def _gym_env_module(what: str):
+    try:
+        import gymnasium  # noqa: F401
+    except ImportError as exc:
+        raise ImportError(_MISSING.format(what=what)) from exc
+    from sim import gym_env
+
+    return gym_env
 
 
 def make_gym_env(track, **kwargs):
@@ -16,40 +27,9 @@ def make_gym_env(track, **kwargs):
     Raises:
         ImportError: when gymnasium is not installed, naming the extra that installs it.
     """
-    try:
-        import gymnasium as gym
-    except ImportError as exc:
-        raise ImportError(
-            "make_gym_env needs gymnasium: pip install 'neat-vs-qlearning[test]' "
-            "(or pip install gymnasium)"
-        ) from exc
-    from sim.env import RaceEnv
+    return _gym_env_module("make_gym_env").GymRaceEnv(track, **kwargs)
 
-    class GymRaceEnv(gym.Env):
-        __doc__ = RaceEnv.__doc__
-        metadata = dict(RaceEnv.metadata)
 
-        def __init__(self, track, render_mode=None, **kw):
-            self.race = RaceEnv(track, render_mode=render_mode, **kw)
-            self.render_mode = render_mode
-            space = self.race.observation_space
-            self.action_space = gym.spaces.Discrete(space_n := self.race.action_space.n)
-            self.observation_space = gym.spaces.Box(
-                low=space.low, high=space.high, shape=space.shape, dtype=np.float32
-            )
-            self._n_actions = space_n
-
-        def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
-            super().reset(seed=seed)
-            return self.race.reset(seed=seed, options=options)
-
-        def step(self, action):
-            return self.race.step(action)
-
-        def render(self):
-            return self.race.render()
-
-        def close(self):
-            self.race.close()
-
-    return GymRaceEnv(track, **kwargs)
+def register_gym_env() -> str:
+    """Register ``"RaceEnv-v0"`` so ``gymnasium.make("RaceEnv-v0", track=...)`` works."""
+    return _gym_env_module("register_gym_env").register_gym_env()

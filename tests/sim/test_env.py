@@ -136,6 +136,20 @@ def test_gymnasium_check_env(oval):
     assert frame.shape == (oval.height, oval.width, 3) and frame.dtype == np.uint8
 
 
+def test_registered_env_through_gymnasium_make(oval_path):
+    gym = pytest.importorskip("gymnasium")
+    from gymnasium.utils.env_checker import check_env
+
+    env_id = sim.register_gym_env()
+    assert sim.register_gym_env() == env_id  # registering twice is harmless
+    env = gym.make(env_id, track=str(oval_path), render_mode="rgb_array")
+    check_env(env.unwrapped)  # with a spec, the render-mode checks run too
+    obs, info = env.reset(seed=1)
+    assert obs.shape == (5,) and info["laps"] == 0
+    assert env.render().shape == (320, 480, 3)
+    env.close()
+
+
 def test_make_gym_env_without_gymnasium(oval, monkeypatch):
     import builtins
 

@@ -212,8 +212,11 @@ def run_compare(args) -> int:
                 results.append(result)
                 progress.update(i + 1, _line(result))
     write_json(out / "results.json", results)
+    baseline = baseline_results(maps, preset, args.seed)
+    write_json(out / "baseline.json", baseline)
     command = " ".join(["study", *sys.argv[1:]]) if sys.argv[1:2] == ["compare"] else ""
-    report = write_report(out, results, preset, maps, time.perf_counter() - started, command)
+    seconds = time.perf_counter() - started
+    report = write_report(out, results, preset, maps, seconds, command, baseline=baseline)
     print(f"report: {report}")
     if args.report_dir is not None:
         import shutil
@@ -224,6 +227,29 @@ def run_compare(args) -> int:
             shutil.copy2(f, target / f.name)
         print(f"report copied to {target}")
     return 0
+
+
+def baseline_results(maps: list[str], preset: ComparePreset, seed: int) -> dict[str, dict]:
+    """The hand-written wall follower (``sim.drivers.follow_walls``, no learning) tested on every
+    map exactly as the trained agents are: a yardstick for both learners."""
+    from sim.drivers import follow_walls
+    from study.agents import Agent
+    from study.evaluate import run_episodes, summarize
+
+    agent = Agent("baseline", Path("sim/drivers.py"), lambda obs: int(follow_walls(obs)[0]))
+    return {
+        m: summarize(
+            run_episodes(
+                agent,
+                sim.load_track(m),
+                preset.test_episodes,
+                max_steps=preset.max_steps,
+                jitter=preset.jitter,
+                seed=seed,
+            )
+        )  # fmt: skip
+        for m in maps
+    }
 
 
 def _warm_radar_tables(maps: list[str]) -> None:

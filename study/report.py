@@ -221,10 +221,49 @@ def _generalisation_sentences(table, maps) -> list[str]:
     return out
 
 
+def _baseline_sentence(baseline, maps) -> list[str]:
+    if not baseline:
+        return []
+    laps = statistics.fmean(baseline[m]["mean_laps"] for m in maps)
+    crash = statistics.fmean(baseline[m]["crash_rate"] for m in maps)
+    return [
+        f"- Yardstick: the hand-written wall follower (`sim.drivers.follow_walls`, no learning), "
+        f"tested the same way, drove {laps:.2f} laps per test episode on average over the maps, "
+        f"crash rate {crash:.2f}."
+    ]
+
+
+def _baseline_table(baseline, maps) -> list[str]:
+    if not baseline:
+        return []
+    rows = [
+        "",
+        "The hand-written wall follower on the same test episodes (no training, one rule):",
+        "",
+        "| map | laps / test episode | crash rate | distance (px) |",
+        "|---|---|---|---|",
+    ]
+    for m in maps:
+        b = baseline[m]
+        rows.append(
+            f"| {m} | {b['mean_laps']:.2f} | {b['crash_rate']:.2f} | {b['mean_distance']:.0f} |"
+        )
+    return rows
+
+
 def write_report(
-    out: Path, results: list[dict], preset, maps: list[str], seconds: float, command: str = ""
+    out: Path,
+    results: list[dict],
+    preset,
+    maps: list[str],
+    seconds: float,
+    command: str = "",
+    baseline: dict[str, dict] | None = None,
 ) -> Path:
-    """Write ``report.md`` and its ``fig_*.png`` figures into ``out``."""
+    """Write ``report.md`` and its ``fig_*.png`` figures into ``out``.
+
+    ``baseline`` (map -> test summary of the hand-written driver) adds a yardstick table.
+    """
     table = aggregate(results, maps)
     figs = {
         "laps": _bars(table, maps, "laps", out / "fig_laps.png", "laps per test episode",
@@ -247,6 +286,8 @@ def write_report(
         "## Conclusion",
         "",
         *[f"- {s}" for s in conclusion(table, maps, preset)],
+        "",
+        *_baseline_sentence(baseline, maps),
         "",
         "## Settings",
         "",
@@ -278,6 +319,7 @@ def write_report(
                 f"{_fmt(*t['first_lap_seconds'], 1)} | {t['lapped_seeds']}/{t['seeds']} | "
                 f"{_fmt(*t['env_steps'], 0)} | {_fmt(*t['train_seconds'], 1)} |"
             )
+    lines += _baseline_table(baseline, maps)
     lines += [
         "",
         f"![laps]({figs['laps'].name})",

@@ -197,3 +197,17 @@ def test_resume_with_another_budget_does_not_misreport_it(compared, tmp_path):
     stated = re.search(r"At an equal budget of ([\d,]+)", (copy / "report.md").read_text())
     budget = int(stated.group(1).replace(",", ""))
     assert all(r["env_steps"] >= budget for r in read_json(copy / "results.json"))
+
+
+def test_hand_written_baseline_is_tested_on_every_map_and_reported(compared):
+    baseline = read_json(compared / "baseline.json")
+    results = read_json(compared / "results.json")
+    maps = sorted({r["map"] for r in results})
+    assert sorted(baseline) == maps
+    for summary in baseline.values():
+        assert summary["episodes"] == results[0]["test"]["episodes"]
+        assert 0.0 <= summary["crash_rate"] <= 1.0
+    report = (compared / "report.md").read_text()
+    mean_laps = sum(b["mean_laps"] for b in baseline.values()) / len(baseline)
+    assert f"drove {mean_laps:.2f} laps per test episode" in report
+    assert "wall follower" in report

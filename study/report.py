@@ -286,7 +286,6 @@ def write_report(
         "## Conclusion",
         "",
         *[f"- {s}" for s in conclusion(table, maps, preset)],
-        "",
         *_baseline_sentence(baseline, maps),
         "",
         "## Settings",

@@ -123,7 +123,8 @@ class BatchRace:
         self.checkpoints = np.zeros(n, dtype=np.int64)
         self.laps = np.zeros(n, dtype=np.int64)
         self.steps = np.zeros(n, dtype=np.int64)
-        pixel = self._pixel(self.px + half, self.py + half)
+        self.cx, self.cy = self.px + half, self.py + half
+        pixel = self._pixel(self.cx, self.cy)
         self.alive = ~self._crash_flat[self.heading * self._plane + pixel]
         self.radars = self._read_radars(pixel)
         return self.radars.copy(), self._info()
@@ -132,7 +133,7 @@ class BatchRace:
         a = self._check_actions(actions)
         alive = self.alive
         half = 0.5 * self.params.size
-        before_x, before_y = self.px + half, self.py + half
+        before_x, before_y = self.cx, self.cy
         p = self.params
         self.heading = np.where(alive, (self.heading + self._turn[a]) % p.n_headings, self.heading)
         speed = np.minimum(np.maximum(self.speed + self._accel[a], p.min_speed), p.max_speed)
@@ -147,7 +148,7 @@ class BatchRace:
         self.py = np.where(alive, py, self.py)
         self.distance = np.where(alive, self.distance + self.speed, self.distance)
         self.steps += alive
-        cx, cy = self.px + half, self.py + half
+        self.cx, self.cy = cx, cy = self.px + half, self.py + half
         pixel = self._pixel(cx, cy)
         crashed = alive & self._crash_flat[self.heading * self._plane + pixel]
         self.radars = self._read_radars(pixel)
@@ -157,7 +158,7 @@ class BatchRace:
         self.alive = driving
         terminated = ~driving
         truncated = driving & (self.steps >= self.max_steps)
-        return self.radars.copy(), reward.astype(np.float64), terminated, truncated, self._info()
+        return self.radars.copy(), np.asarray(reward, float), terminated, truncated, self._info()
 
     # -- the mechanics, for all cars at once ------------------------------------------------
     def _pixel(self, cx: np.ndarray, cy: np.ndarray) -> np.ndarray:
@@ -198,13 +199,12 @@ class BatchRace:
         return a
 
     def _info(self) -> dict[str, np.ndarray]:
-        half = 0.5 * self.params.size
         return {
             "distance": self.distance.copy(),
             "speed": self.speed.copy(),
             "angle": self.heading * self.params.turn_step,
-            "x": self.px + half,
-            "y": self.py + half,
+            "x": self.cx.copy(),
+            "y": self.cy.copy(),
             "checkpoints": self.checkpoints.copy(),
             "next_checkpoint": self.next_checkpoint.copy(),
             "laps": self.laps.copy(),

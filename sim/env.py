@@ -168,9 +168,7 @@ class RaceEnv:
         self.next_checkpoint = 0
         self.checkpoints = 0
         self.laps = 0
-        self.crashed = self.is_crashed()
-        self.car.alive = not self.crashed
-        self.read_radars()
+        self.sense(self.car.center)
         self.trail = [self.car.center]
         if self.render_mode == "human":
             self.render()
@@ -187,14 +185,13 @@ class RaceEnv:
         apply_action(car, act, self.params)
         move(car, self.kinematics.dirs[car.angle // self.params.turn_step], *self._size)
         self.steps += 1
-        self.crashed = self.is_crashed()
-        car.alive = not self.crashed
-        self.read_radars()
         after = car.center
+        self.sense(after)
         self.trail.append(after)
-        gained_cp, gained_lap = (0, 0) if self.crashed else self._progress(before, after)
-        reward = float(self.reward_fn(gained_cp, gained_lap, self.crashed, car.distance))
-        terminated = self.crashed
+        crashed = not car.alive
+        gained_cp, gained_lap = (0, 0) if crashed else self._progress(before, after)
+        reward = float(self.reward_fn(gained_cp, gained_lap, crashed, car.distance))
+        terminated = crashed
         truncated = (not terminated) and self.steps >= self.max_steps
         if self.render_mode == "human":
             self.render()
@@ -223,14 +220,23 @@ class RaceEnv:
             self._renderer = None
 
     # -- the mechanics -----------------------------------------------------------------------
-    def is_crashed(self) -> bool:
+    @property
+    def crashed(self) -> bool:
+        return not self.car.alive
+
+    def sense(self, center: tuple[float, float]) -> None:
+        """After a move: the crash test and the radars, both read at the car's centre."""
+        self.car.alive = not self.is_crashed(center)
+        self.read_radars(center)
+
+    def is_crashed(self, center: tuple[float, float] | None = None) -> bool:
         """A crash: any corner of the car on a wall pixel or off the map (``sim.footprint``)."""
-        cx, cy = self.car.center
+        cx, cy = center or self.car.center
         k = self.car.angle // self.params.turn_step
         return bool(self.crash_table[k, math.floor(cy), math.floor(cx)])
 
-    def read_radars(self) -> None:
-        cx, cy = self.car.center
+    def read_radars(self, center: tuple[float, float] | None = None) -> None:
+        cx, cy = center or self.car.center
         dirs = self.kinematics.radar_dirs[self.car.angle // self.params.turn_step]
         self.car.radar = self.radar.read_all(cx, cy, dirs)
 

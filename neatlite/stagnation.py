@@ -45,9 +45,8 @@ def update_stagnation(
         if previous_best is None or s.fitness > previous_best:
             s.last_improved = generation
     ranked = sorted(species.items(), key=lambda item: (item[1].fitness, -item[0]))
+    # the species_elitism best; an empty slice when species_elitism is 0
     protected = {sid for sid, _ in ranked[len(ranked) - section.species_elitism :]}
-    if section.species_elitism == 0:
-        protected = set()
     return [
         (sid, s, sid not in protected and generation - s.last_improved >= section.max_stagnation)
         for sid, s in ranked

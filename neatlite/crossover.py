@@ -18,18 +18,6 @@ from neatlite.graphs import creates_cycle
 DISABLE_PROBABILITY = 0.75
 
 
-def _inherit(
-    gene: ConnectionGene, other: ConnectionGene | None, r_pick: float, r_disable: float,
-    disable_probability: float,
-) -> ConnectionGene:  # fmt: skip
-    """One connection gene of the child from a gene of the fitter parent and its match."""
-    source = gene if other is None or r_pick < 0.5 else other
-    child = source.copy()
-    disabled_somewhere = not gene.enabled or (other is not None and not other.enabled)
-    child.enabled = not (disabled_somewhere and r_disable < disable_probability)
-    return child
-
-
 def crossover(
     parent1: Genome,
     parent2: Genome,
@@ -67,7 +55,7 @@ def crossover(
     i = 0
     for gene in parent1.connections.values():
         other = other_by_innovation.get(gene.innovation)
-        # inlined _inherit (this loop runs for every gene of every child)
+        # a matching gene from a random parent; disabled in either parent: 75 % stays disabled
         source = gene if other is None or draws[i] < 0.5 else other
         enabled = gene.enabled and (other is None or other.enabled)
         if not enabled:
@@ -97,5 +85,8 @@ def _add_second_parent_genes(
             continue
         if feed_forward and creates_cycle(child.connections, gene.key):
             continue
-        r = float(rng.random())
-        child.connections[gene.key] = _inherit(gene, None, 0.0, r, disable_probability)
+        r = float(rng.random())  # drawn for every gene, enabled or not
+        enabled = gene.enabled or r >= disable_probability
+        child.connections[gene.key] = ConnectionGene(
+            gene.key, gene.weight, enabled, gene.innovation
+        )

@@ -14,6 +14,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
+from qlearn import History  # noqa: E402
 from study.runs import write_atomic  # noqa: E402
 
 
@@ -92,13 +93,9 @@ def draw_network(config, genome, path: Path) -> Path:
 
 
 def q_training_figure(returns: list[float], path: Path, window: int = 100, title="") -> Path:
-    """Average reward per ``window`` training episodes (the study's Q-learning training plot)."""
-    n = len(returns)
-    xs, ys = [], []
-    for start in range(0, n, window):
-        chunk = returns[start : start + window]
-        xs.append(start + len(chunk))
-        ys.append(sum(chunk) / len(chunk))
+    """Average reward per ``window`` training episodes (the study's Q-learning training plot),
+    from ``qlearn.History.window_means``."""
+    xs, ys = History(returns=list(returns)).window_means(window)
     fig, ax = plt.subplots(figsize=(6, 3.6))
     ax.plot(xs, ys, marker="." if len(xs) < 50 else None)
     ax.set(xlabel="episode", ylabel=f"mean reward per {window} episodes", title=title)

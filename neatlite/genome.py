@@ -272,10 +272,18 @@ def _check_nodes(genome: Genome, gc: GenomeSection) -> None:
             raise GenomeError(f"genome {gid}: node {k} >= num_outputs must be hidden")
         if k < 0:
             raise GenomeError(f"genome {gid}: node {k} has an input key but a gene")
-        if not (math.isfinite(node.bias) and math.isfinite(node.response)):
-            raise GenomeError(f"genome {gid}: node {k} has a non-finite bias or response")
-        if node.activation not in ACTIVATIONS or node.aggregation not in AGGREGATIONS:
-            raise GenomeError(f"genome {gid}: node {k} has an unknown function name")
+        for name, value in (("bias", node.bias), ("response", node.response)):
+            if not math.isfinite(value):
+                raise GenomeError(f"genome {gid}: node {k} has a non-finite {name} ({value})")
+        for kind, name, known in (
+            ("activation", node.activation, ACTIVATIONS),
+            ("aggregation", node.aggregation, AGGREGATIONS),
+        ):
+            if name not in known:
+                raise GenomeError(
+                    f"genome {gid}: node {k} has an unknown function name: {kind} {name!r} "
+                    f"(known: {', '.join(sorted(known))})"
+                )
 
 
 def _check_connections(genome: Genome, gc: GenomeSection) -> None:
@@ -294,4 +302,6 @@ def _check_connections(genome: Genome, gc: GenomeSection) -> None:
             )
         seen_innovations[conn.innovation] = pair
         if not math.isfinite(conn.weight):
-            raise GenomeError(f"genome {gid}: connection {pair} has a non-finite weight")
+            raise GenomeError(
+                f"genome {gid}: connection {pair} has a non-finite weight ({conn.weight})"
+            )

@@ -97,8 +97,13 @@ class ProgressReporter(BaseReporter):
         )
 
 
+def checkpoints(out: Path) -> list[Path]:
+    """The ``checkpoint-<g>`` files in ``out``, oldest generation first."""
+    return sorted(out.glob("checkpoint-*"), key=lambda p: int(p.name.rsplit("-", 1)[1]))
+
+
 def latest_checkpoint(out: Path) -> Path | None:
-    found = sorted(out.glob("checkpoint-*"), key=lambda p: int(p.name.rsplit("-", 1)[1]))
+    found = checkpoints(out)
     return found[-1] if found else None
 
 
@@ -111,8 +116,7 @@ class PruningCheckpointer(Checkpointer):
 
     def end_generation(self, config, population, species_set) -> None:
         super().end_generation(config, population, species_set)
-        files = sorted(self.out.glob("checkpoint-*"), key=lambda p: int(p.name.rsplit("-", 1)[1]))
-        for old in files[: -self.keep]:
+        for old in checkpoints(self.out)[: -self.keep]:
             old.unlink(missing_ok=True)
 
 

@@ -409,11 +409,10 @@ class Config:
             out.write(f"[{name}]\n")
             for f in dataclasses.fields(section):
                 value = getattr(section, f.name)
-                if f.name in _EXTENSIONS and value == f.default:
+                # extensions at their defaults stay out (neat-python rejects some of them);
+                # an unset seed (the only None left once they are out) has no INI spelling
+                if value is None or (f.name in _EXTENSIONS and value == f.default):
                     continue
-                if value is None:
-                    if f.name in _EXTENSIONS or f.name == "seed":
-                        continue
                 out.write(f"{f.name:<36} = {_format_value(value)}\n")
             out.write("\n")
         return out.getvalue()

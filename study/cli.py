@@ -157,13 +157,12 @@ def cmd_qlearn(args) -> int:
 
 def cmd_neat(args) -> int:
     from neatlite.config import Config
-    from study.neat_driver import FITNESS_FUNCTIONS
+    from study.neat_driver import fitness_function
     from study.neat_run import NEAT_GENERATIONS, preset_config_path, run_neat
 
     args = apply_resume(args)
     track = sim.load_track(args.map)
-    if args.fitness not in FITNESS_FUNCTIONS:
-        raise ValueError(f"unknown fitness {args.fitness!r}; known: {', '.join(FITNESS_FUNCTIONS)}")
+    fitness_function(args.fitness)  # before the run folder exists: a typo leaves nothing behind
     resumed_config = args.resume is not None and (args.resume / "config.ini").is_file()
     if resumed_config:
         config = Config.from_file(args.resume / "config.ini")

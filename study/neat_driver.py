@@ -50,6 +50,17 @@ FITNESS_FUNCTIONS: dict[str, Callable[[np.ndarray, np.ndarray], np.ndarray]] = {
 }
 
 
+def fitness_function(name: str) -> Callable[[np.ndarray, np.ndarray], np.ndarray]:
+    """The per-step fitness increment called ``name`` in ``FITNESS_FUNCTIONS``.
+
+    Raises:
+        ValueError: ``name`` is not a known fitness (the message lists the known ones).
+    """
+    if name not in FITNESS_FUNCTIONS:
+        raise ValueError(f"unknown fitness {name!r}; known: {', '.join(FITNESS_FUNCTIONS)}")
+    return FITNESS_FUNCTIONS[name]
+
+
 @dataclass
 class GenerationDrive:
     """What one generation's drive measured."""
@@ -79,10 +90,7 @@ class NeatDriver:
     _envs: dict[int, BatchRace] = field(default_factory=dict, repr=False)
 
     def __post_init__(self) -> None:
-        if self.fitness not in FITNESS_FUNCTIONS:
-            raise ValueError(
-                f"unknown fitness {self.fitness!r}; known: {', '.join(FITNESS_FUNCTIONS)}"
-            )
+        fitness_function(self.fitness)
 
     def env(self, n_cars: int) -> BatchRace:
         if n_cars not in self._envs:
@@ -97,7 +105,7 @@ class NeatDriver:
 
     def drive(self, genomes, config) -> tuple[np.ndarray, GenerationDrive]:
         """Drive one car per genome until all crash or time runs out."""
-        increment = FITNESS_FUNCTIONS[self.fitness]
+        increment = fitness_function(self.fitness)
         networks = BatchNetwork.create(genomes, config)
         env = self.env(len(genomes))
         obs, _ = env.reset()

@@ -47,12 +47,12 @@ def adjusted_fitness(species: list[Species]) -> list[float]:
 
     Implements: Stanley & Miikkulainen (2002), sec. 3.3, eq. 2 (explicit fitness sharing).
     """
-    fitnesses = [f for s in species for f in s.get_fitnesses()]
+    per_species = [s.get_fitnesses() for s in species]
+    fitnesses = [f for values in per_species for f in values]
     low = min(fitnesses)
     spread = max(1.0, max(fitnesses) - low)
     result = []
-    for s in species:
-        values = s.get_fitnesses()
+    for s, values in zip(species, per_species, strict=True):
         s.adjusted_fitness = (math.fsum(values) / len(values) - low) / spread
         result.append(s.adjusted_fitness)
     return result

@@ -39,9 +39,7 @@ def neat_agent(genome, config, path: Path = Path("<memory>")) -> Agent:
 
 
 def q_agent(learner, cfg, path: Path = Path("<memory>")) -> Agent:
-    from study.q_run import fast_state_of
-
-    state_of = fast_state_of(cfg)
+    state_of = cfg.discretizer()
     return Agent("qlearn", path, lambda obs: learner.greedy(state_of(obs)))
 
 

@@ -65,13 +65,6 @@ def _trained_episodes(out: Path) -> int:
     return QLearner.load(saved).episodes_trained if saved.is_file() else 0
 
 
-def fast_state_of(cfg: QConfig):
-    """Radar readings -> bucket tuple: the config's ``qlearn.Discretizer`` (11 buckets of 20 px
-    over [0, 220] for the study), which is plain Python per call and so cheap enough to run on
-    every one of millions of steps."""
-    return cfg.discretizer()
-
-
 class TrainingLog:
     """Callback for ``qlearn.train``: progress lines, periodic saves, budget and first lap."""
 
@@ -142,7 +135,7 @@ def run_qlearning(
     repeat one drive 100 times.
     """
     env = RaceEnv(track, max_steps=cfg.max_steps)
-    state_of = fast_state_of(cfg)
+    state_of = cfg.discretizer()  # 11 buckets of 20 px over [0, 220] for the study
     saved = out / "qtable.npz"
     previous: list[dict] = []
     if resume and saved.is_file():

@@ -75,18 +75,19 @@ def species_set_from_dict(data: dict, config: Config, population: dict[int, Geno
 
 
 def population_to_dict(population: Population) -> dict:
-    """The complete run state of ``population`` as plain, JSON-ready data."""
-    best = population.best_genome
+    """The complete run state of ``population`` (its ``state()``) as plain, JSON-ready data."""
+    state = population.state()
+    best = state.best_genome
     return {
         "format": CHECKPOINT_FORMAT,
         "version": CHECKPOINT_VERSION,
         "config": population.config.to_ini(),
-        "generation": population.generation,
-        "next_genome_key": population.reproduction.next_genome_key,
-        "rng_state": population.rng.bit_generator.state,
-        "tracker": population.innovation_tracker.to_dict(),
-        "population": [g.to_dict() for g in population.population.values()],
-        "species_set": species_set_to_dict(population.species),
+        "generation": state.generation,
+        "next_genome_key": state.next_genome_key,
+        "rng_state": state.rng_state,
+        "tracker": state.tracker.to_dict(),
+        "population": [g.to_dict() for g in state.population.values()],
+        "species_set": species_set_to_dict(state.species_set),
         "best_genome": None if best is None else best.to_dict(),
     }
 

@@ -16,6 +16,7 @@ Implements: the study, Q-Learning (Table I, eq. (1), the training and inference 
 from __future__ import annotations
 
 import time
+from collections import deque
 from pathlib import Path
 from typing import Any
 
@@ -75,7 +76,7 @@ class TrainingLog:
         self.progress = Progress(total, "qlearn", every=max(1, total // 20)) if show else None
         self.env_steps = 0
         self.started = time.perf_counter()
-        self.window: list[float] = []
+        self.window: deque[float] = deque(maxlen=100)  # the last 100 returns, for progress
         self.done = 0
         self.rows: list[dict[str, Any]] = []
         self.seconds_before = 0.0  # training time of the episodes run before a resume
@@ -86,9 +87,9 @@ class TrainingLog:
         self.rows.append(row)
         self.env_steps += record.length
         self.done += 1
-        self.window = (self.window + [record.total_reward])[-100:]
-        mean = sum(self.window) / len(self.window)
         if self.progress is not None:
+            self.window.append(record.total_reward)
+            mean = sum(self.window) / len(self.window)
             self.progress.update(self.done, f"mean reward(100) {mean:.1f} eps {record.epsilon:.4f}")
         if self.save_every and self.done % self.save_every == 0:
             agent.save(self.out / "qtable.npz")

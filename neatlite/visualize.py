@@ -16,8 +16,7 @@ atomically.
 
 from __future__ import annotations
 
-import os
-import tempfile
+import io
 from collections import defaultdict
 from pathlib import Path
 
@@ -25,6 +24,7 @@ import numpy as np
 from matplotlib.figure import Figure
 from matplotlib.patches import FancyArrowPatch
 
+from neatlite.config import atomic_write_bytes
 from neatlite.graphs import required_for_output
 
 POSITIVE, NEGATIVE = "#2a9d3f", "#d62828"
@@ -36,7 +36,7 @@ class PlotError(ValueError):
 
 
 def save_figure(fig: Figure, filename) -> Path:
-    """Write ``fig`` to ``filename`` atomically (a temporary file, then ``os.replace``).
+    """Write ``fig`` to ``filename`` atomically (through ``neatlite.config.atomic_write_bytes``).
 
     The format comes from the file's extension (png, svg, pdf, ...).
 
@@ -46,15 +46,10 @@ def save_figure(fig: Figure, filename) -> Path:
     fmt = path.suffix.lstrip(".").lower()
     if not fmt:
         raise PlotError(f"{path}: give the file an extension (.png, .svg, .pdf) for its format")
+    buffer = io.BytesIO()
+    fig.savefig(buffer, format=fmt, bbox_inches="tight")
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as handle:
-            fig.savefig(handle, format=fmt, bbox_inches="tight")
-        os.replace(tmp, path)
-    except BaseException:
-        os.unlink(tmp)
-        raise
+    atomic_write_bytes(str(path), buffer.getvalue())
     return path
 
 

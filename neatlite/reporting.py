@@ -14,6 +14,7 @@ study's figures.
 from __future__ import annotations
 
 import csv
+import io
 import json
 import math
 import os
@@ -255,8 +256,6 @@ class StatisticsReporter(BaseReporter):
 
 
 def _write_csv(path, header: list, rows: list) -> None:
-    import io
-
     buf = io.StringIO()
     writer = csv.writer(buf, lineterminator="\n")
     writer.writerow(header)

@@ -111,8 +111,11 @@ class Genome:
         """
         _check_nodes(self, gc)
         _check_connections(self, gc)
-        if gc.feed_forward and has_cycle(self.connections):
-            raise GenomeError(f"genome {self.key}: feed-forward genome has a cycle")
+        if gc.feed_forward and (cycle := find_cycle(self.connections)) is not None:
+            raise GenomeError(
+                f"genome {self.key}: feed-forward genome has a cycle through nodes {cycle} "
+                "(disabled connections count: re-enabling one must stay acyclic)"
+            )
 
     # files ---------------------------------------------------------------------------------
     def to_dict(self) -> dict:
@@ -236,6 +239,14 @@ def has_cycle(connections: dict[tuple[int, int], ConnectionGene]) -> bool:
 
     Implements: the feed-forward invariant (no recurrent loop), by depth-first search.
     """
+    return find_cycle(connections) is not None
+
+
+def find_cycle(connections: dict[tuple[int, int], ConnectionGene]) -> list[int] | None:
+    """The nodes of one cycle among all connection pairs, in path order, or ``None``.
+
+    Implements: the feed-forward invariant (no recurrent loop), by depth-first search.
+    """
     succ: dict[int, list[int]] = {}
     for a, b in connections:
         succ.setdefault(a, []).append(b)
@@ -252,11 +263,12 @@ def has_cycle(connections: dict[tuple[int, int], ConnectionGene]) -> bool:
                 state[node] = 2
                 stack.pop()
             elif state.get(nxt) == 1:
-                return True
+                path = [n for n, _ in stack]
+                return path[path.index(nxt) :]
             elif not state.get(nxt):
                 state[nxt] = 1
                 stack.append((nxt, iter(succ.get(nxt, ()))))
-    return False
+    return None
 
 
 def _check_nodes(genome: Genome, gc: GenomeSection) -> None:

@@ -95,7 +95,7 @@ def test_validate_rejects_a_cycle_and_dangling_connection():
     gc = small_config().genome
     g = make_genome(3, [(0, 0), (1, 0), (2, 0), (3, 0)],
                     [(2, 3, 1.0, True, 0), (3, 2, 1.0, False, 1)], num_outputs=2)  # fmt: skip
-    with pytest.raises(GenomeError, match="cycle"):
+    with pytest.raises(GenomeError, match=r"cycle through nodes \[2, 3\]"):  # disabled 3->2
         g.validate(gc)
     assert has_cycle(g.connections)
     h = make_genome(4, [(0, 0), (1, 0)], [(-1, 5, 1.0, True, 0)], num_outputs=2)

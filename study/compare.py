@@ -128,6 +128,11 @@ def _train_q(track, out: Path, preset: ComparePreset, seed: int):
     return summary, q_agent(QLearner.load(out / "qtable.npz"), cfg)
 
 
+def job_dir(out: Path, learner: str, map_name: str, seed: int) -> Path:
+    """The folder of one run of a comparison: ``<out>/runs/<learner>-<map>-s<seed>``."""
+    return out / "runs" / f"{learner}-{map_name}-s{seed}"
+
+
 def make_jobs(
     out: Path, maps: list[str], preset: ComparePreset, first_seed: int = 0
 ) -> list[dict[str, Any]]:
@@ -143,7 +148,7 @@ def make_jobs(
                         "seed": seed,
                         "all_maps": maps,
                         "preset": asdict(preset),
-                        "out": str(out / "runs" / f"{learner}-{name}-s{seed}"),
+                        "out": str(job_dir(out, learner, name, seed)),
                     }
                 )
     return jobs

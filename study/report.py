@@ -11,6 +11,7 @@ from typing import Any
 
 import numpy as np
 
+from study.compare import job_dir
 from study.figures import plt, save_figure
 from study.runs import write_atomic
 
@@ -105,7 +106,7 @@ def _learning_curves(out: Path, results, maps, path: Path) -> Path:
         for r in results:
             if r["map"] != m:
                 continue
-            xs, ys = _curve(out / "runs" / f"{r['learner']}-{m}-s{r['seed']}", r["learner"])
+            xs, ys = _curve(job_dir(out, r["learner"], m, r["seed"]), r["learner"])
             ax.plot(xs, ys, color=COLOR[r["learner"]], alpha=0.6, linewidth=1)
         ax.set(title=m, xlabel="environment steps", ylabel="laps (best car / episode)")
         ax.grid(alpha=0.3)

@@ -122,10 +122,11 @@ def apply_resume(args) -> argparse.Namespace:
 
 
 def _run_dir(args, command: str, label: str):
+    """The run folder: the resumed one (``apply_resume`` has checked it) or a new one."""
     from study.runs import default_run_dir, prepare_run_dir, write_run_info
 
     if args.resume is not None:
-        return prepare_run_dir(args.resume, resume=True, command=command)
+        return args.resume
     out = prepare_run_dir(args.out or default_run_dir(command, label, args.seed))
     write_run_info(out, command, vars(args))
     return out

@@ -185,7 +185,7 @@ def run_compare(args) -> int:
     preset = replace(preset, **{k: v for k, v in overrides.items() if v is not None})
     maps = resolve_maps(args.maps)
     if args.resume is not None:
-        out = prepare_run_dir(args.resume, resume=True)
+        out = args.resume  # apply_resume has checked that it holds a compare run
         saved = read_run_info(out).get("preset")
         if saved is not None and saved != asdict(preset):
             changed = sorted(k for k, v in asdict(preset).items() if saved.get(k) != v)

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import math
-
 from neatlite.config import Config, GenomeSection
 from neatlite.genes import HIDDEN, OUTPUT, ConnectionGene, NodeGene
 from neatlite.genome import Genome
@@ -30,21 +28,21 @@ def small_config(**genome) -> Config:
 XOR = [((0.0, 0.0), 0.0), ((0.0, 1.0), 1.0), ((1.0, 0.0), 1.0), ((1.0, 1.0), 0.0)]
 
 
-def xor_eval_genomes(genomes, config):
-    """4 - sum of squared errors, on neatlite's own FeedForwardNetwork."""
-    from neatlite.nn import FeedForwardNetwork
-
-    for _, genome in genomes:
-        net = FeedForwardNetwork.create(genome, config)
-        genome.fitness = 4.0 - sum((net.activate(x)[0] - y) ** 2 for x, y in XOR)
-
-
 def xor_eval_genome(genome, config) -> float:
-    """One genome's XOR fitness (top level, so a process pool can pickle it)."""
+    """One genome's XOR fitness, 4 - sum of squared errors, on neatlite's FeedForwardNetwork.
+
+    Top level, so a process pool can pickle it.
+    """
     from neatlite.nn import FeedForwardNetwork
 
     net = FeedForwardNetwork.create(genome, config)
-    return 4.0 - math.fsum((net.activate(x)[0] - y) ** 2 for x, y in XOR)
+    return 4.0 - sum((net.activate(x)[0] - y) ** 2 for x, y in XOR)
+
+
+def xor_eval_genomes(genomes, config):
+    """The serial ``eval_genomes`` of the same fitness (so parallel runs can equal it)."""
+    for _, genome in genomes:
+        genome.fitness = xor_eval_genome(genome, config)
 
 
 class FixedDraws:

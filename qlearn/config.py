@@ -73,12 +73,23 @@ class QConfig:
             raise QConfigError(
                 f'QConfig.decay must be "exponential" or "linear", not {self.decay!r}'
             )
-        if self.epsilon_end > self.epsilon_start or self.alpha_end > self.alpha_start:
-            raise QConfigError("QConfig: epsilon_end and alpha_end must not exceed their starts")
-        if self.decay == "exponential" and min(self.epsilon_end, self.alpha_end) <= 0.0:
-            raise QConfigError("QConfig: exponential decay needs epsilon_end and alpha_end > 0")
+        for name in ("epsilon", "alpha"):
+            start, end = getattr(self, f"{name}_start"), getattr(self, f"{name}_end")
+            if end > start:
+                raise QConfigError(
+                    f"QConfig.{name}_end must not exceed {name}_start, got {end} > {start}"
+                )
+        for name in ("epsilon_end", "alpha_end"):
+            if self.decay == "exponential" and getattr(self, name) <= 0.0:
+                raise QConfigError(
+                    f"QConfig.{name}: exponential decay needs {name} > 0, got "
+                    f'{getattr(self, name)} (or use decay="linear")'
+                )
         if self.radar_high <= self.radar_low:
-            raise QConfigError("QConfig.radar_high must be greater than radar_low")
+            raise QConfigError(
+                f"QConfig.radar_high must be greater than radar_low, got radar_high = "
+                f"{self.radar_high}, radar_low = {self.radar_low}"
+            )
 
     @classmethod
     def paper(cls) -> QConfig:

@@ -49,9 +49,16 @@ class TabularMDP:
         if n_next != n_states or self.R.shape != self.P.shape:
             raise QLearnError(f"P {self.P.shape} and R {self.R.shape} must both be (S, A, S)")
         if not np.allclose(self.P.sum(axis=2), 1.0) or (self.P < 0).any():
-            raise QLearnError("each P[s, a] must be a probability distribution over s'")
+            bad = np.argwhere(~np.isclose(self.P.sum(axis=2), 1.0) | (self.P < 0).any(axis=2))
+            s, a = bad[0].tolist()
+            raise QLearnError(
+                f"each P[s, a] must be a probability distribution over s'; P[{s}, {a}] is not"
+            )
         if self.terminal.shape != (n_states,) or self.start.shape != (n_states,):
-            raise QLearnError("terminal and start must have shape (S,)")
+            raise QLearnError(
+                f"terminal {self.terminal.shape} and start {self.start.shape} must both have "
+                f"shape (S,) = ({n_states},)"
+            )
         if not np.isclose(self.start.sum(), 1.0) or self.start[self.terminal].any():
             raise QLearnError("start must be a distribution over non-terminal states")
         if len(self.action_names) != n_actions:

@@ -33,12 +33,11 @@ def jittered_poses(env: RaceEnv, episodes: int, jitter: float, seed: int) -> lis
         return []
     s = env.track.start
     poses = [(s.x, s.y, s.angle)]
+    if jitter <= 0:
+        return poses * episodes
     rng = np.random.default_rng(seed)
     step = env.params.turn_step
     while len(poses) < episodes:
-        if jitter <= 0:
-            poses.append(poses[0])
-            continue
         x = s.x + rng.uniform(-jitter, jitter)
         y = s.y + rng.uniform(-jitter, jitter)
         angle = (s.angle + step * int(rng.integers(-1, 2))) % 360

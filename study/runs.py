@@ -39,9 +39,7 @@ def write_csv(path: str | Path, rows: Iterable[Mapping[str, Any]]) -> Path:
     rows = list(rows)
     buf = io.StringIO()
     if rows:
-        fields = list(rows[0])
-        for row in rows[1:]:
-            fields += [k for k in row if k not in fields]
+        fields = list(dict.fromkeys(k for row in rows for k in row))  # first-seen order
         writer = csv.DictWriter(buf, fieldnames=fields)
         writer.writeheader()
         writer.writerows(rows)

@@ -7,8 +7,11 @@ above the last inner edge (including ``high_j`` and beyond, and +inf) go to buck
 
 The study's state is 11 levels for each of 5 radars. The pygame Q-learning copies the study
 descends from compute ``min(int(d / 20), 10)`` for a radar distance ``d`` in pixels; that is
-exactly ``Discretizer(low=0, high=220, buckets=11)`` (width 20, everything from 200 px on in
-the last bucket).
+``Discretizer(low=0, high=220, buckets=11)`` (width 20, everything from 200 px on in the last
+bucket), exactly for the whole-pixel readings the simulator gives. The Discretizer multiplies
+by ``buckets / (high - low)`` rather than dividing by the width, so a fractional reading one
+rounding step below a multiple of 20 (e.g. 59.99999999999999) can land one bucket higher than
+``int(d / 20)`` puts it.
 """
 
 from __future__ import annotations

@@ -2,7 +2,8 @@
 
 NEAT: best fitness, best and mean fitness, mean fitness, species fitness, and species diversity
 (a stackplot of species sizes) over generations, plus a drawing of the best network.
-Q-learning: average reward per 100 training episodes, and reward per inference episode.
+The Q-learning figures are drawn by ``qlearn.plots`` (``History.plot_training`` and
+``History.plot_inference``).
 """
 
 from __future__ import annotations
@@ -14,7 +15,6 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-from qlearn import History  # noqa: E402
 from study.runs import write_atomic  # noqa: E402
 
 
@@ -90,23 +90,3 @@ def draw_network(config, genome, path: Path) -> Path:
     names.update({i: n for i, n in enumerate(["up", "left", "right", "down", "L+up", "R+up"])})
     visualize.draw_net(config, genome, str(path), node_names=names)
     return path
-
-
-def q_training_figure(returns: list[float], path: Path, window: int = 100, title="") -> Path:
-    """Average reward per ``window`` training episodes (the study's Q-learning training plot),
-    from ``qlearn.History.window_means``."""
-    xs, ys = History(returns=list(returns)).window_means(window)
-    fig, ax = plt.subplots(figsize=(6, 3.6))
-    ax.plot(xs, ys, marker="." if len(xs) < 50 else None)
-    ax.set(xlabel="episode", ylabel=f"mean reward per {window} episodes", title=title)
-    ax.grid(alpha=0.3)
-    return save_figure(fig, path)
-
-
-def q_inference_figure(returns: list[float], path: Path, title="") -> Path:
-    """Reward per inference episode (the study's Q-learning test plot)."""
-    fig, ax = plt.subplots(figsize=(6, 3.6))
-    ax.plot(range(1, len(returns) + 1), returns, marker=".")
-    ax.set(xlabel="test episode", ylabel="reward", title=title)
-    ax.grid(alpha=0.3)
-    return save_figure(fig, path)

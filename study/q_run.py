@@ -20,10 +20,9 @@ from collections import deque
 from pathlib import Path
 from typing import Any
 
-from qlearn import QConfig, QLearner, train
+from qlearn import History, QConfig, QLearner, train
 from sim import RaceEnv, Track
 from sim.actions import STUDY_ACTIONS
-from study import figures
 from study.runs import Progress, RunFolderError, write_csv, write_json
 
 Q_PRESETS = {"paper": QConfig.paper, "quick": QConfig.quick}
@@ -163,14 +162,12 @@ def run_qlearning(
     train_seconds = rows[-1].get("seconds", 0.0) if rows else 0.0
     test_rows = test_episodes(agent, cfg, track, jitter=test_jitter)
     write_csv(out / "test.csv", test_rows)
-    returns = [r["return"] for r in rows]
-    figures.q_training_figure(
-        returns, out / "train_reward.png", title=f"Q-learning on {track.name}"
+    # the study's two figures, drawn by qlearn.plots
+    History(returns=[r["return"] for r in rows]).plot_training(
+        out / "train_reward.png", title=f"Q-learning on {track.name}"
     )
-    figures.q_inference_figure(
-        [r["return"] for r in test_rows],
-        out / "test_reward.png",
-        title=f"Inference on {track.name}",
+    History(returns=[r["return"] for r in test_rows]).plot_inference(
+        out / "test_reward.png", title=f"Inference on {track.name}"
     )
     summary = {
         "episodes": len(rows),

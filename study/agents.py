@@ -68,13 +68,12 @@ def load_agent(path: str | Path) -> Agent:
 
 def _load_q(path: Path) -> Agent:
     from qlearn import QConfig, QLearner
-    from qlearn.errors import QLearnError
 
     try:
         learner = QLearner.load(path)
-    except (QLearnError, ValueError, OSError) as exc:
+    except (ValueError, OSError) as exc:  # every qlearn error is a ValueError
         raise AgentFileError(f"{path}: not a readable Q-table: {exc}") from exc
-    meta = getattr(learner, "metadata", {}) or {}
+    meta = learner.metadata
     cfg = QConfig.from_dict(meta["qconfig"]) if "qconfig" in meta else QConfig()
     if tuple(learner.state_shape) != cfg.state_shape or learner.n_actions != len(STUDY_ACTIONS):
         raise AgentFileError(

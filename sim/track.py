@@ -32,7 +32,7 @@ ASPECT_KEYS = (
     "track_width",
 )
 REQUIRED_KEYS = ("name", "image", "start", "checkpoints", "finish_line", "wall_color", "aspects")
-OPTIONAL_KEYS = ("description", "generator")
+OPTIONAL_KEYS = ("description", "generator", "centre_line")
 
 
 @dataclass(frozen=True)
@@ -69,6 +69,9 @@ class Track:
         wall_color: RGB of wall pixels.
         aspects: the study's five map aspects (see ``ASPECT_KEYS``).
         description: free text.
+        centre_line: the road's centre line as ``(x, y)`` points in driving order, starting at
+            the finish line (a closed loop: the last point joins the first); None when the
+            sidecar has none, and ``sim.centreline`` then derives one from the checkpoints.
     """
 
     name: str
@@ -81,6 +84,7 @@ class Track:
     wall_color: tuple[int, int, int]
     aspects: dict[str, Any]
     description: str = ""
+    centre_line: tuple[tuple[float, float], ...] | None = field(default=None, repr=False)
 
     @property
     def width(self) -> int:
@@ -160,6 +164,7 @@ def load_track(name_or_path: str | Path) -> Track:
         wall_color=spec["wall_color"],
         aspects=spec["aspects"],
         description=spec["description"],
+        centre_line=spec["centre_line"],
     )
     check_track_geometry(track)
     return track
@@ -243,6 +248,14 @@ def _parse_aspects(value: Any, path: Path) -> dict[str, Any]:
     return dict(value)
 
 
+def _parse_centre_line(value: Any, path: Path) -> tuple[tuple[float, float], ...] | None:
+    if value is None:
+        return None
+    if not isinstance(value, list) or len(value) < 3:
+        raise _field_error(path, "centre_line", "must be a list of at least 3 points [x, y]")
+    return tuple(_point(p, path, f"centre_line[{i}]") for i, p in enumerate(value))
+
+
 def parse_track_spec(data: Any, path: Path) -> dict[str, Any]:
     """Validate a track JSON document and convert it to typed values."""
     if not isinstance(data, dict):
@@ -265,6 +278,7 @@ def parse_track_spec(data: Any, path: Path) -> dict[str, Any]:
     if not isinstance(description, str):
         raise _field_error(path, "description", "must be a string")
     return {
+        "centre_line": _parse_centre_line(data.get("centre_line"), path),
         "name": data["name"],
         "image": data["image"],
         "start": _parse_start(data["start"], path),

@@ -20,6 +20,9 @@ from sim.actions import Action
 RADAR_ANGLES = (-90, -45, 0, 45, 90)
 """Radar directions relative to the heading; -90 is the car's right, +90 its left."""
 
+CRASH_TESTS = ("swept", "corners")
+"""The crash rules ``CarParams.crash_test`` names (see ``sim.footprint``)."""
+
 CORNER_ANGLES = (30, 150, 210, 330)
 """The four corner points of the car's footprint, relative to its heading (tutorial)."""
 
@@ -37,6 +40,10 @@ class CarParams:
         turn_step: change of heading per turn in degrees (the study: 15).
         radar_range: radar cap in px (300 in the tutorial simulators).
         radar_angles: radar directions relative to the heading, degrees.
+        crash_test: ``"corners"``, the study's rule (a crash when one of the four footprint
+            corners ends a step on a wall pixel), or ``"swept"`` (a crash when the car's body
+            passes over any wall pixel during the step: no tunnelling through thin walls or
+            past pointed tips).
     """
 
     size: int = 40
@@ -47,8 +54,13 @@ class CarParams:
     turn_step: int = 15
     radar_range: int = 300
     radar_angles: tuple[int, ...] = RADAR_ANGLES
+    crash_test: str = "corners"
 
     def __post_init__(self) -> None:
+        if self.crash_test not in CRASH_TESTS:
+            raise ValueError(
+                f"CarParams.crash_test must be one of {CRASH_TESTS}, got {self.crash_test!r}"
+            )
         if not 0 < self.min_speed <= self.start_speed <= self.max_speed:
             raise ValueError(
                 "CarParams: need 0 < min_speed <= start_speed <= max_speed, got "

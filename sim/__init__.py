@@ -18,7 +18,12 @@ from sim.env import RaceEnv
 from sim.errors import ActionError, TrackError
 from sim.gym_adapter import make_gym_env, register_gym_env
 from sim.radar import RadarTable
-from sim.rewards import study_reward, tutorial_copy_reward
+from sim.rewards import (
+    flat_crash_reward,
+    progress_reward,
+    study_reward,
+    tutorial_copy_reward,
+)
 from sim.track import Checkpoint, Pose, Track, list_tracks, load_track
 
 __all__ = [
@@ -42,6 +47,8 @@ __all__ = [
     "load_track",
     "make_gym_env",
     "register_gym_env",
+    "flat_crash_reward",
+    "progress_reward",
     "study_reward",
     "tutorial_copy_reward",
 ]

@@ -8,8 +8,9 @@ operation for operation, so each car follows exactly the trajectory it would fol
 
 The API follows Gymnasium's vector environments (arrays of shape ``(n_cars,)`` for reward,
 terminated and truncated; ``num_envs``, ``single_observation_space``, ``single_action_space``),
-except that there is no autoreset: a crashed car stays crashed, frozen where it hit the wall,
-until ``reset``. ``metadata["autoreset_mode"]`` says so.
+except that there is no autoreset: a crashed (or, with ``max_laps``, finished) car stays
+where it stopped until ``reset``. ``metadata["autoreset_mode"]`` says so. ``running`` is the
+mask of cars still driving.
 
 Implements: the study, "Simulator" and "Car Configuration", for a population at once.
 """
@@ -23,10 +24,11 @@ import numpy as np
 
 from sim.actions import STUDY_ACTIONS, Action
 from sim.car import CarParams
+from sim.centreline import wrapped_delta
 from sim.course import Course
-from sim.env import as_track, check_seed, check_start_pose, resolve_reward
+from sim.env import as_track, check_max_laps, check_seed, check_start_pose, resolve_reward
 from sim.errors import ActionError
-from sim.progress import crosses_segment_batch
+from sim.laps import crosses_forwards_batch
 from sim.radar import RadarTable
 from sim.spaces import Discrete
 from sim.track import Track
@@ -38,16 +40,16 @@ class BatchRace:
     Args:
         track: a Track or a bundled map's name.
         n_cars: number of cars.
-        actions, params, max_steps, reward, radar_table: as for ``RaceEnv``.
+        actions, params, max_steps, max_laps, reward, radar_table: as for ``RaceEnv``.
 
     ``step(actions)`` takes an integer array of shape ``(n_cars,)`` and returns
     ``(obs (n_cars, 5) float32, reward (n_cars,), terminated (n_cars,), truncated (n_cars,),
-    info)`` where ``info`` is a dict of arrays: distance, speed, angle, x, y, checkpoints,
-    next_checkpoint, laps, steps, crashed. A car that crashed earlier gets reward 0 and stays
-    terminated; its action is ignored.
+    info)`` where ``info`` is a dict of arrays with ``RaceEnv``'s keys (lap_time is -1 before a
+    car's first lap; there is no lap_times list). A car that stopped earlier (crashed or
+    finished) gets reward 0 and stays terminated; its action is ignored.
     """
 
-    metadata = {"render_modes": [], "autoreset_mode": "none (crashed cars stay crashed)"}
+    metadata = {"render_modes": [], "autoreset_mode": "none (stopped cars stay stopped)"}
 
     def __init__(
         self,
@@ -57,6 +59,7 @@ class BatchRace:
         actions: Sequence[Action] = STUDY_ACTIONS,
         params: CarParams | None = None,
         max_steps: int = 2000,
+        max_laps: int | None = None,
         reward: str | Callable = "study",
         radar_table: RadarTable | None = None,
     ):
@@ -67,16 +70,22 @@ class BatchRace:
         self.track = as_track(track)
         self.n_cars = self.num_envs = n_cars
         self.actions = tuple(actions)
-        course = Course.build(self.track, params, radar_table)
-        self.params, self.crash_table, self.radar = course.params, course.crash_table, course.radar
+        self.course = course = Course.build(self.track, params, radar_table)
+        self.params, self.radar = course.params, course.radar
         self.kinematics = course.kinematics
-        check_start_pose(self.track, self.params, self.crash_table)
+        check_start_pose(course)
         self.max_steps = max_steps
+        self.max_laps = check_max_laps(max_laps)
         self.reward_fn = resolve_reward(reward)
         self.single_action_space = Discrete(len(self.actions))
         self.single_observation_space = course.observation_space()
         self.np_random = np.random.default_rng()
         self._build_tables()
+
+    @property
+    def crash_table(self) -> np.ndarray:
+        """The course's ``crash_table[k, y, x]`` (see ``Course.crash_table``)."""
+        return self.course.crash_table
 
     def _build_tables(self) -> None:
         kin = self.kinematics
@@ -89,7 +98,10 @@ class BatchRace:
         self._cp_x = np.array([c.x for c in cps])
         self._cp_y = np.array([c.y for c in cps])
         self._cp_r2 = np.array([c.radius * c.radius for c in cps])
-        self._crash_flat = self.crash_table.reshape(-1)
+        self._cp_arc = np.array(self.course.checkpoint_arc)
+        self._clear_flat = self.course.clearance.reshape(-1)
+        self._arc_flat = self.course.arc.reshape(-1)
+        self._swept = self.params.crash_test == "swept"
         self._w, self._h = self.track.width, self.track.height
         self._plane = self._w * self._h
 
@@ -123,42 +135,63 @@ class BatchRace:
         self.checkpoints = np.zeros(n, dtype=np.int64)
         self.laps = np.zeros(n, dtype=np.int64)
         self.steps = np.zeros(n, dtype=np.int64)
+        self.finished = np.zeros(n, dtype=bool)
+        self.progress = np.zeros(n)
+        self.step_progress = np.zeros(n)
+        self.lap_start = np.zeros(n, dtype=np.int64)
+        self.lap_time = np.full(n, -1, dtype=np.int64)
         self.cx, self.cy = self.px + half, self.py + half
         pixel = self._pixel(self.cx, self.cy)
-        self.alive = ~self._crash_flat[self.heading * self._plane + pixel]
+        self.arc = np.nan_to_num(self._arc_flat[pixel].astype(float), nan=0.0)
+        self.lap_progress = wrapped_delta(0.0, self.arc, self.course.lap_length)
+        self.alive = self._clear_flat[self.heading * self._plane + pixel] > 0
         self.radars = self._read_radars(pixel)
         return self.radars.copy(), self._info()
 
+    @property
+    def running(self) -> np.ndarray:
+        """Cars still driving: neither crashed nor finished."""
+        return self.alive & ~self.finished
+
     def step(self, actions):
         a = self._check_actions(actions)
-        alive = self.alive
+        running = self.running
         half = 0.5 * self.params.size
         before_x, before_y = self.cx, self.cy
         p = self.params
-        self.heading = np.where(alive, (self.heading + self._turn[a]) % p.n_headings, self.heading)
+        turned = (self.heading + self._turn[a]) % p.n_headings
+        self.heading = np.where(running, turned, self.heading)
         speed = np.minimum(np.maximum(self.speed + self._accel[a], p.min_speed), p.max_speed)
-        self.speed = np.where(alive, speed, self.speed)
+        self.speed = np.where(running, speed, self.speed)
+        start = self._clear_flat[self.heading * self._plane + self._pixel(before_x, before_y)]
         px = np.minimum(
             np.maximum(self.px + self._dx[self.heading] * self.speed, 0.0), self._w - p.size
         )
         py = np.minimum(
             np.maximum(self.py + self._dy[self.heading] * self.speed, 0.0), self._h - p.size
         )
-        self.px = np.where(alive, px, self.px)
-        self.py = np.where(alive, py, self.py)
-        self.distance = np.where(alive, self.distance + self.speed, self.distance)
-        self.steps += alive
+        self.px = np.where(running, px, self.px)
+        self.py = np.where(running, py, self.py)
+        self.distance = np.where(running, self.distance + self.speed, self.distance)
+        self.steps += running
         self.cx, self.cy = cx, cy = self.px + half, self.py + half
         pixel = self._pixel(cx, cy)
-        crashed = alive & self._crash_flat[self.heading * self._plane + pixel]
+        hit = self._clear_flat[self.heading * self._plane + pixel] == 0
+        if self._swept:
+            hit |= start <= self.speed
+        crashed = running & hit
         self.radars = self._read_radars(pixel)
-        driving = alive & ~crashed
-        gained_cp, gained_lap = self._progress(before_x, before_y, cx, cy, driving)
-        reward = self.reward_fn(gained_cp, gained_lap, crashed, self.distance) * alive
-        self.alive = driving
-        terminated = ~driving
-        truncated = driving & (self.steps >= self.max_steps)
-        return self.radars.copy(), np.asarray(reward, float), terminated, truncated, self._info()
+        driving = running & ~crashed
+        self._advance(pixel, running, driving)
+        gained_cp, gained_lap = self._laps(before_x, before_y, cx, cy, driving)
+        reward = self.reward_fn(gained_cp, gained_lap, crashed, self.distance, self.step_progress)
+        reward = np.asarray(reward, float) * running
+        if not np.all(np.isfinite(reward)):
+            raise ValueError(f"the reward function returned {reward[~np.isfinite(reward)][0]}")
+        self.alive = self.alive & ~crashed
+        terminated = ~self.running
+        truncated = self.running & (self.steps >= self.max_steps)
+        return self.radars.copy(), reward, terminated, truncated, self._info()
 
     # -- the mechanics, for all cars at once ------------------------------------------------
     def _pixel(self, cx: np.ndarray, cy: np.ndarray) -> np.ndarray:
@@ -169,21 +202,38 @@ class BatchRace:
         idx = self._radar_dirs[self.heading] * self._plane + pixel[:, None]
         return self.radar.flat[idx].astype(np.float32)
 
-    def _progress(self, bx, by, cx, cy, driving):
-        """Checkpoint and finish-line gains of this step (see ``sim.progress``)."""
+    def _advance(self, pixel: np.ndarray, running: np.ndarray, driving: np.ndarray) -> None:
+        """Signed centre-line progress of this step (``sim.centreline``), for running cars."""
+        arc = self._arc_flat[pixel].astype(float)
+        arc = np.where(np.isnan(arc), self.arc, arc)
+        delta = wrapped_delta(self.arc, arc, self.course.lap_length)
+        self.step_progress = np.where(running, delta, 0.0)
+        self.arc = np.where(running, arc, self.arc)
+        self.progress = self.progress + self.step_progress
+        self.lap_progress = self.lap_progress + self.step_progress
+
+    def _laps(self, bx, by, cx, cy, driving):
+        """Checkpoint and finish-line gains of this step (see ``sim.laps``)."""
         n_cp = len(self._cp_x)
         k = np.minimum(self.next_checkpoint, n_cp - 1)
         dx, dy = cx - self._cp_x[k], cy - self._cp_y[k]
         inside = driving & (self.next_checkpoint < n_cp) & (dx * dx + dy * dy <= self._cp_r2[k])
+        inside &= self.lap_progress >= self._cp_arc[k]
         self.next_checkpoint += inside
         self.checkpoints += inside
         at_finish = driving & (self.next_checkpoint == n_cp)
         if not at_finish.any():  # the common case: nobody is on the last stretch
             return inside.astype(np.int64), np.zeros(self.n_cars, dtype=np.int64)
-        p, q = self.track.finish_line
-        lap = at_finish & crosses_segment_batch(bx, by, cx, cy, p, q)
+        p, q = self.course.finish
+        lap = at_finish & crosses_forwards_batch(bx, by, cx, cy, p, q)
         self.laps += lap
         self.next_checkpoint = np.where(lap, 0, self.next_checkpoint)
+        self.lap_progress = np.where(lap, self.lap_progress - self.course.lap_length,
+                                     self.lap_progress)  # fmt: skip
+        self.lap_time = np.where(lap, self.steps - self.lap_start, self.lap_time)
+        self.lap_start = np.where(lap, self.steps, self.lap_start)
+        if self.max_laps is not None:
+            self.finished |= self.laps >= self.max_laps
         return inside.astype(np.int64), lap.astype(np.int64)
 
     def _check_actions(self, actions) -> np.ndarray:
@@ -210,4 +260,10 @@ class BatchRace:
             "laps": self.laps.copy(),
             "steps": self.steps.copy(),
             "crashed": ~self.alive,
+            "finished": self.finished.copy(),
+            "progress": self.progress.copy(),
+            "step_progress": self.step_progress.copy(),
+            "lap_progress": self.lap_progress.copy(),
+            "lap_steps": self.steps - self.lap_start,
+            "lap_time": self.lap_time.copy(),
         }

@@ -54,7 +54,7 @@ class CarParams:
     turn_step: int = 15
     radar_range: int = 300
     radar_angles: tuple[int, ...] = RADAR_ANGLES
-    crash_test: str = "corners"
+    crash_test: str = "swept"
 
     def __post_init__(self) -> None:
         if self.crash_test not in CRASH_TESTS:

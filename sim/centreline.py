@@ -102,3 +102,29 @@ def wrapped_delta(before: float | np.ndarray, after: float | np.ndarray, length:
     wrapped into [-length/2, length/2): crossing the finish line forwards is a small +."""
     half = 0.5 * length
     return (after - before + half) % length - half
+
+
+def fill_unmapped(arc: np.ndarray, wall: np.ndarray, max_rounds: int = 2000) -> np.ndarray:
+    """Spread arc lengths from mapped pixels into unmapped road pixels (4-neighbour steps
+    through road only), so that a wide open area still has a progress value everywhere a car
+    can go. Pixels no road path reaches stay ``UNMAPPED``. Modifies and returns ``arc``."""
+    road = ~wall
+    for _ in range(max_rounds):
+        todo = np.isnan(arc) & road
+        if not todo.any():
+            break
+        changed = False
+        for axis, shift in ((0, 1), (0, -1), (1, 1), (1, -1)):
+            src = np.roll(arc, shift, axis=axis)
+            if shift == 1:
+                (src[0, :] if axis == 0 else src[:, 0]).fill(np.nan)
+            else:
+                (src[-1, :] if axis == 0 else src[:, -1]).fill(np.nan)
+            take = todo & ~np.isnan(src)
+            if take.any():
+                arc[take] = src[take]
+                todo &= ~take
+                changed = True
+        if not changed:
+            break
+    return arc

@@ -1,19 +1,23 @@
 """A course: a track made ready for driving, with the lookup tables every car on it reads.
 
-Building the tables (radar ray lengths for 24 headings, the footprint crash table) takes a few
-seconds for a 1920 x 1080 map, so a course is built once per track and car parameters and shared
-by every ``RaceEnv`` and ``BatchRace`` on it (a small in-process cache; the radar table is also
-cached on disk, see ``sim.radar``).
+Building the tables (radar ray lengths for 24 headings, the crash clearance table, the
+centre line's arc-length map) takes a few seconds for a 1920 x 1080 map, so a course is built
+once per track and car parameters and shared by every ``RaceEnv`` and ``BatchRace`` on it (a
+small in-process cache; the radar table is also cached on disk, see ``sim.radar``).
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
 from sim.car import CarParams, Kinematics
-from sim.footprint import build_crash_table
+from sim.centreline import arc_length_map, centre_line, fill_unmapped, lap_length, wrapped_delta
+from sim.footprint import build_clearance_table, build_crash_table, corner_clearance
+from sim.laps import Segment, forward_finish_line
 from sim.radar import RadarTable
 from sim.spaces import Box
 from sim.track import Track
@@ -21,16 +25,38 @@ from sim.track import Track
 _CACHE: dict[tuple, Course] = {}
 _CACHE_LIMIT = 8
 
+ARC_REACH = 100.0
+"""Pixels within this distance of the centre line get their arc length directly; farther road
+pixels get it spread from their neighbours (``sim.centreline.fill_unmapped``)."""
+
 
 @dataclass(frozen=True, eq=False)
 class Course:
-    """Track + car parameters + the tables derived from them."""
+    """Track + car parameters + the tables derived from them.
+
+    Attributes:
+        clearance: ``clearance[k, y, x]`` (uint8), see ``sim.footprint``: 0 where a car centred
+            in (x, y) at heading k crashes; with ``crash_test="swept"`` also how far it can
+            drive ahead.
+        radar: the radar ray lengths.
+        centre: the closed centre line (N, 2) from the finish line in driving order.
+        arc: ``arc[y, x]`` (float32), the arc length of each road pixel along ``centre``.
+        lap_length: the centre line's length, px: what one lap's progress adds up to.
+        finish: the finish line, ordered so forward crossings are positive (``sim.laps``).
+        checkpoint_arc: each checkpoint's arc length less its radius: how far into the lap a
+            car must have come, forwards, for it to count.
+    """
 
     track: Track
     params: CarParams
     kinematics: Kinematics
-    crash_table: np.ndarray
+    clearance: np.ndarray
     radar: RadarTable
+    centre: np.ndarray
+    arc: np.ndarray
+    lap_length: float
+    finish: Segment
+    checkpoint_arc: tuple[float, ...]
 
     @classmethod
     def build(
@@ -45,15 +71,61 @@ class Course:
         radar = radar_table or RadarTable.for_track(
             track.wall, params.turn_step, params.radar_range
         )
-        course = cls(track, params, kinematics, build_crash_table(track.wall, kinematics), radar)
+        if params.crash_test == "swept":
+            clearance = build_clearance_table(
+                track.wall, kinematics, params.size, params.max_speed + 1
+            )
+        else:
+            clearance = corner_clearance(build_crash_table(track.wall, kinematics))
+        centre = centre_line(track)
+        arc = arc_length_map(centre, track.width, track.height, ARC_REACH)
+        fill_unmapped(arc, track.wall)
+        length = lap_length(centre)
+        checkpoint_arc = tuple(float(_arc_at(arc, c.x, c.y)) - c.radius for c in track.checkpoints)
+        course = cls(
+            track, params, kinematics, clearance, radar, centre, arc, length,
+            forward_finish_line(track.finish_line, centre), checkpoint_arc,
+        )  # fmt: skip
         if radar_table is None:
             while len(_CACHE) >= _CACHE_LIMIT:
                 _CACHE.pop(next(iter(_CACHE)))
             _CACHE[key] = course
         return course
 
+    @cached_property
+    def crash_table(self) -> np.ndarray:
+        """``crash_table[k, y, x]``: True where a car centred in (x, y) at heading k is on a
+        wall (its body for ``"swept"``, a corner for ``"corners"``)."""
+        return self.clearance == 0
+
+    def is_clear(self, x: float, y: float, angle: int) -> bool:
+        """Can a car stand with its centre at (x, y), heading ``angle``, without crashing?"""
+        ix, iy = math.floor(x), math.floor(y)
+        if not (0 <= ix < self.track.width and 0 <= iy < self.track.height):
+            return False
+        if angle % self.params.turn_step:
+            return False
+        return bool(self.clearance[self.heading_index(angle), iy, ix] > 0)
+
+    def heading_index(self, angle: int) -> int:
+        """The index ``k`` of heading ``angle`` (degrees, a multiple of ``turn_step``)."""
+        return (angle % 360) // self.params.turn_step
+
+    def start_arc(self, x: float, y: float) -> float:
+        """The lap coordinate of a start at (x, y): its arc length wrapped into [-L/2, L/2)."""
+        return float(wrapped_delta(0.0, _arc_at(self.arc, x, y), self.lap_length))
+
+    def ceiling_steps(self, laps: int) -> float:
+        """Steps the ceiling driver (the centre line at top speed) needs for ``laps`` laps."""
+        return laps * self.lap_length / self.params.max_speed
+
     def observation_space(self) -> Box:
         """The radars' box: ``len(radar_angles)`` readings in [0, radar_range], float32."""
         n = len(self.params.radar_angles)
         high = np.full(n, self.params.radar_range, np.float32)
         return Box(np.zeros(n, np.float32), high)
+
+
+def _arc_at(arc: np.ndarray, x: float, y: float) -> float:
+    value = arc[math.floor(y), math.floor(x)]
+    return 0.0 if np.isnan(value) else float(value)

@@ -7,6 +7,7 @@ cars; tests hold the two to the same trajectories, bit for bit.
 
 from __future__ import annotations
 
+import inspect
 import math
 import numbers
 from collections.abc import Callable, Sequence
@@ -16,9 +17,10 @@ import numpy as np
 
 from sim.actions import STUDY_ACTIONS, Action, check_action
 from sim.car import Car, CarParams, apply_action, move
+from sim.centreline import wrapped_delta
 from sim.course import Course
 from sim.errors import TrackError
-from sim.progress import crosses_segment, in_checkpoint
+from sim.laps import crosses_forwards, in_checkpoint
 from sim.radar import RadarTable
 from sim.rewards import REWARDS
 from sim.spaces import Discrete
@@ -26,14 +28,31 @@ from sim.track import Track, load_track
 
 
 def resolve_reward(reward: str | Callable) -> Callable:
-    """A reward function by name (``"study"``, ``"tutorial_copy"``) or a callable
-    ``f(checkpoints, laps, crashed, distance) -> float``."""
-    if callable(reward):
-        return reward
+    """A reward function by name (see ``sim.rewards.REWARDS``) or a callable
+    ``f(checkpoints, laps, crashed, distance, progress) -> float``; a callable of the first
+    four arguments only (the older form) is accepted and called without ``progress``."""
+    if isinstance(reward, str):
+        try:
+            return REWARDS[reward]
+        except KeyError:
+            raise ValueError(f"unknown reward {reward!r}; known: {', '.join(REWARDS)}") from None
+    if not callable(reward):
+        raise TypeError(f"reward must be a name or a callable, got {reward!r}")
+    if _positional_arity(reward) == 4:
+        return lambda checkpoints, laps, crashed, distance, progress: reward(
+            checkpoints, laps, crashed, distance
+        )
+    return reward
+
+
+def _positional_arity(fn: Callable) -> int | None:
     try:
-        return REWARDS[reward]
-    except KeyError:
-        raise ValueError(f"unknown reward {reward!r}; known: {', '.join(REWARDS)}") from None
+        params = inspect.signature(fn).parameters.values()
+    except (TypeError, ValueError):
+        return None
+    if any(p.kind is p.VAR_POSITIONAL for p in params):
+        return None
+    return sum(p.kind in (p.POSITIONAL_ONLY, p.POSITIONAL_OR_KEYWORD) for p in params)
 
 
 def check_seed(seed) -> int | None:
@@ -45,19 +64,26 @@ def check_seed(seed) -> int | None:
     return int(seed)
 
 
+def check_max_laps(max_laps) -> int | None:
+    if max_laps is None:
+        return None
+    if isinstance(max_laps, bool) or not isinstance(max_laps, int) or max_laps < 1:
+        raise ValueError(f"max_laps must be None or a positive int, got {max_laps!r}")
+    return max_laps
+
+
 def as_track(track: Track | str) -> Track:
     return track if isinstance(track, Track) else load_track(track)
 
 
-def check_start_pose(track: Track, params: CarParams, crash_table: np.ndarray) -> None:
-    """A start pose must leave the whole car on the road: none of its corners on a wall."""
-    s = track.start
-    k = (s.angle % 360) // params.turn_step
-    if crash_table[k, math.floor(s.y), math.floor(s.x)]:
-        where = track.json_path or track.image_path
+def check_start_pose(course: Course) -> None:
+    """A start pose must leave the whole car on the road: none of it on a wall."""
+    s = course.track.start
+    if not course.is_clear(s.x, s.y, s.angle):
+        where = course.track.json_path or course.track.image_path
         raise TrackError(
-            f"{where}: at the start pose ({s.x}, {s.y}, {s.angle}) a corner of the "
-            f"{params.size} px car is on a wall; move the start away from the edge"
+            f"{where}: at the start pose ({s.x}, {s.y}, {s.angle}) the "
+            f"{course.params.size} px car touches a wall; move the start away from the edge"
         )
 
 
@@ -90,23 +116,31 @@ class RaceEnv:
     ## Rewards
     The study's Q-learning reward (``sim.rewards.study_reward``): +10 for each checkpoint
     reached in order, +50 for crossing the finish line after the last checkpoint, and
-    -1000 + distance/10 on a crash. ``reward="tutorial_copy"`` or any callable
-    ``f(checkpoints, laps, crashed, distance)`` replaces it.
+    -1000 + distance/10 on a crash. ``reward="progress"`` pays the signed centre-line progress
+    of each step (px) with a flat -1000 on a crash; ``"tutorial_copy"``, ``"flat_crash"`` or any
+    callable ``f(checkpoints, laps, crashed, distance, progress)`` replaces it.
 
     ## Starting State
     The track's start pose, at the minimum speed. ``reset(options={"pose": (x, y, angle)})``
     starts elsewhere.
 
     ## Episode End
-    Terminated when a corner of the car touches a wall pixel or leaves the map (a crash);
-    truncated after ``max_steps`` steps (2000 by default, the study's).
+    Terminated when the car crashes (``CarParams.crash_test``: by default ``"swept"``, the
+    car's body passing over a wall pixel during a step; ``"corners"`` is the study's test of
+    the four corners after the step) or, with ``max_laps`` set, when it finishes that many
+    laps (``info["finished"]``); truncated after ``max_steps`` steps (2000 by default, the
+    study's).
 
     ## Arguments
     ``track`` (a Track or a bundled map's name), ``actions``, ``params`` (``CarParams``),
-    ``max_steps``, ``reward``, ``render_mode`` (None, "human" or "rgb_array").
+    ``max_steps``, ``max_laps``, ``reward``, ``render_mode`` (None, "human" or "rgb_array").
 
     ``info`` holds distance, speed, angle, x, y (centre), checkpoints (reached so far),
-    next_checkpoint, laps, steps and crashed.
+    next_checkpoint (the checkpoint index the car must reach next), laps, steps, crashed,
+    finished, progress (signed centre-line progress since reset, px), step_progress (this
+    step's), lap_progress (px into the current lap), lap_steps (steps into the current lap),
+    lap_time (steps of the last finished lap, or -1) and lap_times (every finished lap's).
+    Progress rules: ``sim.laps``.
 
     Implements: the study, "Simulator", "Car Configuration" and Q-Learning "Reward".
     """
@@ -120,6 +154,7 @@ class RaceEnv:
         actions: Sequence[Action] = STUDY_ACTIONS,
         params: CarParams | None = None,
         max_steps: int = 2000,
+        max_laps: int | None = None,
         reward: str | Callable = "study",
         render_mode: str | None = None,
         radar_table: RadarTable | None = None,
@@ -132,20 +167,28 @@ class RaceEnv:
             raise ValueError(f"max_steps must be a positive int, got {max_steps!r}")
         self.track = as_track(track)
         self.actions = tuple(actions)
-        course = Course.build(self.track, params, radar_table)
+        self.course = course = Course.build(self.track, params, radar_table)
         self.params, self.kinematics = course.params, course.kinematics
-        self.crash_table, self.radar = course.crash_table, course.radar
-        check_start_pose(self.track, self.params, self.crash_table)
+        self.radar = course.radar
+        check_start_pose(course)
         self.max_steps = max_steps
+        self.max_laps = check_max_laps(max_laps)
         self.reward_fn = resolve_reward(reward)
         self.render_mode = render_mode
         self.action_space = Discrete(len(self.actions))
         self.observation_space = course.observation_space()
         self.np_random = np.random.default_rng()
         self._size = (self.track.width, self.track.height)
+        self._clearance = course.clearance
+        self._swept = self.params.crash_test == "swept"
         self._renderer = None
         self.car: Car | None = None
         self.trail: list[tuple[float, float]] = []
+
+    @property
+    def crash_table(self) -> np.ndarray:
+        """The course's ``crash_table[k, y, x]`` (see ``Course.crash_table``)."""
+        return self.course.crash_table
 
     # -- the Gymnasium API -------------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
@@ -157,7 +200,7 @@ class RaceEnv:
         pose = (options or {}).get("pose")
         start = self.track.start
         x, y, angle = pose if pose is not None else (start.x, start.y, start.angle)
-        if int(angle) % self.params.turn_step:
+        if angle != int(angle) or int(angle) % self.params.turn_step:
             raise ValueError(f"pose angle {angle} is not a multiple of {self.params.turn_step}")
         if not (0 <= x < self.track.width and 0 <= y < self.track.height):
             raise ValueError(
@@ -168,7 +211,15 @@ class RaceEnv:
         self.next_checkpoint = 0
         self.checkpoints = 0
         self.laps = 0
-        self.sense(self.car.center)
+        self.finished = False
+        self.progress = 0.0
+        self.step_progress = 0.0
+        self.lap_progress = self.course.start_arc(*self.car.center)
+        self.arc = self._arc(self.car.center, 0.0)
+        self.lap_start = 0
+        self.lap_times: list[int] = []
+        self.car.alive = self._clear_at(self._k(), self.car.center) > 0
+        self.read_radars(self.car.center)
         self.trail = [self.car.center]
         if self.render_mode == "human":
             self.render()
@@ -179,19 +230,30 @@ class RaceEnv:
             raise RuntimeError("call reset() before step()")
         if not self.car.alive:
             raise RuntimeError("the car has crashed: call reset() before stepping again")
+        if self.finished:
+            raise RuntimeError("the car has finished its laps: call reset() before stepping again")
         act = self._action(action)
         car = self.car
         before = car.center
         apply_action(car, act, self.params)
-        move(car, self.kinematics.dirs[car.angle // self.params.turn_step], *self._size)
+        k = self._k()
+        start_clear = self._clear_at(k, before)
+        move(car, self.kinematics.dirs[k], *self._size)
         self.steps += 1
         after = car.center
-        self.sense(after)
+        end_clear = self._clear_at(k, after)
+        crashed = end_clear == 0 or (self._swept and start_clear <= car.speed)
+        car.alive = not crashed
+        self.read_radars(after)
         self.trail.append(after)
-        crashed = not car.alive
-        gained_cp, gained_lap = (0, 0) if crashed else self._progress(before, after)
-        reward = float(self.reward_fn(gained_cp, gained_lap, crashed, car.distance))
-        terminated = crashed
+        self._advance(before, after, crashed)
+        reward = float(
+            self.reward_fn(self._gained_cp, self._gained_lap, crashed, car.distance,
+                           self.step_progress)
+        )  # fmt: skip
+        if not math.isfinite(reward):
+            raise ValueError(f"the reward function returned {reward} at step {self.steps}")
+        terminated = crashed or self.finished
         truncated = (not terminated) and self.steps >= self.max_steps
         if self.render_mode == "human":
             self.render()
@@ -224,39 +286,61 @@ class RaceEnv:
     def crashed(self) -> bool:
         return not self.car.alive
 
-    def sense(self, center: tuple[float, float]) -> None:
-        """After a move: the crash test and the radars, both read at the car's centre."""
-        self.car.alive = not self.is_crashed(center)
-        self.read_radars(center)
+    def _k(self) -> int:
+        return self.car.angle // self.params.turn_step
+
+    def _clear_at(self, k: int, center: tuple[float, float]) -> int:
+        """The clearance table at heading ``k`` and the pixel holding ``center``."""
+        return int(self._clearance[k, math.floor(center[1]), math.floor(center[0])])
+
+    @staticmethod
+    def _pixel(center: tuple[float, float]) -> tuple[int, int]:
+        """(row, column) of the pixel holding ``center``."""
+        return math.floor(center[1]), math.floor(center[0])
 
     def is_crashed(self, center: tuple[float, float] | None = None) -> bool:
-        """A crash: any corner of the car on a wall pixel or off the map (``sim.footprint``)."""
-        cx, cy = center or self.car.center
-        k = self.car.angle // self.params.turn_step
-        return bool(self.crash_table[k, math.floor(cy), math.floor(cx)])
+        """Is the car's body (or a corner, for ``crash_test="corners"``) on a wall at ``center``
+        (default: where it is)?"""
+        return not self._clear_at(self._k(), center or self.car.center) > 0
 
     def read_radars(self, center: tuple[float, float] | None = None) -> None:
         cx, cy = center or self.car.center
-        dirs = self.kinematics.radar_dirs[self.car.angle // self.params.turn_step]
+        dirs = self.kinematics.radar_dirs[self._k()]
         self.car.radar = self.radar.read_all(cx, cy, dirs)
 
-    def _progress(self, before, after) -> tuple[int, int]:
-        """Checkpoints and laps gained on the path ``before -> after``."""
+    def _arc(self, center: tuple[float, float], fallback: float) -> float:
+        value = float(self.course.arc[self._pixel(center)])
+        return fallback if math.isnan(value) else value
+
+    def _advance(self, before, after, crashed: bool) -> None:
+        """Progress, checkpoints and laps of the step ``before -> after`` (``sim.laps``)."""
+        course = self.course
+        arc = self._arc(after, self.arc)
+        self.step_progress = float(wrapped_delta(self.arc, arc, course.lap_length))
+        self.arc = arc
+        self.progress += self.step_progress
+        self.lap_progress += self.step_progress
+        self._gained_cp = self._gained_lap = 0
+        if crashed:
+            return
         cps = self.track.checkpoints
-        gained_cp = gained_lap = 0
         if self.next_checkpoint < len(cps):
             cp = cps[self.next_checkpoint]
-            if in_checkpoint(after[0], after[1], cp.x, cp.y, cp.radius):
+            forwards = self.lap_progress >= course.checkpoint_arc[self.next_checkpoint]
+            if forwards and in_checkpoint(after[0], after[1], cp.x, cp.y, cp.radius):
                 self.next_checkpoint += 1
                 self.checkpoints += 1
-                gained_cp = 1
+                self._gained_cp = 1
         if self.next_checkpoint == len(cps):
-            p, q = self.track.finish_line
-            if crosses_segment(before[0], before[1], after[0], after[1], p, q):
+            p, q = course.finish
+            if crosses_forwards(before[0], before[1], after[0], after[1], p, q):
                 self.laps += 1
                 self.next_checkpoint = 0
-                gained_lap = 1
-        return gained_cp, gained_lap
+                self.lap_progress -= course.lap_length
+                self.lap_times.append(self.steps - self.lap_start)
+                self.lap_start = self.steps
+                self._gained_lap = 1
+                self.finished = self.max_laps is not None and self.laps >= self.max_laps
 
     def _action(self, action) -> Action:
         return self.actions[check_action(action, self.actions)]
@@ -277,6 +361,13 @@ class RaceEnv:
             "laps": self.laps,
             "steps": self.steps,
             "crashed": self.crashed,
+            "finished": self.finished,
+            "progress": self.progress,
+            "step_progress": self.step_progress,
+            "lap_progress": self.lap_progress,
+            "lap_steps": self.steps - self.lap_start,
+            "lap_time": self.lap_times[-1] if self.lap_times else -1,
+            "lap_times": list(self.lap_times),
         }
 
     def hud_text(self) -> str:

@@ -45,3 +45,74 @@ def build_crash_table(wall: np.ndarray, kin: Kinematics) -> np.ndarray:
         for ox, oy in per_heading:
             table[k] |= padded[pad + oy : pad + oy + h, pad + ox : pad + ox + w]
     return table
+
+
+CLEAR = 255
+"""``clearance`` value meaning "free for more than any step" (uint8's top)."""
+
+
+def _shifted_or(mask: np.ndarray, offsets: list[tuple[int, int]], pad: int) -> np.ndarray:
+    """``out[y, x]`` = OR of ``mask[y + oy, x + ox]`` over ``offsets`` (off-map = True)."""
+    h, w = mask.shape
+    padded = np.ones((h + 2 * pad, w + 2 * pad), dtype=bool)
+    padded[pad : pad + h, pad : pad + w] = mask
+    out = np.zeros((h, w), dtype=bool)
+    for ox, oy in offsets:
+        out |= padded[pad + oy : pad + oy + h, pad + ox : pad + ox + w]
+    return out
+
+
+def segment_offsets(direction: tuple[float, float], start: float, stop: float):
+    """Whole-pixel offsets ``round(t * direction)`` for t = start, start + 1, ..., stop."""
+    dx, dy = direction
+    n = int(math.floor(stop - start)) + 1
+    ts = [start + i for i in range(n)] + [stop]
+    return sorted({(math.floor(0.5 + t * dx), math.floor(0.5 + t * dy)) for t in ts})
+
+
+def body_mask(wall: np.ndarray, kin: Kinematics, k: int, size: int) -> np.ndarray:
+    """``True`` where a car centred in that pixel at heading ``k`` has its body on a wall.
+
+    The body is the rectangle spanned by the four footprint corners (``size * cos 30`` long,
+    ``size * sin 30`` wide), grown by one pixel on each side so that reading positions at the
+    centre's pixel can never miss a wall pixel. It is the wall mask dilated by that rectangle:
+    first along the car's width, then along its length.
+    """
+    along = kin.dirs[k]
+    across = (-along[1], along[0])
+    half_len = 0.5 * size * math.cos(math.radians(30)) + 1.0
+    half_wid = 0.5 * size * math.sin(math.radians(30)) + 1.0
+    pad = int(math.ceil(max(half_len, half_wid))) + 2
+    wide = _shifted_or(wall, segment_offsets(across, -half_wid, half_wid), pad)
+    return _shifted_or(wide, segment_offsets(along, -half_len, half_len), pad)
+
+
+def build_clearance_table(wall: np.ndarray, kin: Kinematics, size: int, reach: int) -> np.ndarray:
+    """``clearance[k, y, x]`` (uint8): how far, in whole px, a car centred in pixel (x, y) at
+    heading ``k`` can drive straight ahead before its body touches a wall (0: it touches one
+    already; ``CLEAR`` when nothing is hit within ``reach`` px).
+
+    The swept crash test: a step of ``speed`` px from that pixel crashes when
+    ``clearance <= speed``. Samples are 1 px apart along the heading, through the body mask
+    (``body_mask``), so a wall of any thickness, or a pointed tip, cannot slip between two of
+    them: the body mask is at least the car's width thick.
+    """
+    h, w = wall.shape
+    table = np.full((len(kin.dirs), h, w), CLEAR, dtype=np.uint8)
+    pad = reach + 2
+    for k, (dx, dy) in enumerate(kin.dirs):
+        hit = body_mask(wall, kin, k, size)
+        padded = np.ones((h + 2 * pad, w + 2 * pad), dtype=bool)
+        padded[pad : pad + h, pad : pad + w] = hit
+        plane = table[k]
+        for L in range(reach, -1, -1):  # backwards, so each pixel keeps its first hit
+            ox, oy = math.floor(L * dx), math.floor(L * dy)
+            np.copyto(plane, L, where=padded[pad + oy : pad + oy + h, pad + ox : pad + ox + w])
+    return table
+
+
+def corner_clearance(crash: np.ndarray) -> np.ndarray:
+    """The study's four-corner crash table in clearance form: 0 on a crash, else ``CLEAR``.
+
+    With ``crash_test="corners"`` only the end of each step is tested (``clearance == 0``)."""
+    return np.where(crash, np.uint8(0), np.uint8(CLEAR))

@@ -34,11 +34,12 @@ def test_batch_agrees_with_race_env_car_for_car(oval):
             o, r, te, tr, inf = env.step(int(actions[i]))
             assert np.array_equal(o, obs[i])
             assert (r, te, tr) == (reward[i], term[i], trunc[i])
-            for key in ("x", "y", "distance", "speed", "angle", "checkpoints", "laps"):
+            for key in info:
                 assert inf[key] == info[key][i], key
             done[i] = te
     # the test means something only if cars both crashed and lapped along the way
     assert done.any() and (~done).any() and info["laps"].max() >= 1
+    assert (info["lap_time"] > 0).any() and (info["progress"] < 0).sum() < n
 
 
 def test_crashed_cars_stay_crashed_and_frozen(oval):

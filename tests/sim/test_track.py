@@ -108,7 +108,7 @@ def test_start_pose_too_close_to_the_edge_is_rejected_by_envs(oval_path):
     # centre on the road (y = 270) but the 40 px car's corners reach the wall at row 280
     _rewrite(oval_path, start={"x": 240, "y": 270, "angle": 0})
     track = sim.load_track(oval_path)
-    with pytest.raises(sim.TrackError, match="corner of the 40 px car is on a wall"):
+    with pytest.raises(sim.TrackError, match="the 40 px car touches a wall"):
         sim.RaceEnv(track)
-    with pytest.raises(sim.TrackError, match="corner"):
+    with pytest.raises(sim.TrackError, match="touches a wall"):
         sim.BatchRace(track, 2)

@@ -8,6 +8,7 @@ small in-process cache; the radar table is also cached on disk, see ``sim.radar`
 
 from __future__ import annotations
 
+import hashlib
 import math
 from dataclasses import dataclass
 from functools import cached_property
@@ -64,7 +65,8 @@ class Course:
     ) -> Course:
         """The course for ``track`` and ``params``: from the cache, or built and cached."""
         params = params or CarParams()
-        key = (track.image_path, track.json_path, track.wall_color, track.start, params)
+        key = (_wall_digest(track.wall), track.start, track.checkpoints, track.finish_line,
+               track.centre_line, params)  # fmt: skip
         if radar_table is None and key in _CACHE:
             return _CACHE[key]
         kinematics = Kinematics.of(params)
@@ -124,6 +126,11 @@ class Course:
         n = len(self.params.radar_angles)
         high = np.full(n, self.params.radar_range, np.float32)
         return Box(np.zeros(n, np.float32), high)
+
+
+def _wall_digest(wall: np.ndarray) -> str:
+    """A content key for a wall mask: two tracks with the same pixels share their tables."""
+    return hashlib.sha1(np.packbits(wall).tobytes() + repr(wall.shape).encode()).hexdigest()
 
 
 def _arc_at(arc: np.ndarray, x: float, y: float) -> float:

@@ -22,25 +22,43 @@ class AgentFileError(ValueError):
 
 @dataclass
 class Agent:
-    """A policy for one car: ``act(obs) -> action index``."""
+    """A policy: ``act_batch(obs (n, 5)) -> actions (n,)`` drives n cars at once, each
+    independently; ``act(obs)`` drives one."""
 
-    kind: str  # "neat" or "qlearn"
+    kind: str  # "neat", "qlearn" or "baseline"
     path: Path
-    policy: Any
+    batch_policy: Any
+
+    def act_batch(self, obs: np.ndarray) -> np.ndarray:
+        return self.batch_policy(np.atleast_2d(obs))
 
     def act(self, obs: np.ndarray) -> int:
-        return self.policy(obs)
+        return int(self.batch_policy(np.atleast_2d(obs))[0])
 
 
 def neat_agent(genome, config, path: Path = Path("<memory>")) -> Agent:
-    from study.neat_driver import genome_policy
+    from study.neat_driver import genome_batch_policy
 
-    return Agent("neat", path, genome_policy(genome, config))
+    return Agent("neat", path, genome_batch_policy(genome, config))
 
 
 def q_agent(learner, cfg, path: Path = Path("<memory>")) -> Agent:
-    state_of = cfg.discretizer()
-    return Agent("qlearn", path, lambda obs: learner.greedy(state_of(obs)))
+    """The greedy policy of a Q-table (the lowest-index best action, as ``QLearner.greedy``)."""
+    discretizer = cfg.discretizer()
+    q = learner.q
+
+    def act(obs: np.ndarray) -> np.ndarray:
+        states = discretizer.transform(obs)
+        return np.argmax(q[tuple(states.T)], axis=1)
+
+    return Agent("qlearn", path, act)
+
+
+def wall_follower_agent() -> Agent:
+    """The hand-written yardstick ``sim.drivers.follow_walls`` as an agent."""
+    from sim.drivers import follow_walls
+
+    return Agent("baseline", Path("sim/drivers.py"), follow_walls)
 
 
 def load_agent(path: str | Path) -> Agent:

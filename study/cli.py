@@ -12,10 +12,15 @@ import sys
 from pathlib import Path
 
 import sim
+from sim.rewards import REWARDS as REWARD_NAMES
 
-DEFAULTS = {"seed": 0, "preset": "quick", "fitness": "study", "map": "map1_loop", "maps": "all"}
+DEFAULTS = {"seed": 0, "preset": "quick", "map": "map1_loop", "maps": "all", "tracks": "bundled"}
 """Defaults applied after a ``--resume`` has filled in the run's own settings (options left
 out on the command line are None until then, so a resumed run keeps what it was started with)."""
+
+LEARNING_SIGNALS = {"paper": ("study", "study"), "quick": ("progress", "progress")}
+"""(NEAT fitness, Q reward) by preset when none is given: the study's own with ``paper``, the
+signed centre-line progress otherwise (``study.neat_driver``, ``sim.rewards``)."""
 
 
 def positive_int(text: str) -> int:
@@ -56,6 +61,10 @@ def build_parser() -> argparse.ArgumentParser:
     q.add_argument("--episodes", type=positive_int, default=None, help="training episodes")
     q.add_argument("--test-episodes", type=positive_int, default=None, help="inference episodes")
     q.add_argument("--max-steps", type=positive_int, default=None, help="steps per episode")
+    q.add_argument(
+        "--reward", default=None, choices=sorted(REWARD_NAMES),
+        help="training reward (study with --preset paper, else progress)",
+    )  # fmt: skip
     _add_common(q)
     q.set_defaults(func=cmd_qlearn)
 
@@ -65,7 +74,11 @@ def build_parser() -> argparse.ArgumentParser:
     n.add_argument("--pop", type=positive_int, default=None, help="population (overrides INI)")
     n.add_argument("--config", type=Path, default=None, help="a neat-python-format INI file")
     n.add_argument("--max-steps", type=positive_int, default=None, help="steps per generation")
-    n.add_argument("--fitness", default=None, help="fitness function: study (default), distance")
+    n.add_argument(
+        "--fitness", default=None,
+        help="fitness: study (eq. 2; the default with --preset paper), progress (the default "
+        "otherwise), distance",
+    )  # fmt: skip
     n.add_argument(
         "--test-episodes", type=non_negative_int, default=None,
         help="test drives of the best genome (10; 0 for none)",
@@ -75,6 +88,16 @@ def build_parser() -> argparse.ArgumentParser:
 
     c = sub.add_parser("compare", help="both learners on every map, equal budgets, report")
     c.add_argument("--maps", default=None, help="'all' (default) or comma-separated map names")
+    c.add_argument(
+        "--tracks", default=None, choices=["bundled", "challenge"],
+        help="bundled: the six maps (--maps picks some); challenge: train on the challenge "
+        "training tracks, test on its held-out tracks",
+    )  # fmt: skip
+    c.add_argument(
+        "--train-on", default=None, choices=["each", "rotate"],
+        help="each: one run per training track; rotate: one run on the rotating list of all "
+        "of them (the default for --tracks challenge)",
+    )  # fmt: skip
     c.add_argument("--seeds", type=positive_int, default=None, help="seeds per map and learner")
     c.add_argument("--budget", type=positive_int, default=None, help="env steps per run")
     c.add_argument("--test-episodes", type=positive_int, default=None, help="test episodes")
@@ -118,6 +141,11 @@ def apply_resume(args) -> argparse.Namespace:
     for key, value in DEFAULTS.items():
         if hasattr(args, key) and getattr(args, key) is None:
             setattr(args, key, value)
+    fitness, reward = LEARNING_SIGNALS[getattr(args, "preset", None) or "quick"]
+    if hasattr(args, "fitness") and args.fitness is None:
+        args.fitness = fitness
+    if hasattr(args, "reward") and args.reward is None:
+        args.reward = reward
     return args
 
 
@@ -150,7 +178,9 @@ def cmd_qlearn(args) -> int:
         cfg = preset_qconfig(args.preset, **overrides)
     out = _run_dir(args, "qlearn", track.name)
     print(f"Q-learning on {track.name} -> {out}\n{cfg.table()}")
-    summary = run_qlearning(track, out, cfg=cfg, seed=args.seed, resume=args.resume is not None)
+    summary = run_qlearning(
+        track, out, cfg=cfg, seed=args.seed, resume=args.resume is not None, reward=args.reward
+    )
     print(_format_summary(summary))
     print(f"results in {out}")
     return 0

@@ -21,7 +21,14 @@ from pathlib import Path
 from typing import Any
 
 import sim
-from study.runs import Progress, prepare_run_dir, read_run_info, write_json, write_run_info
+from study.runs import (
+    Progress,
+    prepare_run_dir,
+    read_run_info,
+    write_csv,
+    write_json,
+    write_run_info,
+)
 
 
 @dataclass(frozen=True)
@@ -38,6 +45,10 @@ class ComparePreset:
     neat_max_generations: int  #: NEAT generation cap (the budget usually stops it first)
     q_episodes: int  #: Q-learning episode cap (the budget usually stops it first)
     q_decay_fraction: float  #: Q schedules reach their floors at this fraction of q_episodes
+    neat_fitness: str = "progress"  #: NEAT fitness (``study.neat_driver``)
+    q_reward: str = "progress"  #: Q-learning reward (``sim.rewards``)
+    laps: int = 3  #: laps of a test episode (``study.measures``) and of the progress fitness
+    validation_episodes: int = 5  #: held-out start poses that choose NEAT's final agent
 
 
 COMPARE_PRESETS = {
@@ -49,13 +60,14 @@ COMPARE_PRESETS = {
     "paper": ComparePreset(
         seeds=5, step_budget=20_000_000, test_episodes=100, cross_episodes=10, jitter=10.0,
         max_steps=2000, neat_pop=200, neat_max_generations=100, q_episodes=30_000,
-        q_decay_fraction=0.5,
+        q_decay_fraction=0.5, neat_fitness="study", q_reward="study",
     ),
 }  # fmt: skip
 
 
 def run_one(job: dict[str, Any]) -> dict[str, Any]:
-    """Train one learner on one map with one seed, then test it everywhere (a worker task)."""
+    """Train one learner on its training track(s) with one seed, then test it on them and on
+    every other track of the comparison (a worker task)."""
     os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
     preset = ComparePreset(**job["preset"])
     out = Path(job["out"])
@@ -63,40 +75,44 @@ def run_one(job: dict[str, Any]) -> dict[str, Any]:
     if done.is_file():
         return json.loads(done.read_text())
     out.mkdir(parents=True, exist_ok=True)
-    track = sim.load_track(job["map"])
+    train = [sim.load_track(name) for name in job["train"]]
     if job["learner"] == "neat":
-        summary, agent = _train_neat(track, out, preset, job["seed"])
+        summary, agent = _train_neat(train, out, preset, job["seed"])
     else:
-        summary, agent = _train_q(track, out, preset, job["seed"])
-    from study.evaluate import run_episodes, summarize
+        summary, agent = _train_q(train, out, preset, job["seed"])
+    from study.evaluate import as_rows, run_episodes, summarize
 
-    own = summarize(
-        run_episodes(agent, track, preset.test_episodes, max_steps=preset.max_steps,
-                     jitter=preset.jitter, seed=job["seed"])
-    )  # fmt: skip
-    cross = {}
-    for other in job["all_maps"]:
-        if other != job["map"]:
-            cross[other] = summarize(
-                run_episodes(agent, sim.load_track(other), preset.cross_episodes,
-                             max_steps=preset.max_steps, jitter=preset.jitter, seed=job["seed"])
-            )  # fmt: skip
+    rows, own, cross = [], [], {}
+    for name in dict.fromkeys(job["train"] + job["test"]):
+        episodes = preset.test_episodes if name in job["train"] else preset.cross_episodes
+        results = run_episodes(agent, sim.load_track(name), episodes, laps=preset.laps,
+                               jitter=preset.jitter, seed=job["seed"])  # fmt: skip
+        rows += [{"track": name, **row} for row in as_rows(results)]
+        if name in job["train"]:
+            own += results
+        else:
+            cross[name] = summarize(results)
+    write_csv(out / "test_episodes.csv", rows)
     result = {
         "learner": job["learner"],
         "map": job["map"],
+        "train": job["train"],
         "seed": job["seed"],
         "env_steps": summary["env_steps"],
         "train_seconds": summary["train_seconds"],
         "first_lap_env_steps": summary["first_lap_env_steps"],
         "first_lap_seconds": summary.get("first_lap_seconds"),
-        "test": own,
+        "fitness_ceiling": summary.get("fitness_ceiling"),
+        "ceiling_generation": summary.get("ceiling_generation"),
+        "final_generation": summary.get("final_generation"),
+        "test": summarize(own),
         "cross": cross,
     }
     write_json(done, result)
     return result
 
 
-def _train_neat(track, out: Path, preset: ComparePreset, seed: int):
+def _train_neat(tracks, out: Path, preset: ComparePreset, seed: int):
     from neatlite.config import Config
     from study.agents import neat_agent
     from study.neat_run import preset_config_path, run_neat
@@ -105,15 +121,17 @@ def _train_neat(track, out: Path, preset: ComparePreset, seed: int):
         neat={"pop_size": preset.neat_pop}
     )
     summary = run_neat(
-        track, out, config=config, generations=preset.neat_max_generations, seed=seed,
+        tracks, out, config=config, generations=preset.neat_max_generations, seed=seed,
         max_steps=preset.max_steps, progress=False, step_budget=preset.step_budget,
+        fitness=preset.neat_fitness, laps=preset.laps,
+        validation_episodes=preset.validation_episodes,
     )  # fmt: skip
     from neatlite.genome import Genome
 
     return summary, neat_agent(Genome.load(out / "best_genome.json"), config)
 
 
-def _train_q(track, out: Path, preset: ComparePreset, seed: int):
+def _train_q(tracks, out: Path, preset: ComparePreset, seed: int):
     from qlearn import QLearner
     from study.agents import q_agent
     from study.q_run import preset_qconfig, run_qlearning
@@ -123,8 +141,9 @@ def _train_q(track, out: Path, preset: ComparePreset, seed: int):
         decay_fraction=preset.q_decay_fraction, seed=seed,
     )  # fmt: skip
     summary = run_qlearning(
-        track, out, cfg=cfg, seed=seed, step_budget=preset.step_budget, progress=False
-    )
+        tracks, out, cfg=cfg, seed=seed, step_budget=preset.step_budget, progress=False,
+        reward=preset.q_reward,
+    )  # fmt: skip
     return summary, q_agent(QLearner.load(out / "qtable.npz"), cfg)
 
 
@@ -134,21 +153,28 @@ def job_dir(out: Path, learner: str, map_name: str, seed: int) -> Path:
 
 
 def make_jobs(
-    out: Path, maps: list[str], preset: ComparePreset, first_seed: int = 0
-) -> list[dict[str, Any]]:
-    """One job per map, seed (``first_seed`` .. ``first_seed + seeds - 1``) and learner."""
+    out: Path, maps: list[str], preset: ComparePreset, first_seed: int = 0,
+    heldout: list[str] | None = None, rotate: bool = False,
+) -> list[dict[str, Any]]:  # fmt: skip
+    """One job per training map (or, with ``rotate``, one for the rotating list of all of
+    them), seed (``first_seed`` .. ``first_seed + seeds - 1``) and learner. Each job is tested on
+    its training map(s), on the other training maps, and on the ``heldout`` tracks."""
+    heldout = heldout or []
+    plans = [("rotate", maps)] if rotate else [(name, [name]) for name in maps]
     jobs = []
-    for name in maps:
+    for label, train in plans:
+        test = [m for m in maps if m not in train] + heldout
         for seed in range(first_seed, first_seed + preset.seeds):
             for learner in ("qlearn", "neat"):
                 jobs.append(
                     {
                         "learner": learner,
-                        "map": name,
+                        "map": label,
+                        "train": train,
+                        "test": test,
                         "seed": seed,
-                        "all_maps": maps,
                         "preset": asdict(preset),
-                        "out": str(job_dir(out, learner, name, seed)),
+                        "out": str(job_dir(out, learner, label, seed)),
                     }
                 )
     return jobs
@@ -183,7 +209,12 @@ def run_compare(args) -> int:
         "test_episodes": args.test_episodes,
     }
     preset = replace(preset, **{k: v for k, v in overrides.items() if v is not None})
-    maps = resolve_maps(args.maps)
+    if args.tracks == "challenge":
+        maps = sim.list_tracks("challenge-train")
+        heldout = sim.list_tracks("challenge-test")
+        rotate = (args.train_on or "rotate") == "rotate"
+    else:
+        maps, heldout, rotate = resolve_maps(args.maps), [], args.train_on == "rotate"
     if args.resume is not None:
         out = args.resume  # apply_resume has checked that it holds a compare run
         saved = read_run_info(out).get("preset")
@@ -196,14 +227,16 @@ def run_compare(args) -> int:
     else:
         out = prepare_run_dir(args.out or default_run_dir("compare", args.preset, None))
         write_run_info(out, "compare", vars(args), preset=asdict(preset), maps=maps)
-    jobs = make_jobs(out, maps, preset, first_seed=args.seed)
+    jobs = make_jobs(out, maps, preset, first_seed=args.seed, heldout=heldout, rotate=rotate)
     workers = args.jobs or min(2, os.cpu_count() or 1)
     print(
-        f"compare: {len(maps)} maps x {preset.seeds} seeds x 2 learners = {len(jobs)} runs, "
+        f"compare: {len(maps)} training maps{' (rotating)' if rotate else ''}"
+        f"{f' + {len(heldout)} held-out' if heldout else ''}, {preset.seeds} seeds, "
+        f"2 learners = {len(jobs)} runs, "
         f"{preset.step_budget:,} env steps each, {workers} workers -> {out}",
         flush=True,
     )
-    _warm_radar_tables(maps)
+    _warm_radar_tables(maps + heldout)
     progress = Progress(len(jobs), "compare")
     results = []
     started = time.perf_counter()
@@ -217,11 +250,13 @@ def run_compare(args) -> int:
                 results.append(result)
                 progress.update(i + 1, _line(result))
     write_json(out / "results.json", results)
-    baseline = baseline_results(maps, preset, args.seed)
+    baseline = baseline_results(maps + heldout, preset, args.seed)
     write_json(out / "baseline.json", baseline)
     command = " ".join(["study", *sys.argv[1:]]) if sys.argv[1:2] == ["compare"] else ""
     seconds = time.perf_counter() - started
-    report = write_report(out, results, preset, maps, seconds, command, baseline=baseline)
+    labels = list(dict.fromkeys(job["map"] for job in jobs))
+    report = write_report(out, results, preset, labels, seconds, command, baseline=baseline,
+                          heldout=heldout)  # fmt: skip
     print(f"report: {report}")
     if args.report_dir is not None:
         import shutil
@@ -237,24 +272,15 @@ def run_compare(args) -> int:
 def baseline_results(maps: list[str], preset: ComparePreset, seed: int) -> dict[str, dict]:
     """The hand-written wall follower (``sim.drivers.follow_walls``, no learning) tested on every
     map exactly as the trained agents are: a yardstick for both learners."""
-    from sim.drivers import follow_walls
-    from study.agents import Agent
+    from study.agents import wall_follower_agent
     from study.evaluate import run_episodes, summarize
 
-    agent = Agent("baseline", Path("sim/drivers.py"), lambda obs: int(follow_walls(obs)[0]))
+    agent = wall_follower_agent()
     return {
-        m: summarize(
-            run_episodes(
-                agent,
-                sim.load_track(m),
-                preset.test_episodes,
-                max_steps=preset.max_steps,
-                jitter=preset.jitter,
-                seed=seed,
-            )
-        )  # fmt: skip
+        m: summarize(run_episodes(agent, sim.load_track(m), preset.test_episodes,
+                                  laps=preset.laps, jitter=preset.jitter, seed=seed))
         for m in maps
-    }
+    }  # fmt: skip
 
 
 def _warm_radar_tables(maps: list[str]) -> None:
@@ -269,6 +295,6 @@ def _warm_radar_tables(maps: list[str]) -> None:
 
 def _line(r: dict) -> str:
     return (
-        f"{r['learner']:6s} {r['map']:12s} seed {r['seed']}: laps {r['test']['mean_laps']:.1f}, "
-        f"crash rate {r['test']['crash_rate']:.2f}"
+        f"{r['learner']:6s} {r['map']:12s} seed {r['seed']}: score {r['test']['mean_score']:.2f}, "
+        f"success {r['test']['success_rate']:.2f}, crash rate {r['test']['crash_rate']:.2f}"
     )

@@ -11,6 +11,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import matplotlib
+import numpy as np
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
@@ -51,9 +52,32 @@ def neat_figures(records: list[dict], out: Path) -> list[Path]:
         ax.legend() if len(curves) > 1 else None
         ax.grid(alpha=0.3)
         paths.append(save_figure(fig, out / name))
+    if any("validation_score" in r for r in records):
+        paths.append(validation_curve(records, out / "validation_score.png"))
     paths.append(_species_fitness(records, out / "species_fitness.png"))
     paths.append(_species_sizes(records, out / "species_diversity.png"))
     return paths
+
+
+def validation_curve(records, path: Path, yardstick: float | None = None, title: str = "") -> Path:
+    """Each generation champion's test score on the held-out validation poses (the measure of
+    ``study.measures``), with the ceiling (1) and, if given, the wall follower's score."""
+    gens = [r["generation"] for r in records]
+    fig, ax = plt.subplots(figsize=(6.4, 3.6))
+    ax.plot(gens, [r.get("validation_score", float("nan")) for r in records], color="tab:green",
+            marker=".", label="generation champion")  # fmt: skip
+    best = np.maximum.accumulate(
+        np.nan_to_num([r.get("validation_score", float("nan")) for r in records], nan=-np.inf)
+    )
+    ax.plot(gens, best, color="tab:green", linestyle=":", label="best so far")
+    ax.axhline(1.0, color="tab:red", linestyle="--", linewidth=1, label="ceiling")
+    if yardstick is not None:
+        ax.axhline(yardstick, color="black", linestyle="-.", linewidth=1, label="wall follower")
+    ax.set(xlabel="generation", ylabel="score (progress per step / top speed)",
+           title=title or "Validation score of each generation's champion")  # fmt: skip
+    ax.legend(fontsize=8, loc="lower right")
+    ax.grid(alpha=0.3)
+    return save_figure(fig, path)
 
 
 def _species_ids(records) -> list[str]:

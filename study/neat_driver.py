@@ -8,10 +8,19 @@ tutorial the study's simulator comes from).
 Inputs: the radar distance in px divided by 30 and truncated, ``int(d / 30)`` (0..10), the
 tutorial's encoding.
 
-Fitness (pluggable, ``FITNESS_FUNCTIONS``): the study's eq. (2) multiplies distance and speed
-and scales by 10^-6. We read it, as the tutorial's loop does with its own reward, as a per-step
-increment added while the car is alive: fitness += distance_so_far * speed * 1e-6. A car that
-lives longer and drives faster scores more; a crash stops the sum.
+Fitness (pluggable, ``FITNESS_FUNCTIONS``):
+
+* ``study``, the study's eq. (2), multiplies distance and speed and scales by 10^-6. We read
+  it, as the tutorial's loop does with its own reward, as a per-step increment added while the
+  car is alive: fitness += distance_so_far * speed * 1e-6. A generation ends when every car has
+  crashed or ``max_steps`` have passed. Its ceiling (``fitness_ceiling``), a car that never
+  crashes and speeds up from the first step, is reached by any car that survives the whole
+  generation at top speed, however it drives: circling pays as much as lapping.
+* ``progress``: the car's signed centre-line progress in laps (``sim.laps``; backwards counts
+  against it, circling earns nothing), plus a bonus for finishing the generation's ``laps``
+  early: ``1 - finish_step / max_steps``. A generation ends when every car has crashed or
+  finished its laps (or at ``max_steps``).
+* ``distance``: the distance covered, in units of 1000 px (a simple alternative).
 
 Implements: the study, NEAT "Fitness" eq. (2) and the NEAT evaluation loop.
 """
@@ -44,10 +53,35 @@ def distance_fitness(distance: np.ndarray, speed: np.ndarray) -> np.ndarray:
     return speed / 1000.0
 
 
+def progress_fitness(distance: np.ndarray, speed: np.ndarray) -> np.ndarray:
+    """Placeholder increment of the ``progress`` fitness, which is computed once per generation
+    from the cars' progress and finish steps (``NeatDriver.drive``), not summed per step."""
+    return np.zeros_like(distance)
+
+
 FITNESS_FUNCTIONS: dict[str, Callable[[np.ndarray, np.ndarray], np.ndarray]] = {
     "study": study_fitness,
     "distance": distance_fitness,
+    "progress": progress_fitness,
 }
+
+
+def fitness_ceiling(name: str, max_steps: int, params=None, laps: int = 1) -> float:
+    """The most fitness one generation can give: a car that never crashes and speeds up from
+    its first step (``study``, ``distance``), or that drives ``laps`` laps at once (``progress``:
+    ``laps`` plus a bonus below 1)."""
+    from sim.car import CarParams
+
+    if name == "progress":
+        return laps + 1.0
+    p = params or CarParams()
+    increment = fitness_function(name)
+    speed, distance, total = p.start_speed, 0.0, 0.0
+    for _ in range(max_steps):
+        speed = min(speed + p.speed_step, p.max_speed)
+        distance += speed
+        total += float(increment(np.array([distance]), np.array([speed]))[0])
+    return total
 
 
 def fitness_function(name: str) -> Callable[[np.ndarray, np.ndarray], np.ndarray]:
@@ -70,32 +104,45 @@ class GenerationDrive:
     first_lap_step: int | None  # env steps into this generation when a car first lapped
     best_distance: float
     steps: int
+    best_progress: float = 0.0  # the most signed centre-line progress of a car, px
+    finished: int = 0  # cars that finished their laps
 
 
 @dataclass
 class NeatDriver:
-    """The NEAT fitness function for one track, in neat-python's ``eval_genomes`` form.
+    """The NEAT fitness function for one track (or a rotating list of tracks), in
+    neat-python's ``eval_genomes`` form.
 
     Call it as ``driver(genomes, config)``; it sets every ``genome.fitness`` and appends a
-    ``GenerationDrive`` to ``self.generations``. With ``step_allowance`` set, the drive also
-    stops (for all cars at the same step) once that many environment steps are spent, so that a
-    step budget is kept to within one step of the population.
+    ``GenerationDrive`` to ``self.generations``. With several tracks, generation ``g`` drives
+    on ``tracks[g % len(tracks)]``. With ``step_allowance`` set, the drive also stops (for all
+    cars at the same step) once that many environment steps are spent, so that a step budget is
+    kept to within one step of the population.
+
+    ``laps`` is what a car must finish with the ``progress`` fitness (the generation ends for a
+    car when it has); the study's fitness drives every car until it crashes or ``max_steps``.
     """
 
     track: object
     max_steps: int = 2000
     fitness: str = "study"
     step_allowance: int | None = None
+    laps: int = 3
     generations: list[GenerationDrive] = field(default_factory=list)
-    _envs: dict[int, BatchRace] = field(default_factory=dict, repr=False)
+    _envs: dict[tuple, BatchRace] = field(default_factory=dict, repr=False)
 
     def __post_init__(self) -> None:
         fitness_function(self.fitness)
+        self.tracks = list(self.track) if isinstance(self.track, list | tuple) else [self.track]
 
-    def env(self, n_cars: int) -> BatchRace:
-        if n_cars not in self._envs:
-            self._envs[n_cars] = BatchRace(self.track, n_cars, max_steps=self.max_steps)
-        return self._envs[n_cars]
+    def env(self, n_cars: int, track=None) -> BatchRace:
+        track = self.tracks[0] if track is None else track
+        key = (n_cars, id(track))
+        if key not in self._envs:
+            max_laps = self.laps if self.fitness == "progress" else None
+            self._envs[key] = BatchRace(track, n_cars, max_steps=self.max_steps,
+                                        max_laps=max_laps)  # fmt: skip
+        return self._envs[key]
 
     def __call__(self, genomes, config) -> None:
         fitness, drive = self.drive(genomes, config)
@@ -104,41 +151,60 @@ class NeatDriver:
         self.generations.append(drive)
 
     def drive(self, genomes, config) -> tuple[np.ndarray, GenerationDrive]:
-        """Drive one car per genome until all crash or time runs out."""
+        """Drive one car per genome until every car has stopped or time runs out."""
         increment = fitness_function(self.fitness)
         networks = BatchNetwork.create(genomes, config)
-        env = self.env(len(genomes))
-        obs, _ = env.reset()
+        env = self.env(len(genomes), self.tracks[len(self.generations) % len(self.tracks)])
+        obs, info = env.reset()
         fitness = np.zeros(len(genomes))
+        finish_step = np.full(len(genomes), -1)
         env_steps, first_lap, t = 0, None, 0
-        info = {"laps": np.zeros(1, dtype=int), "distance": np.zeros(1)}
         allowance = self.step_allowance
-        while t < self.max_steps and env.alive.any():
+        while t < self.max_steps and env.running.any():
             if allowance is not None and env_steps >= allowance:
                 break
-            alive = env.alive.copy()
+            running = env.running
             actions = np.argmax(networks.activate(network_inputs(obs)), axis=1)
             obs, _, _, _, info = env.step(actions)
-            env_steps += int(alive.sum())
-            fitness += np.where(alive, increment(info["distance"], info["speed"]), 0.0)
+            env_steps += int(running.sum())
+            fitness += np.where(running, increment(info["distance"], info["speed"]), 0.0)
             if first_lap is None and info["laps"].max() > 0:
                 first_lap = env_steps
             t += 1
+            finish_step = np.where(running & info["finished"], t, finish_step)
+        if self.fitness == "progress":
+            early = np.where(finish_step >= 0, 1.0 - finish_step / self.max_steps, 0.0)
+            fitness = info["progress"] / env.course.lap_length + early
         drive = GenerationDrive(
             env_steps=env_steps,
             max_laps=int(info["laps"].max()),
             first_lap_step=first_lap,
             best_distance=float(info["distance"].max()),
             steps=t,
+            best_progress=float(info["progress"].max()),
+            finished=int(info["finished"].sum()),
         )
         return fitness, drive
 
 
 def genome_policy(genome, config):
     """A one-car policy ``obs -> action`` from a genome (for testing and playing)."""
-    networks = BatchNetwork.create([genome], config)
+    act_batch = genome_batch_policy(genome, config)
 
     def act(obs: np.ndarray) -> int:
-        return int(np.argmax(networks.activate(network_inputs(np.asarray(obs))[None, :])[0]))
+        return int(act_batch(np.asarray(obs)[None, :])[0])
+
+    return act
+
+
+def genome_batch_policy(genome, config):
+    """A policy ``obs (n, 5) -> actions (n,)`` driving n cars with one genome's network."""
+    networks: dict[int, BatchNetwork] = {}
+
+    def act(obs: np.ndarray) -> np.ndarray:
+        n = len(obs)
+        if n not in networks:
+            networks[n] = BatchNetwork.create([genome] * n, config)
+        return np.argmax(networks[n].activate(network_inputs(obs)), axis=1)
 
     return act

@@ -19,13 +19,17 @@ from dataclasses import asdict
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from neatlite.checkpoint import Checkpointer, restore_checkpoint
 from neatlite.config import Config
+from neatlite.nn import BatchNetwork
 from neatlite.population import Population
 from neatlite.reporting import BaseReporter
 from sim import Track
 from study import figures
-from study.neat_driver import NeatDriver
+from study.measures import DEFAULT_LAPS
+from study.neat_driver import GenerationDrive, NeatDriver, fitness_ceiling
 from study.runs import Progress, write_atomic, write_csv, write_json
 
 PRESETS_DIR = Path(__file__).resolve().parent / "presets"
@@ -43,9 +47,16 @@ class GenerationRecorder(BaseReporter):
     """Keeps one record per generation (the data of the study's NEAT figures) and writes it to
     the run folder after every generation."""
 
-    def __init__(self, out: Path, driver: NeatDriver, records: list[dict] | None = None):
+    def __init__(
+        self,
+        out: Path,
+        driver: NeatDriver,
+        records: list[dict] | None = None,
+        champions: list[dict] | None = None,
+    ):
         self.out, self.driver = out, driver
         self.records: list[dict[str, Any]] = records or []
+        self.champions: list[dict] = champions or []  # each generation's fittest genome
         self.started = time.perf_counter()
         self.generation = 0
 
@@ -55,6 +66,7 @@ class GenerationRecorder(BaseReporter):
 
     def post_evaluate(self, config, population, species_set, best_genome) -> None:
         fits = [g.fitness for g in population.values()]
+        self.champions.append(best_genome.to_dict())
         species = {
             int(sid): (len(s.members), max(m.fitness for m in s.members.values()))
             for sid, s in species_set.species.items()
@@ -76,6 +88,10 @@ class GenerationRecorder(BaseReporter):
 
     def end_generation(self, config, population, species_set) -> None:
         self.records[-1]["seconds"] = time.perf_counter() - self.started
+        self.write()
+
+    def write(self) -> None:
+        write_json(self.out / "champions.json", self.champions)
         write_json(self.out / "generations.json", self.records)
         flat = [
             {k: v for k, v in r.items() if k not in ("species_sizes", "species_fitness")}
@@ -121,7 +137,7 @@ class PruningCheckpointer(Checkpointer):
 
 
 def run_neat(
-    track: Track,
+    track: Track | list[Track],
     out: Path,
     *,
     config: Config,
@@ -129,74 +145,149 @@ def run_neat(
     seed: int,
     max_steps: int = 2000,
     fitness: str = "study",
+    laps: int = DEFAULT_LAPS,
     resume: bool = False,
     progress: bool = True,
     step_budget: int | None = None,
     test_episodes: int = 0,
     test_jitter: float = 10.0,
+    validation_episodes: int = 5,
 ) -> dict[str, Any]:
-    """Evolve drivers for ``track``; returns a summary and leaves all files in ``out``.
+    """Evolve drivers for ``track`` (or a rotating list of tracks, one per generation); returns
+    a summary and leaves all files in ``out``.
 
-    With ``test_episodes``, the best genome then drives that many test episodes (from the start
+    The final agent (``best_genome.json``) is the generation champion with the best test score
+    on ``validation_episodes`` held-out start poses per training track (jittered like test
+    starts, from a seed no test uses; ``select_final``), not the first genome to reach the
+    fitness cap; the fittest genome ever is kept as ``champion_genome.json``.
+
+    With ``test_episodes``, the final agent then drives that many test episodes (from the start
     pose, then from starts jittered by up to ``test_jitter`` px and 15 degrees, as
     ``study.evaluate`` does) into ``test.csv``.
 
     With ``step_budget``, evolution also stops after the generation in which the environment
-    steps spent (every car's every step) reach the budget.
+    steps spent (every car's every step) reach the budget. Reaching the config's
+    ``fitness_threshold`` (when ``no_fitness_termination`` is false) ends the run as in
+    neat-python; the summary's ``stop_reason`` says which limit ended it.
     """
-    driver = NeatDriver(track, max_steps=max_steps, fitness=fitness)
+    tracks = list(track) if isinstance(track, list | tuple) else [track]
+    driver = NeatDriver(tracks, max_steps=max_steps, fitness=fitness, laps=laps)
     records: list[dict] = []
+    champions: list[dict] = []
     checkpoint = latest_checkpoint(out) if resume else None
     if checkpoint is not None:
         population = restore_checkpoint(checkpoint)
         records = [r for r in _read_records(out) if r["generation"] < population.generation]
+        champions = _read_champions(out)[: len(records)]
+        driver.generations = [GenerationDrive(**_drive_fields(r)) for r in records]
     else:
         population = Population(config, seed=seed)
         write_atomic(out / "config.ini", config.to_ini())
-    recorder = GenerationRecorder(out, driver, records)
+    recorder = GenerationRecorder(out, driver, records, champions)
     population.add_reporter(recorder)
     population.add_reporter(PruningCheckpointer(out))
     if progress:
         population.add_reporter(ProgressReporter(generations, recorder))
     spent = sum(r["env_steps"] for r in records)
-    while population.generation < generations and (step_budget is None or spent < step_budget):
+    stop_reason = "generations"
+    while population.generation < generations:
+        if step_budget is not None and spent >= step_budget:
+            stop_reason = "step_budget"
+            break
         if step_budget is not None:
             driver.step_allowance = step_budget - spent
+        before = population.generation
         population.run(driver, 1)
         spent += recorder.records[-1]["env_steps"]
-    best = population.best_genome
-    best.save(out / "best_genome.json")
+        if population.generation == before:  # run() stopped at the fitness threshold
+            recorder.records[-1].setdefault("seconds", time.perf_counter() - recorder.started)
+            recorder.write()
+            stop_reason = "fitness_threshold"
+            break
+    config = population.config
+    final, scores = select_final(recorder.champions, config, tracks, validation_episodes, seed)
+    for record, score in zip(recorder.records, scores):
+        record["validation_score"] = score
+    recorder.write()
+    final.save(out / "best_genome.json")
+    population.best_genome.save(out / "champion_genome.json")
+    ceiling = fitness_ceiling(fitness, max_steps, laps=laps)
     summary = {
         "generations": len(recorder.records),
-        "best_fitness": best.fitness,
+        "stop_reason": stop_reason,
+        "best_fitness": population.best_genome.fitness,
+        "fitness_ceiling": ceiling,
+        "ceiling_generation": ceiling_generation(recorder.records, ceiling),
+        "final_generation": int(np.argmax(scores)) if scores else None,
+        "final_validation_score": max(scores) if scores else None,
         "env_steps": sum(r["env_steps"] for r in recorder.records),
         "first_lap_env_steps": first_lap_env_steps(recorder.records),
         "first_lap_seconds": first_lap_seconds(recorder.records),
         "train_seconds": sum(r.get("seconds", 0.0) for r in recorder.records),
-        "nodes": len(best.nodes),
-        "enabled_connections": sum(c.enabled for c in best.connections.values()),
+        "nodes": len(final.nodes),
+        "enabled_connections": sum(c.enabled for c in final.connections.values()),
     }
     if test_episodes:
-        summary.update(
-            _test_best(best, config, track, test_episodes, max_steps, test_jitter, seed, out)
-        )
+        summary.update(_test_best(final, config, tracks[0], test_episodes, test_jitter, seed, out))
     write_json(out / "summary.json", summary)
     figures.neat_figures(recorder.records, out)
-    figures.draw_network(config, best, out / "best_network.png")
+    figures.draw_network(config, final, out / "best_network.png")
     return summary
 
 
-def _test_best(best, config, track, episodes, max_steps, jitter, seed, out) -> dict:
-    """Drive the best genome's test episodes; write test.csv; return their means."""
+VALIDATION_SEED_OFFSET = 1_000_003
+"""Validation poses are drawn from ``seed + VALIDATION_SEED_OFFSET``: never a test seed."""
+
+
+def select_final(champions: list[dict], config, tracks, episodes: int, seed: int):
+    """The final agent: of every generation's champion, the one with the best mean test score
+    (``study.measures``) on ``episodes`` held-out start poses per training track; ties go to the
+    earlier generation. Returns the genome and every champion's score (all champions drive at
+    once, one car per champion and pose, on a ``BatchRace``)."""
+    from neatlite.genome import Genome
+    from sim.course import Course
+    from study.evaluate import drive, jittered_poses
+    from study.neat_driver import network_inputs
+
+    genomes = [Genome.from_dict(c, source="champions.json") for c in champions]
+    if not genomes:
+        raise ValueError("no generation was evaluated: nothing to select a final agent from")
+    if episodes <= 0:
+        return genomes[-1], [0.0] * len(genomes)
+    scores = np.zeros(len(genomes))
+    for track in tracks:
+        poses = jittered_poses(Course.build(track), episodes, 10.0, seed + VALIDATION_SEED_OFFSET)
+        net = BatchNetwork.create([g for g in genomes for _ in poses], config)
+
+        def act(obs, net=net):
+            return np.argmax(net.activate(network_inputs(obs)), axis=1)
+
+        results = drive(act, track, [p for _ in genomes for p in poses])
+        per = np.array([r.score for r in results]).reshape(len(genomes), len(poses))
+        scores += per.mean(axis=1) / len(tracks)
+    best = int(np.argmax(scores))
+    return genomes[best], [float(v) for v in scores]
+
+
+def ceiling_generation(records: list[dict], ceiling: float, tol: float = 1e-3) -> int | None:
+    """The first generation whose best fitness reached ``(1 - tol)`` of the fitness ceiling."""
+    for r in records:
+        if r["best_fitness"] >= (1.0 - tol) * ceiling:
+            return r["generation"]
+    return None
+
+
+def _test_best(best, config, track, episodes, jitter, seed, out) -> dict:
+    """Drive the final agent's test episodes; write test.csv; return their means."""
     from study.agents import neat_agent
     from study.evaluate import as_rows, run_episodes, summarize
 
-    results = run_episodes(
-        neat_agent(best, config), track, episodes, max_steps=max_steps, jitter=jitter, seed=seed
-    )
+    results = run_episodes(neat_agent(best, config), track, episodes, jitter=jitter, seed=seed)
     write_csv(out / "test.csv", as_rows(results))
     stats = summarize(results)
     return {
+        "test_success_rate": stats["success_rate"],
+        "test_mean_score": stats["mean_score"],
         "test_mean_laps": stats["mean_laps"],
         "test_crash_rate": stats["crash_rate"],
         "test_mean_distance": stats["mean_distance"],
@@ -226,3 +317,13 @@ def first_lap_seconds(records: list[dict]) -> float | None:
 def _read_records(out: Path) -> list[dict]:
     path = out / "generations.json"
     return json.loads(path.read_text()) if path.is_file() else []
+
+
+def _read_champions(out: Path) -> list[dict]:
+    path = out / "champions.json"
+    return json.loads(path.read_text()) if path.is_file() else []
+
+
+def _drive_fields(record: dict) -> dict:
+    names = GenerationDrive.__dataclass_fields__
+    return {k: record[k] for k in names if k in record}

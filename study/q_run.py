@@ -97,7 +97,7 @@ class TrainingLog:
         return None
 
 
-INFO_KEYS = ("laps", "checkpoints", "distance", "crashed")
+INFO_KEYS = ("laps", "checkpoints", "distance", "progress", "crashed")
 
 
 def episode_row(record) -> dict[str, Any]:
@@ -115,8 +115,30 @@ def episode_row(record) -> dict[str, Any]:
     return row
 
 
+class RotatingEnv:
+    """Several ``RaceEnv`` s as one env: each ``reset`` starts the next episode on the next
+    track in turn (episode ``e`` on ``envs[e % len(envs)]``): training on a rotating list of
+    tracks."""
+
+    def __init__(self, envs: list[RaceEnv]):
+        self.envs, self.index = envs, -1
+        self.action_space = envs[0].action_space
+        self.observation_space = envs[0].observation_space
+
+    @property
+    def current(self) -> RaceEnv:
+        return self.envs[self.index % len(self.envs)]
+
+    def reset(self, *, seed=None, options=None):
+        self.index += 1
+        return self.current.reset(seed=seed, options=options)
+
+    def step(self, action):
+        return self.current.step(action)
+
+
 def run_qlearning(
-    track: Track,
+    track: Track | list[Track],
     out: Path,
     *,
     cfg: QConfig,
@@ -126,15 +148,22 @@ def run_qlearning(
     save_every: int = 1000,
     progress: bool = True,
     test_jitter: float = 10.0,
+    reward: str = "study",
 ) -> dict[str, Any]:
     """Train and test the study's Q-learner on ``track``; all files go to ``out``.
+
+    ``reward`` names the training reward (``sim.rewards.REWARDS``: the study's by default,
+    ``"progress"`` for signed centre-line progress with a -1000 crash).
 
     The inference episodes (the study's 100) drive the greedy policy from the start pose and
     then from start poses jittered by up to ``test_jitter`` px and 15 degrees
     (``study.evaluate``): from one pose, a greedy table in a deterministic simulator would
     repeat one drive 100 times.
     """
-    env = RaceEnv(track, max_steps=cfg.max_steps)
+    tracks = list(track) if isinstance(track, list | tuple) else [track]
+    envs = [RaceEnv(t, max_steps=cfg.max_steps, reward=reward) for t in tracks]
+    env = envs[0] if len(envs) == 1 else RotatingEnv(envs)
+    track = tracks[0]
     state_of = cfg.discretizer()  # 11 buckets of 20 px over [0, 220] for the study
     saved = out / "qtable.npz"
     previous: list[dict] = []
@@ -144,6 +173,8 @@ def run_qlearning(
     else:
         agent = cfg.make_learner(len(STUDY_ACTIONS), [a.name for a in STUDY_ACTIONS], seed)
     write_json(out / "qconfig.json", cfg.to_dict())
+    if isinstance(env, RotatingEnv):  # the next episode drives on the track it would have
+        env.index = agent.episodes_trained - 1
     remaining = cfg.train_episodes - agent.episodes_trained
     log = TrainingLog(out, cfg.train_episodes, save_every, step_budget, show=progress)
     log.done = agent.episodes_trained
@@ -160,7 +191,7 @@ def run_qlearning(
             write_csv(out / "train.csv", [without(r, "seconds") for r in previous + log.rows])
     rows = previous + log.rows
     train_seconds = rows[-1].get("seconds", 0.0) if rows else 0.0
-    test_rows = test_episodes(agent, cfg, track, jitter=test_jitter)
+    test_rows = greedy_test_rows(agent, cfg, track, jitter=test_jitter, reward=reward)
     write_csv(out / "test.csv", test_rows)
     # the study's two figures, drawn by qlearn.plots
     History(returns=[r["return"] for r in rows]).plot_training(
@@ -177,35 +208,30 @@ def run_qlearning(
         "first_lap_seconds": first_lap(rows, "seconds"),
         "test_mean_return": sum(r["return"] for r in test_rows) / max(1, len(test_rows)),
         "test_mean_laps": sum(r["laps"] for r in test_rows) / max(1, len(test_rows)),
+        "test_success_rate": sum(r["success"] for r in test_rows) / max(1, len(test_rows)),
+        "test_mean_score": sum(r["score"] for r in test_rows) / max(1, len(test_rows)),
         "visited_states": int((abs(agent.q).sum(axis=-1) > 0).sum()),
     }
     write_json(out / "summary.json", summary)
     return summary
 
 
-def test_episodes(agent: QLearner, cfg: QConfig, track: Track, jitter: float) -> list[dict]:
-    """Greedy test drives, as rows in the training CSV's columns."""
+def greedy_test_rows(
+    agent: QLearner, cfg: QConfig, track: Track, jitter: float, reward: str = "study"
+) -> list[dict]:
+    """The greedy policy's test drives (the task of ``study.measures``: ``DEFAULT_LAPS`` laps),
+    one row per episode, with the training CSV's columns and the test measures."""
     from study.agents import q_agent
-    from study.evaluate import run_episodes
+    from study.evaluate import as_rows, run_episodes
 
     results = run_episodes(
-        q_agent(agent, cfg), track, cfg.test_episodes, max_steps=cfg.max_steps, jitter=jitter,
-        seed=cfg.seed,
-    )  # fmt: skip
-    return [
-        {
-            "episode": i,
-            "return": r.total_reward,
-            "length": r.steps,
-            "terminated": r.crashed,
-            "truncated": not r.crashed,
-            "laps": r.laps,
-            "checkpoints": r.checkpoints,
-            "distance": r.distance,
-            "crashed": r.crashed,
-        }  # fmt: skip
-        for i, r in enumerate(results)
-    ]
+        q_agent(agent, cfg), track, cfg.test_episodes, jitter=jitter, seed=cfg.seed, reward=reward
+    )
+    rows = as_rows(results)
+    for row in rows:
+        row["return"] = row.pop("total_reward")
+        row["length"] = row["steps"]
+    return rows
 
 
 def without(row: dict, key: str) -> dict:

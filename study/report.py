@@ -1,5 +1,11 @@
 """The comparison report: tables, figures and the conclusion the study never wrote, all computed
-from ``results.json`` of ``study compare`` (nothing in the text is typed in by hand)."""
+from ``results.json`` of ``study compare`` (nothing in the text is typed in by hand).
+
+The measures are those of ``study.measures`` (the task "drive L laps as fast as you can"):
+score (progress per step relative to the ceiling, the centre line at top speed), success rate,
+lap time, signed progress and crash rate. Every figure of a measure that has a ceiling or a
+yardstick shows both: the ceiling (score 1) and the hand-written wall follower.
+"""
 
 from __future__ import annotations
 
@@ -11,16 +17,26 @@ from typing import Any
 
 import numpy as np
 
+from sim.car import CarParams
 from study.compare import job_dir
 from study.figures import plt, save_figure
 from study.runs import write_atomic
 
+TOP_SPEED = CarParams().max_speed
 LEARNERS = ("neat", "qlearn")
 LABEL = {"neat": "NEAT", "qlearn": "Q-learning"}
 COLOR = {"neat": "tab:green", "qlearn": "tab:blue"}
+MEASURES = {  # key in a test summary -> (column title, digits)
+    "mean_score": ("score", 3),
+    "success_rate": ("success rate", 2),
+    "mean_lap_time": ("lap time (steps)", 0),
+    "mean_progress_fraction": ("progress (of L laps)", 2),
+    "crash_rate": ("crash rate", 2),
+}
 
 
 def _mean_sd(values: list[float]) -> tuple[float, float]:
+    values = [v for v in values if v is not None]
     if not values:
         return float("nan"), float("nan")
     sd = statistics.stdev(values) if len(values) > 1 else 0.0
@@ -28,228 +44,219 @@ def _mean_sd(values: list[float]) -> tuple[float, float]:
 
 
 def _fmt(mean: float, sd: float, digits: int = 2) -> str:
-    if mean != mean:
+    if np.isnan(mean):
         return "n/a"
     return f"{mean:.{digits}f} ± {sd:.{digits}f}"
 
 
 def aggregate(results: list[dict], maps: list[str]) -> dict[tuple[str, str], dict[str, Any]]:
-    """Per (learner, map): the seeds' test metrics, first-lap costs and budgets."""
+    """Per (learner, training map): the seeds' test measures, first-lap costs and budgets."""
     table = {}
     for learner in LEARNERS:
         for m in maps:
             runs = [r for r in results if r["learner"] == learner and r["map"] == m]
             lapped = [r for r in runs if r["first_lap_env_steps"] is not None]
-            table[(learner, m)] = {
-                "seeds": len(runs),
-                "laps": _mean_sd([r["test"]["mean_laps"] for r in runs]),
-                "crash": _mean_sd([r["test"]["crash_rate"] for r in runs]),
-                "distance": _mean_sd([r["test"]["mean_distance"] for r in runs]),
-                "first_lap_steps": _mean_sd([r["first_lap_env_steps"] for r in lapped]),
-                "first_lap_seconds": _mean_sd(
-                    [r["first_lap_seconds"] for r in lapped if r["first_lap_seconds"] is not None]
-                ),
-                "lapped_seeds": len(lapped),
-                "env_steps": _mean_sd([r["env_steps"] for r in runs]),
-                "train_seconds": _mean_sd([r["train_seconds"] for r in runs]),
-                "cross_laps": [
-                    c["mean_laps"] for r in runs for k, c in r["cross"].items() if k != m
-                ],
-                "cross_crash": [
-                    c["crash_rate"] for r in runs for k, c in r["cross"].items() if k != m
-                ],
-            }
+            row = {key: _mean_sd([r["test"][key] for r in runs]) for key in MEASURES}
+            row.update(
+                seeds=len(runs),
+                lapped_seeds=len(lapped),
+                first_lap_steps=_mean_sd([r["first_lap_env_steps"] for r in lapped]),
+                env_steps=_mean_sd([r["env_steps"] for r in runs]),
+                train_seconds=_mean_sd([r["train_seconds"] for r in runs]),
+                cross_score=[c["mean_score"] for r in runs for c in r["cross"].values()],
+                cross_success=[c["success_rate"] for r in runs for c in r["cross"].values()],
+            )
+            table[(learner, m)] = row
     return table
 
 
-def generalisation_matrix(results: list[dict], maps: list[str], learner: str) -> np.ndarray:
-    """Mean test laps with rows = training map, columns = test map (diagonal: own map)."""
-    grid = np.full((len(maps), len(maps)), np.nan)
-    for i, train_map in enumerate(maps):
+def generalisation_matrix(
+    results: list[dict], train_maps: list[str], test_maps: list[str], learner: str
+) -> np.ndarray:
+    """Mean test score with rows = training map, columns = test track (own map: its tests)."""
+    grid = np.full((len(train_maps), len(test_maps)), np.nan)
+    for i, train_map in enumerate(train_maps):
         runs = [r for r in results if r["learner"] == learner and r["map"] == train_map]
-        if not runs:
-            continue
-        for j, test_map in enumerate(maps):
-            if i == j:
-                vals = [r["test"]["mean_laps"] for r in runs]
+        for j, test_map in enumerate(test_maps):
+            if test_map in r_train(runs):
+                vals = [r["test"]["mean_score"] for r in runs]
             else:
-                vals = [r["cross"][test_map]["mean_laps"] for r in runs if test_map in r["cross"]]
-            grid[i, j] = statistics.fmean(vals) if vals else np.nan
+                vals = [r["cross"][test_map]["mean_score"] for r in runs if test_map in r["cross"]]
+            if vals:
+                grid[i, j] = statistics.fmean(vals)
     return grid
 
 
-def _bars(table, maps, key, path: Path, ylabel: str, title: str, log=False) -> Path:
-    fig, ax = plt.subplots(figsize=(8, 3.6))
+def r_train(runs: list[dict]) -> set[str]:
+    return {name for r in runs for name in r.get("train", [r["map"]])}
+
+
+def _bars(table, maps, key, path: Path, ylabel: str, title: str, baseline=None,
+          ceiling: float | None = None, unit_range: bool = False) -> Path:  # fmt: skip
+    fig, ax = plt.subplots(figsize=(max(6.0, 1.3 * len(maps) + 2), 3.8))
     x = np.arange(len(maps))
     for k, learner in enumerate(LEARNERS):
-        means = [table[(learner, m)][key][0] for m in maps]
-        sds = [table[(learner, m)][key][1] for m in maps]
-        ax.bar(x + (k - 0.5) * 0.38, means, 0.38, yerr=sds, capsize=3,
-               label=LABEL[learner], color=COLOR[learner])  # fmt: skip
-    ax.set_xticks(x, maps, rotation=20)
+        means = np.array([table[(learner, m)][key][0] for m in maps])
+        sds = np.array([table[(learner, m)][key][1] for m in maps])
+        lo = np.clip(means - sds, 0, 1) if unit_range else means - sds
+        hi = np.clip(means + sds, 0, 1) if unit_range else means + sds
+        ax.bar(x + (k - 0.5) * 0.38, means, 0.38, yerr=[means - lo, hi - means], capsize=3,
+               label=f"{LABEL[learner]} (mean ± sd over seeds)", color=COLOR[learner])  # fmt: skip
+    if baseline:
+        ys = [baseline[m][key] if m in baseline else np.nan for m in maps]
+        ax.scatter(x, ys, marker="_", s=900, color="black", zorder=3, label="wall follower")
+    if ceiling is not None:
+        ax.axhline(ceiling, color="tab:red", linestyle="--", linewidth=1, label="ceiling")
+    ax.set_xticks(x, maps, rotation=20, ha="right")
     ax.set(ylabel=ylabel, title=title)
-    if log:
-        ax.set_yscale("log")
-    ax.legend()
+    if unit_range:
+        ax.set_ylim(0, 1.05)
+    ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     ax.grid(axis="y", alpha=0.3)
     return save_figure(fig, path)
 
 
 def _learning_curves(out: Path, results, maps, path: Path) -> Path:
-    cols = 3
+    cols = min(3, len(maps))
     rows = (len(maps) + cols - 1) // cols
-    fig, axes = plt.subplots(rows, cols, figsize=(12, 3.2 * rows), squeeze=False)
+    fig, axes = plt.subplots(rows, cols, figsize=(4.3 * cols, 3.3 * rows), squeeze=False)
     for ax in axes.flat:
         ax.axis("off")
     for ax, m in zip(axes.flat, maps):
         ax.axis("on")
         for r in results:
-            if r["map"] != m:
-                continue
-            xs, ys = _curve(job_dir(out, r["learner"], m, r["seed"]), r["learner"])
-            ax.plot(xs, ys, color=COLOR[r["learner"]], alpha=0.6, linewidth=1)
-        ax.set(title=m, xlabel="environment steps", ylabel="laps (best car / episode)")
+            if r["map"] == m:
+                xs, ys = _curve(job_dir(out, r["learner"], m, r["seed"]), r["learner"])
+                ax.plot(xs, ys, color=COLOR[r["learner"]], alpha=0.7, linewidth=1)
+        ax.axhline(1.0, color="tab:red", linestyle="--", linewidth=1)
+        ax.set(title=m, xlabel="environment steps", ylabel="score")
+        ax.xaxis.set_major_formatter(plt.FuncFormatter(_si))
         ax.grid(alpha=0.3)
-    handles = [plt.Line2D([], [], color=COLOR[k], label=LABEL[k]) for k in LEARNERS]
-    fig.legend(handles=handles, loc="upper right")
-    fig.tight_layout()
+    handles = [
+        plt.Line2D([], [], color=COLOR["neat"], label="NEAT: validation score of each champion"),
+        plt.Line2D([], [], color=COLOR["qlearn"], label="Q-learning: training episodes' score "
+                   "(moving mean of 100, exploring)"),
+        plt.Line2D([], [], color="tab:red", linestyle="--", label="ceiling"),
+    ]  # fmt: skip
+    fig.legend(handles=handles, loc="lower center", ncol=3, fontsize=8,
+               bbox_to_anchor=(0.5, -0.02))  # fmt: skip
+    fig.tight_layout(rect=(0, 0.05, 1, 1))
     return save_figure(fig, path)
 
 
+def _si(value: float, _pos=None) -> str:
+    for unit, scale in (("M", 1e6), ("k", 1e3)):
+        if abs(value) >= scale:
+            return f"{value / scale:g}{unit}"
+    return f"{value:g}"
+
+
 def _curve(run_dir: Path, learner: str) -> tuple[list[int], list[float]]:
-    """Laps during training against environment steps spent so far."""
+    """Score during training against environment steps spent so far."""
     xs, ys, spent = [], [], 0
     if learner == "neat":
         path = run_dir / "generations.json"
         for g in json.loads(path.read_text()) if path.is_file() else []:
             spent += g["env_steps"]
             xs.append(spent)
-            ys.append(g["max_laps"])
-    else:
-        path = run_dir / "train.json"
-        for e in json.loads(path.read_text()) if path.is_file() else []:
-            spent += e["length"]
-            xs.append(spent)
-            ys.append(e.get("laps") or 0)
-    return xs, ys
+            ys.append(g.get("validation_score", np.nan))
+        return xs, ys
+    path = run_dir / "train.json"
+    rates = []
+    for e in json.loads(path.read_text()) if path.is_file() else []:
+        spent += e["length"]
+        xs.append(spent)
+        rates.append((e.get("progress") or 0.0) / (TOP_SPEED * max(1, e["length"])))
+    kernel = np.ones(min(100, max(1, len(rates)))) / min(100, max(1, len(rates)))
+    smooth = np.convolve(rates, kernel, mode="same") if rates else []
+    return xs, list(smooth)
 
 
-def _heatmaps(results, maps, path: Path) -> Path:
-    fig, axes = plt.subplots(1, 2, figsize=(12, 5), sharey=True, constrained_layout=True)
-    grids = [generalisation_matrix(results, maps, learner) for learner in LEARNERS]
-    vmax = max(1.0, float(np.nanmax([np.nanmax(g) for g in grids])))
+def _heatmaps(results, train_maps, test_maps, path: Path) -> Path:
+    fig, axes = plt.subplots(1, 2, figsize=(2 + 1.1 * len(test_maps) * 2, 1.5 + 0.6 * len(
+        train_maps)), sharey=True, constrained_layout=True)  # fmt: skip
+    grids = [generalisation_matrix(results, train_maps, test_maps, k) for k in LEARNERS]
+    im = None
     for ax, learner, grid in zip(axes, LEARNERS, grids):
-        im = ax.imshow(grid, vmin=0, vmax=vmax, cmap="viridis")
+        im = ax.imshow(grid, vmin=0, vmax=1, cmap="viridis", aspect="auto")
         for (i, j), v in np.ndenumerate(grid):
-            ax.text(j, i, "" if v != v else f"{v:.1f}", ha="center", va="center",
-                    color="white" if v < vmax / 2 else "black", fontsize=8)  # fmt: skip
-        ax.set_xticks(range(len(maps)), maps, rotation=45, ha="right", fontsize=8)
-        ax.set_yticks(range(len(maps)), maps, fontsize=8)
-        ax.set(xlabel="test map", title=f"{LABEL[learner]}: mean laps")
-    axes[0].set_ylabel("training map")
-    fig.colorbar(im, ax=axes, shrink=0.8)
+            ax.text(j, i, "" if np.isnan(v) else f"{v:.2f}", ha="center", va="center",
+                    color="white" if v < 0.5 else "black", fontsize=8)  # fmt: skip
+        ax.set_xticks(range(len(test_maps)), test_maps, rotation=45, ha="right", fontsize=8)
+        ax.set_yticks(range(len(train_maps)), train_maps, fontsize=8)
+        ax.set(xlabel="test track", title=f"{LABEL[learner]}: mean score")
+    axes[0].set_ylabel("trained on")
+    fig.colorbar(im, ax=axes, shrink=0.8, label="score (1 = the ceiling)")
     return save_figure(fig, path)
 
 
-def conclusion(table, maps, preset) -> list[str]:
+def conclusion(table, maps, preset, baseline=None) -> list[str]:
     """The conclusion, as sentences computed from the aggregated numbers."""
     lines = []
     wins = {"neat": [], "qlearn": [], "tie": []}
     for m in maps:
-        n, q = table[("neat", m)]["laps"][0], table[("qlearn", m)]["laps"][0]
+        n, q = table[("neat", m)]["mean_score"][0], table[("qlearn", m)]["mean_score"][0]
         wins["neat" if n > q else "qlearn" if q > n else "tie"].append(m)
     lines.append(
         f"At an equal budget of {preset.step_budget:,} environment steps per run "
-        f"({preset.seeds} seeds per map and learner), NEAT's final agents completed more test "
-        f"laps than Q-learning's on {len(wins['neat'])} of {len(maps)} maps"
+        f"({preset.seeds} seeds per training map and learner), NEAT's final agents scored higher "
+        f"than Q-learning's on {len(wins['neat'])} of {len(maps)} training maps"
         + (f" ({', '.join(wins['neat'])})" if wins["neat"] else "")
-        + f", fewer on {len(wins['qlearn'])}"
+        + f", lower on {len(wins['qlearn'])}"
         + (f" ({', '.join(wins['qlearn'])})" if wins["qlearn"] else "")
-        + f" and as many on {len(wins['tie'])}."
+        + f" and the same on {len(wins['tie'])} (means over seeds; no test of significance"
+        " yet, so small differences mean little)."
     )
     for learner in LEARNERS:
-        laps = [table[(learner, m)]["laps"][0] for m in maps]
-        crash = [table[(learner, m)]["crash"][0] for m in maps]
-        lapped = sum(table[(learner, m)]["lapped_seeds"] for m in maps)
-        runs = sum(table[(learner, m)]["seeds"] for m in maps)
+        score = statistics.fmean(table[(learner, m)]["mean_score"][0] for m in maps)
+        success = statistics.fmean(table[(learner, m)]["success_rate"][0] for m in maps)
+        crash = statistics.fmean(table[(learner, m)]["crash_rate"][0] for m in maps)
         lines.append(
-            f"{LABEL[learner]}: {statistics.fmean(laps):.2f} laps per test episode on average "
-            f"over the maps, crash rate {statistics.fmean(crash):.2f}; {lapped} of {runs} runs "
-            "completed a lap during training."
+            f"{LABEL[learner]}: score {score:.3f} of the ceiling on average over the training "
+            f"maps, {success:.2f} of test episodes finished all {preset.laps} laps, crash rate "
+            f"{crash:.2f}."
         )
-    lines += _speed_sentences(table, maps)
-    lines += _generalisation_sentences(table, maps)
+    if baseline:
+        score = statistics.fmean(baseline[m]["mean_score"] for m in maps if m in baseline)
+        success = statistics.fmean(baseline[m]["success_rate"] for m in maps if m in baseline)
+        lines.append(
+            f"Yardstick: the hand-written wall follower (`sim.drivers.follow_walls`) scored "
+            f"{score:.3f} with success rate {success:.2f} on the same test episodes."
+        )
+    for learner in LEARNERS:
+        cross = [v for m in maps for v in table[(learner, m)]["cross_score"]]
+        if cross:
+            lines.append(
+                f"Generalisation, {LABEL[learner]}: on tracks it was not trained on, score "
+                f"{statistics.fmean(cross):.3f} ({len(cross)} agent x track pairs)."
+            )
     return lines
 
 
-def _speed_sentences(table, maps) -> list[str]:
-    out = []
-    both = [
-        m for m in maps
-        if table[("neat", m)]["lapped_seeds"] and table[("qlearn", m)]["lapped_seeds"]
-    ]  # fmt: skip
-    if both:
-        ratio = [
-            table[("qlearn", m)]["first_lap_steps"][0] / table[("neat", m)]["first_lap_steps"][0]
-            for m in both
-        ]
-        out.append(
-            f"Sample cost of the first lap: on the {len(both)} maps where both learners lapped, "
-            f"Q-learning needed {statistics.median(ratio):.2f} times NEAT's environment steps "
-            "(median over maps of the ratio of seed means; above 1 means NEAT needed fewer)."
-        )
-    n_sec = statistics.fmean([table[("neat", m)]["train_seconds"][0] for m in maps])
-    q_sec = statistics.fmean([table[("qlearn", m)]["train_seconds"][0] for m in maps])
-    out.append(
-        f"Wall time for the same budget: a NEAT run took {n_sec:.1f} s and a Q-learning run "
-        f"{q_sec:.1f} s on average (NEAT steps its whole population at once with numpy; "
-        "Q-learning steps one car at a time)."
-    )
-    return out
-
-
-def _generalisation_sentences(table, maps) -> list[str]:
-    out = []
-    for learner in LEARNERS:
-        laps = [v for m in maps for v in table[(learner, m)]["cross_laps"]]
-        crash = [v for m in maps for v in table[(learner, m)]["cross_crash"]]
-        if laps:
-            out.append(
-                f"Generalisation, {LABEL[learner]}: on maps it was not trained on, "
-                f"{statistics.fmean(laps):.2f} laps per episode and crash rate "
-                f"{statistics.fmean(crash):.2f} ({len(laps)} agent x map pairs)."
-            )
-    return out
-
-
-def _baseline_sentence(baseline, maps) -> list[str]:
-    if not baseline:
+def saturation_lines(results: list[dict], preset) -> list[str]:
+    """When NEAT's best fitness reached the fitness ceiling, and how the final agent was
+    chosen."""
+    neat = [r for r in results if r["learner"] == "neat" and r.get("fitness_ceiling")]
+    if not neat:
         return []
-    laps = statistics.fmean(baseline[m]["mean_laps"] for m in maps)
-    crash = statistics.fmean(baseline[m]["crash_rate"] for m in maps)
-    return [
-        f"- Yardstick: the hand-written wall follower (`sim.drivers.follow_walls`, no learning), "
-        f"tested the same way, drove {laps:.2f} laps per test episode on average over the maps, "
-        f"crash rate {crash:.2f}."
+    hit = sorted(r["ceiling_generation"] for r in neat if r["ceiling_generation"] is not None)
+    lines = [
+        f"NEAT's fitness (`{preset.neat_fitness}`) has a ceiling of "
+        f"{neat[0]['fitness_ceiling']:.4g} per generation. The best genome reached it (within "
+        f"0.1 %) in {len(hit)} of {len(neat)} runs"
+        + (f", first at generation {hit[0]}, median {statistics.median(hit):g}" if hit else "")
+        + "; after that, fitness can no longer tell better drivers from worse ones."
     ]
-
-
-def _baseline_table(baseline, maps) -> list[str]:
-    if not baseline:
-        return []
-    rows = [
-        "",
-        "The hand-written wall follower on the same test episodes (no training, one rule):",
-        "",
-        "| map | laps / test episode | crash rate | distance (px) |",
-        "|---|---|---|---|",
-    ]
-    for m in maps:
-        b = baseline[m]
-        rows.append(
-            f"| {m} | {b['mean_laps']:.2f} | {b['crash_rate']:.2f} | {b['mean_distance']:.0f} |"
+    finals = [r["final_generation"] for r in neat if r.get("final_generation") is not None]
+    if finals:
+        lines.append(
+            "The final NEAT agent is the generation champion with the best mean score on "
+            f"{preset.validation_episodes} held-out start poses per training track (jittered "
+            "starts from a seed no test uses), not the first genome to reach the fitness cap; "
+            f"it came from generation {min(finals)} to {max(finals)} (median "
+            f"{statistics.median(finals):g})."
         )
-    return rows
+    return lines
 
 
 def write_report(
@@ -260,34 +267,52 @@ def write_report(
     seconds: float,
     command: str = "",
     baseline: dict[str, dict] | None = None,
+    heldout: list[str] | None = None,
 ) -> Path:
     """Write ``report.md`` and its ``fig_*.png`` figures into ``out``.
 
-    ``baseline`` (map -> test summary of the hand-written driver) adds a yardstick table.
+    ``maps`` are the training maps' labels (``results[i]["map"]``); ``heldout`` the tracks no
+    run trained on; ``baseline`` (track -> test summary of the wall follower) the yardstick.
     """
+    heldout = heldout or []
     table = aggregate(results, maps)
+    tested = list(dict.fromkeys(t for r in results for t in r.get("train", [r["map"]])))
+    tested += [t for r in results for t in r["cross"] if t not in tested]
     figs = {
-        "laps": _bars(table, maps, "laps", out / "fig_laps.png", "laps per test episode",
-                      "Laps of the final agents (mean ± sd over seeds)"),
-        "crash": _bars(table, maps, "crash", out / "fig_crash.png", "crash rate",
-                       "Crash rate of the final agents over test episodes"),
-        "first": _bars(table, maps, "first_lap_steps", out / "fig_first_lap.png",
-                       "environment steps", "Steps until the first full lap", log=True),
+        "score": _bars(table, maps, "mean_score", out / "fig_score.png",
+                       "score (progress per step / top speed)",
+                       "Test score of the final agents", baseline, ceiling=1.0),
+        "success": _bars(table, maps, "success_rate", out / "fig_success.png",
+                         f"episodes finishing {preset.laps} laps", "Success rate", baseline,
+                         ceiling=1.0, unit_range=True),
+        "crash": _bars(table, maps, "crash_rate", out / "fig_crash.png", "crash rate",
+                       "Crash rate over test episodes", baseline, unit_range=True),
         "curves": _learning_curves(out, results, maps, out / "fig_learning.png"),
-        "general": _heatmaps(results, maps, out / "fig_generalisation.png"),
+        "general": _heatmaps(results, maps, tested, out / "fig_generalisation.png"),
     }  # fmt: skip
     lines = [
         "# Q-learning vs NEAT: the comparison the study did not write",
         "",
         f"Generated by `study compare` from {len(results)} runs in {seconds:.0f} s "
-        f"({len(maps)} maps x {preset.seeds} seeds x 2 learners)"
+        f"({len(maps)} training maps x {preset.seeds} seeds x 2 learners)"
         + (f" with `{command}`" if command else "")
         + ".",
         "",
         "## Conclusion",
         "",
-        *[f"- {s}" for s in conclusion(table, maps, preset)],
-        *_baseline_sentence(baseline, maps),
+        *[f"- {s}" for s in conclusion(table, maps, preset, baseline)],
+        *[f"- {s}" for s in saturation_lines(results, preset)],
+        "",
+        "## The task and its measures",
+        "",
+        f"A test episode asks the car to drive {preset.laps} laps as fast as it can, from the "
+        "track's start pose (the first episode) or from a pose jittered by up to "
+        f"{preset.jitter:g} px and ±15°. It ends on success, on a crash, or at the time limit "
+        "(3 times the ceiling's time). The **score** is the car's signed progress along the "
+        "centre line per step, relative to the ceiling: the centre line driven at top speed "
+        "(score 1). A crashed or slow car is charged the whole time limit, so only a perfect "
+        "drive scores 1. Laps count only forwards, after every checkpoint in order "
+        "(`sim.laps`); the crash test sweeps the car's body over each step (`sim.footprint`).",
         "",
         "## Settings",
         "",
@@ -297,45 +322,55 @@ def write_report(
         "",
         "Both learners get the same number of environment steps: for NEAT every step of every "
         "car of every generation counts, for Q-learning every step of every training episode. "
-        "Test episodes start from the track's start pose (the first) and from poses jittered by "
-        f"up to {preset.jitter:g} px and ±15°, so that a crash rate measures robustness rather "
-        'than repeating one deterministic drive. "Steps to first lap" counts environment '
-        'steps until some car first completed a lap during training; "seconds to first lap" '
-        "is wall time until the end of the episode (Q-learning) or generation (NEAT) in which "
-        "that happened. Wall times depend on the machine and its load.",
+        "Choosing NEAT's final agent on validation poses is not charged to its budget. Wall "
+        "times depend on the machine and its load.",
         "",
-        "## Results per map (mean ± sd over seeds)",
+        "## Results per training map (mean ± sd over seeds)",
         "",
-        "| map | learner | laps / test episode | crash rate | distance (px) | "
-        "steps to first lap | seconds to first lap | runs that lapped | env steps | train s |",
-        "|---|---|---|---|---|---|---|---|---|---|",
+        "| map | learner | "
+        + " | ".join(t for t, _ in MEASURES.values())
+        + " | steps to first lap | runs that lapped | env steps | train s |",
+        "|---|---|" + "---|" * (len(MEASURES) + 4),
     ]
     for m in maps:
         for learner in LEARNERS:
             t = table[(learner, m)]
+            cells = [_fmt(*t[key], digits) for key, (_, digits) in MEASURES.items()]
             lines.append(
-                f"| {m} | {LABEL[learner]} | {_fmt(*t['laps'])} | {_fmt(*t['crash'])} | "
-                f"{_fmt(*t['distance'], 0)} | {_fmt(*t['first_lap_steps'], 0)} | "
-                f"{_fmt(*t['first_lap_seconds'], 1)} | {t['lapped_seeds']}/{t['seeds']} | "
+                f"| {m} | {LABEL[learner]} | "
+                + " | ".join(cells)
+                + f" | {_fmt(*t['first_lap_steps'], 0)} | {t['lapped_seeds']}/{t['seeds']} | "
                 f"{_fmt(*t['env_steps'], 0)} | {_fmt(*t['train_seconds'], 1)} |"
             )
-    lines += _baseline_table(baseline, maps)
+    if baseline:
+        lines += [
+            "",
+            "The wall follower (no training, one rule) on the same test episodes, per track:",
+            "",
+            "| track | " + " | ".join(t for t, _ in MEASURES.values()) + " |",
+            "|---|" + "---|" * len(MEASURES),
+        ]
+        for name, b in baseline.items():
+            cells = ["n/a" if b[k] is None else f"{b[k]:.{d}f}" for k, (_, d) in MEASURES.items()]
+            lines.append(f"| {name} | " + " | ".join(cells) + " |")
     lines += [
         "",
-        f"![laps]({figs['laps'].name})",
+        f"![score]({figs['score'].name})",
+        "",
+        f"![success rate]({figs['success'].name})",
         "",
         f"![crash rate]({figs['crash'].name})",
-        "",
-        f"![first lap]({figs['first'].name})",
         "",
         "## Learning against environment steps",
         "",
         f"![learning curves]({figs['curves'].name})",
         "",
-        "## Generalisation to unseen maps",
+        "## Generalisation to tracks not trained on",
         "",
-        "Each trained agent was also tested on every other map "
-        f"({preset.cross_episodes} episodes each). Rows: the map it was trained on.",
+        "Each trained agent was also tested on every other track of the comparison "
+        f"({preset.cross_episodes} episodes each)"
+        + (f", including {len(heldout)} held-out tracks no run trained on" if heldout else "")
+        + ". Rows: what it was trained on.",
         "",
         f"![generalisation]({figs['general'].name})",
         "",

@@ -10,7 +10,7 @@ from study_helpers import folder_state, read_json, run_cli
 MAPS = ["map1_loop", "map2_curves"]
 BUDGET = 5000
 ARGS = ["--maps", ",".join(MAPS), "--seeds", "1", "--budget", BUDGET, "--test-episodes", 2]
-FIGURES = ["fig_laps.png", "fig_crash.png", "fig_first_lap.png", "fig_learning.png",
+FIGURES = ["fig_score.png", "fig_success.png", "fig_crash.png", "fig_learning.png",
            "fig_generalisation.png"]  # fmt: skip
 LABEL = {"neat": "NEAT", "qlearn": "Q-learning"}
 
@@ -58,7 +58,7 @@ def test_report_names_every_map_both_learners_and_the_budget(compared):
 
 
 def test_conclusion_numbers_are_the_results(compared):
-    """Recompute each learner's mean laps and crash rate, and the win count, by hand."""
+    """Recompute each learner's mean score, success and crash rate, and the win count."""
     results = read_json(compared / "results.json")
     lines = conclusion_lines((compared / "report.md").read_text(encoding="utf-8"))
 
@@ -68,25 +68,27 @@ def test_conclusion_numbers_are_the_results(compared):
         )
 
     for learner, label in LABEL.items():
-        laps = statistics.fmean(seed_mean(learner, m, "mean_laps") for m in MAPS)
+        score = statistics.fmean(seed_mean(learner, m, "mean_score") for m in MAPS)
+        success = statistics.fmean(seed_mean(learner, m, "success_rate") for m in MAPS)
         crash = statistics.fmean(seed_mean(learner, m, "crash_rate") for m in MAPS)
         line = next(s for s in lines if s.startswith(f"{label}: "))
-        assert f"{label}: {laps:.2f} laps per test episode" in line
+        assert f"{label}: score {score:.3f} of the ceiling" in line
+        assert f"{success:.2f} of test episodes finished all 3 laps" in line
         assert f"crash rate {crash:.2f}" in line
-    neat_wins = sum(seed_mean("neat", m, "mean_laps") > seed_mean("qlearn", m, "mean_laps")
+    neat_wins = sum(seed_mean("neat", m, "mean_score") > seed_mean("qlearn", m, "mean_score")
                     for m in MAPS)  # fmt: skip
-    assert re.search(rf"than Q-learning's on {neat_wins} of {len(MAPS)} maps", lines[0])
+    assert re.search(rf"than Q-learning's on {neat_wins} of {len(MAPS)} training maps", lines[0])
 
 
 def test_generalisation_line_averages_the_cross_map_tests(compared):
     results = read_json(compared / "results.json")
     lines = conclusion_lines((compared / "report.md").read_text(encoding="utf-8"))
     for learner, label in LABEL.items():
-        cross = [c["mean_laps"] for r in results if r["learner"] == learner
+        cross = [c["mean_score"] for r in results if r["learner"] == learner
                  for c in r["cross"].values()]  # fmt: skip
         line = next(s for s in lines if s.startswith(f"Generalisation, {label}:"))
-        assert f"{statistics.fmean(cross):.2f} laps per episode" in line
-        assert f"({len(cross)} agent x map pairs)" in line
+        assert f"score {statistics.fmean(cross):.3f}" in line
+        assert f"({len(cross)} agent x track pairs)" in line
 
 
 def test_resume_skips_completed_runs_and_report_dir_gets_a_readable_copy(compared, tmp_path):
@@ -208,6 +210,21 @@ def test_hand_written_baseline_is_tested_on_every_map_and_reported(compared):
         assert summary["episodes"] == results[0]["test"]["episodes"]
         assert 0.0 <= summary["crash_rate"] <= 1.0
     report = (compared / "report.md").read_text()
-    mean_laps = sum(b["mean_laps"] for b in baseline.values()) / len(baseline)
-    assert f"drove {mean_laps:.2f} laps per test episode" in report
-    assert "wall follower" in report
+    score = sum(b["mean_score"] for b in baseline.values()) / len(baseline)
+    assert f"`sim.drivers.follow_walls`) scored {score:.3f}" in report
+    for m in maps:
+        assert f"| {m} | {baseline[m]['mean_score']:.3f} |" in report
+
+
+def test_every_test_episode_is_saved_with_its_track_and_measures(compared):
+    import csv
+
+    for r in read_json(compared / "results.json"):
+        run = compared / "runs" / f"{r['learner']}-{r['map']}-s0"
+        with open(run / "test_episodes.csv", newline="") as f:
+            rows = list(csv.DictReader(f))
+        own = [row for row in rows if row["track"] == r["map"]]
+        assert len(own) == r["test"]["episodes"]
+        mean = statistics.fmean(float(row["score"]) for row in own)
+        assert mean == pytest.approx(r["test"]["mean_score"])
+        assert {row["track"] for row in rows} == set(MAPS)

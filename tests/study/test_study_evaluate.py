@@ -1,8 +1,10 @@
 """``study.evaluate``: test start poses and test episodes."""
 
+import numpy as np
 import pytest
 
 import sim
+from study.agents import Agent
 from study.evaluate import jittered_poses, run_episodes, summarize
 
 
@@ -15,7 +17,7 @@ def envs():
 @pytest.mark.parametrize("seed", [0, 1, 2])
 def test_poses_start_at_the_tracks_start_and_never_on_a_wall(envs, jitter, seed):
     for name, env in envs.items():
-        poses = jittered_poses(env, 25, jitter, seed)
+        poses = jittered_poses(env.course, 25, jitter, seed)
         s = env.track.start
         assert len(poses) == 25
         assert poses[0] == (s.x, s.y, s.angle)
@@ -29,36 +31,45 @@ def test_poses_start_at_the_tracks_start_and_never_on_a_wall(envs, jitter, seed)
 def test_jitter_rejects_wall_poses_rather_than_shrinking(envs):
     """With 60 px jitter on a ~140 px road many draws hit a wall; the poses still spread out."""
     env = envs["map1_loop"]
-    poses = jittered_poses(env, 40, 60.0, 0)
+    poses = jittered_poses(env.course, 40, 60.0, 0)
     assert max(abs(x - env.track.start.x) for x, _, _ in poses) > 30
 
 
 def test_same_seed_same_poses_and_zero_jitter_repeats_the_start(envs):
     env = envs["map2_curves"]
-    assert jittered_poses(env, 10, 10.0, 5) == jittered_poses(env, 10, 10.0, 5)
-    assert jittered_poses(env, 10, 10.0, 5) != jittered_poses(env, 10, 10.0, 6)
-    assert set(jittered_poses(env, 4, 0.0, 5)) == {jittered_poses(env, 1, 0.0, 5)[0]}
+    assert jittered_poses(env.course, 10, 10.0, 5) == jittered_poses(env.course, 10, 10.0, 5)
+    assert jittered_poses(env.course, 10, 10.0, 5) != jittered_poses(env.course, 10, 10.0, 6)
+    assert set(jittered_poses(env.course, 4, 0.0, 5)) == {jittered_poses(env.course, 1, 0.0, 5)[0]}
 
 
 @pytest.mark.parametrize("name", ["map1_loop", "map2_curves"])
 def test_large_jitter_keeps_poses_on_the_map(envs, name):
     env = envs[name]
     height, width = env.track.wall.shape
-    poses = jittered_poses(env, 30, 200.0, 0)
+    poses = jittered_poses(env.course, 30, 200.0, 0)
     assert all(0 <= x < width and 0 <= y < height for x, y, _ in poses)
 
 
-def test_run_episodes_drives_each_pose_with_the_agent():
+def test_run_episodes_drives_each_pose_with_the_agent_as_race_env_would():
     track = sim.load_track("map1_loop")
-    results = run_episodes(type("Up", (), {"act": lambda self, obs: 0})(), track, 3,
-                           max_steps=40, jitter=10.0, seed=1)  # fmt: skip
+    up = Agent("test", None, lambda obs: np.zeros(len(obs), dtype=np.int64))  # always speed up
+    results = run_episodes(up, track, 3, limit=40, jitter=10.0, seed=1)
     assert len(results) == 3
     assert all(r.steps <= 40 for r in results)
     summary = summarize(results)
     assert summary["episodes"] == 3
     assert summary["crash_rate"] == sum(r.crashed for r in results) / 3
     assert summary["mean_distance"] == pytest.approx(sum(r.distance for r in results) / 3)
+    for r in results:  # each episode is the drive RaceEnv gives from that pose
+        env = sim.RaceEnv(track, max_steps=40, max_laps=3)
+        env.reset(options={"pose": r.pose})
+        terminated = truncated = False
+        while not (terminated or truncated):
+            _, _, terminated, truncated, info = env.step(0)
+        assert (info["steps"], info["distance"], info["crashed"]) == (r.steps, r.distance,
+                                                                      r.crashed)  # fmt: skip
+        assert info["progress"] == r.progress
 
 
 def test_zero_episodes_drive_none(envs):
-    assert jittered_poses(envs["map1_loop"], 0, 10.0, 0) == []
+    assert jittered_poses(envs["map1_loop"].course, 0, 10.0, 0) == []

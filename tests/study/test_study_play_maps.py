@@ -43,7 +43,7 @@ def test_play_records_a_gif_of_the_agents_own_drive(agent, kind, q_run, neat_run
     got_kind, steps, laps = drive_line(capsys.readouterr().out)
     assert got_kind == kind
     # the same agent on the same start pose, driven by the test harness: the same drive
-    expected = run_episodes(load_agent(path), sim.load_track("map1_loop"), 1, max_steps=STEPS)[0]
+    expected = run_episodes(load_agent(path), sim.load_track("map1_loop"), 1, limit=STEPS)[0]
     assert (steps, laps) == (expected.steps, expected.laps)
     with Image.open(gif) as im:
         assert im.format == "GIF"

@@ -5,86 +5,92 @@ from dataclasses import replace
 import numpy as np
 
 from study.compare import COMPARE_PRESETS
-from study.report import aggregate, conclusion, generalisation_matrix, write_report
+from study.report import (
+    aggregate,
+    conclusion,
+    generalisation_matrix,
+    saturation_lines,
+    write_report,
+)
 
 MAPS = ["m1", "m2", "m3"]
 PRESET = replace(COMPARE_PRESETS["quick"], seeds=2, step_budget=1000)
-# (learner, map) -> per seed: (test laps, crash rate, env steps to first lap or None)
+# (learner, map) -> per seed: (test score, success rate, crash rate, env steps to first lap)
 RUNS = {
-    ("neat", "m1"): [(1.0, 0.0, 100), (3.0, 0.5, 300)],  # mean laps 2.0: NEAT wins m1
-    ("qlearn", "m1"): [(1.0, 1.0, 400), (1.0, 0.0, 800)],  # 1.0
-    ("neat", "m2"): [(0.5, 1.0, None), (0.5, 1.0, None)],  # 0.5: Q wins m2
-    ("qlearn", "m2"): [(2.0, 0.0, 50), (1.0, 0.5, None)],  # 1.5
-    ("neat", "m3"): [(1.0, 0.0, 200), (1.0, 0.0, 200)],  # 1.0: a tie on m3
-    ("qlearn", "m3"): [(0.0, 1.0, 100), (2.0, 1.0, 300)],  # 1.0
+    ("neat", "m1"): [(0.5, 1.0, 0.0, 100), (0.7, 0.5, 0.5, 300)],  # 0.6: NEAT wins m1
+    ("qlearn", "m1"): [(0.2, 0.0, 1.0, 400), (0.4, 0.0, 0.0, 800)],  # 0.3
+    ("neat", "m2"): [(0.1, 0.0, 1.0, None), (0.1, 0.0, 1.0, None)],  # 0.1: Q wins m2
+    ("qlearn", "m2"): [(0.6, 1.0, 0.0, 50), (0.4, 0.5, 0.5, None)],  # 0.5
+    ("neat", "m3"): [(0.3, 0.0, 0.0, 200), (0.3, 0.0, 0.0, 200)],  # 0.3: a tie on m3
+    ("qlearn", "m3"): [(0.0, 0.0, 1.0, 100), (0.6, 1.0, 1.0, 300)],  # 0.3
 }
+
+
+def summary(score, success, crash):
+    return {"episodes": 2, "mean_score": score, "success_rate": success, "crash_rate": crash,
+            "mean_lap_time": None if not success else 300.0, "mean_progress_fraction": score,
+            "mean_laps": 3 * success, "mean_distance": 100.0, "mean_return": 0.0}  # fmt: skip
 
 
 def results() -> list[dict]:
     out = []
     for (learner, m), seeds in RUNS.items():
-        for seed, (laps, crash, first) in enumerate(seeds):
-            cross = {o: {"mean_laps": laps / 2, "crash_rate": 1.0} for o in MAPS if o != m}
+        for seed, (score, success, crash, first) in enumerate(seeds):
+            cross = {o: summary(score / 2, 0.0, 1.0) for o in MAPS if o != m}
             out.append({
-                "learner": learner, "map": m, "seed": seed, "env_steps": 1000 + seed,
-                "train_seconds": 2.0 if learner == "neat" else 4.0,
+                "learner": learner, "map": m, "train": [m], "seed": seed,
+                "env_steps": 1000 + seed, "train_seconds": 2.0 if learner == "neat" else 4.0,
                 "first_lap_env_steps": first, "first_lap_seconds": None if first is None else 1.0,
-                "test": {"episodes": 2, "mean_laps": laps, "crash_rate": crash,
-                         "mean_distance": 10.0 * laps},
-                "cross": cross,
+                "fitness_ceiling": 4.0 if learner == "neat" else None,
+                "ceiling_generation": 3 if (learner, m, seed) == ("neat", "m1", 0) else None,
+                "final_generation": 7 if learner == "neat" else None,
+                "test": summary(score, success, crash), "cross": cross,
             })  # fmt: skip
     return out
 
 
 def test_win_counts_and_maps():
     lines = conclusion(aggregate(results(), MAPS), MAPS, PRESET)
-    assert lines[0] == (
-        "At an equal budget of 1,000 environment steps per run (2 seeds per map and learner), "
-        "NEAT's final agents completed more test laps than Q-learning's on 1 of 3 maps (m1), "
-        "fewer on 1 (m2) and as many on 1."
+    assert lines[0].startswith(
+        "At an equal budget of 1,000 environment steps per run (2 seeds per training map and "
+        "learner), NEAT's final agents scored higher than Q-learning's on 1 of 3 training maps "
+        "(m1), lower on 1 (m2) and the same on 1"
     )
 
 
 def test_learner_lines_average_over_maps_of_seed_means():
     lines = conclusion(aggregate(results(), MAPS), MAPS, PRESET)
-    # NEAT: laps (2 + 0.5 + 1) / 3, crash (0.25 + 1 + 0) / 3, 4 of 6 runs lapped
+    # NEAT: score (0.6 + 0.1 + 0.3) / 3, success (0.75 + 0 + 0) / 3, crash (0.25 + 1 + 0) / 3
     assert (
-        "NEAT: 1.17 laps per test episode on average over the maps, crash rate 0.42; "
-        "4 of 6 runs completed a lap during training." in lines
+        "NEAT: score 0.333 of the ceiling on average over the training maps, 0.25 of test "
+        "episodes finished all 3 laps, crash rate 0.42." in lines
     )
-    # Q: laps (1 + 1.5 + 1) / 3, crash (0.5 + 0.25 + 1) / 3, 5 of 6 runs lapped
-    assert (
-        "Q-learning: 1.17 laps per test episode on average over the maps, crash rate 0.58; "
-        "5 of 6 runs completed a lap during training." in lines
-    )
-
-
-def test_first_lap_ratio_is_the_median_over_maps_where_both_lapped():
-    lines = conclusion(aggregate(results(), MAPS), MAPS, PRESET)
-    # both lapped on m1 (Q 600 / NEAT 200 = 3) and m3 (Q 200 / NEAT 200 = 1): median 2
-    speed = next(s for s in lines if s.startswith("Sample cost"))
-    assert "on the 2 maps where both learners lapped, Q-learning needed 2.00 times" in speed
-    wall = next(s for s in lines if s.startswith("Wall time"))
-    assert "a NEAT run took 2.0 s and a Q-learning run 4.0 s" in wall
 
 
 def test_generalisation_line_and_matrix():
     res = results()
     lines = conclusion(aggregate(res, MAPS), MAPS, PRESET)
-    # NEAT's cross laps: half of each seed's own laps, on 2 other maps each
-    neat_cross = np.mean([laps / 2 for (lrn, _), s in RUNS.items() if lrn == "neat"
-                          for laps, _, _ in s for _ in range(2)])  # fmt: skip
+    neat_cross = np.mean([score / 2 for (lrn, _), s in RUNS.items() if lrn == "neat"
+                          for score, *_ in s for _ in range(2)])  # fmt: skip
     line = next(s for s in lines if s.startswith("Generalisation, NEAT"))
-    assert f"{neat_cross:.2f} laps per episode and crash rate 1.00 (12 agent x map pairs)" in line
-    grid = generalisation_matrix(res, MAPS, "neat")
-    assert grid[0, 0] == 2.0 and grid[0, 1] == 1.0 and grid[1, 2] == 0.25
+    assert f"score {neat_cross:.3f} (12 agent x track pairs)" in line
+    grid = generalisation_matrix(res, MAPS, MAPS, "neat")
+    assert grid[0, 0] == 0.6 and grid[0, 1] == 0.3 and grid[1, 2] == 0.05
+
+
+def test_saturation_says_when_and_how_often_the_fitness_ceiling_was_reached():
+    lines = saturation_lines(results(), PRESET)
+    assert "reached it (within 0.1 %) in 1 of 6 runs, first at generation 3" in lines[0]
+    assert "it came from generation 7 to 7" in lines[1]
 
 
 def test_write_report_writes_markdown_and_figures(tmp_path):
-    report = write_report(tmp_path, results(), PRESET, MAPS, 12.0)
+    baseline = {m: summary(0.9, 1.0, 0.0) for m in MAPS}
+    report = write_report(tmp_path, results(), PRESET, MAPS, 12.0, baseline=baseline)
     text = report.read_text(encoding="utf-8")
-    assert "| m2 | Q-learning | 1.50 ± 0.71 |" in text
-    for name in ("fig_laps.png", "fig_crash.png", "fig_first_lap.png", "fig_learning.png",
+    assert "| m2 | Q-learning | 0.500 ± 0.141 | 0.75 ± 0.35 |" in text
+    assert "| m1 | 0.900 | 1.00 |" in text
+    for name in ("fig_score.png", "fig_success.png", "fig_crash.png", "fig_learning.png",
                  "fig_generalisation.png"):  # fmt: skip
         assert (tmp_path / name).is_file()
         assert f"({name})" in text
@@ -94,5 +100,5 @@ def test_no_lapped_seed_gives_no_first_lap_mean():
     table = aggregate(results(), MAPS)
     assert table[("neat", "m2")]["lapped_seeds"] == 0
     mean, _ = table[("neat", "m2")]["first_lap_steps"]
-    assert mean != mean  # NaN: shown as n/a, never as 0
+    assert np.isnan(mean)  # shown as n/a, never as 0
     assert table[("qlearn", "m2")]["first_lap_steps"] == (50.0, 0.0)  # the one seed that lapped

@@ -23,8 +23,9 @@ import os
 import time
 import zlib
 
-from neatlite.config import Config, atomic_write_bytes
+from neatlite.config import Config
 from neatlite.errors import CheckpointError, ConfigError, GenomeFileError
+from neatlite.fileio import atomic_write_bytes
 from neatlite.genome import Genome
 from neatlite.innovation import InnovationTracker
 from neatlite.population import Population, PopulationState

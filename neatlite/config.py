@@ -28,11 +28,11 @@ import configparser
 import dataclasses
 import io
 import os
-import tempfile
 from dataclasses import dataclass
 
 from neatlite import config_rules as rules
 from neatlite.errors import ConfigError, close_matches
+from neatlite.fileio import atomic_write_text
 
 
 @dataclass(frozen=True)
@@ -442,24 +442,3 @@ class Config:
                     )
             changes[attr] = dataclasses.replace(current, **updates)
         return dataclasses.replace(self, **changes)
-
-
-def atomic_write_text(path: str, text: str) -> None:
-    """Write ``text`` to ``path`` so that readers see the old file or the whole new one."""
-    atomic_write_bytes(path, text.encode("utf-8"))
-
-
-def atomic_write_bytes(path: str, data: bytes) -> None:
-    """Write ``data`` to a temp file in the target's folder, fsync it, then ``os.replace``."""
-    folder = os.path.dirname(os.path.abspath(path))
-    fd, tmp = tempfile.mkstemp(prefix=".tmp-", dir=folder)
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise

@@ -19,8 +19,9 @@ import numpy as np
 from neatlite.activations import ACTIVATIONS
 from neatlite.aggregations import AGGREGATIONS
 from neatlite.attributes import new_connection_gene, new_node_gene
-from neatlite.config import GenomeSection, atomic_write_text
+from neatlite.config import GenomeSection
 from neatlite.errors import GenomeError, GenomeFileError
+from neatlite.fileio import atomic_write_text
 from neatlite.genes import HIDDEN, OUTPUT, ConnectionGene, NodeGene
 from neatlite.innovation import InnovationTracker
 

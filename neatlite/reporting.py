@@ -21,7 +21,7 @@ import os
 import statistics
 import time
 
-from neatlite.config import atomic_write_text
+from neatlite.fileio import atomic_write_text
 
 
 class BaseReporter:

@@ -24,7 +24,7 @@ import numpy as np
 from matplotlib.figure import Figure
 from matplotlib.patches import FancyArrowPatch
 
-from neatlite.config import atomic_write_bytes
+from neatlite.fileio import atomic_write_bytes
 from neatlite.graphs import required_for_output
 
 POSITIVE, NEGATIVE = "#2a9d3f", "#d62828"
@@ -36,7 +36,7 @@ class PlotError(ValueError):
 
 
 def save_figure(fig: Figure, filename) -> Path:
-    """Write ``fig`` to ``filename`` atomically (through ``neatlite.config.atomic_write_bytes``).
+    """Write ``fig`` to ``filename`` atomically (through ``neatlite.fileio.atomic_write_bytes``).
 
     The format comes from the file's extension (png, svg, pdf, ...).
 

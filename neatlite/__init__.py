@@ -20,7 +20,10 @@ exactly where the uninterrupted run ends, and a ParallelEvaluator run equals the
 Where neatlite differs from neat-python (same INI files, same meanings otherwise):
 
 * unknown keys are errors in every section, with the closest valid key suggested; missing
-  keys take documented defaults; omitting single_structural_mutation means false;
+  keys take documented defaults (a missing *section* is an error, as there); omitting
+  single_structural_mutation means false;
+* when more species survive than pop_size // max(min_species_size, elitism), neat-python stops
+  with an error; here only the fittest that many species reproduce (pop_size is kept);
 * run state (innovation tracker, node ids, generator) lives on the Population, not the config;
 * the same structural mutation in one generation really gets the same innovation number and
   node id (sec. 3.2 of the paper); the 75 % disable rule is 75 %, not 87.5 %;

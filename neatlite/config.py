@@ -8,7 +8,8 @@ neat-python, all deliberate:
 
 * an unknown key is a ``ConfigError`` in *every* section (neat-python silently accepts typos in
   ``[DefaultGenome]``), naming section, key, value, the allowed keys and the closest match;
-* a missing key takes the documented default below instead of being an error, and
+* every one of the five sections must be present (as in neat-python), but a missing key
+  takes the documented default below instead of being an error, and
   ``single_structural_mutation`` defaults to *false* when omitted (in neat-python an omitted
   ``single_structural_mutation`` turns it on);
 * a few neatlite extensions exist, marked "neatlite extension"; ``to_ini`` writes them only when
@@ -29,6 +30,7 @@ import dataclasses
 import io
 import os
 from dataclasses import dataclass
+from typing import Any
 
 from neatlite import config_rules as rules
 from neatlite.errors import ConfigError, close_matches
@@ -276,7 +278,7 @@ def _normalise_word(section: object, key: str) -> None:
     object.__setattr__(section, key, low)
 
 
-def _parse_section(name: str, items: dict[str, str]) -> object:
+def _parse_section(name: str, items: dict[str, str]) -> Any:
     """Build one section dataclass from the raw ``key -> text`` pairs of an INI section."""
     cls = SECTIONS[name]
     fields = {f.name: str(f.type) for f in dataclasses.fields(cls)}
@@ -329,6 +331,7 @@ class Config:
                     f"section must be a {cls.__name__}, not {type(getattr(self, attr)).__name__}",
                     section=name,
                 )
+        rules.check_population_room(self.neat, self.reproduction)
 
     # neat-python's names -----------------------------------------------------------------
     @property
@@ -362,37 +365,50 @@ class Config:
     # reading and writing -----------------------------------------------------------------
     @classmethod
     def from_string(cls, text: str, filename: str | None = None) -> Config:
-        """Parse neat-python INI text.
+        """Parse neat-python INI text: all five sections, each key optional (its default).
 
         Raises:
-            ConfigError: unknown section or key, unparsable or out-of-range value.
+            ConfigError: a missing or unknown section, an unknown key, an unparsable or
+                out-of-range value; named with ``filename`` when given.
         """
-        parser = configparser.ConfigParser(interpolation=None)
         try:
-            parser.read_string(text, source=filename or "<string>")
-            sections = {}
-            for name in parser.sections():
-                if name not in SECTIONS:
-                    raise ConfigError(
-                        "unknown section" + close_matches(name, SECTIONS),
-                        section=name,
-                        allowed=", ".join(SECTIONS),
-                    )
-                sections[name] = _parse_section(name, dict(parser.items(name)))
-        except configparser.Error as exc:
-            raise ConfigError(f"not a valid INI file: {exc}", filename=filename) from None
+            return cls._from_ini(text, filename or "<string>")
         except ConfigError as exc:
             raise (exc.with_filename(filename) if filename else exc) from None
-        kwargs = {
-            attr: sections[name]
-            for attr, name in zip(_ATTRIBUTE_NAMES, SECTIONS, strict=True)
-            if name in sections
-        }
-        return cls(**kwargs)
+
+    @classmethod
+    def _from_ini(cls, text: str, source: str) -> Config:
+        parser = configparser.ConfigParser(interpolation=None)
+        try:
+            parser.read_string(text, source=source)
+        except configparser.Error as exc:
+            raise ConfigError(f"not a valid INI file: {exc}") from None
+        sections = {}
+        for name in parser.sections():
+            if name not in SECTIONS:
+                raise ConfigError(
+                    "unknown section" + close_matches(name, SECTIONS),
+                    section=name,
+                    allowed=", ".join(SECTIONS),
+                )
+            sections[name] = _parse_section(name, dict(parser.items(name)))
+        missing = [f"[{name}]" for name in SECTIONS if name not in sections]
+        if missing:
+            raise ConfigError(
+                f"missing section{'s' if len(missing) > 1 else ''} {', '.join(missing)}: a "
+                "config file has all five sections, as in neat-python (keys left out of a "
+                "section take their defaults)"
+            )
+        return cls(**{attr: sections[name] for attr, name in zip(_ATTRIBUTE_NAMES, SECTIONS)})
 
     @classmethod
     def from_file(cls, path: str | os.PathLike) -> Config:
-        """Read a neat-python INI file (all five sections; missing keys take defaults)."""
+        """Read a neat-python INI file (all five sections; missing keys take defaults).
+
+        Raises:
+            ConfigError: the file cannot be read, or ``from_string`` refuses its text; the
+                message starts with the file name.
+        """
         path = os.fspath(path)
         try:
             with open(path, encoding="utf-8") as fh:

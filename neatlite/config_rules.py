@@ -237,3 +237,28 @@ def check_reproduction(s) -> None:
     check_probability(sec, "mutate_only_fraction", s.mutate_only_fraction)
     check_probability(sec, "interspecies_mating_rate", s.interspecies_mating_rate)
     check_at_least(sec, "elitism_min_species_size", s.elitism_min_species_size, 0)
+
+
+def check_population_room(neat, reproduction) -> None:
+    """Every surviving species gets max(min_species_size, elitism) genomes: that must fit.
+
+    neat-python refuses a generation whose surviving species cannot all get that minimum
+    within pop_size ("population size 150 is less than num_species * min_species_size
+    1000"). With a minimum above pop_size even one species does not fit, so the first
+    reproduction of every run would fail: such a config is refused here, when it is built.
+    (With more species than pop_size // minimum, neatlite lets the fittest pop_size // minimum
+    species reproduce; see ``neatlite.reproduction.spawn_counts``.)
+    """
+    sec = "DefaultReproduction"
+    for key in ("elitism", "min_species_size"):
+        value = getattr(reproduction, key)
+        if value > neat.pop_size:
+            _fail(
+                sec,
+                key,
+                value,
+                f"at most [NEAT] pop_size = {neat.pop_size}",
+                "every surviving species gets at least max(min_species_size, elitism) "
+                f"genomes, more than the whole population of {neat.pop_size} (neat-python "
+                "refuses this too)",
+            )

@@ -65,17 +65,24 @@ def spawn_counts(adjusted: list[float], pop_size: int, minimum: int) -> list[int
     adjusted fitness (equally if all are 0) by largest remainders, ties to the earlier species.
     When there are too many species for every one to get ``minimum`` within pop_size, only
     the ``pop_size // minimum`` species of highest adjusted fitness reproduce (the others get 0
-    and die out), so the population never grows beyond pop_size (unless pop_size < minimum).
+    and die out), so the population keeps exactly pop_size. (neat-python stops the run with
+    an error in that case.)
+
+    Raises:
+        ValueError: ``minimum > pop_size``: not even one species fits (``Config`` refuses
+            such settings when it is built).
 
     Implements: Stanley & Miikkulainen (2002), sec. 3.3 (offspring in proportion to the species'
     summed adjusted fitness), with min_species_size.
     """
+    if minimum > pop_size:
+        raise ValueError(f"a species minimum of {minimum} does not fit in pop_size {pop_size}")
     n = len(adjusted)
     if n * minimum > pop_size:
-        keep = max(1, pop_size // minimum)
+        keep = pop_size // minimum
         best = sorted(range(n), key=lambda i: (-adjusted[i], i))[:keep]
         counts = [0] * n
-        kept = spawn_counts([adjusted[i] for i in sorted(best)], max(pop_size, minimum), minimum)
+        kept = spawn_counts([adjusted[i] for i in sorted(best)], pop_size, minimum)
         for i, c in zip(sorted(best), kept, strict=True):
             counts[i] = c
         return counts

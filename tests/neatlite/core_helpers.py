@@ -18,6 +18,14 @@ def make_genome(key, nodes, conns, fitness=None, num_outputs=1):
     return g
 
 
+def complete_ini(fragment: str) -> str:
+    """``fragment`` plus an empty header for each INI section it lacks (those keep defaults)."""
+    from neatlite.config import SECTIONS
+
+    missing = [name for name in SECTIONS if f"[{name}]" not in fragment]
+    return fragment + "".join(f"\n[{name}]\n" for name in missing)
+
+
 def small_config(**genome) -> Config:
     """A small config (3 inputs, 2 outputs) for structural tests."""
     base = dict(num_inputs=3, num_outputs=2, initial_connection="full")

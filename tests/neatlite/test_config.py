@@ -270,3 +270,68 @@ def test_species_assignment_key_loads_validates_and_is_written_only_when_first(t
     theirs = neat.Config(neat.DefaultGenome, neat.DefaultReproduction, neat.DefaultSpeciesSet,
                          neat.DefaultStagnation, str(path))  # fmt: skip
     assert theirs.species_set_config.compatibility_threshold == 3.0
+
+
+def _without_section(text: str, name: str) -> str:
+    parts = re.split(r"(?m)^(?=\[)", text)
+    return "".join(part for part in parts if not part.startswith(f"[{name}]"))
+
+
+@pytest.mark.parametrize("name", list(SECTIONS))
+def test_a_missing_section_names_the_file_and_the_section(tmp_path, name):
+    path = tmp_path / "cut.ini"
+    path.write_text(_without_section(XOR_INI, name))
+    with pytest.raises(ConfigError) as info:
+        Config.from_file(path)
+    text = str(info.value)
+    assert text.startswith(f"{path}: missing section [{name}]")
+    assert info.value.filename == str(path)
+    neat = pytest.importorskip("neat")
+    with pytest.raises(Exception, match=name):  # neat-python refuses it too
+        neat.Config(neat.DefaultGenome, neat.DefaultReproduction, neat.DefaultSpeciesSet,
+                    neat.DefaultStagnation, str(path))  # fmt: skip
+
+
+def test_an_empty_file_is_not_the_defaults(tmp_path):
+    path = tmp_path / "empty.ini"
+    path.write_text("")
+    with pytest.raises(ConfigError) as info:
+        Config.from_file(path)
+    assert str(info.value).startswith(
+        f"{path}: missing sections [NEAT], [DefaultGenome], [DefaultSpeciesSet], "
+        "[DefaultStagnation], [DefaultReproduction]"
+    )
+    empty_sections = "".join(f"[{name}]\n" for name in SECTIONS)
+    assert Config.from_string(empty_sections) == Config()  # present but empty: defaults
+
+
+@pytest.mark.parametrize("key", ["elitism", "min_species_size"])
+def test_a_species_minimum_above_pop_size_is_refused_not_grown_into(tmp_path, key):
+    path = tmp_path / "big.ini"
+    path.write_text(re.sub(rf"(?m)^{key}\s*=.*$", f"{key} = 1000", XOR_INI))
+    with pytest.raises(ConfigError) as info:
+        Config.from_file(path)
+    err = info.value
+    assert (err.filename, err.section, err.key, err.value) == (
+        str(path),
+        "DefaultReproduction",
+        key,
+        1000,
+    )
+    assert f"[DefaultReproduction] {key} = 1000" in str(err) and "pop_size = 150" in str(err)
+    with pytest.raises(ConfigError, match=key):
+        Config().replace(reproduction={key: 151})
+    assert Config().replace(reproduction={key: 150}).reproduction.elitism >= 0  # equal fits
+    neat = pytest.importorskip("neat")
+    theirs = neat.Population(neat.Config(neat.DefaultGenome, neat.DefaultReproduction,
+                                         neat.DefaultSpeciesSet, neat.DefaultStagnation,
+                                         str(path)))  # fmt: skip
+
+    def zero(genomes, config):
+        for _, genome in genomes:
+            genome.fitness = 0.0
+
+    with pytest.raises(
+        RuntimeError, match="population size 150 is less than num_species \\* min_species_size"
+    ):
+        theirs.run(zero, 2)

@@ -182,6 +182,7 @@ num_inputs = 2
 num_outputs = 1
 activation_default = sigmoid
 activation_options = sigmoid
+[DefaultSpeciesSet]
 [DefaultStagnation]
 species_fitness_func = max
 max_stagnation = 20

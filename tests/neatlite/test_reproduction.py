@@ -2,7 +2,7 @@
 
 import numpy as np
 import pytest
-from core_helpers import make_genome, small_config
+from core_helpers import complete_ini, make_genome, small_config
 
 from neatlite.config import Config, NeatSection, ReproductionSection, SpeciesSetSection
 from neatlite.errors import ConfigError
@@ -42,7 +42,8 @@ def test_spawn_counts_by_hand():
     # too many species for the minima: only the best pop_size // minimum reproduce
     assert spawn_counts([1.0, 2.0], 3, 2) == [0, 3]
     assert spawn_counts([0.5, 0.1, 0.9, 0.2], 7, 2) == [2, 0, 3, 2]
-    assert spawn_counts([0.5, 0.7], 1, 2) == [0, 2]
+    with pytest.raises(ValueError, match="minimum of 2 does not fit in pop_size 1"):
+        spawn_counts([0.5, 0.7], 1, 2)
     counts = spawn_counts([0.3, 0.1, 0.6, 0.0], 150, 2)
     assert sum(counts) == 150 and min(counts) == 2
 
@@ -172,7 +173,7 @@ def test_bad_rates_are_config_errors_naming_section_and_key():
 
 def test_paper_keys_load_here_and_are_rejected_by_neat_python(tmp_path):
     text = "[DefaultReproduction]\nmutate_only_fraction = 0.25\ninterspecies_mating_rate = 0.001\n"
-    rc = Config.from_string(text).reproduction
+    rc = Config.from_string(complete_ini(text)).reproduction
     assert (rc.mutate_only_fraction, rc.interspecies_mating_rate) == (0.25, 0.001)
     assert "mutate_only_fraction" not in Config().to_ini()  # default configs stay neat-python's
     used = Config(reproduction=rc)

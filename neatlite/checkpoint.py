@@ -25,7 +25,7 @@ import zlib
 
 from neatlite.config import Config
 from neatlite.errors import CheckpointError, ConfigError, GenomeFileError
-from neatlite.fileio import atomic_write_bytes
+from neatlite.fileio import atomic_write_bytes, parse_json
 from neatlite.genome import Genome
 from neatlite.innovation import InnovationTracker
 from neatlite.population import Population, PopulationState
@@ -136,14 +136,14 @@ def restore_checkpoint(path: str | os.PathLike, config: Config | None = None) ->
     path = os.fspath(path)
     try:
         with open(path, "rb") as fh:
-            raw = fh.read()
-        data = json.loads(gzip.decompress(raw).decode("utf-8"))
+            raw = gzip.decompress(fh.read())
     except OSError as exc:
         if isinstance(exc, gzip.BadGzipFile):
             raise CheckpointError(f"{path}: not a neatlite checkpoint (not gzip data)") from None
         raise CheckpointError(f"{path}: cannot read checkpoint ({exc})") from None
-    except (EOFError, zlib.error, UnicodeDecodeError, json.JSONDecodeError) as exc:
+    except (EOFError, zlib.error) as exc:
         raise CheckpointError(f"{path}: corrupt checkpoint ({exc})") from None
+    data = parse_json(raw, path, CheckpointError)
     if not isinstance(data, dict) or data.get("format") != CHECKPOINT_FORMAT:
         raise CheckpointError(f"{path}: not a neatlite checkpoint (no {CHECKPOINT_FORMAT!r})")
     if data.get("version") != CHECKPOINT_VERSION:

@@ -411,10 +411,17 @@ class Config:
         """
         path = os.fspath(path)
         try:
-            with open(path, encoding="utf-8") as fh:
-                text = fh.read()
+            with open(path, "rb") as fh:
+                raw = fh.read()
         except OSError as exc:
             raise ConfigError(f"cannot read config file: {exc.strerror}", filename=path) from None
+        try:
+            text = raw.decode("utf-8")
+        except UnicodeDecodeError as exc:
+            raise ConfigError(
+                f"not a text file: byte {raw[exc.start]:#04x} at offset {exc.start} is not UTF-8",
+                filename=path,
+            ) from None
         return cls.from_string(text, filename=path)
 
     def to_ini(self) -> str:

@@ -1,4 +1,4 @@
-"""Writing files atomically, with ordinary permissions: neatlite's one way to write a file.
+"""Files: written atomically with ordinary permissions, and JSON read back with clear errors.
 
 Every file neatlite writes (configs, genomes, checkpoints, statistics, figures) goes through
 ``atomic_write_bytes``: the data go to a new temporary file in the target's folder, are flushed
@@ -9,13 +9,21 @@ The temporary file is created with mode ``0o666`` and the process umask applies,
 a plain ``open(path, "w")``: under the usual umask 022 the file is ``rw-r--r--`` (0644).
 (``tempfile.mkstemp`` would make it private, 0600, and every renamed file with it.)
 
-Implements: the project's atomic-write rule (temporary file in the same folder, then replace).
+``parse_json`` turns the bytes of a genome or checkpoint file into plain data, or raises the
+caller's error class with a message that starts with the file name: invalid UTF-8, invalid or
+truncated JSON, nesting too deep for the parser, and the non-standard ``NaN``/``Infinity``
+literals (neatlite never writes them) are all refused.
+
+Implements: the project's atomic-write rule (temporary file in the same folder, then replace)
+and its error rule (every error names the file).
 """
 
 from __future__ import annotations
 
+import json
 import os
 import secrets
+from typing import Any
 
 FILE_MODE = 0o666  #: the mode a new file asks for; the umask takes its bits away.
 
@@ -56,3 +64,30 @@ def _create_temporary(folder: str, name: str) -> tuple[str, int]:
             return tmp, os.open(tmp, flags, FILE_MODE)
         except FileExistsError:
             continue
+
+
+def parse_json(raw: bytes, source: str, error: type[Exception]) -> Any:
+    """The JSON value in ``raw``; ``error(f"{source}: ...")`` for anything that is not JSON.
+
+    Args:
+        raw: the file's bytes (UTF-8 JSON).
+        source: the file name, put first in the message.
+        error: the exception class to raise (``GenomeFileError``, ``CheckpointError``).
+    """
+    try:
+        return json.loads(raw.decode("utf-8"), parse_constant=_refuse_constant)
+    except UnicodeDecodeError as exc:
+        detail = f"byte {raw[exc.start]:#04x} at offset {exc.start} is not UTF-8"
+    except json.JSONDecodeError as exc:
+        detail = f"{exc.msg} (line {exc.lineno}, column {exc.colno})"
+        if exc.pos >= len(exc.doc.rstrip()) or exc.msg.startswith("Unterminated string"):
+            detail += ": the file ends early (truncated?)"
+    except RecursionError:
+        detail = "nested too deeply"
+    except ValueError as exc:  # NaN/Infinity, or an integer too long to convert
+        detail = str(exc)
+    raise error(f"{source}: not a valid JSON file: {detail}")
+
+
+def _refuse_constant(name: str) -> None:
+    raise ValueError(f"{name} is not a JSON number")

@@ -21,7 +21,7 @@ from neatlite.aggregations import AGGREGATIONS
 from neatlite.attributes import new_connection_gene, new_node_gene
 from neatlite.config import GenomeSection
 from neatlite.errors import GenomeError, GenomeFileError
-from neatlite.fileio import atomic_write_text
+from neatlite.fileio import atomic_write_text, parse_json
 from neatlite.genes import HIDDEN, OUTPUT, ConnectionGene, NodeGene
 from neatlite.innovation import InnovationTracker
 
@@ -180,13 +180,11 @@ class Genome:
         """
         path = os.fspath(path)
         try:
-            with open(path, encoding="utf-8") as fh:
-                data = json.load(fh)
+            with open(path, "rb") as fh:
+                raw = fh.read()
         except OSError as exc:
             raise GenomeFileError(f"{path}: cannot read genome file ({exc.strerror})") from None
-        except (json.JSONDecodeError, UnicodeDecodeError) as exc:
-            raise GenomeFileError(f"{path}: not a JSON file ({exc})") from None
-        genome = cls.from_dict(data, source=path)
+        genome = cls.from_dict(parse_json(raw, path, GenomeFileError), source=path)
         if config is not None:
             gc = getattr(config, "genome", config)
             try:

@@ -114,3 +114,21 @@ def test_time_interval_saves_every_generation_when_zero(tmp_path):
     pop.run(xor_eval_genomes, 3)
     assert [p.rsplit("-", 1)[1] for p in checkpointer.saved] == ["1", "2", "3"]
     assert restore_checkpoint(checkpointer.saved[-1]).generation == 3
+
+
+def test_broken_json_inside_the_gzip_names_the_file(tmp_path):
+    pop = Population(_config(), seed=1)
+    save_checkpoint(pop, tmp_path / "good")
+    text = gzip.decompress((tmp_path / "good").read_bytes())
+    cases = {
+        "truncated": (text[: len(text) // 3], "ends early"),
+        "nested": (b"[" * 100_000 + b"]" * 100_000, "nested too deeply"),
+        "latin1": (b'{"format": "caf\xe9"}', "not UTF-8"),
+        "nan": (text.replace(b'"threshold":', b'"threshold":NaN,"was":', 1), "NaN"),
+    }
+    for name, (data, detail) in cases.items():
+        (tmp_path / name).write_bytes(gzip.compress(data))
+        with pytest.raises(CheckpointError) as info:
+            restore_checkpoint(tmp_path / name)
+        assert str(info.value).startswith(f"{tmp_path / name}: not a valid JSON file"), name
+        assert detail in str(info.value), name

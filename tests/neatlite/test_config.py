@@ -335,3 +335,15 @@ def test_a_species_minimum_above_pop_size_is_refused_not_grown_into(tmp_path, ke
         RuntimeError, match="population size 150 is less than num_species \\* min_species_size"
     ):
         theirs.run(zero, 2)
+
+
+def test_a_binary_file_is_named_not_a_decode_traceback(tmp_path):
+    path = tmp_path / "picture.ini"
+    path.write_bytes(b"\x89PNG\r\n\x1a\n\x00\x00\x00\rIHDR")
+    with pytest.raises(ConfigError) as info:
+        Config.from_file(path)
+    assert str(info.value) == f"{path}: not a text file: byte 0x89 at offset 0 is not UTF-8"
+    latin1 = tmp_path / "latin1.ini"
+    latin1.write_bytes(XOR_INI.replace("[NEAT]", "# caf\xe9\n[NEAT]").encode("latin-1"))
+    with pytest.raises(ConfigError, match="latin1.ini: not a text file: byte 0xe9"):
+        Config.from_file(latin1)

@@ -117,7 +117,7 @@ def test_json_round_trip(tmp_path):
 def test_load_rejects_corrupt_foreign_and_misfit_files(tmp_path):
     bad = tmp_path / "bad.json"
     bad.write_text("{not json")
-    with pytest.raises(GenomeFileError, match="not a JSON"):
+    with pytest.raises(GenomeFileError, match="not a valid JSON"):
         Genome.load(bad)
     bad.write_text(json.dumps({"hello": 1}))
     with pytest.raises(GenomeFileError, match="not a neatlite genome"):
@@ -133,3 +133,24 @@ def test_load_rejects_corrupt_foreign_and_misfit_files(tmp_path):
         Genome.load(bad, small_config(num_outputs=3))
     with pytest.raises(GenomeFileError, match="cannot read"):
         Genome.load(tmp_path / "absent.json")
+
+
+def test_broken_json_files_name_the_file_and_what_is_wrong(tmp_path):
+    g, _ = _create("full")
+    good = tmp_path / "good.json"
+    g.save(good)
+    raw = good.read_bytes()
+    cases = {
+        "truncated": (raw[: len(raw) // 2], "ends early"),
+        "binary": (b"\x89PNG\r\n\x1a\n\x00", "byte 0x89 at offset 0 is not UTF-8"),
+        "nested": (b"[" * 100_000 + b"]" * 100_000, "nested too deeply"),
+        "nan": (raw.replace(b'"weight": ', b'"weight": NaN, "was": ', 1), "NaN"),
+        "huge_int": (raw.replace(b'"key": 1', b'"key": 1' + b"0" * 5000, 1), "digits"),
+    }
+    for name, (data, detail) in cases.items():
+        path = tmp_path / f"{name}.json"
+        path.write_bytes(data)
+        with pytest.raises(GenomeFileError) as info:
+            Genome.load(path)
+        assert str(info.value).startswith(f"{path}: not a valid JSON file"), name
+        assert detail in str(info.value), name

@@ -21,11 +21,11 @@ import gzip
 import json
 import os
 import time
-import zlib
 
+from neatlite import limits
 from neatlite.config import Config
-from neatlite.errors import CheckpointError, ConfigError, GenomeFileError
-from neatlite.fileio import atomic_write_bytes, parse_json
+from neatlite.errors import CheckpointError, ConfigError, FileReadError, GenomeFileError
+from neatlite.fileio import atomic_write_bytes, gunzip_limited, parse_json, read_limited
 from neatlite.genome import Genome
 from neatlite.innovation import InnovationTracker
 from neatlite.population import Population, PopulationState
@@ -97,6 +97,9 @@ def population_from_dict(data: dict, config: Config | None = None) -> Population
     """Rebuild a Population from ``population_to_dict`` output (``config`` overrides)."""
     if config is None:
         config = Config.from_string(data["config"])
+    if len(data["population"]) > limits.MAX_POP_SIZE:
+        message = limits.beyond("genomes in population", len(data["population"]), "MAX_POP_SIZE")
+        raise CheckpointError(message)
     genomes = [Genome.from_dict(g) for g in data["population"]]
     population = {g.key: g for g in genomes}
     best = data["best_genome"]
@@ -135,15 +138,10 @@ def restore_checkpoint(path: str | os.PathLike, config: Config | None = None) ->
     """
     path = os.fspath(path)
     try:
-        with open(path, "rb") as fh:
-            raw = gzip.decompress(fh.read())
-    except OSError as exc:
-        if isinstance(exc, gzip.BadGzipFile):
-            raise CheckpointError(f"{path}: not a neatlite checkpoint (not gzip data)") from None
-        raise CheckpointError(f"{path}: cannot read checkpoint ({exc})") from None
-    except (EOFError, zlib.error) as exc:
-        raise CheckpointError(f"{path}: corrupt checkpoint ({exc})") from None
-    data = parse_json(raw, path, CheckpointError)
+        packed = read_limited(path, "MAX_CHECKPOINT_FILE_BYTES")
+        data = parse_json(gunzip_limited(packed, path, "MAX_CHECKPOINT_JSON_BYTES"), path)
+    except FileReadError as exc:
+        raise CheckpointError(f"{exc}: not a readable neatlite checkpoint") from None
     if not isinstance(data, dict) or data.get("format") != CHECKPOINT_FORMAT:
         raise CheckpointError(f"{path}: not a neatlite checkpoint (no {CHECKPOINT_FORMAT!r})")
     if data.get("version") != CHECKPOINT_VERSION:

@@ -33,8 +33,8 @@ from dataclasses import dataclass
 from typing import Any
 
 from neatlite import config_rules as rules
-from neatlite.errors import ConfigError, close_matches
-from neatlite.fileio import atomic_write_text
+from neatlite.errors import ConfigError, FileReadError, close_matches
+from neatlite.fileio import atomic_write_text, read_limited
 
 
 @dataclass(frozen=True)
@@ -411,10 +411,9 @@ class Config:
         """
         path = os.fspath(path)
         try:
-            with open(path, "rb") as fh:
-                raw = fh.read()
-        except OSError as exc:
-            raise ConfigError(f"cannot read config file: {exc.strerror}", filename=path) from None
+            raw = read_limited(path, "MAX_CONFIG_FILE_BYTES")
+        except FileReadError as exc:
+            raise ConfigError(exc.reason, filename=path) from None
         try:
             text = raw.decode("utf-8")
         except UnicodeDecodeError as exc:

@@ -10,6 +10,7 @@ from __future__ import annotations
 import dataclasses
 import math
 
+from neatlite import limits
 from neatlite.activations import ACTIVATIONS
 from neatlite.aggregations import AGGREGATIONS
 from neatlite.errors import ConfigError
@@ -128,6 +129,9 @@ def check_choice(section: str, key: str, value: str, choices: tuple[str, ...]) -
 def check_neat(s) -> None:
     """Rules of ``[NEAT]``."""
     check_at_least("NEAT", "pop_size", s.pop_size, 1)
+    if s.pop_size > limits.MAX_POP_SIZE:
+        message = limits.beyond("population", s.pop_size, "MAX_POP_SIZE")
+        _fail("NEAT", "pop_size", s.pop_size, f"at most {limits.MAX_POP_SIZE:,}", message)
     check_choice("NEAT", "fitness_criterion", s.fitness_criterion, FITNESS_CRITERIA)
     if math.isnan(s.fitness_threshold):
         _fail("NEAT", "fitness_threshold", s.fitness_threshold, "a number (inf is allowed)")
@@ -155,6 +159,7 @@ def check_genome(s) -> None:
         ("default", "true", "false") + TRUE_WORDS + FALSE_WORDS,
     )
     _check_initial_connection(s.initial_connection)
+    _check_network_size(s)
     for name in FLOAT_ATTRIBUTES:
         _check_float_attribute(s, name)
     _check_options(s, "activation", ACTIVATIONS)
@@ -180,6 +185,39 @@ def _check_initial_connection(text: str) -> None:
             fraction = math.nan
         if not (0.0 <= fraction <= 1.0):
             _fail(sec, key, text, allowed, "the fraction must be in [0, 1]")
+
+
+def initial_connection_count(s) -> int:
+    """How many connection genes a new genome's topology can have (partial modes: all candidates).
+
+    The candidate list of a partial mode is built whole before its fraction is drawn, so it
+    is what must fit. Counted as ``neatlite.genome.initial_connection_pairs`` builds them.
+    """
+    i, o, h = s.num_inputs, s.num_outputs, s.num_hidden
+    mode = s.initial_connection.split()[0]
+    if mode == "unconnected":
+        return 0
+    if mode.startswith("fs_neat"):
+        return o + h if mode == "fs_neat_hidden" else o
+    count = i * h + h * o + (i * o if mode.endswith("_direct") else 0) if h else i * o
+    return count if s.feed_forward else count + o + h
+
+
+def _check_network_size(s) -> None:
+    """A new genome must fit ``limits.MAX_NODES`` and ``limits.MAX_CONNECTIONS``."""
+    sec = "DefaultGenome"
+    sizes = {"num_inputs": s.num_inputs, "num_outputs": s.num_outputs, "num_hidden": s.num_hidden}
+    largest = max(sizes, key=sizes.__getitem__)
+    nodes = sum(sizes.values())
+    if nodes > limits.MAX_NODES:
+        message = limits.beyond("nodes per genome (inputs + outputs + hidden)", nodes, "MAX_NODES")
+        _fail(sec, largest, sizes[largest], f"at most {limits.MAX_NODES:,} nodes in all", message)
+    connections = initial_connection_count(s)
+    if connections > limits.MAX_CONNECTIONS:
+        what = f"initial connections per genome ({s.initial_connection})"
+        message = limits.beyond(what, connections, "MAX_CONNECTIONS")
+        allowed = f"at most {limits.MAX_CONNECTIONS:,} connections"
+        _fail(sec, largest, sizes[largest], allowed, message)
 
 
 def _check_float_attribute(s, name: str) -> None:

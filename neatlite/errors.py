@@ -57,6 +57,21 @@ class ConfigError(NeatliteError):
         return err
 
 
+class FileReadError(NeatliteError):
+    """A file cannot be read, is too large, or is not what it should be (``neatlite.fileio``).
+
+    The readers of genomes, checkpoints and configs turn it into their own error.
+
+    Attributes:
+        path: the file.
+        reason: what is wrong, without the file name.
+    """
+
+    def __init__(self, path: str, reason: str) -> None:
+        self.path, self.reason = path, reason
+        super().__init__(f"{path}: {reason}")
+
+
 class GenomeFileError(NeatliteError):
     """A genome JSON file is corrupt, foreign, or does not fit the config."""
 

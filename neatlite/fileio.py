@@ -9,10 +9,12 @@ The temporary file is created with mode ``0o666`` and the process umask applies,
 a plain ``open(path, "w")``: under the usual umask 022 the file is ``rw-r--r--`` (0644).
 (``tempfile.mkstemp`` would make it private, 0600, and every renamed file with it.)
 
-``parse_json`` turns the bytes of a genome or checkpoint file into plain data, or raises the
-caller's error class with a message that starts with the file name: invalid UTF-8, invalid or
-truncated JSON, nesting too deep for the parser, and the non-standard ``NaN``/``Infinity``
-literals (neatlite never writes them) are all refused.
+Reading goes the other way, in bounded steps, each raising ``FileReadError`` (the file name
+first in its message) that the callers turn into their own error: ``read_limited`` reads a file
+in chunks up to a limit of ``neatlite.limits``; ``gunzip_limited`` unpacks gzip data in chunks
+up to a limit (a gzip bomb stops there); ``parse_json`` turns bytes into plain data, refusing
+invalid UTF-8, invalid or truncated JSON, nesting too deep for the parser, and the non-standard
+``NaN``/``Infinity`` literals (neatlite never writes them).
 
 Implements: the project's atomic-write rule (temporary file in the same folder, then replace)
 and its error rule (every error names the file).
@@ -20,12 +22,19 @@ and its error rule (every error names the file).
 
 from __future__ import annotations
 
+import gzip
+import io
 import json
 import os
 import secrets
-from typing import Any
+import zlib
+from typing import Any, BinaryIO
+
+from neatlite import limits
+from neatlite.errors import FileReadError
 
 FILE_MODE = 0o666  #: the mode a new file asks for; the umask takes its bits away.
+_CHUNK = 1 << 20  #: bytes read at a time
 
 
 def atomic_write_bytes(path: str | os.PathLike, data: bytes) -> None:
@@ -66,13 +75,58 @@ def _create_temporary(folder: str, name: str) -> tuple[str, int]:
             continue
 
 
-def parse_json(raw: bytes, source: str, error: type[Exception]) -> Any:
-    """The JSON value in ``raw``; ``error(f"{source}: ...")`` for anything that is not JSON.
+def read_limited(path: str, limit_name: str) -> bytes:
+    """The bytes of the file ``path``, read in chunks and refused beyond ``limits.{limit_name}``.
 
-    Args:
-        raw: the file's bytes (UTF-8 JSON).
-        source: the file name, put first in the message.
-        error: the exception class to raise (``GenomeFileError``, ``CheckpointError``).
+    Raises:
+        FileReadError: the file cannot be read or is larger than the limit.
+    """
+    most = limits.limit(limit_name)
+    try:
+        with open(path, "rb") as fh:
+            size = os.fstat(fh.fileno()).st_size
+            if size > most:
+                raise FileReadError(path, limits.beyond("file size in bytes", size, limit_name))
+            data = _read_chunks(fh, most, path, "file size in bytes", limit_name)
+    except OSError as exc:
+        raise FileReadError(path, f"cannot read the file ({exc.strerror or exc})") from None
+    return data
+
+
+def gunzip_limited(data: bytes, source: str, limit_name: str) -> bytes:
+    """``data`` decompressed from gzip, in chunks, refused beyond ``limits.{limit_name}`` bytes.
+
+    A gzip bomb (a small file that unpacks to gigabytes) is stopped after the limit, never
+    unpacked whole.
+
+    Raises:
+        FileReadError: not gzip data, corrupt or truncated, or too large unpacked.
+    """
+    try:
+        with gzip.GzipFile(fileobj=io.BytesIO(data), mode="rb") as fh:
+            return _read_chunks(fh, limits.limit(limit_name), source, "unzipped size", limit_name)
+    except gzip.BadGzipFile:
+        raise FileReadError(source, "not gzip data") from None
+    except (EOFError, zlib.error) as exc:
+        raise FileReadError(source, f"corrupt or truncated gzip data ({exc})") from None
+
+
+def _read_chunks(fh: BinaryIO, most: int, source: str, what: str, limit_name: str) -> bytes:
+    """Read ``fh`` to its end, 1 MiB at a time, stopping as soon as it passes ``most`` bytes."""
+    chunks, total = [], 0
+    while chunk := fh.read(_CHUNK):
+        total += len(chunk)
+        if total > most:
+            raise FileReadError(source, limits.beyond(what, total, limit_name) + " at least")
+        chunks.append(chunk)
+    return b"".join(chunks)
+
+
+def parse_json(raw: bytes, source: str) -> Any:
+    """The JSON value in ``raw`` (the bytes of the file ``source``).
+
+    Raises:
+        FileReadError: not UTF-8, not JSON, truncated, nested too deeply, NaN or Infinity.
     """
     try:
         return json.loads(raw.decode("utf-8"), parse_constant=_refuse_constant)
@@ -86,7 +140,7 @@ def parse_json(raw: bytes, source: str, error: type[Exception]) -> Any:
         detail = "nested too deeply"
     except ValueError as exc:  # NaN/Infinity, or an integer too long to convert
         detail = str(exc)
-    raise error(f"{source}: not a valid JSON file: {detail}")
+    raise FileReadError(source, f"not a valid JSON file: {detail}")
 
 
 def _refuse_constant(name: str) -> None:

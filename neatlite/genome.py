@@ -16,12 +16,13 @@ import os
 
 import numpy as np
 
+from neatlite import limits
 from neatlite.activations import ACTIVATIONS
 from neatlite.aggregations import AGGREGATIONS
 from neatlite.attributes import new_connection_gene, new_node_gene
 from neatlite.config import GenomeSection
-from neatlite.errors import GenomeError, GenomeFileError
-from neatlite.fileio import atomic_write_text, parse_json
+from neatlite.errors import FileReadError, GenomeError, GenomeFileError
+from neatlite.fileio import atomic_write_text, parse_json, read_limited
 from neatlite.genes import HIDDEN, OUTPUT, ConnectionGene, NodeGene
 from neatlite.innovation import InnovationTracker
 
@@ -149,6 +150,11 @@ class Genome:
                 f"{source}: genome format version {data.get('version')!r}, "
                 f"this neatlite reads version {GENOME_VERSION}"
             )
+        for field, limit_name in (("nodes", "MAX_NODES"), ("connections", "MAX_CONNECTIONS")):
+            records = data.get(field)
+            if isinstance(records, list) and len(records) > limits.limit(limit_name):
+                message = limits.beyond(f"{field} in the genome", len(records), limit_name)
+                raise GenomeFileError(f"{source}: {message}")
         try:
             genome = cls(int(data["key"]))
             fitness = data["fitness"]
@@ -180,11 +186,10 @@ class Genome:
         """
         path = os.fspath(path)
         try:
-            with open(path, "rb") as fh:
-                raw = fh.read()
-        except OSError as exc:
-            raise GenomeFileError(f"{path}: cannot read genome file ({exc.strerror})") from None
-        genome = cls.from_dict(parse_json(raw, path, GenomeFileError), source=path)
+            data = parse_json(read_limited(path, "MAX_GENOME_FILE_BYTES"), path)
+        except FileReadError as exc:
+            raise GenomeFileError(str(exc)) from None
+        genome = cls.from_dict(data, source=path)
         if config is not None:
             gc = getattr(config, "genome", config)
             try:

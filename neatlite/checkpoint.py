@@ -22,13 +22,22 @@ import json
 import os
 import time
 
-from neatlite import limits
+import numpy as np
+
+from neatlite import limits, records
 from neatlite.config import Config
-from neatlite.errors import CheckpointError, ConfigError, FileReadError, GenomeFileError
+from neatlite.errors import (
+    CheckpointError,
+    ConfigError,
+    FileReadError,
+    GenomeError,
+    GenomeFileError,
+)
 from neatlite.fileio import atomic_write_bytes, gunzip_limited, parse_json, read_limited
 from neatlite.genome import Genome
 from neatlite.innovation import InnovationTracker
 from neatlite.population import Population, PopulationState
+from neatlite.records import RecordError
 from neatlite.reporting import BaseReporter
 from neatlite.species import Species, SpeciesSet
 
@@ -57,22 +66,79 @@ def species_set_to_dict(species_set: SpeciesSet) -> dict:
     }
 
 
-def species_set_from_dict(data: dict, config: Config, population: dict[int, Genome]) -> SpeciesSet:
-    """Rebuild a SpeciesSet whose members are the genomes of ``population``."""
+def species_set_from_dict(
+    data: dict,
+    config: Config,
+    population: dict[int, Genome],
+    generation: int | None = None,
+    where: str = "species_set",
+) -> SpeciesSet:
+    """Rebuild a SpeciesSet whose members are the genomes of ``population``.
+
+    The species must split ``population`` exactly (every genome in one species), their keys
+    must be unique and below ``next_key``, and with ``generation`` no species may be created
+    or improved after it. Representatives must fit ``config.genome``.
+
+    Raises:
+        RecordError: a field is missing, has the wrong type, or breaks one of those rules.
+    """
     species_set = SpeciesSet(config.species_set)
-    species_set.threshold = float(data["threshold"])
-    species_set.next_key = int(data["next_key"])
-    for d in data["species"]:
-        members = {int(gid): population[int(gid)] for gid in d["members"]}
-        s = Species(
-            int(d["key"]), int(d["created"]), int(d["last_improved"]),
-            Genome.from_dict(d["representative"]), members, d["fitness"],
-            d["adjusted_fitness"], [float(f) for f in d["fitness_history"]],
-        )  # fmt: skip
+    threshold = records.number(data, "threshold", where)
+    if threshold <= 0:
+        raise RecordError(f"{where}.threshold: expected a number > 0, got {threshold}")
+    species_set.threshold = threshold
+    species_set.next_key = records.integer(data, "next_key", where, low=1)
+    for index, record in enumerate(records.items(data, "species", where)):
+        s = _species_from_record(record, f"{where}.species[{index}]", config, population)
+        _check_species(s, f"{where}.species[{index}]", species_set, generation)
         species_set.species[s.key] = s
-        for gid in members:
+        for gid in s.members:
             species_set.genome_to_species[gid] = s.key
+    unplaced = sorted(set(population) - set(species_set.genome_to_species))
+    if unplaced:
+        raise RecordError(f"{where}: genome {unplaced[0]} of the population is in no species")
     return species_set
+
+
+def _species_from_record(
+    record: object, where: str, config: Config, population: dict[int, Genome]
+) -> Species:
+    members = {}
+    for gid in records.integers(record, "members", where):
+        if gid not in population:
+            raise RecordError(f"{where}.members: genome {gid} is not in the population")
+        members[gid] = population[gid]
+    return Species(
+        key=records.integer(record, "key", where),
+        created=records.integer(record, "created", where, low=0),
+        last_improved=records.integer(record, "last_improved", where, low=0),
+        representative=_genome(
+            records.field(record, "representative", where), config, f"{where}.representative"
+        ),
+        members=members,
+        fitness=records.number(record, "fitness", where, optional=True),
+        adjusted_fitness=records.number(record, "adjusted_fitness", where, optional=True),
+        fitness_history=records.numbers(record, "fitness_history", where),
+    )
+
+
+def _check_species(s: Species, where: str, species_set: SpeciesSet, generation: int | None):
+    """A species' key is new and below next_key, its members in no other species, its dates
+    not after ``generation``."""
+    if s.key in species_set.species or not 1 <= s.key < species_set.next_key:
+        raise RecordError(
+            f"{where}.key: species {s.key} appears twice or is not in 1..next_key - 1 = "
+            f"{species_set.next_key - 1}"
+        )
+    for gid in s.members:
+        if gid in species_set.genome_to_species:
+            other = species_set.genome_to_species[gid]
+            raise RecordError(f"{where}.members: genome {gid} is also in species {other}")
+    if generation is not None and not s.created <= s.last_improved <= generation:
+        raise RecordError(
+            f"{where}: created {s.created}, last improved {s.last_improved}: expected "
+            f"created <= last improved <= the generation, {generation}"
+        )
 
 
 def population_to_dict(population: Population) -> dict:
@@ -94,25 +160,109 @@ def population_to_dict(population: Population) -> dict:
 
 
 def population_from_dict(data: dict, config: Config | None = None) -> Population:
-    """Rebuild a Population from ``population_to_dict`` output (``config`` overrides)."""
-    if config is None:
-        config = Config.from_string(data["config"])
-    if len(data["population"]) > limits.MAX_POP_SIZE:
-        message = limits.beyond("genomes in population", len(data["population"]), "MAX_POP_SIZE")
-        raise CheckpointError(message)
-    genomes = [Genome.from_dict(g) for g in data["population"]]
-    population = {g.key: g for g in genomes}
-    best = data["best_genome"]
-    state = PopulationState(
-        population=population,
-        species_set=species_set_from_dict(data["species_set"], config, population),
-        generation=int(data["generation"]),
-        tracker=InnovationTracker.from_dict(data["tracker"]),
-        rng_state=data["rng_state"],
-        next_genome_key=int(data["next_genome_key"]),
-        best_genome=None if best is None else Genome.from_dict(best),
-    )
+    """Rebuild a Population from ``population_to_dict`` output (``config`` overrides its own).
+
+    Nothing is converted or guessed: every field must have its type, the generation must be
+    >= 0, genome keys unique and below ``next_genome_key``, every genome valid for the config
+    (no connection to a missing node, no cycle, ...), the species a partition of the
+    population, the innovation tracker past every innovation number and node id in use, and
+    ``rng_state`` a state numpy's generator accepts.
+
+    Raises:
+        CheckpointError: naming the first field that is wrong.
+    """
+    try:
+        if config is None:
+            config = Config.from_string(records.text(data, "config", "checkpoint"))
+        state = _state_from_dict(data, config)
+    except ConfigError as exc:
+        raise CheckpointError(f"checkpoint.config: {exc}") from None
+    except RecordError as exc:
+        raise CheckpointError(str(exc)) from None
     return Population(config, initial_state=state)
+
+
+def _state_from_dict(data: dict, config: Config) -> PopulationState:
+    where = "checkpoint"
+    generation = records.integer(data, "generation", where, low=0)
+    population = _population(records.items(data, "population", where), config)
+    next_genome_key = records.integer(data, "next_genome_key", where, low=1)
+    if next_genome_key <= max(population):
+        raise RecordError(
+            f"{where}.next_genome_key: {next_genome_key}, but genome {max(population)} exists: "
+            "the next child would get the key of a genome in use"
+        )
+    best_record = records.field(data, "best_genome", where)
+    best = None if best_record is None else _genome(best_record, config, f"{where}.best_genome")
+    species_set = species_set_from_dict(
+        records.field(data, "species_set", where), config, population, generation
+    )
+    genomes = [*population.values(), *(s.representative for s in species_set.species.values())]
+    tracker = InnovationTracker.from_dict(records.field(data, "tracker", where), f"{where}.tracker")
+    _check_tracker(tracker, genomes + ([best] if best is not None else []), f"{where}.tracker")
+    return PopulationState(
+        population=population,
+        species_set=species_set,
+        generation=generation,
+        tracker=tracker,
+        rng_state=_rng_state(records.field(data, "rng_state", where), f"{where}.rng_state"),
+        next_genome_key=next_genome_key,
+        best_genome=best,
+    )
+
+
+def _genome(record: object, config: Config, where: str) -> Genome:
+    """A genome record that must also be a valid genome for ``config``."""
+    try:
+        genome = Genome.from_dict(record, source=where)  # type: ignore[arg-type]
+        genome.validate(config.genome)
+    except (GenomeFileError, GenomeError) as exc:
+        raise RecordError(f"{where}: {exc}" if isinstance(exc, GenomeError) else str(exc)) from None
+    return genome
+
+
+def _population(genome_records: list, config: Config) -> dict[int, Genome]:
+    if not genome_records:
+        raise RecordError("checkpoint.population: the population is empty")
+    if len(genome_records) > limits.MAX_POP_SIZE:
+        message = limits.beyond("genomes in population", len(genome_records), "MAX_POP_SIZE")
+        raise RecordError(f"checkpoint.population: {message}")
+    population: dict[int, Genome] = {}
+    for index, record in enumerate(genome_records):
+        genome = _genome(record, config, f"checkpoint.population[{index}]")
+        if genome.key in population:
+            raise RecordError(
+                f"checkpoint.population[{index}].key: genome {genome.key} appears twice"
+            )
+        population[genome.key] = genome
+    return population
+
+
+def _check_tracker(tracker: InnovationTracker, genomes: list[Genome], where: str) -> None:
+    """The tracker's counters must lie past every innovation number and hidden node id in use,
+    or new structure would collide with old."""
+    innovations = [c.innovation for g in genomes for c in g.connections.values()]
+    if innovations and tracker.next_innovation <= max(innovations):
+        raise RecordError(
+            f"{where}.next_innovation: {tracker.next_innovation}, but innovation "
+            f"{max(innovations)} is in use"
+        )
+    nodes = [k for g in genomes for k in g.nodes]
+    if nodes and tracker.next_node_id <= max(nodes):
+        raise RecordError(
+            f"{where}.next_node_id: {tracker.next_node_id}, but node {max(nodes)} is in use"
+        )
+
+
+def _rng_state(state: object, where: str) -> dict:
+    """``state`` if numpy's default generator accepts it (then a resumed run can draw)."""
+    probe = np.random.default_rng()
+    try:
+        probe.bit_generator.state = state
+    except (TypeError, ValueError, KeyError) as exc:
+        name = type(probe.bit_generator).__name__
+        raise RecordError(f"{where}: not a state of numpy's {name} generator ({exc})") from None
+    return probe.bit_generator.state
 
 
 def save_checkpoint(population: Population, path: str | os.PathLike) -> None:
@@ -151,8 +301,8 @@ def restore_checkpoint(path: str | os.PathLike, config: Config | None = None) ->
         )
     try:
         return population_from_dict(data, config)
-    except (KeyError, TypeError, ValueError, GenomeFileError, ConfigError) as exc:
-        raise CheckpointError(f"{path}: malformed checkpoint ({exc!r})") from None
+    except CheckpointError as exc:
+        raise CheckpointError(f"{path}: {exc}") from None
 
 
 class Checkpointer(BaseReporter):

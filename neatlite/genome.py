@@ -16,7 +16,7 @@ import os
 
 import numpy as np
 
-from neatlite import limits
+from neatlite import limits, records
 from neatlite.activations import ACTIVATIONS
 from neatlite.aggregations import AGGREGATIONS
 from neatlite.attributes import new_connection_gene, new_node_gene
@@ -25,6 +25,7 @@ from neatlite.errors import FileReadError, GenomeError, GenomeFileError
 from neatlite.fileio import atomic_write_text, parse_json, read_limited
 from neatlite.genes import HIDDEN, OUTPUT, ConnectionGene, NodeGene
 from neatlite.innovation import InnovationTracker
+from neatlite.records import RecordError
 
 GENOME_FORMAT = "neatlite-genome"
 GENOME_VERSION = 1
@@ -142,7 +143,16 @@ class Genome:
 
     @classmethod
     def from_dict(cls, data: dict, source: str = "<dict>") -> Genome:
-        """Rebuild a genome from ``to_dict()`` output; ``GenomeFileError`` if it is not one."""
+        """Rebuild a genome from ``to_dict()`` output.
+
+        Every field must have the type ``to_dict`` writes (no conversion: ``"5"`` is not 5,
+        ``"no"`` is not a bool), numbers must be finite, and no node key or connection pair
+        may appear twice. Whether the genome fits a config is ``validate``'s question.
+
+        Raises:
+            GenomeFileError: not a neatlite genome record; the message names ``source`` and
+                the field.
+        """
         if not isinstance(data, dict) or data.get("format") != GENOME_FORMAT:
             raise GenomeFileError(f"{source}: not a neatlite genome (no format {GENOME_FORMAT!r})")
         if data.get("version") != GENOME_VERSION:
@@ -156,22 +166,9 @@ class Genome:
                 message = limits.beyond(f"{field} in the genome", len(records), limit_name)
                 raise GenomeFileError(f"{source}: {message}")
         try:
-            genome = cls(int(data["key"]))
-            fitness = data["fitness"]
-            genome.fitness = None if fitness is None else float(fitness)
-            for n in data["nodes"]:
-                genome.nodes[int(n["key"])] = NodeGene(
-                    int(n["key"]), str(n["kind"]), float(n["bias"]), float(n["response"]),
-                    str(n["activation"]), str(n["aggregation"]),
-                )  # fmt: skip
-            for c in data["connections"]:
-                pair = (int(c["in"]), int(c["out"]))
-                genome.connections[pair] = ConnectionGene(
-                    pair, float(c["weight"]), bool(c["enabled"]), int(c["innovation"])
-                )
-        except (KeyError, TypeError, ValueError) as exc:
-            raise GenomeFileError(f"{source}: malformed genome record ({exc!r})") from None
-        return genome
+            return _genome_from_record(cls, data)
+        except RecordError as exc:
+            raise GenomeFileError(f"{source}: {exc}") from None
 
     def save(self, path: str | os.PathLike) -> None:
         """Write the genome as indented JSON, atomically."""
@@ -197,6 +194,48 @@ class Genome:
             except GenomeError as exc:
                 raise GenomeFileError(f"{path}: genome does not fit the config: {exc}") from None
         return genome
+
+
+def _genome_from_record(cls: type[Genome], data: dict) -> Genome:
+    """Build a genome from a ``to_dict`` record, reading each field with its exact type."""
+    genome = cls(records.integer(data, "key", "genome"))
+    genome.fitness = records.number(data, "fitness", "genome", optional=True)
+    for index, record in enumerate(records.items(data, "nodes", "genome")):
+        node = _node_from_record(record, f"genome.nodes[{index}]")
+        if node.key in genome.nodes:
+            raise RecordError(f"genome.nodes[{index}].key: node {node.key} appears twice")
+        genome.nodes[node.key] = node
+    for index, record in enumerate(records.items(data, "connections", "genome")):
+        conn = _connection_from_record(record, f"genome.connections[{index}]")
+        if conn.key in genome.connections:
+            message = f"connection {conn.key} appears twice"
+            raise RecordError(f"genome.connections[{index}]: {message}")
+        genome.connections[conn.key] = conn
+    return genome
+
+
+def _node_from_record(record: object, where: str) -> NodeGene:
+    kind = records.text(record, "kind", where)
+    if kind not in (OUTPUT, HIDDEN):
+        raise RecordError(f"{where}.kind: expected 'output' or 'hidden', got {kind!r}")
+    return NodeGene(
+        records.integer(record, "key", where),
+        kind,
+        records.number(record, "bias", where),
+        records.number(record, "response", where),
+        records.text(record, "activation", where),
+        records.text(record, "aggregation", where),
+    )
+
+
+def _connection_from_record(record: object, where: str) -> ConnectionGene:
+    pair = (records.integer(record, "in", where), records.integer(record, "out", where))
+    return ConnectionGene(
+        pair,
+        records.number(record, "weight", where),
+        records.boolean(record, "enabled", where),
+        records.integer(record, "innovation", where, low=0),
+    )
 
 
 def initial_connection_pairs(gc: GenomeSection, rng: np.random.Generator) -> list[tuple[int, int]]:

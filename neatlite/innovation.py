@@ -19,6 +19,8 @@ The tracker belongs to the Population (run state), never to the config.
 
 from __future__ import annotations
 
+from neatlite import records
+
 
 class InnovationTracker:
     """Hands out innovation numbers and node ids, reusing them within one generation.
@@ -78,9 +80,25 @@ class InnovationTracker:
         }
 
     @classmethod
-    def from_dict(cls, data: dict) -> InnovationTracker:
-        """Rebuild a tracker from ``to_dict()`` output."""
-        tracker = cls(int(data["next_innovation"]), int(data["next_node_id"]))
-        tracker._connections = {(int(i), int(o)): int(n) for i, o, n in data["connections"]}
-        tracker._splits = {(int(i), int(o)): int(n) for i, o, n in data["splits"]}
+    def from_dict(cls, data: dict, where: str = "tracker") -> InnovationTracker:
+        """Rebuild a tracker from ``to_dict()`` output.
+
+        Raises:
+            RecordError: a field is missing or has the wrong type (named by ``where``).
+        """
+        tracker = cls(
+            records.integer(data, "next_innovation", where, low=0),
+            records.integer(data, "next_node_id", where, low=0),
+        )
+        tracker._connections = _triples(data, "connections", where)
+        tracker._splits = _triples(data, "splits", where)
         return tracker
+
+
+def _triples(data: dict, name: str, where: str) -> dict[tuple[int, int], int]:
+    """The ``[in, out, number]`` lists of one of the tracker's two tables."""
+    table = {}
+    for index, entry in enumerate(records.items(data, name, where)):
+        in_node, out_node, number = records.int_list(entry, f"{where}.{name}[{index}]", 3)
+        table[(in_node, out_node)] = number
+    return table

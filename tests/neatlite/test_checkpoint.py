@@ -132,3 +132,103 @@ def test_broken_json_inside_the_gzip_names_the_file(tmp_path):
             restore_checkpoint(tmp_path / name)
         assert str(info.value).startswith(f"{tmp_path / name}: not a valid JSON file"), name
         assert detail in str(info.value), name
+
+
+def _good_checkpoint(tmp_path):
+    pop = Population(_config(), seed=4)
+    pop.run(xor_eval_genomes, 6)
+    save_checkpoint(pop, tmp_path / "good")
+    return json.loads(gzip.decompress((tmp_path / "good").read_bytes()))
+
+
+def _first_connection(data):
+    return next(g for g in data["population"] if g["connections"])["connections"][0]
+
+
+def _dangle(data):
+    data["population"][0]["connections"].append(
+        {"in": -1, "out": 999, "weight": 0.5, "enabled": True, "innovation": 0}
+    )
+
+
+def _duplicate(data):
+    data["population"][1] = data["population"][0]
+
+
+def _collide(data):
+    data["next_genome_key"] = max(g["key"] for g in data["population"])
+
+
+def _two_species(data):
+    a, b = data["species_set"]["species"][:2]
+    b["members"].append(a["members"][0])
+
+
+def _unplaced(data):
+    data["species_set"]["species"][0]["members"].pop()
+
+
+TAMPERED = {
+    "negative generation": (lambda d: d.update(generation=-5), "checkpoint.generation: .*>= 0"),
+    "generation as text": (lambda d: d.update(generation="5"), "generation: expected an integer"),
+    "generation as float": (lambda d: d.update(generation=5.7), "generation: expected an integer"),
+    "duplicate genome keys": (_duplicate, r"population\[1\]\.key: genome \d+ appears twice"),
+    "dangling connection": (_dangle, r"population\[0\].*\(-1, 999\) touches a missing node"),
+    "genome key collision": (_collide, "next_genome_key: .*the next child would get the key"),
+    "innovation collision": (
+        lambda d: d["tracker"].update(next_innovation=0),
+        "tracker.next_innovation: 0, but innovation .* in use",
+    ),
+    "weight as text": (
+        lambda d: _first_connection(d).update(weight="0.5"),
+        r"population\[\d+\]: genome.connections\[0\].weight: expected a number, got str",
+    ),
+    "enabled as text": (
+        lambda d: _first_connection(d).update(enabled="no"),
+        "enabled: expected true or false, got str 'no'",
+    ),
+    "key as float": (
+        lambda d: d["population"][0].update(key=3.0),
+        r"population\[0\]: genome.key: expected an integer, got float",
+    ),
+    "member missing": (
+        lambda d: d["species_set"]["species"][0]["members"].append(10**6),
+        r"species\[0\].members: genome 1000000 is not in the population",
+    ),
+    "member of two species": (_two_species, "is also in species"),
+    "genome in no species": (_unplaced, "of the population is in no species"),
+    "bad threshold": (lambda d: d["species_set"].update(threshold=-1.0), "threshold: .*> 0"),
+    "bad rng state": (
+        lambda d: d.update(rng_state={"bit_generator": "PCG64", "state": 5}),
+        "checkpoint.rng_state: not a state of numpy's PCG64 generator",
+    ),
+    "species from the future": (
+        lambda d: d["species_set"]["species"][0].update(created=10**6),
+        r"species\[0\]: created 1000000",
+    ),
+    "no config": (lambda d: d.pop("config"), "the field 'config' is missing"),
+}
+
+
+@pytest.mark.parametrize("case", list(TAMPERED))
+def test_a_checkpoint_that_would_load_wrong_is_refused_naming_file_and_field(tmp_path, case):
+    data = _good_checkpoint(tmp_path)
+    change, message = TAMPERED[case]
+    change(data)
+    path = tmp_path / "tampered"
+    path.write_bytes(gzip.compress(json.dumps(data).encode()))
+    with pytest.raises(CheckpointError, match=message) as info:
+        restore_checkpoint(path)
+    assert str(info.value).startswith(f"{path}: ")
+
+
+def test_every_checkpoint_of_a_long_run_passes_the_checks(tmp_path):
+    config = _config().replace(stagnation={"max_stagnation": 3}, neat={"reset_on_extinction": True})
+    pop = Population(config, seed=3)
+    checkpointer = Checkpointer(1, filename_prefix=str(tmp_path / "ck-"))
+    pop.add_reporter(checkpointer)
+    pop.run(xor_eval_genomes, 25)
+    assert len(checkpointer.saved) == 25
+    for path in checkpointer.saved:
+        restored = restore_checkpoint(path)
+        assert restored.generation == int(path.rsplit("-", 1)[1])

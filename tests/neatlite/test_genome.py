@@ -126,7 +126,7 @@ def test_load_rejects_corrupt_foreign_and_misfit_files(tmp_path):
     data = g.to_dict()
     del data["connections"][0]["weight"]
     bad.write_text(json.dumps(data))
-    with pytest.raises(GenomeFileError, match="malformed"):
+    with pytest.raises(GenomeFileError, match=r"connections\[0\]: the field 'weight' is missing"):
         Genome.load(bad)
     g.save(bad)
     with pytest.raises(GenomeFileError, match="does not fit"):
@@ -154,3 +154,25 @@ def test_broken_json_files_name_the_file_and_what_is_wrong(tmp_path):
             Genome.load(path)
         assert str(info.value).startswith(f"{path}: not a valid JSON file"), name
         assert detail in str(info.value), name
+
+
+def test_wrong_types_in_a_genome_file_are_refused_not_converted(tmp_path):
+    g, _ = _create("full")
+    path = tmp_path / "g.json"
+
+    def refused(change, message):
+        data = g.to_dict()
+        change(data)
+        path.write_text(json.dumps(data))
+        with pytest.raises(GenomeFileError, match=message) as info:
+            Genome.load(path)
+        assert str(info.value).startswith(f"{path}: ")
+
+    refused(lambda d: d.update(key="1"), "genome.key: expected an integer, got str '1'")
+    refused(lambda d: d.update(key=True), "genome.key: expected an integer, got bool")
+    refused(lambda d: d["connections"][0].update(enabled="no"), "enabled: expected true or false")
+    refused(lambda d: d["connections"][0].update(weight=None), r"connections\[0\].weight: expected")
+    refused(lambda d: d["nodes"][0].update(kind="input"), "kind: expected 'output' or 'hidden'")
+    refused(lambda d: d["nodes"].append(dict(d["nodes"][0])), "node 0 appears twice")
+    refused(lambda d: d["connections"].append(dict(d["connections"][0])), "appears twice")
+    refused(lambda d: d.update(nodes={}), r"genome.nodes: expected a list \(\[...\]\), got dict")

@@ -24,6 +24,7 @@ from neatlite.config import GenomeSection
 from neatlite.errors import FileReadError, GenomeError, GenomeFileError
 from neatlite.fileio import atomic_write_text, parse_json, read_limited
 from neatlite.genes import HIDDEN, OUTPUT, ConnectionGene, NodeGene
+from neatlite.graphs import find_cycle
 from neatlite.innovation import InnovationTracker
 from neatlite.records import RecordError
 
@@ -275,43 +276,6 @@ def initial_connection_pairs(gc: GenomeSection, rng: np.random.Generator) -> lis
         order = rng.permutation(len(pairs))[:keep]
         pairs = [pairs[i] for i in sorted(order.tolist())]
     return pairs
-
-
-def has_cycle(connections: dict[tuple[int, int], ConnectionGene]) -> bool:
-    """Whether the directed graph of all connection pairs has a cycle (self-loops count).
-
-    Implements: the feed-forward invariant (no recurrent loop), by depth-first search.
-    """
-    return find_cycle(connections) is not None
-
-
-def find_cycle(connections: dict[tuple[int, int], ConnectionGene]) -> list[int] | None:
-    """The nodes of one cycle among all connection pairs, in path order, or ``None``.
-
-    Implements: the feed-forward invariant (no recurrent loop), by depth-first search.
-    """
-    succ: dict[int, list[int]] = {}
-    for a, b in connections:
-        succ.setdefault(a, []).append(b)
-    state: dict[int, int] = {}  # 1 = on the DFS stack, 2 = finished
-    for root in succ:
-        if state.get(root):
-            continue
-        stack = [(root, iter(succ.get(root, ())))]
-        state[root] = 1
-        while stack:
-            node, it = stack[-1]
-            nxt = next(it, None)
-            if nxt is None:
-                state[node] = 2
-                stack.pop()
-            elif state.get(nxt) == 1:
-                path = [n for n, _ in stack]
-                return path[path.index(nxt) :]
-            elif not state.get(nxt):
-                state[nxt] = 1
-                stack.append((nxt, iter(succ.get(nxt, ()))))
-    return None
 
 
 def _check_nodes(genome: Genome, gc: GenomeSection) -> None:

@@ -4,12 +4,13 @@ A network's graph is given as an iterable of ``(in_node, out_node)`` pairs (the 
 *enabled* connection genes when a phenotype is built; all keys when a mutation checks for a
 cycle). Input nodes are the negative keys ``-1..-n`` and never have incoming edges that matter.
 
-Three questions are answered here, each by one function:
+These questions are answered here, each by one function:
 
 * :func:`required_for_output`: which nodes can influence an output (the others are dead
   weight and are left out of the phenotype);
 * :func:`creates_cycle`: would adding one more connection close a loop (forbidden in a
-  feed-forward genome);
+  feed-forward genome); :func:`find_cycle` and :func:`has_cycle`: is there a loop already
+  (the feed-forward invariant that ``Genome.validate`` checks);
 * :func:`feed_forward_layers`: an evaluation order, as layers of nodes whose inputs are all
   computed by earlier layers.
 """
@@ -94,6 +95,49 @@ def creates_cycle(connections: Iterable[Edge], test: Edge) -> bool:
                 seen.add(target)
                 stack.append(target)
     return False
+
+
+def find_cycle(connections: Iterable[Edge]) -> list[int] | None:
+    """The nodes of one cycle of the directed graph, in path order, or ``None`` if it has none.
+
+    Args:
+        connections: ``(in_node, out_node)`` pairs (a genome's ``connections`` dict works: its
+            keys are the pairs); self-loops count as cycles.
+
+    Implements: the feed-forward invariant of a genome (no recurrent loop, Stanley &
+    Miikkulainen 2002, sec. 3.1), by an iterative depth-first search.
+    """
+    targets_of: dict[int, list[int]] = defaultdict(list)
+    for a, b in connections:
+        targets_of[a].append(b)
+    state: dict[int, int] = {}  # 1 = on the DFS stack, 2 = finished
+    for root in list(targets_of):
+        if state.get(root):
+            continue
+        stack = [(root, iter(targets_of[root]))]
+        state[root] = 1
+        while stack:
+            node, successors = stack[-1]
+            target = next(successors, None)
+            if target is None:
+                state[node] = 2
+                stack.pop()
+            elif state.get(target) == 1:
+                path = [n for n, _ in stack]
+                return path[path.index(target) :]
+            elif not state.get(target):
+                state[target] = 1
+                stack.append((target, iter(targets_of.get(target, ()))))
+    return None
+
+
+def has_cycle(connections: Iterable[Edge]) -> bool:
+    """Whether the directed graph of ``(in_node, out_node)`` pairs has a cycle (see
+    :func:`find_cycle`).
+
+    Implements: the feed-forward invariant of a genome (no recurrent loop).
+    """
+    return find_cycle(connections) is not None
 
 
 def node_depths(

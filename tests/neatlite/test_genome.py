@@ -7,7 +7,8 @@ import pytest
 from core_helpers import make_genome, small_config
 
 from neatlite.errors import GenomeError, GenomeFileError
-from neatlite.genome import Genome, has_cycle
+from neatlite.genome import Genome
+from neatlite.graphs import has_cycle
 from neatlite.innovation import InnovationTracker
 
 

@@ -4,6 +4,8 @@ from neatlite.graphs import (
     GraphCycleError,
     creates_cycle,
     feed_forward_layers,
+    find_cycle,
+    has_cycle,
     node_depths,
     required_for_output,
 )
@@ -86,3 +88,12 @@ def test_node_depths_name_the_cycle_only():
     sources_of = {0: [7], 7: [8], 8: [9], 9: [7]}
     with pytest.raises(GraphCycleError, match=r"nodes \[7, 8, 9\] form a cycle"):
         node_depths([-1], [0], sources_of)
+
+
+def test_find_cycle_names_the_loop_in_path_order_and_has_cycle_agrees():
+    assert find_cycle([(-1, 0), (-2, 3), (3, 0)]) is None and not has_cycle([(-1, 0)])
+    assert find_cycle([(4, 4)]) == [4]
+    loop = find_cycle([(-1, 3), (3, 5), (5, 6), (6, 3), (6, 0)])
+    assert loop == [3, 5, 6]
+    assert has_cycle({(0, 7): None, (7, 8): None, (8, 0): None})  # a genome's dict: its keys
+    assert find_cycle([]) is None

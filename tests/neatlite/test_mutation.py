@@ -7,7 +7,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from neatlite import mutation as m
-from neatlite.genome import Genome, has_cycle
+from neatlite.genome import Genome
+from neatlite.graphs import has_cycle
 from neatlite.innovation import InnovationTracker
 
 

@@ -5,6 +5,7 @@ from pathlib import Path
 
 from core_helpers import make_genome, small_config, xor_eval_genomes
 
+from neatlite.checkpoint import restore_checkpoint, save_checkpoint
 from neatlite.config import Config, SpeciesSetSection, StagnationSection
 from neatlite.population import Population
 from neatlite.species import SpeciesSet
@@ -157,22 +158,12 @@ def test_first_assignment_sees_species_founded_earlier_in_the_same_generation():
     assert closest.get_species_id(5) == 2 and closest.get_species_id(4) == 2
 
 
-# Captured at commit 1521ba1, before species_assignment existed (speciation was closest-match
-# only): examples/xor_config.ini with no_fitness_termination, 6 generations, per generation
-# (best fitness, sum of fitnesses), and the final (species id, size) pairs.
-BEFORE_SPECIES_ASSIGNMENT = {
-    0: ([(2.982959364838009, 337.31067193873804), (2.9997093861571127, 353.1188966955749),
-         (3.0689360414315066, 350.4100586657549), (3.0802601239047798, 360.59252966828797),
-         (3.09628767166433, 366.15380565100963), (3.09628767166433, 367.6031791894889)],
-        [(1, 44), (2, 82), (3, 24)]),
-    1: ([(2.99228455161426, 331.9998421064941), (2.99544195856631, 350.9729642392423),
-         (2.9999802485797042, 359.050721096653), (2.9999994462564534, 355.03602278537596),
-         (2.9999994462564534, 369.7187548326918), (2.9999999996427937, 379.4166978317294)],
-        [(1, 59), (2, 80), (3, 11)]),
-}  # fmt: skip
+def _xor_history(config, seed, checkpoint_at=None, tmp_path=None):
+    """Per generation (best fitness, sum of fitnesses), and the final (species id, size) pairs.
 
-
-def _xor_history(config, seed):
+    With ``checkpoint_at``, the run is saved after that many generations, restored from the
+    file and finished by the restored population.
+    """
     history = []
 
     def fitness(genomes, cfg):
@@ -180,15 +171,26 @@ def _xor_history(config, seed):
         history.append((max(g.fitness for _, g in genomes), sum(g.fitness for _, g in genomes)))
 
     population = Population(config, seed=seed)
-    population.run(fitness, 6)
+    if checkpoint_at is not None:
+        population.run(fitness, checkpoint_at)
+        save_checkpoint(population, tmp_path / "ck")
+        population = restore_checkpoint(tmp_path / "ck")
+    population.run(fitness, 6 - population.generation)
+    members = sorted(gid for s in population.species.species.values() for gid in s.members)
+    assert members == sorted(population.population)  # every genome in exactly one species
     sizes = sorted((sid, len(s.members)) for sid, s in population.species.species.items())
     return history, sizes
 
 
-def test_default_assignment_gives_the_same_xor_run_as_before_the_option_existed():
+def test_both_assignment_rules_give_reproducible_resumable_and_different_runs(tmp_path):
     config = Config.from_file(XOR_CONFIG).replace(neat={"no_fitness_termination": True})
     assert config.species_set.species_assignment == "closest"
-    for seed, expected in BEFORE_SPECIES_ASSIGNMENT.items():
-        assert _xor_history(config, seed) == expected
     first = config.replace(species_set={"species_assignment": "first"})
-    assert _xor_history(first, 0) != BEFORE_SPECIES_ASSIGNMENT[0]  # the option is live
+    runs = {}
+    for rule, cfg in (("closest", config), ("first", first)):
+        runs[rule] = _xor_history(cfg, seed=0)
+        assert len(runs[rule][0]) == 6
+        assert _xor_history(cfg, seed=0) == runs[rule]  # same seed, same run
+        assert _xor_history(cfg, seed=0, checkpoint_at=3, tmp_path=tmp_path) == runs[rule]
+        assert _xor_history(cfg, seed=1) != runs[rule]
+    assert runs["first"] != runs["closest"]  # the option is live

@@ -33,7 +33,8 @@ def crossover(
     genes by innovation number. Disjoint and excess genes come from the fitter parent (the
     first one if fitnesses are equal), or from both when ``both_if_equal`` and the fitnesses
     are equal (a gene of the second parent is then skipped if its pair is taken already or,
-    in a feed-forward genome, would close a cycle).
+    in a feed-forward genome, would close a cycle). Each random choice draws its own number
+    from ``rng`` when it is made (see ``inherit_connection``).
 
     Args:
         parent1, parent2: evaluated genomes (``fitness`` set). They may be the same genome.
@@ -48,33 +49,53 @@ def crossover(
     if (parent2.fitness or 0.0) > (parent1.fitness or 0.0):
         parent1, parent2 = parent2, parent1
     child = Genome(key)
-    other_by_innovation = {c.innovation: c for c in parent2.connections.values()}
-    n = len(parent1.connections)
-    draws = rng.random(2 * n).tolist() if n else []
-    conns = child.connections
-    i = 0
+    by_innovation = {c.innovation: c for c in parent2.connections.values()}
     for gene in parent1.connections.values():
-        other = other_by_innovation.get(gene.innovation)
-        # a matching gene from a random parent; disabled in either parent: 75 % stays disabled
-        source = gene if other is None or draws[i] < 0.5 else other
-        enabled = gene.enabled and (other is None or other.enabled)
-        if not enabled:
-            enabled = draws[i + 1] >= disable_probability
-        conns[gene.key] = ConnectionGene(gene.key, source.weight, enabled, source.innovation)
-        i += 2
-    node_draws = rng.random(len(parent1.nodes)).tolist() if parent1.nodes else []
-    for (k, node), r in zip(parent1.nodes.items(), node_draws, strict=True):
+        match = by_innovation.get(gene.innovation)
+        child.connections[gene.key] = inherit_connection(gene, match, rng, disable_probability)
+    for k, node in parent1.nodes.items():
         match = parent2.nodes.get(k)
-        child.nodes[k] = (node if match is None or r < 0.5 else match).copy()
+        if match is not None and rng.random() >= 0.5:  # a matching node from a random parent
+            node = match
+        child.nodes[k] = node.copy()
     if both_if_equal and parent1.fitness == parent2.fitness and parent1 is not parent2:
         _add_second_parent_genes(child, parent1, parent2, rng, disable_probability, feed_forward)
     return child
 
 
+def inherit_connection(
+    gene: ConnectionGene,
+    match: ConnectionGene | None,
+    rng: np.random.Generator,
+    disable_probability: float = DISABLE_PROBABILITY,
+) -> ConnectionGene:
+    """The child's copy of the fitter parent's ``gene``, given the other parent's ``match``.
+
+    A matching gene (same innovation number) comes from either parent with probability 1/2;
+    a disjoint or excess one (``match`` is None) from the fitter parent. If the gene is
+    disabled in either parent, the child's copy is disabled with ``disable_probability``.
+    One random number is drawn per decision: none for an enabled disjoint gene.
+
+    Implements: Stanley & Miikkulainen (2002), sec. 3.2, Fig. 4; sec. 4.1 (75 % rule).
+    """
+    source = gene
+    if match is not None and rng.random() >= 0.5:
+        source = match
+    enabled = gene.enabled and (match is None or match.enabled)
+    if not enabled:
+        enabled = rng.random() >= disable_probability
+    return ConnectionGene(gene.key, source.weight, enabled, source.innovation)
+
+
 def _add_second_parent_genes(
-    child: Genome, parent1: Genome, parent2: Genome, rng: np.random.Generator,
-    disable_probability: float, feed_forward: bool,
-) -> None:  # fmt: skip
+    child: Genome,
+    parent1: Genome,
+    parent2: Genome,
+    rng: np.random.Generator,
+    disable_probability: float,
+    feed_forward: bool,
+) -> None:
+    """Add parent2's disjoint and excess genes (parents of equal fitness, ``both_if_equal``)."""
     own = {c.innovation for c in parent1.connections.values()}
     extra = [c for c in parent2.connections.values() if c.innovation not in own]
     for k, node in parent2.nodes.items():
@@ -85,8 +106,7 @@ def _add_second_parent_genes(
             continue
         if feed_forward and creates_cycle(child.connections, gene.key):
             continue
-        r = float(rng.random())  # drawn for every gene, enabled or not
-        enabled = gene.enabled or r >= disable_probability
+        enabled = gene.enabled or rng.random() >= disable_probability
         child.connections[gene.key] = ConnectionGene(
             gene.key, gene.weight, enabled, gene.innovation
         )

@@ -2,17 +2,27 @@
 
 import numpy as np
 import pytest
-from core_helpers import FixedDraws, fig4_parents, small_config
+from core_helpers import FixedDraws, fig4_parents, make_genome, small_config
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from neatlite import mutation as m
-from neatlite.crossover import crossover
+from neatlite.crossover import crossover, inherit_connection
 from neatlite.genome import Genome
 from neatlite.innovation import InnovationTracker
 
-# (pick, disable) per gene of the fitter parent, then one draw per node of the fitter parent.
-DRAWS = [0.2, 0.9, 0.7, 0.5, 0.6, 0.1, 0.4, 0.9, 0.1, 0.8, 0.3, 0.3] + [0.9, 0.2]
+# One draw per decision, in the order they are made: for each gene of the fitter parent a
+# pick if it matches (< 0.5: the fitter parent's), then a disable draw if it is disabled in
+# either parent (< 0.75: stays disabled); then a pick per matching node.
+DRAWS = [
+    0.2,  # innovation 1: matching, enabled in both
+    0.7, 0.5,  # 2: matching, disabled in parent 1
+    0.6,  # 3
+    0.4,  # 4
+    0.1, 0.8,  # 5: matching, disabled in parent 2
+    # 8: disjoint and enabled: no decision, no draw
+    0.9, 0.2,  # nodes 0 and 4 (both match)
+]  # fmt: skip
 
 
 def _summary(g):
@@ -22,7 +32,9 @@ def _summary(g):
 
 def test_child_worked_out_by_hand():
     p1, p2 = fig4_parents()
-    child = crossover(p1, p2, 99, FixedDraws(DRAWS))
+    draws = FixedDraws(DRAWS)
+    child = crossover(p1, p2, 99, draws)
+    assert draws.values == []  # exactly one draw per decision
     conns, biases = _summary(child)
     assert conns == {
         (-1, 0): (0.1, True, 1),  # pick 0.2 -> parent 1
@@ -88,3 +100,15 @@ def test_children_of_mutated_relatives_are_valid(seed, steps, equal):
     for both in (False, True):
         child = crossover(a, b, 3, rng, both_if_equal=both)
         child.validate(gc)
+
+
+def test_one_draw_per_decision_and_none_for_genes_without_a_choice():
+    p1, p2 = fig4_parents()
+    draws = FixedDraws([0.3, 0.6])
+    lone = crossover(p1, make_genome(3, [(0, 9.0)], [], fitness=0.0), 4, draws)
+    # no gene matches: only innovation 2 (disabled) needs a draw, 0.3 < 0.75 keeps it off;
+    # then node 0 matches (0.6: the other parent's), node 4 does not
+    assert draws.values == []
+    assert [c.enabled for c in lone.connections.values()] == [True, False, True, True, True, True]
+    assert (lone.nodes[0].bias, lone.nodes[4].bias) == (9.0, 0.4)
+    assert inherit_connection(p1.connections[(-1, 0)], None, FixedDraws([])).weight == 0.1

@@ -13,7 +13,7 @@ sec. 4.1 (weight mutation); neat-python's delete mutations, ``single_structural_
 
 from __future__ import annotations
 
-import numpy as np
+from collections.abc import Callable
 
 from neatlite.attributes import (
     attribute_params,
@@ -26,15 +26,14 @@ from neatlite.genes import ConnectionGene
 from neatlite.genome import Genome
 from neatlite.graphs import creates_cycle
 from neatlite.innovation import InnovationTracker
+from neatlite.rng import Random
 
 
-def _pick(rng: np.random.Generator, items: list):
+def _pick(rng: Random, items: list):
     return items[int(rng.random() * len(items))]
 
 
-def add_node(
-    genome: Genome, gc: GenomeSection, rng: np.random.Generator, tracker: InnovationTracker
-) -> bool:
+def add_node(genome: Genome, gc: GenomeSection, rng: Random, tracker: InnovationTracker) -> bool:
     """Split a random enabled connection ``a -> b`` into ``a -> new -> b``.
 
     The old connection is disabled; ``a -> new`` gets weight 1 and ``new -> b`` the old
@@ -73,8 +72,16 @@ def add_node(
     return True
 
 
-def delete_node(genome: Genome, gc: GenomeSection, rng: np.random.Generator) -> bool:
+def delete_node(
+    genome: Genome,
+    gc: GenomeSection,
+    rng: Random,
+    tracker: InnovationTracker | None = None,
+) -> bool:
     """Remove a random hidden node together with every connection touching it.
+
+    ``tracker`` is not used (a deletion makes no new structure); it is accepted so that every
+    structural operator takes the same arguments.
 
     Implements: neat-python's node deletion mutation (node_delete_prob).
     """
@@ -89,7 +96,7 @@ def delete_node(genome: Genome, gc: GenomeSection, rng: np.random.Generator) -> 
 
 
 def add_connection(
-    genome: Genome, gc: GenomeSection, rng: np.random.Generator, tracker: InnovationTracker
+    genome: Genome, gc: GenomeSection, rng: Random, tracker: InnovationTracker
 ) -> bool:
     """Try one random new connection ``in -> out`` (no duplicate; no cycle if feed_forward).
 
@@ -119,8 +126,13 @@ def add_connection(
     return True
 
 
-def delete_connection(genome: Genome, gc: GenomeSection, rng: np.random.Generator) -> bool:
-    """Remove a random connection gene (enabled or not).
+def delete_connection(
+    genome: Genome,
+    gc: GenomeSection,
+    rng: Random,
+    tracker: InnovationTracker | None = None,
+) -> bool:
+    """Remove a random connection gene (enabled or not); ``tracker`` as for ``delete_node``.
 
     Implements: neat-python's connection deletion mutation (conn_delete_prob).
     """
@@ -130,39 +142,43 @@ def delete_connection(genome: Genome, gc: GenomeSection, rng: np.random.Generato
     return True
 
 
+StructuralOperator = Callable[[Genome, GenomeSection, Random, InnovationTracker], bool]
+
+
+def structural_operators(gc: GenomeSection) -> list[tuple[float, StructuralOperator]]:
+    """The structural mutations as ``(probability, operator)`` pairs, in the order tried."""
+    return [
+        (gc.node_add_prob, add_node),
+        (gc.node_delete_prob, delete_node),
+        (gc.conn_add_prob, add_connection),
+        (gc.conn_delete_prob, delete_connection),
+    ]
+
+
 def structural_mutation(
-    genome: Genome, gc: GenomeSection, rng: np.random.Generator, tracker: InnovationTracker
+    genome: Genome, gc: GenomeSection, rng: Random, tracker: InnovationTracker
 ) -> None:
     """Apply the structural operators with their probabilities.
 
-    With single_structural_mutation, at most one of them: the probabilities are scaled by
-    ``max(1, their sum)`` and one draw picks add node, delete node, add connection, delete
-    connection or nothing. Otherwise each fires independently, in that order.
+    Independently (the default), each operator of ``structural_operators`` fires with its
+    probability, in that order, one draw each. With single_structural_mutation, at most one
+    does: one draw, scaled by ``max(1, sum of the probabilities)``, picks an operator or none.
 
     Implements: Stanley & Miikkulainen (2002), sec. 3.1 (structural mutations), with neat-python's
     single_structural_mutation semantics.
     """
-    probs = (gc.node_add_prob, gc.node_delete_prob, gc.conn_add_prob, gc.conn_delete_prob)
+    operators = structural_operators(gc)
     if gc.single_structural_mutation:
-        r = rng.random() * max(1.0, sum(probs))
-        for index, p in enumerate(probs):
+        r = rng.random() * max(1.0, sum(p for p, _ in operators))
+        for p, operator in operators:
             if r < p:
-                _STRUCTURAL[index](genome, gc, rng, tracker)
+                operator(genome, gc, rng, tracker)
                 return
             r -= p
         return
-    draws = rng.random(4).tolist()
-    for index, p in enumerate(probs):
-        if draws[index] < p:
-            _STRUCTURAL[index](genome, gc, rng, tracker)
-
-
-_STRUCTURAL = (
-    add_node,
-    lambda g, gc, rng, tracker: delete_node(g, gc, rng),
-    add_connection,
-    lambda g, gc, rng, tracker: delete_connection(g, gc, rng),
-)
+    for p, operator in operators:
+        if rng.random() < p:
+            operator(genome, gc, rng, tracker)
 
 
 def _is_active(gc: GenomeSection, name: str) -> bool:
@@ -170,7 +186,7 @@ def _is_active(gc: GenomeSection, name: str) -> bool:
     return p.mutate_rate + p.replace_rate > 0.0
 
 
-def mutate_weights(genome: Genome, gc: GenomeSection, rng: np.random.Generator) -> None:
+def mutate_weights(genome: Genome, gc: GenomeSection, rng: Random) -> None:
     """Perturb (weight_mutate_rate) or replace (weight_replace_rate) each connection weight.
 
     Implements: Stanley & Miikkulainen (2002), sec. 4.1 (weights perturbed or replaced).
@@ -183,7 +199,7 @@ def mutate_weights(genome: Genome, gc: GenomeSection, rng: np.random.Generator) 
         conn.weight = weight
 
 
-def mutate_biases(genome: Genome, gc: GenomeSection, rng: np.random.Generator) -> None:
+def mutate_biases(genome: Genome, gc: GenomeSection, rng: Random) -> None:
     """Perturb (bias_mutate_rate) or replace (bias_replace_rate) each node bias.
 
     Implements: node bias mutation, as for weights (sec. 4.1), with the bias_* keys.
@@ -196,7 +212,7 @@ def mutate_biases(genome: Genome, gc: GenomeSection, rng: np.random.Generator) -
         node.bias = bias
 
 
-def mutate_responses(genome: Genome, gc: GenomeSection, rng: np.random.Generator) -> None:
+def mutate_responses(genome: Genome, gc: GenomeSection, rng: Random) -> None:
     """Perturb (response_mutate_rate) or replace (response_replace_rate) each node response.
 
     Implements: node response mutation with the response_* keys.
@@ -209,7 +225,7 @@ def mutate_responses(genome: Genome, gc: GenomeSection, rng: np.random.Generator
         node.response = response
 
 
-def mutate_activations(genome: Genome, gc: GenomeSection, rng: np.random.Generator) -> None:
+def mutate_activations(genome: Genome, gc: GenomeSection, rng: Random) -> None:
     """With activation_mutate_rate per node, draw its activation anew from activation_options.
 
     Implements: neat-python's activation_mutate_rate (the study's Table II: 0.02).
@@ -221,7 +237,7 @@ def mutate_activations(genome: Genome, gc: GenomeSection, rng: np.random.Generat
             node.activation = _pick(rng, gc.activation_options)
 
 
-def mutate_aggregations(genome: Genome, gc: GenomeSection, rng: np.random.Generator) -> None:
+def mutate_aggregations(genome: Genome, gc: GenomeSection, rng: Random) -> None:
     """With aggregation_mutate_rate per node, draw its aggregation anew from the options.
 
     Implements: neat-python's aggregation_mutate_rate.
@@ -233,7 +249,7 @@ def mutate_aggregations(genome: Genome, gc: GenomeSection, rng: np.random.Genera
             node.aggregation = _pick(rng, gc.aggregation_options)
 
 
-def mutate_enabled(genome: Genome, gc: GenomeSection, rng: np.random.Generator) -> None:
+def mutate_enabled(genome: Genome, gc: GenomeSection, rng: Random) -> None:
     """Redraw a connection's enable bit (50/50) with probability enabled_mutate_rate.
 
     The rate grows by enabled_rate_to_true_add for disabled genes and by
@@ -256,9 +272,7 @@ def mutate_enabled(genome: Genome, gc: GenomeSection, rng: np.random.Generator) 
             conn.enabled = bool(rng.random() < 0.5)
 
 
-def mutate(
-    genome: Genome, gc: GenomeSection, rng: np.random.Generator, tracker: InnovationTracker
-) -> None:
+def mutate(genome: Genome, gc: GenomeSection, rng: Random, tracker: InnovationTracker) -> None:
     """One generation's mutation of a child: structure first, then every gene's attributes.
 
     Implements: Stanley & Miikkulainen (2002), sec. 3.1 and 4.1 (mutation of an offspring).

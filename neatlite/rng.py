@@ -14,7 +14,23 @@ reproduction), so the generator state saved in a checkpoint is all a resumed run
 
 from __future__ import annotations
 
+from typing import Any, Protocol
+
 import numpy as np
+
+
+class Random(Protocol):
+    """What neatlite draws random numbers from: a ``numpy.random.Generator`` or a
+    ``BufferedRandom`` (the three methods neatlite uses, with the Generator's meaning).
+
+    ``random()`` and ``standard_normal()`` give one float; with ``size`` an array of them.
+    """
+
+    def random(self, size: Any = None) -> Any: ...
+
+    def standard_normal(self, size: Any = None) -> Any: ...
+
+    def permutation(self, x: Any) -> Any: ...
 
 
 class BufferedRandom:

@@ -2,7 +2,7 @@
 
 import numpy as np
 import pytest
-from core_helpers import make_genome, small_config
+from core_helpers import FixedDraws, make_genome, small_config
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -255,3 +255,17 @@ def test_independent_structural_mutations_fire_at_their_rates():
     assert added / trials == pytest.approx(0.2, abs=0.025)
     assert deleted / trials == pytest.approx(0.5, abs=0.03)
     assert both / trials == pytest.approx(0.1, abs=0.02)  # independent: 0.2 * 0.5
+
+
+def test_structural_operators_are_probability_operator_pairs_tried_in_order():
+    gc = small_config(node_add_prob=0.1, node_delete_prob=0.2, conn_add_prob=0.3,
+                      conn_delete_prob=0.4).genome  # fmt: skip
+    assert m.structural_operators(gc) == [
+        (0.1, m.add_node), (0.2, m.delete_node), (0.3, m.add_connection),
+        (0.4, m.delete_connection),
+    ]  # fmt: skip
+    g = Genome.create(1, gc, np.random.default_rng(0), InnovationTracker(0, 2))
+    # one draw per operator, in order: only the last (0.35 < 0.4) fires, then it draws its pick
+    draws = FixedDraws([0.5, 0.5, 0.5, 0.35, 0.0])
+    m.structural_mutation(g, gc, draws, InnovationTracker(10, 2))
+    assert draws.values == [] and len(g.connections) == 5 and (-1, 0) not in g.connections

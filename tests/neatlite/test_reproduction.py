@@ -240,7 +240,10 @@ def test_mutate_only_children_are_copies_of_one_parent():
 def test_mutate_copy_leaves_the_parent_untouched():
     parent = _ranked(1, 1.0, 0, n=1)[0]
     before = _genes(parent)
-    config = small_config(num_inputs=1, num_outputs=1, weight_mutate_rate=1.0, node_add_prob=1.0)
+    config = small_config(
+        num_inputs=1, num_outputs=1, weight_mutate_rate=1.0, node_add_prob=1.0,
+        node_delete_prob=0.0, conn_delete_prob=0.0,
+    )  # fmt: skip
     child = mutate_copy(parent, 7, config, np.random.default_rng(0), InnovationTracker(5, 3))
     assert _genes(parent) == before and parent.key == 1 and parent.fitness == 10.0
     assert child.key == 7 and child.fitness is None and 3 in child.nodes

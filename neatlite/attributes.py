@@ -12,50 +12,15 @@ parameterisation of neat-python's INI keys.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 
-from neatlite.config import GenomeSection
+from neatlite.config import AttributeParams, GenomeSection
 from neatlite.genes import HIDDEN, ConnectionGene, NodeGene
 
 
-@dataclass(frozen=True)
-class AttributeParams:
-    """The settings of one float attribute (``X_...`` keys), read from the config once."""
-
-    init_mean: float
-    init_stdev: float
-    uniform: bool
-    mutate_rate: float
-    replace_rate: float
-    power: float
-    low: float
-    high: float
-
-
-_PARAMS: dict[tuple[int, str], tuple[GenomeSection, AttributeParams]] = {}
-
-
 def attribute_params(gc: GenomeSection, name: str) -> AttributeParams:
-    """``name``'s settings in ``gc`` (cached per config object: configs are frozen)."""
-    cached = _PARAMS.get((id(gc), name))
-    if cached is not None and cached[0] is gc:
-        return cached[1]
-    params = AttributeParams(
-        getattr(gc, f"{name}_init_mean"),
-        getattr(gc, f"{name}_init_stdev"),
-        getattr(gc, f"{name}_init_type") == "uniform",
-        getattr(gc, f"{name}_mutate_rate"),
-        getattr(gc, f"{name}_replace_rate"),
-        getattr(gc, f"{name}_mutate_power"),
-        getattr(gc, f"{name}_min_value"),
-        getattr(gc, f"{name}_max_value"),
-    )
-    if len(_PARAMS) > 256:
-        _PARAMS.clear()
-    _PARAMS[(id(gc), name)] = (gc, params)
-    return params
+    """The ``{name}_...`` settings of ``gc`` (``name``: bias, response, weight, time_constant)."""
+    return gc.float_attributes[name]
 
 
 def clamp(value: float, gc: GenomeSection, name: str) -> float:

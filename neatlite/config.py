@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import configparser
 import dataclasses
+import functools
 import io
 import os
 from dataclasses import dataclass
@@ -51,6 +52,20 @@ class NeatSection:
     def __post_init__(self) -> None:
         _coerce_all(self, "NEAT")
         rules.check_neat(self)
+
+
+@dataclass(frozen=True)
+class AttributeParams:
+    """The settings of one float gene attribute X: the ``X_...`` keys of ``[DefaultGenome]``."""
+
+    init_mean: float  #: X_init_mean
+    init_stdev: float  #: X_init_stdev
+    uniform: bool  #: X_init_type is uniform (else gaussian)
+    mutate_rate: float  #: X_mutate_rate
+    replace_rate: float  #: X_replace_rate
+    power: float  #: X_mutate_power
+    low: float  #: X_min_value
+    high: float  #: X_max_value
 
 
 @dataclass(frozen=True)
@@ -132,6 +147,27 @@ class GenomeSection:
             key = f"{name}_init_type"
             object.__setattr__(self, key, getattr(self, key).lower())
         rules.check_genome(self)
+
+    @functools.cached_property
+    def float_attributes(self) -> dict[str, AttributeParams]:
+        """``AttributeParams`` of bias, response, weight and time_constant, read once.
+
+        (Computed on first use and kept on the instance: the section is frozen, so the
+        values cannot go stale.)
+        """
+        return {
+            name: AttributeParams(
+                init_mean=getattr(self, f"{name}_init_mean"),
+                init_stdev=getattr(self, f"{name}_init_stdev"),
+                uniform=getattr(self, f"{name}_init_type") == "uniform",
+                mutate_rate=getattr(self, f"{name}_mutate_rate"),
+                replace_rate=getattr(self, f"{name}_replace_rate"),
+                power=getattr(self, f"{name}_mutate_power"),
+                low=getattr(self, f"{name}_min_value"),
+                high=getattr(self, f"{name}_max_value"),
+            )
+            for name in rules.FLOAT_ATTRIBUTES
+        }
 
     @property
     def input_keys(self) -> list[int]:

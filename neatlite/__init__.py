@@ -33,12 +33,12 @@ Where neatlite differs from neat-python (same INI files, same meanings otherwise
 * add node splits only enabled connections (``node_add_splits_disabled = True``, an extension
   key, splits any connection gene as neat-python does).
 
-Where neatlite differs from the paper (Stanley & Miikkulainen 2002), for neat-python
-compatibility or because it measured better: genomes join the *closest* compatible species
-(not the first); fitness sharing is normalised by the population's fitness range so negative
-fitnesses work; by default every offspring comes from crossover within its species (possibly
-of a genome with itself), as in neat-python: the paper's 25 % mutation-only offspring and
-interspecies mating rate 0.001 are the extension keys ``mutate_only_fraction`` and
+Where neatlite differs from the paper (Stanley & Miikkulainen 2002) by default, for neat-python
+compatibility: genomes join the *closest* compatible species (not the first, unless
+``species_assignment = first``); fitness sharing is normalised by the population's fitness range
+so negative fitnesses work; by default every offspring comes from crossover within its species
+(possibly of a genome with itself), as in neat-python: the paper's 25 % mutation-only offspring
+and interspecies mating rate 0.001 are the extension keys ``mutate_only_fraction`` and
 ``interspecies_mating_rate`` (on in ``paper_sec41()``); deletion mutations exist (off in
 ``paper_sec41()``).
 """

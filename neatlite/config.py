@@ -204,10 +204,9 @@ class SpeciesSetSection:
 
     ``species_assignment`` chooses between neat-python's rule (``closest``: a genome joins the
     compatible species whose representative is nearest) and the NEAT paper's (``first``: the
-    first compatible species in key order, sec. 3.3); see ``neatlite.species``. neat-python
-    2.0's ``DefaultSpeciesSet`` rejects unknown keys (``UnknownConfigItemError: Unknown
-    configuration item species_assignment``, checked with neat-python 2.0.0), so an INI file
-    that *sets* any neatlite extension of this section no longer loads in neat-python;
+    first compatible species in key order, sec. 3.3); see ``neatlite.species``. neat-python's
+    ``DefaultSpeciesSet`` rejects unknown keys (``UnknownConfigItemError``), so an INI file
+    that *sets* any neatlite extension of this section does not load in neat-python;
     ``to_ini`` leaves them out while they keep their defaults.
     """
 

@@ -42,16 +42,11 @@ def add_node(genome: Genome, gc: GenomeSection, rng: Random, tracker: Innovation
     connection in this generation). With structural_mutation_surer, a genome with no
     connection to split gets an add-connection instead.
 
-    Only enabled connections are split by default, as the issue states the operator ("split an
-    enabled connection"): splitting a disabled one adds a node on a path that carries no
-    signal. ``node_add_splits_disabled = True`` (a neatlite extension key in
-    ``[DefaultGenome]``; neat-python ignores unknown keys there, so such a file still loads)
-    lets any connection gene be split, as neat-python does and as the paper's "an existing
-    connection" allows. Measured with ``benchmarks/bench_xor.py --seeds 100 --batched`` on
-    ``examples/xor_config.ini``: both settings solve 100/100 with a median of 4,875
-    evaluations (mean 5,840 enabled only, 5,517 any connection). An earlier measurement on
-    neat-python's example INI (seeds 0-49) favoured splitting any connection (48/50 solved,
-    median 9,600, against 46/50 and 12,750).
+    Only enabled connections are split by default: splitting a disabled one adds a node on a
+    path that carries no signal. ``node_add_splits_disabled = True`` (a neatlite extension key
+    in ``[DefaultGenome]``; neat-python ignores unknown keys there, so such a file still
+    loads) lets any connection gene be split, as neat-python does and as the paper's "an
+    existing connection" allows.
 
     Implements: Stanley & Miikkulainen (2002), sec. 3.1, Fig. 3 (bottom).
     """

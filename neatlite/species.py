@@ -14,12 +14,6 @@ new species and represents it. Which compatible species it joins is the config k
   founded earlier in the same generation included), and the genome joins the first one
   within δt.
 
-Which is better depends on the settings. Measured on XOR (seeds 0-19, fitness 4 - squared
-error, threshold 3.9, at most 300 generations; solved runs, upper median of generations):
-``examples/xor_config.ini`` 20/20 in 30 generations (closest) against 20/20 in 55 (first);
-``benchmarks/xor_config_dense_mutation.ini`` 20/20 in 86 against 19/20 in 131; the paper's
-settings ``presets.paper_sec41()`` 17/20 in 56 (3 runs went extinct) against 20/20 in 42.
-
 Species left empty disappear. Each species' representative for the next generation is its
 member closest to its old representative, so a species drifts smoothly; the paper (sec. 3.3)
 takes a random member of the previous generation's species instead.

@@ -8,10 +8,12 @@ Quick start (the neat-python way)::
     population.add_reporter(neatlite.StdOutReporter(True))
     winner = population.run(eval_genomes, 300)
 
-Where each mechanism lives: genes.py, genome.py, innovation.py, mutation.py, crossover.py,
-distance.py, species.py, stagnation.py, reproduction.py, population.py, reporting.py,
-checkpoint.py, parallel.py, config.py (+ config_rules.py), presets.py; phenotypes in nn/,
-drawing in visualize.py (imported on demand: ``import neatlite.visualize``).
+Where each mechanism lives: genes.py, genome.py, innovation.py, mutation.py (+ attributes.py),
+crossover.py, distance.py, species.py, stagnation.py, reproduction.py, population.py (+ rng.py),
+reporting.py, checkpoint.py, parallel.py, config.py (+ config_rules.py), presets.py; graph
+algorithms in graphs.py; size limits in limits.py; file writing and reading in fileio.py (+
+records.py for typed JSON fields); errors in errors.py; phenotypes in nn/, drawing in
+visualize.py (imported on demand: ``import neatlite.visualize``).
 
 Guarantees: all randomness goes through the Population's one ``numpy.random.Generator``, so
 the same config and seed give the same run bit for bit, a checkpointed-and-restored run ends

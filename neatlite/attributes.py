@@ -12,10 +12,9 @@ parameterisation of neat-python's INI keys.
 
 from __future__ import annotations
 
-import numpy as np
-
 from neatlite.config import AttributeParams, GenomeSection
 from neatlite.genes import HIDDEN, ConnectionGene, NodeGene
+from neatlite.rng import Random
 
 
 def attribute_params(gc: GenomeSection, name: str) -> AttributeParams:
@@ -29,7 +28,7 @@ def clamp(value: float, gc: GenomeSection, name: str) -> float:
     return p.low if value < p.low else p.high if value > p.high else value
 
 
-def init_value(gc: GenomeSection, name: str, rng: np.random.Generator) -> float:
+def init_value(gc: GenomeSection, name: str, rng: Random) -> float:
     """Draw a fresh value of the float attribute ``name`` from its init distribution.
 
     Implements: neat-python's *_init_mean/_init_stdev/_init_type keys.
@@ -43,21 +42,21 @@ def init_value(gc: GenomeSection, name: str, rng: np.random.Generator) -> float:
     return p.low if value < p.low else p.high if value > p.high else value
 
 
-def init_enabled(gc: GenomeSection, rng: np.random.Generator) -> bool:
+def init_enabled(gc: GenomeSection, rng: Random) -> bool:
     """The enable bit of a new connection gene: enabled_default true, false or random."""
     if gc.enabled_default == "random":
         return bool(rng.random() < 0.5)
     return gc.enabled_default == "true"
 
 
-def choose_option(default: str, options: tuple[str, ...], rng: np.random.Generator) -> str:
+def choose_option(default: str, options: tuple[str, ...], rng: Random) -> str:
     """The default activation/aggregation name, or a random option if it is ``random``."""
     if default == "random":
         return options[int(rng.random() * len(options))]
     return default
 
 
-def new_node_gene(key: int, kind: str, gc: GenomeSection, rng: np.random.Generator) -> NodeGene:
+def new_node_gene(key: int, kind: str, gc: GenomeSection, rng: Random) -> NodeGene:
     """A node gene with every attribute drawn from its init distribution."""
     return NodeGene(
         key,
@@ -69,7 +68,7 @@ def new_node_gene(key: int, kind: str, gc: GenomeSection, rng: np.random.Generat
     )
 
 
-def split_node_gene(key: int, gc: GenomeSection, rng: np.random.Generator) -> NodeGene:
+def split_node_gene(key: int, gc: GenomeSection, rng: Random) -> NodeGene:
     """The hidden node an add-node mutation inserts: bias 0, response 1, default functions.
 
     Starting neutral (instead of a random bias) keeps the split close to the old behaviour, as
@@ -89,7 +88,7 @@ def split_node_gene(key: int, gc: GenomeSection, rng: np.random.Generator) -> No
 
 
 def new_connection_gene(
-    key: tuple[int, int], innovation: int, gc: GenomeSection, rng: np.random.Generator
+    key: tuple[int, int], innovation: int, gc: GenomeSection, rng: Random
 ) -> ConnectionGene:
     """A connection gene with its weight and enable bit drawn from their init settings."""
     weight = init_value(gc, "weight", rng)
@@ -97,7 +96,7 @@ def new_connection_gene(
 
 
 def perturb_or_replace(
-    values: list[float], gc: GenomeSection, name: str, rng: np.random.Generator
+    values: list[float], gc: GenomeSection, name: str, rng: Random
 ) -> list[float]:
     """Mutate a list of values of attribute ``name`` with one vectorised draw per list.
 

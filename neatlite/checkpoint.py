@@ -21,6 +21,7 @@ import gzip
 import json
 import os
 import time
+from typing import Any
 
 import numpy as np
 
@@ -214,7 +215,7 @@ def _state_from_dict(data: dict, config: Config) -> PopulationState:
 def _genome(record: object, config: Config, where: str) -> Genome:
     """A genome record that must also be a valid genome for ``config``."""
     try:
-        genome = Genome.from_dict(record, source=where)  # type: ignore[arg-type]
+        genome = Genome.from_dict(record, source=where)
         genome.validate(config.genome)
     except (GenomeFileError, GenomeError) as exc:
         raise RecordError(f"{where}: {exc}" if isinstance(exc, GenomeError) else str(exc)) from None
@@ -254,7 +255,7 @@ def _check_tracker(tracker: InnovationTracker, genomes: list[Genome], where: str
         )
 
 
-def _rng_state(state: object, where: str) -> dict:
+def _rng_state(state: Any, where: str) -> dict[str, Any]:
     """``state`` if numpy's default generator accepts it (then a resumed run can draw)."""
     probe = np.random.default_rng()
     try:
@@ -262,7 +263,7 @@ def _rng_state(state: object, where: str) -> dict:
     except (TypeError, ValueError, KeyError) as exc:
         name = type(probe.bit_generator).__name__
         raise RecordError(f"{where}: not a state of numpy's {name} generator ({exc})") from None
-    return probe.bit_generator.state
+    return dict(probe.bit_generator.state)
 
 
 def save_checkpoint(population: Population, path: str | os.PathLike) -> None:
@@ -340,7 +341,8 @@ class Checkpointer(BaseReporter):
         if self.population is None:
             raise CheckpointError("Checkpointer must be added with population.add_reporter()")
         generation = self.population.generation
-        by_count = bool(self.generation_interval) and generation % self.generation_interval == 0
+        interval = self.generation_interval
+        by_count = interval is not None and interval > 0 and generation % interval == 0
         by_time = (
             self.time_interval_seconds is not None
             and time.monotonic() - self.last_time >= self.time_interval_seconds

@@ -293,17 +293,17 @@ _EXTENSIONS = {
 }
 
 
-def _section_name(section: object) -> str:
+def _section_name(section: Any) -> str:
     return next(name for name, cls in SECTIONS.items() if isinstance(section, cls))
 
 
-def _coerce_all(section: object, name: str) -> None:
+def _coerce_all(section: Any, name: str) -> None:
     for f in dataclasses.fields(section):
         value = rules.coerce_field(name, f.name, getattr(section, f.name), str(f.type))
         object.__setattr__(section, f.name, value)
 
 
-def _normalise_word(section: object, key: str) -> None:
+def _normalise_word(section: Any, key: str) -> None:
     """Spell yes/on/1 as "true" and no/off/0 as "false"; other words just lower-cased."""
     low = getattr(section, key).lower()
     if low in rules.TRUE_WORDS:

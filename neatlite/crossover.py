@@ -9,11 +9,10 @@ parent". (neat-python applies its 75 % rule so that it acts as 87.5 %; here it i
 
 from __future__ import annotations
 
-import numpy as np
-
 from neatlite.genes import ConnectionGene
 from neatlite.genome import Genome
 from neatlite.graphs import creates_cycle
+from neatlite.rng import Random
 
 DISABLE_PROBABILITY = 0.75
 
@@ -22,7 +21,7 @@ def crossover(
     parent1: Genome,
     parent2: Genome,
     key: int,
-    rng: np.random.Generator,
+    rng: Random,
     both_if_equal: bool = False,
     disable_probability: float = DISABLE_PROBABILITY,
     feed_forward: bool = True,
@@ -54,9 +53,9 @@ def crossover(
         match = by_innovation.get(gene.innovation)
         child.connections[gene.key] = inherit_connection(gene, match, rng, disable_probability)
     for k, node in parent1.nodes.items():
-        match = parent2.nodes.get(k)
-        if match is not None and rng.random() >= 0.5:  # a matching node from a random parent
-            node = match
+        other = parent2.nodes.get(k)
+        if other is not None and rng.random() >= 0.5:  # a matching node from a random parent
+            node = other
         child.nodes[k] = node.copy()
     if both_if_equal and parent1.fitness == parent2.fitness and parent1 is not parent2:
         _add_second_parent_genes(child, parent1, parent2, rng, disable_probability, feed_forward)
@@ -66,7 +65,7 @@ def crossover(
 def inherit_connection(
     gene: ConnectionGene,
     match: ConnectionGene | None,
-    rng: np.random.Generator,
+    rng: Random,
     disable_probability: float = DISABLE_PROBABILITY,
 ) -> ConnectionGene:
     """The child's copy of the fitter parent's ``gene``, given the other parent's ``match``.
@@ -91,7 +90,7 @@ def _add_second_parent_genes(
     child: Genome,
     parent1: Genome,
     parent2: Genome,
-    rng: np.random.Generator,
+    rng: Random,
     disable_probability: float,
     feed_forward: bool,
 ) -> None:

@@ -31,7 +31,10 @@ genomes); neat-python's genomic distance (its documented meaning, not its code).
 from __future__ import annotations
 
 from neatlite.config import GenomeSection
+from neatlite.genes import ConnectionGene, NodeGene
 from neatlite.genome import Genome
+
+Pair = tuple[int, int]
 
 SMALL_GENOME_SIZE = 20
 
@@ -79,44 +82,58 @@ def paper_distance(
 def neat_python_distance(genome1: Genome, genome2: Genome, cd: float, cw: float) -> float:
     """neat-python's δ: node part plus connection part, genes lined up by key.
 
-    Written as one flat loop per gene kind: speciation calls this thousands of times per
-    generation.
-
     Implements: the genomic distance that neat-python's compatibility_disjoint_coefficient
     and compatibility_weight_coefficient keys mean.
     """
-    distance = 0.0
-    nodes1, nodes2 = genome1.nodes, genome2.nodes
+    return _node_distance(genome1.nodes, genome2.nodes, cd, cw) + _connection_distance(
+        genome1.connections, genome2.connections, cd, cw
+    )
+
+
+def _node_distance(
+    nodes1: dict[int, NodeGene], nodes2: dict[int, NodeGene], cd: float, cw: float
+) -> float:
+    """The node part: ``[cw·Σ d(n1, n2) + cd·(non-matching)] / max(#nodes)``.
+
+    One flat loop over the smaller genome (speciation calls this thousands of times per
+    generation).
+    """
     n1, n2 = len(nodes1), len(nodes2)
-    if n1 or n2:
-        if n1 > n2:
-            nodes1, nodes2 = nodes2, nodes1
-        total, matching, get = 0.0, 0, nodes2.get
-        for key, a in nodes1.items():
-            b = get(key)
-            if b is not None:
-                matching += 1
-                total += abs(a.bias - b.bias) + abs(a.response - b.response)
-                if a.activation != b.activation:
-                    total += 1.0
-                if a.aggregation != b.aggregation:
-                    total += 1.0
-        distance += (cw * total + cd * (n1 + n2 - 2 * matching)) / (n1 if n1 > n2 else n2)
-    conns1, conns2 = genome1.connections, genome2.connections
+    if not (n1 or n2):
+        return 0.0
+    if n1 > n2:
+        nodes1, nodes2 = nodes2, nodes1
+    total, matching = 0.0, 0
+    for key, a in nodes1.items():
+        b = nodes2.get(key)
+        if b is not None:
+            matching += 1
+            total += abs(a.bias - b.bias) + abs(a.response - b.response)
+            if a.activation != b.activation:
+                total += 1.0
+            if a.aggregation != b.aggregation:
+                total += 1.0
+    return (cw * total + cd * (n1 + n2 - 2 * matching)) / max(n1, n2)
+
+
+def _connection_distance(
+    conns1: dict[Pair, ConnectionGene], conns2: dict[Pair, ConnectionGene], cd: float, cw: float
+) -> float:
+    """The connection part: ``[cw·Σ d(c1, c2) + cd·(non-matching)] / max(#connections)``."""
     c1, c2 = len(conns1), len(conns2)
-    if c1 or c2:
-        if c1 > c2:
-            conns1, conns2 = conns2, conns1
-        total, matching, get = 0.0, 0, conns2.get
-        for key, a in conns1.items():
-            b = get(key)
-            if b is not None:
-                matching += 1
-                total += abs(a.weight - b.weight)
-                if a.enabled != b.enabled:
-                    total += 1.0
-        distance += (cw * total + cd * (c1 + c2 - 2 * matching)) / (c1 if c1 > c2 else c2)
-    return distance
+    if not (c1 or c2):
+        return 0.0
+    if c1 > c2:
+        conns1, conns2 = conns2, conns1
+    total, matching = 0.0, 0
+    for key, a in conns1.items():
+        b = conns2.get(key)
+        if b is not None:
+            matching += 1
+            total += abs(a.weight - b.weight)
+            if a.enabled != b.enabled:
+                total += 1.0
+    return (cw * total + cd * (c1 + c2 - 2 * matching)) / max(c1, c2)
 
 
 def compatibility_distance(genome1: Genome, genome2: Genome, gc: GenomeSection) -> float:

@@ -28,13 +28,17 @@ import json
 import os
 import secrets
 import zlib
-from typing import Any, BinaryIO
+from typing import Any, Protocol
 
 from neatlite import limits
 from neatlite.errors import FileReadError
 
 FILE_MODE = 0o666  #: the mode a new file asks for; the umask takes its bits away.
 _CHUNK = 1 << 20  #: bytes read at a time
+
+
+class _Readable(Protocol):
+    def read(self, size: int = -1, /) -> bytes: ...
 
 
 def atomic_write_bytes(path: str | os.PathLike, data: bytes) -> None:
@@ -111,7 +115,7 @@ def gunzip_limited(data: bytes, source: str, limit_name: str) -> bytes:
         raise FileReadError(source, f"corrupt or truncated gzip data ({exc})") from None
 
 
-def _read_chunks(fh: BinaryIO, most: int, source: str, what: str, limit_name: str) -> bytes:
+def _read_chunks(fh: _Readable, most: int, source: str, what: str, limit_name: str) -> bytes:
     """Read ``fh`` to its end, 1 MiB at a time, stopping as soon as it passes ``most`` bytes."""
     chunks, total = [], 0
     while chunk := fh.read(_CHUNK):

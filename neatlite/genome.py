@@ -13,20 +13,20 @@ from __future__ import annotations
 import json
 import math
 import os
-
-import numpy as np
+from typing import Any
 
 from neatlite import limits, records
 from neatlite.activations import ACTIVATIONS
 from neatlite.aggregations import AGGREGATIONS
 from neatlite.attributes import new_connection_gene, new_node_gene
 from neatlite.config import GenomeSection
-from neatlite.errors import FileReadError, GenomeError, GenomeFileError
+from neatlite.errors import FileReadError, FitnessError, GenomeError, GenomeFileError
 from neatlite.fileio import atomic_write_text, parse_json, read_limited
 from neatlite.genes import HIDDEN, OUTPUT, ConnectionGene, NodeGene
 from neatlite.graphs import find_cycle
 from neatlite.innovation import InnovationTracker
 from neatlite.records import RecordError
+from neatlite.rng import Random
 
 GENOME_FORMAT = "neatlite-genome"
 GENOME_VERSION = 1
@@ -54,9 +54,7 @@ class Genome:
 
     # creation ------------------------------------------------------------------------------
     @classmethod
-    def create(
-        cls, key: int, gc: GenomeSection, rng: np.random.Generator, tracker: InnovationTracker
-    ) -> Genome:
+    def create(cls, key: int, gc: GenomeSection, rng: Random, tracker: InnovationTracker) -> Genome:
         """A new genome of the initial topology that ``gc.initial_connection`` names.
 
         Hidden nodes of the initial topology get the same keys ``m .. m + num_hidden - 1`` in
@@ -124,12 +122,12 @@ class Genome:
     # files ---------------------------------------------------------------------------------
     def to_dict(self) -> dict:
         """Plain data, readable JSON: nodes and connections as lists of records."""
-        finite = self.fitness is not None and math.isfinite(self.fitness)
+        fitness = self.fitness
         return {
             "format": GENOME_FORMAT,
             "version": GENOME_VERSION,
             "key": self.key,
-            "fitness": float(self.fitness) if finite else None,
+            "fitness": float(fitness) if fitness is not None and math.isfinite(fitness) else None,
             "nodes": [
                 {"key": n.key, "kind": n.kind, "bias": n.bias, "response": n.response,
                  "activation": n.activation, "aggregation": n.aggregation}
@@ -143,7 +141,7 @@ class Genome:
         }  # fmt: skip
 
     @classmethod
-    def from_dict(cls, data: dict, source: str = "<dict>") -> Genome:
+    def from_dict(cls, data: Any, source: str = "<dict>") -> Genome:
         """Rebuild a genome from ``to_dict()`` output.
 
         Every field must have the type ``to_dict`` writes (no conversion: ``"5"`` is not 5,
@@ -197,7 +195,7 @@ class Genome:
         return genome
 
 
-def _genome_from_record(cls: type[Genome], data: dict) -> Genome:
+def _genome_from_record(cls: type[Genome], data: Any) -> Genome:
     """Build a genome from a ``to_dict`` record, reading each field with its exact type."""
     genome = cls(records.integer(data, "key", "genome"))
     genome.fitness = records.number(data, "fitness", "genome", optional=True)
@@ -239,7 +237,18 @@ def _connection_from_record(record: object, where: str) -> ConnectionGene:
     )
 
 
-def initial_connection_pairs(gc: GenomeSection, rng: np.random.Generator) -> list[tuple[int, int]]:
+def fitness_of(genome: Genome) -> float:
+    """``genome.fitness``, which must be set: the genome has been evaluated.
+
+    Raises:
+        FitnessError: the fitness is unset.
+    """
+    if genome.fitness is None:
+        raise FitnessError(f"genome {genome.key}: fitness is None; evaluate the genome first")
+    return genome.fitness
+
+
+def initial_connection_pairs(gc: GenomeSection, rng: Random) -> list[tuple[int, int]]:
     """The ``(in, out)`` pairs of a new genome for the mode ``gc.initial_connection``.
 
     ``fs_neat*``: one random input wired to all outputs (``_hidden``: and to hidden nodes);
@@ -271,8 +280,9 @@ def initial_connection_pairs(gc: GenomeSection, rng: np.random.Generator) -> lis
         pairs = [(i, o) for i in gc.input_keys for o in outputs]
     if not gc.feed_forward:
         pairs += [(k, k) for k in outputs + hidden]
-    if mode.startswith("partial"):
-        keep = int(round(gc.connection_fraction * len(pairs)))
+    fraction = gc.connection_fraction
+    if fraction is not None:  # a partial mode
+        keep = int(round(fraction * len(pairs)))
         order = rng.permutation(len(pairs))[:keep]
         pairs = [pairs[i] for i in sorted(order.tolist())]
     return pairs

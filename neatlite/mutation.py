@@ -13,7 +13,8 @@ sec. 4.1 (weight mutation); neat-python's delete mutations, ``single_structural_
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
+from typing import TypeVar
 
 from neatlite.attributes import (
     attribute_params,
@@ -28,8 +29,10 @@ from neatlite.graphs import creates_cycle
 from neatlite.innovation import InnovationTracker
 from neatlite.rng import Random
 
+T = TypeVar("T")
 
-def _pick(rng: Random, items: list):
+
+def _pick(rng: Random, items: Sequence[T]) -> T:
     return items[int(rng.random() * len(items))]
 
 

@@ -19,20 +19,28 @@ from __future__ import annotations
 import math
 import numbers
 import statistics
+from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
 from neatlite.config import Config
 from neatlite.errors import CompleteExtinctionError, FitnessError
-from neatlite.genome import Genome
+from neatlite.genome import Genome, fitness_of
 from neatlite.innovation import InnovationTracker
 from neatlite.reporting import ReporterSet
 from neatlite.reproduction import Reproduction
 from neatlite.rng import BufferedRandom
 from neatlite.species import SpeciesSet
 
-FITNESS_CRITERIA = {"max": max, "min": min, "mean": statistics.fmean}
+FITNESS_CRITERIA: dict[str, Callable[[list[float]], float]] = {
+    "max": max,
+    "min": min,
+    "mean": statistics.fmean,
+}
+#: ``eval_genomes(genomes, config)``: sets ``genome.fitness`` for each ``(genome_id, genome)``.
+FitnessFunction = Callable[[list[tuple[int, Genome]], Config], None]
 
 
 @dataclass
@@ -49,7 +57,7 @@ class PopulationState:
     species_set: SpeciesSet
     generation: int
     tracker: InnovationTracker
-    rng_state: dict
+    rng_state: dict[str, Any]
     next_genome_key: int
     best_genome: Genome | None
 
@@ -119,9 +127,14 @@ class Population:
     def state(self) -> PopulationState:
         """The current run state (shared objects, not copies)."""
         return PopulationState(
-            self.population, self.species, self.generation, self.innovation_tracker,
-            self.rng.bit_generator.state, self.reproduction.next_genome_key, self.best_genome,
-        )  # fmt: skip
+            population=self.population,
+            species_set=self.species,
+            generation=self.generation,
+            tracker=self.innovation_tracker,
+            rng_state=dict(self.rng.bit_generator.state),
+            next_genome_key=self.reproduction.next_genome_key,
+            best_genome=self.best_genome,
+        )
 
     def add_reporter(self, reporter) -> None:
         """Plug in a reporter (``StdOutReporter``, ``StatisticsReporter``, ``Checkpointer``...)."""
@@ -132,8 +145,11 @@ class Population:
     def remove_reporter(self, reporter) -> None:
         self.reporters.remove(reporter)
 
-    def run(self, fitness_function, n: int | None = None) -> Genome:
+    def run(self, fitness_function: FitnessFunction, n: int | None = None) -> Genome | None:
         """Run up to ``n`` generations (forever if ``None``) and return the best genome.
+
+        The best genome is the fittest seen in any generation so far (``None`` only if no
+        generation has been evaluated yet, as after ``run(f, 0)``).
 
         Args:
             fitness_function: ``f(genomes, config)`` that sets ``genome.fitness`` for every
@@ -156,17 +172,17 @@ class Population:
             self.reporters.found_solution(self.config, self.generation, self.best_genome)
         return self.best_genome
 
-    def _run_generation(self, fitness_function) -> bool:
+    def _run_generation(self, fitness_function: FitnessFunction) -> bool:
         """One generation; returns True when the fitness threshold was reached."""
         self.reporters.start_generation(self.generation)
         fitness_function(list(self.population.items()), self.config)
         best = self._check_fitnesses()
-        if self.best_genome is None or best.fitness > self.best_genome.fitness:
+        if self.best_genome is None or fitness_of(best) > fitness_of(self.best_genome):
             self.best_genome = best.copy()
         self.reporters.post_evaluate(self.config, self.population, self.species, best)
         if not self.config.neat.no_fitness_termination:
             criterion = FITNESS_CRITERIA[self.config.neat.fitness_criterion]
-            if criterion([g.fitness for g in self.population.values()]) >= (
+            if criterion([fitness_of(g) for g in self.population.values()]) >= (
                 self.config.neat.fitness_threshold
             ):
                 self.reporters.found_solution(self.config, self.generation, best)
@@ -175,8 +191,8 @@ class Population:
         return False
 
     def _check_fitnesses(self) -> Genome:
-        """Raise FitnessError for an unset or non-finite fitness; return the fittest genome."""
-        best = None
+        """Raise FitnessError for an unset or non-finite fitness; return the fittest genome
+        (the first in population order on a tie)."""
         for gid, genome in self.population.items():
             f = genome.fitness
             if f is None or isinstance(f, bool) or not isinstance(f, numbers.Real):
@@ -187,9 +203,7 @@ class Population:
             if not math.isfinite(f):
                 raise FitnessError(f"genome {gid}: fitness is {f!r}; it must be finite")
             genome.fitness = float(f)
-            if best is None or genome.fitness > best.fitness:
-                best = genome
-        return best
+        return max(self.population.values(), key=fitness_of)
 
     def _next_generation(self) -> None:
         """Reproduce, handle extinction, speciate, advance the generation counter."""

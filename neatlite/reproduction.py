@@ -28,13 +28,12 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
-
 from neatlite.config import Config, ReproductionSection
 from neatlite.crossover import crossover
-from neatlite.genome import Genome
+from neatlite.genome import Genome, fitness_of
 from neatlite.innovation import InnovationTracker
 from neatlite.mutation import mutate
+from neatlite.rng import Random
 from neatlite.species import Species, SpeciesSet
 from neatlite.stagnation import update_stagnation
 
@@ -107,7 +106,7 @@ def parent_pool(ranked: list[Genome], survival_threshold: float) -> list[Genome]
 
 
 def select_parents(
-    ranked: list[Genome], survival_threshold: float, rng: np.random.Generator
+    ranked: list[Genome], survival_threshold: float, rng: Random
 ) -> tuple[Genome, Genome]:
     """Two parents (possibly the same genome) from the best part of a ranked species.
 
@@ -119,9 +118,7 @@ def select_parents(
     return pool[int(r1 * len(pool))], pool[int(r2 * len(pool))]
 
 
-def select_parent(
-    ranked: list[Genome], survival_threshold: float, rng: np.random.Generator
-) -> Genome:
+def select_parent(ranked: list[Genome], survival_threshold: float, rng: Random) -> Genome:
     """One parent from the best part of a ranked species (for a mutation-only child).
 
     Implements: Stanley & Miikkulainen (2002), sec. 3.3 and 4.1 (the parent of an offspring
@@ -132,7 +129,7 @@ def select_parent(
 
 
 def select_interspecies_mate(
-    other_species: list[list[Genome]], survival_threshold: float, rng: np.random.Generator
+    other_species: list[list[Genome]], survival_threshold: float, rng: Random
 ) -> Genome:
     """A mate from another species: a uniformly drawn species, then a member of its pool.
 
@@ -154,7 +151,7 @@ def choose_parents(
     ranked: list[Genome],
     others: list[list[Genome]],
     rc: ReproductionSection,
-    rng: np.random.Generator,
+    rng: Random,
 ) -> tuple[Genome] | tuple[Genome, Genome]:
     """The parents of one child: one (mutation only) or two (crossover).
 
@@ -181,7 +178,7 @@ def make_offspring(
     parents: tuple[Genome, Genome],
     key: int,
     config: Config,
-    rng: np.random.Generator,
+    rng: Random,
     tracker: InnovationTracker,
 ) -> Genome:
     """Crossover then mutation: one child of the next generation.
@@ -202,7 +199,7 @@ def mutate_copy(
     parent: Genome,
     key: int,
     config: Config,
-    rng: np.random.Generator,
+    rng: Random,
     tracker: InnovationTracker,
 ) -> Genome:
     """A child without crossover: a gene-by-gene copy of ``parent`` under ``key``, mutated.
@@ -217,6 +214,11 @@ def mutate_copy(
     child.fitness = None
     mutate(child, config.genome, rng, tracker)
     return child
+
+
+def _rank_key(genome: Genome) -> tuple[float, int]:
+    """Best fitness first, then the smaller genome key (a deterministic order)."""
+    return -fitness_of(genome), genome.key
 
 
 class Reproduction:
@@ -240,9 +242,7 @@ class Reproduction:
         self.next_genome_key += 1
         return key
 
-    def create_new(
-        self, n: int, rng: np.random.Generator, tracker: InnovationTracker
-    ) -> dict[int, Genome]:
+    def create_new(self, n: int, rng: Random, tracker: InnovationTracker) -> dict[int, Genome]:
         """``n`` new genomes of the initial topology.
 
         Implements: Stanley & Miikkulainen (2002), sec. 3.4 (start from a uniform, minimal
@@ -259,7 +259,7 @@ class Reproduction:
         self,
         species_set: SpeciesSet,
         generation: int,
-        rng: np.random.Generator,
+        rng: Random,
         tracker: InnovationTracker,
     ) -> dict[int, Genome]:
         """The next generation (empty if every species is stagnant).
@@ -284,7 +284,7 @@ class Reproduction:
         rc = self.config.reproduction
         minimum = max(rc.min_species_size, rc.elitism)
         counts = spawn_counts(adjusted_fitness(survivors), self.config.neat.pop_size, minimum)
-        ranked = [sorted(s.members.values(), key=lambda g: (-g.fitness, g.key)) for s in survivors]
+        ranked = [sorted(s.members.values(), key=_rank_key) for s in survivors]
         new_population: dict[int, Genome] = {}
         for index, count in enumerate(counts):
             others = ranked[:index] + ranked[index + 1 :]
@@ -297,7 +297,7 @@ class Reproduction:
         others: list[list[Genome]],
         count: int,
         out: dict[int, Genome],
-        rng: np.random.Generator,
+        rng: Random,
         tracker: InnovationTracker,
     ) -> None:
         """Elites of a ranked species plus ``count - elites`` children, added to ``out``.
@@ -319,7 +319,7 @@ class Reproduction:
         ranked: list[Genome],
         others: list[list[Genome]],
         key: int,
-        rng: np.random.Generator,
+        rng: Random,
         tracker: InnovationTracker,
     ) -> Genome:
         """One child: a mutated copy of one parent, or a crossover of two, then mutated."""

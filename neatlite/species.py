@@ -34,7 +34,7 @@ from dataclasses import dataclass, field
 
 from neatlite.config import GenomeSection, SpeciesSetSection
 from neatlite.distance import compatibility_distance
-from neatlite.genome import Genome
+from neatlite.genome import Genome, fitness_of
 
 Representatives = list[tuple[int, Genome]]  # (species id, representative), in key order
 
@@ -112,8 +112,8 @@ class Species:
     fitness_history: list[float] = field(default_factory=list)
 
     def get_fitnesses(self) -> list[float]:
-        """Members' fitnesses, in member order."""
-        return [g.fitness for g in self.members.values()]
+        """Members' fitnesses, in member order (every member must have been evaluated)."""
+        return [fitness_of(g) for g in self.members.values()]
 
 
 class SpeciesSet:

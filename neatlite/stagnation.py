@@ -13,11 +13,12 @@ reproduce"), with neat-python's species_fitness_func and species_elitism keys.
 from __future__ import annotations
 
 import statistics
+from collections.abc import Callable
 
 from neatlite.config import StagnationSection
 from neatlite.species import Species
 
-SPECIES_FITNESS = {
+SPECIES_FITNESS: dict[str, Callable[[list[float]], float]] = {
     "max": max,
     "min": min,
     "mean": statistics.fmean,

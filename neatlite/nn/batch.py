@@ -26,6 +26,7 @@ many genomes there are; nothing loops over genomes.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -160,7 +161,7 @@ class BatchNetwork:
             for (aggregation, k), group in grouped.items()
         )
         response = np.array([node.response for _, node in members])
-        activations = []
+        activations: list[list[Any]] = []  # [name, start, stop] of each run of one function
         for position, (_, node) in enumerate(members):
             if activations and activations[-1][0] == node.activation:
                 activations[-1][2] = position + 1

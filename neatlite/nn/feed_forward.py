@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from typing import Any
 
 from neatlite.activations import ACTIVATIONS
 from neatlite.aggregations import AGGREGATIONS
@@ -99,7 +100,7 @@ class FeedForwardNetwork:
             NetworkInputError: wrong number of inputs or a non-finite input.
         """
         checked = check_inputs(inputs, len(self.input_keys))
-        values = dict(zip(self.input_keys, checked, strict=True))
+        values: dict[int, Any] = dict(zip(self.input_keys, checked, strict=True))
         for key, activation, aggregation, bias, response, links in self._steps:
             if aggregation is None:
                 total = 0.0

@@ -129,16 +129,27 @@ class Genome:
             "key": self.key,
             "fitness": float(fitness) if fitness is not None and math.isfinite(fitness) else None,
             "nodes": [
-                {"key": n.key, "kind": n.kind, "bias": n.bias, "response": n.response,
-                 "activation": n.activation, "aggregation": n.aggregation}
+                {
+                    "key": n.key,
+                    "kind": n.kind,
+                    "bias": n.bias,
+                    "response": n.response,
+                    "activation": n.activation,
+                    "aggregation": n.aggregation,
+                }
                 for n in self.nodes.values()
             ],
             "connections": [
-                {"in": c.key[0], "out": c.key[1], "weight": c.weight, "enabled": c.enabled,
-                 "innovation": c.innovation}
+                {
+                    "in": c.key[0],
+                    "out": c.key[1],
+                    "weight": c.weight,
+                    "enabled": c.enabled,
+                    "innovation": c.innovation,
+                }
                 for c in self.connections.values()
             ],
-        }  # fmt: skip
+        }
 
     @classmethod
     def from_dict(cls, data: Any, source: str = "<dict>") -> Genome:

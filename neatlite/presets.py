@@ -38,13 +38,22 @@ def study_table2(num_inputs: int = 5, num_outputs: int = 6, **overrides: dict) -
     """
     base = Config(
         neat=NeatSection(
-            pop_size=200, fitness_criterion="max", fitness_threshold=1e8,
-            reset_on_extinction=False, no_fitness_termination=True,
+            pop_size=200,
+            fitness_criterion="max",
+            fitness_threshold=1e8,
+            reset_on_extinction=False,
+            no_fitness_termination=True,
         ),
         genome=GenomeSection(
-            num_inputs=num_inputs, num_outputs=num_outputs, num_hidden=0,
-            node_add_prob=0.2, node_delete_prob=0.2, conn_add_prob=0.5, conn_delete_prob=0.5,
-            activation_default="tanh", activation_options=("tanh", "sigmoid", "relu", "identity"),
+            num_inputs=num_inputs,
+            num_outputs=num_outputs,
+            num_hidden=0,
+            node_add_prob=0.2,
+            node_delete_prob=0.2,
+            conn_add_prob=0.5,
+            conn_delete_prob=0.5,
+            activation_default="tanh",
+            activation_options=("tanh", "sigmoid", "relu", "identity"),
             activation_mutate_rate=0.02,
             initial_connection="full",
         ),
@@ -53,7 +62,7 @@ def study_table2(num_inputs: int = 5, num_outputs: int = 6, **overrides: dict) -
             species_fitness_func="max", max_stagnation=10, species_elitism=1
         ),
         reproduction=ReproductionSection(elitism=2, survival_threshold=0.2, min_species_size=2),
-    )  # fmt: skip
+    )
     return base.replace(**overrides) if overrides else base
 
 
@@ -82,23 +91,37 @@ def paper_sec41(num_inputs: int = 2, num_outputs: int = 1, **overrides: dict) ->
     base = Config(
         neat=NeatSection(pop_size=150, fitness_criterion="max", fitness_threshold=3.9),
         genome=GenomeSection(
-            num_inputs=num_inputs, num_outputs=num_outputs, num_hidden=0,
-            compatibility_excess_coefficient=1.0, compatibility_disjoint_coefficient=1.0,
+            num_inputs=num_inputs,
+            num_outputs=num_outputs,
+            num_hidden=0,
+            compatibility_excess_coefficient=1.0,
+            compatibility_disjoint_coefficient=1.0,
             compatibility_weight_coefficient=0.4,
-            node_add_prob=0.03, node_delete_prob=0.0, conn_add_prob=0.05, conn_delete_prob=0.0,
-            activation_default="neat_sigmoid", activation_options=("neat_sigmoid",),
-            weight_mutate_rate=0.72, weight_replace_rate=0.08, weight_mutate_power=0.5,
-            bias_mutate_rate=0.72, bias_replace_rate=0.08, bias_mutate_power=0.5,
+            node_add_prob=0.03,
+            node_delete_prob=0.0,
+            conn_add_prob=0.05,
+            conn_delete_prob=0.0,
+            activation_default="neat_sigmoid",
+            activation_options=("neat_sigmoid",),
+            weight_mutate_rate=0.72,
+            weight_replace_rate=0.08,
+            weight_mutate_power=0.5,
+            bias_mutate_rate=0.72,
+            bias_replace_rate=0.08,
+            bias_mutate_power=0.5,
             initial_connection="full",
         ),
         species_set=SpeciesSetSection(compatibility_threshold=3.0, species_assignment="first"),
         stagnation=StagnationSection(species_fitness_func="max", max_stagnation=15),
         reproduction=ReproductionSection(
-            elitism=1, survival_threshold=0.2, min_species_size=1,
-            mutate_only_fraction=0.25, interspecies_mating_rate=0.001,
+            elitism=1,
+            survival_threshold=0.2,
+            min_species_size=1,
+            mutate_only_fraction=0.25,
+            interspecies_mating_rate=0.001,
             elitism_min_species_size=6,
         ),
-    )  # fmt: skip
+    )
     return base.replace(**overrides) if overrides else base
 
 

@@ -59,9 +59,15 @@ class BaseReporter:
 
 
 _HOOKS = (
-    "start_generation", "post_evaluate", "post_reproduction", "complete_extinction",
-    "found_solution", "species_stagnant", "end_generation", "info",
-)  # fmt: skip
+    "start_generation",
+    "post_evaluate",
+    "post_reproduction",
+    "complete_extinction",
+    "found_solution",
+    "species_stagnant",
+    "end_generation",
+    "info",
+)
 
 
 class ReporterSet:
@@ -120,8 +126,10 @@ class StdOutReporter(BaseReporter):
         sid = species_set.genome_to_species.get(best_genome.key, "?")
         print(f"Population's average fitness: {mean:3.5f} stdev: {stdev:3.5f}")
         n, c = best_genome.size()
-        print(f"Best fitness: {best_genome.fitness:3.5f} - size: ({n}, {c}) - species {sid} "
-              f"- id {best_genome.key}")  # fmt: skip
+        print(
+            f"Best fitness: {best_genome.fitness:3.5f} - size: ({n}, {c}) - species {sid} "
+            f"- id {best_genome.key}"
+        )
 
     def end_generation(self, config, population, species_set) -> None:
         sizes = [len(s.members) for s in species_set.species.values()]
@@ -140,8 +148,10 @@ class StdOutReporter(BaseReporter):
 
     def found_solution(self, config, generation: int, best) -> None:
         n, c = best.size()
-        print(f"\nBest individual in generation {generation} meets fitness threshold - "
-              f"complexity: ({n}, {c})")  # fmt: skip
+        print(
+            f"\nBest individual in generation {generation} meets fitness threshold - "
+            f"complexity: ({n}, {c})"
+        )
 
     def species_stagnant(self, sid: int, species) -> None:
         print(f"\nSpecies {sid} with {len(species.members)} members is stagnated: removing it")
@@ -170,9 +180,11 @@ class StatisticsReporter(BaseReporter):
     def post_evaluate(self, config, population, species_set, best_genome) -> None:
         self.most_fit_genomes.append(best_genome.copy())
         self.generation_statistics.append(
-            {sid: {gid: g.fitness for gid, g in s.members.items()}
-             for sid, s in species_set.species.items()}
-        )  # fmt: skip
+            {
+                sid: {gid: g.fitness for gid, g in s.members.items()}
+                for sid, s in species_set.species.items()
+            }
+        )
 
     def _fitness_lists(self) -> list[list[float]]:
         return [[f for m in gen.values() for f in m.values()] for gen in self.generation_statistics]
@@ -221,9 +233,10 @@ class StatisticsReporter(BaseReporter):
             "stdev_fitness": self.get_fitness_stdev(),
             "species_ids": self._species_ids(),
             "species_sizes": self.get_species_sizes(),
-            "species_fitness": [[None if math.isnan(v) else v for v in row]
-                                for row in self.get_species_fitness()],
-        }  # fmt: skip
+            "species_fitness": [
+                [None if math.isnan(v) else v for v in row] for row in self.get_species_fitness()
+            ],
+        }
 
     def save_json(self, path: str | os.PathLike) -> None:
         """Write ``to_dict()`` as JSON, atomically."""
@@ -231,10 +244,12 @@ class StatisticsReporter(BaseReporter):
 
     def save_genome_fitness(self, path: str | os.PathLike = "fitness_history.csv") -> None:
         """CSV: generation, best, mean, stdev fitness."""
-        rows = zip(self.get_best_fitness(), self.get_fitness_mean(), self.get_fitness_stdev(),
-                   strict=True)  # fmt: skip
-        _write_csv(path, ["generation", "best", "mean", "stdev"],
-                   [[i, *row] for i, row in enumerate(rows)])  # fmt: skip
+        rows = zip(
+            self.get_best_fitness(), self.get_fitness_mean(), self.get_fitness_stdev(), strict=True
+        )
+        _write_csv(
+            path, ["generation", "best", "mean", "stdev"], [[i, *row] for i, row in enumerate(rows)]
+        )
 
     def save_species_count(self, path: str | os.PathLike = "speciation.csv") -> None:
         """CSV: generation, then the size of each species (one column per species id)."""
@@ -244,8 +259,10 @@ class StatisticsReporter(BaseReporter):
     def save_species_fitness(self, path: str | os.PathLike = "species_fitness.csv") -> None:
         """CSV: generation, then each species' mean fitness (empty when absent)."""
         header = ["generation"] + [f"species_{sid}" for sid in self._species_ids()]
-        rows = [[i] + ["" if math.isnan(v) else v for v in r]
-                for i, r in enumerate(self.get_species_fitness())]  # fmt: skip
+        rows = [
+            [i] + ["" if math.isnan(v) else v for v in r]
+            for i, r in enumerate(self.get_species_fitness())
+        ]
         _write_csv(path, header, rows)
 
     def save(self, prefix: str = "") -> None:

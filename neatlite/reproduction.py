@@ -187,10 +187,13 @@ def make_offspring(
     """
     gc = config.genome
     child = crossover(
-        parents[0], parents[1], key, rng,
+        parents[0],
+        parents[1],
+        key,
+        rng,
         both_if_equal=config.reproduction.crossover_both_if_equal,
         feed_forward=gc.feed_forward,
-    )  # fmt: skip
+    )
     mutate(child, gc, rng, tracker)
     return child
 

@@ -12,50 +12,14 @@ parameterisation of neat-python's INI keys.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
-import numpy as np
-
-from neatlite.config import GenomeSection
+from neatlite.config import AttributeParams, GenomeSection
 from neatlite.genes import HIDDEN, ConnectionGene, NodeGene
-
-
-@dataclass(frozen=True)
-class AttributeParams:
-    """The settings of one float attribute (``X_...`` keys), read from the config once."""
-
-    init_mean: float
-    init_stdev: float
-    uniform: bool
-    mutate_rate: float
-    replace_rate: float
-    power: float
-    low: float
-    high: float
-
-
-_PARAMS: dict[tuple[int, str], tuple[GenomeSection, AttributeParams]] = {}
+from neatlite.rng import Random
 
 
 def attribute_params(gc: GenomeSection, name: str) -> AttributeParams:
-    """``name``'s settings in ``gc`` (cached per config object: configs are frozen)."""
-    cached = _PARAMS.get((id(gc), name))
-    if cached is not None and cached[0] is gc:
-        return cached[1]
-    params = AttributeParams(
-        getattr(gc, f"{name}_init_mean"),
-        getattr(gc, f"{name}_init_stdev"),
-        getattr(gc, f"{name}_init_type") == "uniform",
-        getattr(gc, f"{name}_mutate_rate"),
-        getattr(gc, f"{name}_replace_rate"),
-        getattr(gc, f"{name}_mutate_power"),
-        getattr(gc, f"{name}_min_value"),
-        getattr(gc, f"{name}_max_value"),
-    )
-    if len(_PARAMS) > 256:
-        _PARAMS.clear()
-    _PARAMS[(id(gc), name)] = (gc, params)
-    return params
+    """The ``{name}_...`` settings of ``gc`` (``name``: bias, response, weight, time_constant)."""
+    return gc.float_attributes[name]
 
 
 def clamp(value: float, gc: GenomeSection, name: str) -> float:
@@ -64,7 +28,7 @@ def clamp(value: float, gc: GenomeSection, name: str) -> float:
     return p.low if value < p.low else p.high if value > p.high else value
 
 
-def init_value(gc: GenomeSection, name: str, rng: np.random.Generator) -> float:
+def init_value(gc: GenomeSection, name: str, rng: Random) -> float:
     """Draw a fresh value of the float attribute ``name`` from its init distribution.
 
     Implements: neat-python's *_init_mean/_init_stdev/_init_type keys.
@@ -78,21 +42,21 @@ def init_value(gc: GenomeSection, name: str, rng: np.random.Generator) -> float:
     return p.low if value < p.low else p.high if value > p.high else value
 
 
-def init_enabled(gc: GenomeSection, rng: np.random.Generator) -> bool:
+def init_enabled(gc: GenomeSection, rng: Random) -> bool:
     """The enable bit of a new connection gene: enabled_default true, false or random."""
     if gc.enabled_default == "random":
         return bool(rng.random() < 0.5)
     return gc.enabled_default == "true"
 
 
-def choose_option(default: str, options: tuple[str, ...], rng: np.random.Generator) -> str:
+def choose_option(default: str, options: tuple[str, ...], rng: Random) -> str:
     """The default activation/aggregation name, or a random option if it is ``random``."""
     if default == "random":
         return options[int(rng.random() * len(options))]
     return default
 
 
-def new_node_gene(key: int, kind: str, gc: GenomeSection, rng: np.random.Generator) -> NodeGene:
+def new_node_gene(key: int, kind: str, gc: GenomeSection, rng: Random) -> NodeGene:
     """A node gene with every attribute drawn from its init distribution."""
     return NodeGene(
         key,
@@ -104,7 +68,7 @@ def new_node_gene(key: int, kind: str, gc: GenomeSection, rng: np.random.Generat
     )
 
 
-def split_node_gene(key: int, gc: GenomeSection, rng: np.random.Generator) -> NodeGene:
+def split_node_gene(key: int, gc: GenomeSection, rng: Random) -> NodeGene:
     """The hidden node an add-node mutation inserts: bias 0, response 1, default functions.
 
     Starting neutral (instead of a random bias) keeps the split close to the old behaviour, as
@@ -124,7 +88,7 @@ def split_node_gene(key: int, gc: GenomeSection, rng: np.random.Generator) -> No
 
 
 def new_connection_gene(
-    key: tuple[int, int], innovation: int, gc: GenomeSection, rng: np.random.Generator
+    key: tuple[int, int], innovation: int, gc: GenomeSection, rng: Random
 ) -> ConnectionGene:
     """A connection gene with its weight and enable bit drawn from their init settings."""
     weight = init_value(gc, "weight", rng)
@@ -132,7 +96,7 @@ def new_connection_gene(
 
 
 def perturb_or_replace(
-    values: list[float], gc: GenomeSection, name: str, rng: np.random.Generator
+    values: list[float], gc: GenomeSection, name: str, rng: Random
 ) -> list[float]:
     """Mutate a list of values of attribute ``name`` with one vectorised draw per list.
 

@@ -8,7 +8,8 @@ neat-python, all deliberate:
 
 * an unknown key is a ``ConfigError`` in *every* section (neat-python silently accepts typos in
   ``[DefaultGenome]``), naming section, key, value, the allowed keys and the closest match;
-* a missing key takes the documented default below instead of being an error, and
+* every one of the five sections must be present (as in neat-python), but a missing key
+  takes the documented default below instead of being an error, and
   ``single_structural_mutation`` defaults to *false* when omitted (in neat-python an omitted
   ``single_structural_mutation`` turns it on);
 * a few neatlite extensions exist, marked "neatlite extension"; ``to_ini`` writes them only when
@@ -26,13 +27,15 @@ from __future__ import annotations
 
 import configparser
 import dataclasses
+import functools
 import io
 import os
-import tempfile
 from dataclasses import dataclass
+from typing import Any
 
 from neatlite import config_rules as rules
-from neatlite.errors import ConfigError, close_matches
+from neatlite.errors import ConfigError, FileReadError, close_matches
+from neatlite.fileio import atomic_write_text, read_limited
 
 
 @dataclass(frozen=True)
@@ -49,6 +52,20 @@ class NeatSection:
     def __post_init__(self) -> None:
         _coerce_all(self, "NEAT")
         rules.check_neat(self)
+
+
+@dataclass(frozen=True)
+class AttributeParams:
+    """The settings of one float gene attribute X: the ``X_...`` keys of ``[DefaultGenome]``."""
+
+    init_mean: float  #: X_init_mean
+    init_stdev: float  #: X_init_stdev
+    uniform: bool  #: X_init_type is uniform (else gaussian)
+    mutate_rate: float  #: X_mutate_rate
+    replace_rate: float  #: X_replace_rate
+    power: float  #: X_mutate_power
+    low: float  #: X_min_value
+    high: float  #: X_max_value
 
 
 @dataclass(frozen=True)
@@ -131,6 +148,27 @@ class GenomeSection:
             object.__setattr__(self, key, getattr(self, key).lower())
         rules.check_genome(self)
 
+    @functools.cached_property
+    def float_attributes(self) -> dict[str, AttributeParams]:
+        """``AttributeParams`` of bias, response, weight and time_constant, read once.
+
+        (Computed on first use and kept on the instance: the section is frozen, so the
+        values cannot go stale.)
+        """
+        return {
+            name: AttributeParams(
+                init_mean=getattr(self, f"{name}_init_mean"),
+                init_stdev=getattr(self, f"{name}_init_stdev"),
+                uniform=getattr(self, f"{name}_init_type") == "uniform",
+                mutate_rate=getattr(self, f"{name}_mutate_rate"),
+                replace_rate=getattr(self, f"{name}_replace_rate"),
+                power=getattr(self, f"{name}_mutate_power"),
+                low=getattr(self, f"{name}_min_value"),
+                high=getattr(self, f"{name}_max_value"),
+            )
+            for name in rules.FLOAT_ATTRIBUTES
+        }
+
     @property
     def input_keys(self) -> list[int]:
         """Input node keys ``[-1, ..., -num_inputs]``."""
@@ -166,10 +204,9 @@ class SpeciesSetSection:
 
     ``species_assignment`` chooses between neat-python's rule (``closest``: a genome joins the
     compatible species whose representative is nearest) and the NEAT paper's (``first``: the
-    first compatible species in key order, sec. 3.3); see ``neatlite.species``. neat-python
-    2.0's ``DefaultSpeciesSet`` rejects unknown keys (``UnknownConfigItemError: Unknown
-    configuration item species_assignment``, checked with neat-python 2.0.0), so an INI file
-    that *sets* any neatlite extension of this section no longer loads in neat-python;
+    first compatible species in key order, sec. 3.3); see ``neatlite.species``. neat-python's
+    ``DefaultSpeciesSet`` rejects unknown keys (``UnknownConfigItemError``), so an INI file
+    that *sets* any neatlite extension of this section does not load in neat-python;
     ``to_ini`` leaves them out while they keep their defaults.
     """
 
@@ -256,17 +293,17 @@ _EXTENSIONS = {
 }
 
 
-def _section_name(section: object) -> str:
+def _section_name(section: Any) -> str:
     return next(name for name, cls in SECTIONS.items() if isinstance(section, cls))
 
 
-def _coerce_all(section: object, name: str) -> None:
+def _coerce_all(section: Any, name: str) -> None:
     for f in dataclasses.fields(section):
         value = rules.coerce_field(name, f.name, getattr(section, f.name), str(f.type))
         object.__setattr__(section, f.name, value)
 
 
-def _normalise_word(section: object, key: str) -> None:
+def _normalise_word(section: Any, key: str) -> None:
     """Spell yes/on/1 as "true" and no/off/0 as "false"; other words just lower-cased."""
     low = getattr(section, key).lower()
     if low in rules.TRUE_WORDS:
@@ -276,7 +313,7 @@ def _normalise_word(section: object, key: str) -> None:
     object.__setattr__(section, key, low)
 
 
-def _parse_section(name: str, items: dict[str, str]) -> object:
+def _parse_section(name: str, items: dict[str, str]) -> Any:
     """Build one section dataclass from the raw ``key -> text`` pairs of an INI section."""
     cls = SECTIONS[name]
     fields = {f.name: str(f.type) for f in dataclasses.fields(cls)}
@@ -329,6 +366,7 @@ class Config:
                     f"section must be a {cls.__name__}, not {type(getattr(self, attr)).__name__}",
                     section=name,
                 )
+        rules.check_population_room(self.neat, self.reproduction)
 
     # neat-python's names -----------------------------------------------------------------
     @property
@@ -362,43 +400,62 @@ class Config:
     # reading and writing -----------------------------------------------------------------
     @classmethod
     def from_string(cls, text: str, filename: str | None = None) -> Config:
-        """Parse neat-python INI text.
+        """Parse neat-python INI text: all five sections, each key optional (its default).
 
         Raises:
-            ConfigError: unknown section or key, unparsable or out-of-range value.
+            ConfigError: a missing or unknown section, an unknown key, an unparsable or
+                out-of-range value; named with ``filename`` when given.
         """
-        parser = configparser.ConfigParser(interpolation=None)
         try:
-            parser.read_string(text, source=filename or "<string>")
-            sections = {}
-            for name in parser.sections():
-                if name not in SECTIONS:
-                    raise ConfigError(
-                        "unknown section" + close_matches(name, SECTIONS),
-                        section=name,
-                        allowed=", ".join(SECTIONS),
-                    )
-                sections[name] = _parse_section(name, dict(parser.items(name)))
-        except configparser.Error as exc:
-            raise ConfigError(f"not a valid INI file: {exc}", filename=filename) from None
+            return cls._from_ini(text, filename or "<string>")
         except ConfigError as exc:
             raise (exc.with_filename(filename) if filename else exc) from None
-        kwargs = {
-            attr: sections[name]
-            for attr, name in zip(_ATTRIBUTE_NAMES, SECTIONS, strict=True)
-            if name in sections
-        }
-        return cls(**kwargs)
+
+    @classmethod
+    def _from_ini(cls, text: str, source: str) -> Config:
+        parser = configparser.ConfigParser(interpolation=None)
+        try:
+            parser.read_string(text, source=source)
+        except configparser.Error as exc:
+            raise ConfigError(f"not a valid INI file: {exc}") from None
+        sections = {}
+        for name in parser.sections():
+            if name not in SECTIONS:
+                raise ConfigError(
+                    "unknown section" + close_matches(name, SECTIONS),
+                    section=name,
+                    allowed=", ".join(SECTIONS),
+                )
+            sections[name] = _parse_section(name, dict(parser.items(name)))
+        missing = [f"[{name}]" for name in SECTIONS if name not in sections]
+        if missing:
+            raise ConfigError(
+                f"missing section{'s' if len(missing) > 1 else ''} {', '.join(missing)}: a "
+                "config file has all five sections, as in neat-python (keys left out of a "
+                "section take their defaults)"
+            )
+        return cls(**{attr: sections[name] for attr, name in zip(_ATTRIBUTE_NAMES, SECTIONS)})
 
     @classmethod
     def from_file(cls, path: str | os.PathLike) -> Config:
-        """Read a neat-python INI file (all five sections; missing keys take defaults)."""
+        """Read a neat-python INI file (all five sections; missing keys take defaults).
+
+        Raises:
+            ConfigError: the file cannot be read, or ``from_string`` refuses its text; the
+                message starts with the file name.
+        """
         path = os.fspath(path)
         try:
-            with open(path, encoding="utf-8") as fh:
-                text = fh.read()
-        except OSError as exc:
-            raise ConfigError(f"cannot read config file: {exc.strerror}", filename=path) from None
+            raw = read_limited(path, "MAX_CONFIG_FILE_BYTES")
+        except FileReadError as exc:
+            raise ConfigError(exc.reason, filename=path) from None
+        try:
+            text = raw.decode("utf-8")
+        except UnicodeDecodeError as exc:
+            raise ConfigError(
+                f"not a text file: byte {raw[exc.start]:#04x} at offset {exc.start} is not UTF-8",
+                filename=path,
+            ) from None
         return cls.from_string(text, filename=path)
 
     def to_ini(self) -> str:
@@ -442,24 +499,3 @@ class Config:
                     )
             changes[attr] = dataclasses.replace(current, **updates)
         return dataclasses.replace(self, **changes)
-
-
-def atomic_write_text(path: str, text: str) -> None:
-    """Write ``text`` to ``path`` so that readers see the old file or the whole new one."""
-    atomic_write_bytes(path, text.encode("utf-8"))
-
-
-def atomic_write_bytes(path: str, data: bytes) -> None:
-    """Write ``data`` to a temp file in the target's folder, fsync it, then ``os.replace``."""
-    folder = os.path.dirname(os.path.abspath(path))
-    fd, tmp = tempfile.mkstemp(prefix=".tmp-", dir=folder)
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise

@@ -13,16 +13,20 @@ from __future__ import annotations
 import json
 import math
 import os
+from typing import Any
 
-import numpy as np
-
+from neatlite import limits, records
 from neatlite.activations import ACTIVATIONS
 from neatlite.aggregations import AGGREGATIONS
 from neatlite.attributes import new_connection_gene, new_node_gene
-from neatlite.config import GenomeSection, atomic_write_text
-from neatlite.errors import GenomeError, GenomeFileError
+from neatlite.config import GenomeSection
+from neatlite.errors import FileReadError, FitnessError, GenomeError, GenomeFileError
+from neatlite.fileio import atomic_write_text, parse_json, read_limited
 from neatlite.genes import HIDDEN, OUTPUT, ConnectionGene, NodeGene
+from neatlite.graphs import find_cycle
 from neatlite.innovation import InnovationTracker
+from neatlite.records import RecordError
+from neatlite.rng import Random
 
 GENOME_FORMAT = "neatlite-genome"
 GENOME_VERSION = 1
@@ -50,9 +54,7 @@ class Genome:
 
     # creation ------------------------------------------------------------------------------
     @classmethod
-    def create(
-        cls, key: int, gc: GenomeSection, rng: np.random.Generator, tracker: InnovationTracker
-    ) -> Genome:
+    def create(cls, key: int, gc: GenomeSection, rng: Random, tracker: InnovationTracker) -> Genome:
         """A new genome of the initial topology that ``gc.initial_connection`` names.
 
         Hidden nodes of the initial topology get the same keys ``m .. m + num_hidden - 1`` in
@@ -120,27 +122,47 @@ class Genome:
     # files ---------------------------------------------------------------------------------
     def to_dict(self) -> dict:
         """Plain data, readable JSON: nodes and connections as lists of records."""
-        finite = self.fitness is not None and math.isfinite(self.fitness)
+        fitness = self.fitness
         return {
             "format": GENOME_FORMAT,
             "version": GENOME_VERSION,
             "key": self.key,
-            "fitness": float(self.fitness) if finite else None,
+            "fitness": float(fitness) if fitness is not None and math.isfinite(fitness) else None,
             "nodes": [
-                {"key": n.key, "kind": n.kind, "bias": n.bias, "response": n.response,
-                 "activation": n.activation, "aggregation": n.aggregation}
+                {
+                    "key": n.key,
+                    "kind": n.kind,
+                    "bias": n.bias,
+                    "response": n.response,
+                    "activation": n.activation,
+                    "aggregation": n.aggregation,
+                }
                 for n in self.nodes.values()
             ],
             "connections": [
-                {"in": c.key[0], "out": c.key[1], "weight": c.weight, "enabled": c.enabled,
-                 "innovation": c.innovation}
+                {
+                    "in": c.key[0],
+                    "out": c.key[1],
+                    "weight": c.weight,
+                    "enabled": c.enabled,
+                    "innovation": c.innovation,
+                }
                 for c in self.connections.values()
             ],
-        }  # fmt: skip
+        }
 
     @classmethod
-    def from_dict(cls, data: dict, source: str = "<dict>") -> Genome:
-        """Rebuild a genome from ``to_dict()`` output; ``GenomeFileError`` if it is not one."""
+    def from_dict(cls, data: Any, source: str = "<dict>") -> Genome:
+        """Rebuild a genome from ``to_dict()`` output.
+
+        Every field must have the type ``to_dict`` writes (no conversion: ``"5"`` is not 5,
+        ``"no"`` is not a bool), numbers must be finite, and no node key or connection pair
+        may appear twice. Whether the genome fits a config is ``validate``'s question.
+
+        Raises:
+            GenomeFileError: not a neatlite genome record; the message names ``source`` and
+                the field.
+        """
         if not isinstance(data, dict) or data.get("format") != GENOME_FORMAT:
             raise GenomeFileError(f"{source}: not a neatlite genome (no format {GENOME_FORMAT!r})")
         if data.get("version") != GENOME_VERSION:
@@ -148,23 +170,15 @@ class Genome:
                 f"{source}: genome format version {data.get('version')!r}, "
                 f"this neatlite reads version {GENOME_VERSION}"
             )
+        for field, limit_name in (("nodes", "MAX_NODES"), ("connections", "MAX_CONNECTIONS")):
+            records = data.get(field)
+            if isinstance(records, list) and len(records) > limits.limit(limit_name):
+                message = limits.beyond(f"{field} in the genome", len(records), limit_name)
+                raise GenomeFileError(f"{source}: {message}")
         try:
-            genome = cls(int(data["key"]))
-            fitness = data["fitness"]
-            genome.fitness = None if fitness is None else float(fitness)
-            for n in data["nodes"]:
-                genome.nodes[int(n["key"])] = NodeGene(
-                    int(n["key"]), str(n["kind"]), float(n["bias"]), float(n["response"]),
-                    str(n["activation"]), str(n["aggregation"]),
-                )  # fmt: skip
-            for c in data["connections"]:
-                pair = (int(c["in"]), int(c["out"]))
-                genome.connections[pair] = ConnectionGene(
-                    pair, float(c["weight"]), bool(c["enabled"]), int(c["innovation"])
-                )
-        except (KeyError, TypeError, ValueError) as exc:
-            raise GenomeFileError(f"{source}: malformed genome record ({exc!r})") from None
-        return genome
+            return _genome_from_record(cls, data)
+        except RecordError as exc:
+            raise GenomeFileError(f"{source}: {exc}") from None
 
     def save(self, path: str | os.PathLike) -> None:
         """Write the genome as indented JSON, atomically."""
@@ -179,12 +193,9 @@ class Genome:
         """
         path = os.fspath(path)
         try:
-            with open(path, encoding="utf-8") as fh:
-                data = json.load(fh)
-        except OSError as exc:
-            raise GenomeFileError(f"{path}: cannot read genome file ({exc.strerror})") from None
-        except (json.JSONDecodeError, UnicodeDecodeError) as exc:
-            raise GenomeFileError(f"{path}: not a JSON file ({exc})") from None
+            data = parse_json(read_limited(path, "MAX_GENOME_FILE_BYTES"), path)
+        except FileReadError as exc:
+            raise GenomeFileError(str(exc)) from None
         genome = cls.from_dict(data, source=path)
         if config is not None:
             gc = getattr(config, "genome", config)
@@ -195,7 +206,60 @@ class Genome:
         return genome
 
 
-def initial_connection_pairs(gc: GenomeSection, rng: np.random.Generator) -> list[tuple[int, int]]:
+def _genome_from_record(cls: type[Genome], data: Any) -> Genome:
+    """Build a genome from a ``to_dict`` record, reading each field with its exact type."""
+    genome = cls(records.integer(data, "key", "genome"))
+    genome.fitness = records.number(data, "fitness", "genome", optional=True)
+    for index, record in enumerate(records.items(data, "nodes", "genome")):
+        node = _node_from_record(record, f"genome.nodes[{index}]")
+        if node.key in genome.nodes:
+            raise RecordError(f"genome.nodes[{index}].key: node {node.key} appears twice")
+        genome.nodes[node.key] = node
+    for index, record in enumerate(records.items(data, "connections", "genome")):
+        conn = _connection_from_record(record, f"genome.connections[{index}]")
+        if conn.key in genome.connections:
+            message = f"connection {conn.key} appears twice"
+            raise RecordError(f"genome.connections[{index}]: {message}")
+        genome.connections[conn.key] = conn
+    return genome
+
+
+def _node_from_record(record: object, where: str) -> NodeGene:
+    kind = records.text(record, "kind", where)
+    if kind not in (OUTPUT, HIDDEN):
+        raise RecordError(f"{where}.kind: expected 'output' or 'hidden', got {kind!r}")
+    return NodeGene(
+        records.integer(record, "key", where),
+        kind,
+        records.number(record, "bias", where),
+        records.number(record, "response", where),
+        records.text(record, "activation", where),
+        records.text(record, "aggregation", where),
+    )
+
+
+def _connection_from_record(record: object, where: str) -> ConnectionGene:
+    pair = (records.integer(record, "in", where), records.integer(record, "out", where))
+    return ConnectionGene(
+        pair,
+        records.number(record, "weight", where),
+        records.boolean(record, "enabled", where),
+        records.integer(record, "innovation", where, low=0),
+    )
+
+
+def fitness_of(genome: Genome) -> float:
+    """``genome.fitness``, which must be set: the genome has been evaluated.
+
+    Raises:
+        FitnessError: the fitness is unset.
+    """
+    if genome.fitness is None:
+        raise FitnessError(f"genome {genome.key}: fitness is None; evaluate the genome first")
+    return genome.fitness
+
+
+def initial_connection_pairs(gc: GenomeSection, rng: Random) -> list[tuple[int, int]]:
     """The ``(in, out)`` pairs of a new genome for the mode ``gc.initial_connection``.
 
     ``fs_neat*``: one random input wired to all outputs (``_hidden``: and to hidden nodes);
@@ -227,48 +291,12 @@ def initial_connection_pairs(gc: GenomeSection, rng: np.random.Generator) -> lis
         pairs = [(i, o) for i in gc.input_keys for o in outputs]
     if not gc.feed_forward:
         pairs += [(k, k) for k in outputs + hidden]
-    if mode.startswith("partial"):
-        keep = int(round(gc.connection_fraction * len(pairs)))
+    fraction = gc.connection_fraction
+    if fraction is not None:  # a partial mode
+        keep = int(round(fraction * len(pairs)))
         order = rng.permutation(len(pairs))[:keep]
         pairs = [pairs[i] for i in sorted(order.tolist())]
     return pairs
-
-
-def has_cycle(connections: dict[tuple[int, int], ConnectionGene]) -> bool:
-    """Whether the directed graph of all connection pairs has a cycle (self-loops count).
-
-    Implements: the feed-forward invariant (no recurrent loop), by depth-first search.
-    """
-    return find_cycle(connections) is not None
-
-
-def find_cycle(connections: dict[tuple[int, int], ConnectionGene]) -> list[int] | None:
-    """The nodes of one cycle among all connection pairs, in path order, or ``None``.
-
-    Implements: the feed-forward invariant (no recurrent loop), by depth-first search.
-    """
-    succ: dict[int, list[int]] = {}
-    for a, b in connections:
-        succ.setdefault(a, []).append(b)
-    state: dict[int, int] = {}  # 1 = on the DFS stack, 2 = finished
-    for root in succ:
-        if state.get(root):
-            continue
-        stack = [(root, iter(succ.get(root, ())))]
-        state[root] = 1
-        while stack:
-            node, it = stack[-1]
-            nxt = next(it, None)
-            if nxt is None:
-                state[node] = 2
-                stack.pop()
-            elif state.get(nxt) == 1:
-                path = [n for n, _ in stack]
-                return path[path.index(nxt) :]
-            elif not state.get(nxt):
-                state[nxt] = 1
-                stack.append((nxt, iter(succ.get(nxt, ()))))
-    return None
 
 
 def _check_nodes(genome: Genome, gc: GenomeSection) -> None:

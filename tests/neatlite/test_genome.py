@@ -7,7 +7,8 @@ import pytest
 from core_helpers import make_genome, small_config
 
 from neatlite.errors import GenomeError, GenomeFileError
-from neatlite.genome import Genome, has_cycle
+from neatlite.genome import Genome
+from neatlite.graphs import has_cycle
 from neatlite.innovation import InnovationTracker
 
 
@@ -117,7 +118,7 @@ def test_json_round_trip(tmp_path):
 def test_load_rejects_corrupt_foreign_and_misfit_files(tmp_path):
     bad = tmp_path / "bad.json"
     bad.write_text("{not json")
-    with pytest.raises(GenomeFileError, match="not a JSON"):
+    with pytest.raises(GenomeFileError, match="not a valid JSON"):
         Genome.load(bad)
     bad.write_text(json.dumps({"hello": 1}))
     with pytest.raises(GenomeFileError, match="not a neatlite genome"):
@@ -126,10 +127,53 @@ def test_load_rejects_corrupt_foreign_and_misfit_files(tmp_path):
     data = g.to_dict()
     del data["connections"][0]["weight"]
     bad.write_text(json.dumps(data))
-    with pytest.raises(GenomeFileError, match="malformed"):
+    with pytest.raises(GenomeFileError, match=r"connections\[0\]: the field 'weight' is missing"):
         Genome.load(bad)
     g.save(bad)
     with pytest.raises(GenomeFileError, match="does not fit"):
         Genome.load(bad, small_config(num_outputs=3))
     with pytest.raises(GenomeFileError, match="cannot read"):
         Genome.load(tmp_path / "absent.json")
+
+
+def test_broken_json_files_name_the_file_and_what_is_wrong(tmp_path):
+    g, _ = _create("full")
+    good = tmp_path / "good.json"
+    g.save(good)
+    raw = good.read_bytes()
+    cases = {
+        "truncated": (raw[: len(raw) // 2], "ends early"),
+        "binary": (b"\x89PNG\r\n\x1a\n\x00", "byte 0x89 at offset 0 is not UTF-8"),
+        "nested": (b"[" * 100_000 + b"]" * 100_000, "nested too deeply"),
+        "nan": (raw.replace(b'"weight": ', b'"weight": NaN, "was": ', 1), "NaN"),
+        "huge_int": (raw.replace(b'"key": 1', b'"key": 1' + b"0" * 5000, 1), "digits"),
+    }
+    for name, (data, detail) in cases.items():
+        path = tmp_path / f"{name}.json"
+        path.write_bytes(data)
+        with pytest.raises(GenomeFileError) as info:
+            Genome.load(path)
+        assert str(info.value).startswith(f"{path}: not a valid JSON file"), name
+        assert detail in str(info.value), name
+
+
+def test_wrong_types_in_a_genome_file_are_refused_not_converted(tmp_path):
+    g, _ = _create("full")
+    path = tmp_path / "g.json"
+
+    def refused(change, message):
+        data = g.to_dict()
+        change(data)
+        path.write_text(json.dumps(data))
+        with pytest.raises(GenomeFileError, match=message) as info:
+            Genome.load(path)
+        assert str(info.value).startswith(f"{path}: ")
+
+    refused(lambda d: d.update(key="1"), "genome.key: expected an integer, got str '1'")
+    refused(lambda d: d.update(key=True), "genome.key: expected an integer, got bool")
+    refused(lambda d: d["connections"][0].update(enabled="no"), "enabled: expected true or false")
+    refused(lambda d: d["connections"][0].update(weight=None), r"connections\[0\].weight: expected")
+    refused(lambda d: d["nodes"][0].update(kind="input"), "kind: expected 'output' or 'hidden'")
+    refused(lambda d: d["nodes"].append(dict(d["nodes"][0])), "node 0 appears twice")
+    refused(lambda d: d["connections"].append(dict(d["connections"][0])), "appears twice")
+    refused(lambda d: d.update(nodes={}), r"genome.nodes: expected a list \(\[...\]\), got dict")

@@ -2,16 +2,21 @@
 
 - ``Discretizer``: continuous observations -> tuples of bucket indices (the table's state).
 - ``QLearner``: the Q-table, epsilon-greedy ``act``, ``greedy``, the Q-learning ``update`` and a
-  fused ``step_update``; ``save`` / ``load`` as .npz.
+  fused ``step_update`` (the fast path, ``qlearn.fast``); ``save`` / ``load`` as .npz.
+- ``BatchQLearner``: K independent learners in one array, bit for bit K ``QLearner``s;
+  ``train_batch`` runs them in lockstep on a vector env (Gymnasium same-step autoreset).
 - ``ExponentialDecay``, ``LinearDecay``, ``Constant``: epsilon and alpha schedules per episode.
 - ``QConfig``: the hyperparameters, defaults = the study's Table I (``QConfig.paper()``).
 - ``train`` / ``evaluate``: loops over any env with the Gymnasium reset/step API -> ``History``.
-- ``qlearn.mdp``: small MDPs with exactly known Q* (chain, cliff gridworld, random MDP).
+- ``qlearn.mdp``: small MDPs with exactly known Q* (chain, cliff gridworld, random MDP), and
+  ``TabularEnv`` / ``TabularVectorEnv`` to run them.
 
 The study's eq. (1), Q(s, a) = r + gamma * max_a' Q(s', a'), is the update with alpha = 1;
 see ``qlearn.learner``.
 """
 
+from qlearn.batch import BatchQLearner
+from qlearn.batch_loop import train_batch
 from qlearn.config import QConfig
 from qlearn.discretize import Discretizer
 from qlearn.errors import (
@@ -24,13 +29,14 @@ from qlearn.errors import (
     ScheduleError,
     StateError,
 )
-from qlearn.history import History
+from qlearn.history import EpisodeRecord, History
 from qlearn.learner import QLearner
-from qlearn.loop import EpisodeRecord, as_state, evaluate, print_progress, train
+from qlearn.loop import as_state, evaluate, print_progress, train
 from qlearn.schedules import Constant, ExponentialDecay, LinearDecay, Schedule
 
 __all__ = [
     "ActionError",
+    "BatchQLearner",
     "Constant",
     "Discretizer",
     "EpisodeRecord",
@@ -51,4 +57,5 @@ __all__ = [
     "evaluate",
     "print_progress",
     "train",
+    "train_batch",
 ]

@@ -7,7 +7,14 @@ from __future__ import annotations
 
 
 class QLearnError(ValueError):
-    """Base class of every qlearn input error."""
+    """Base class of every qlearn input error.
+
+    Attributes:
+        learner: In a ``BatchQLearner``, the index of the learner the error is about (None
+            elsewhere), so a loop can add that learner's episode and step to the message.
+    """
+
+    learner: int | None = None
 
 
 class StateError(QLearnError):
@@ -19,7 +26,8 @@ class ActionError(QLearnError):
 
 
 class RewardError(QLearnError):
-    """A reward is not a finite real number (NaN, infinite or not a number at all)."""
+    """A reward is not a finite real number (NaN, infinite or not a number at all), or is so
+    large that the update would make the table non-finite."""
 
 
 class ObservationError(QLearnError):

@@ -14,17 +14,30 @@ import math
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 
-from qlearn._io import atomic_write_text
+from qlearn import plots
 from qlearn.errors import QLearnError
-
-if TYPE_CHECKING:
-    from qlearn.loop import EpisodeRecord
+from qlearn.fileio import atomic_write_text
+from qlearn.schedules import Schedule, schedule_to_dict
 
 _COLUMNS = ("returns", "lengths", "terminated", "truncated", "epsilons", "alphas")
+
+
+@dataclass(frozen=True)
+class EpisodeRecord:
+    """What one episode produced; passed to callbacks and stored in the History."""
+
+    episode: int
+    total_reward: float
+    length: int
+    terminated: bool
+    truncated: bool
+    epsilon: float | None
+    alpha: float | None
+    info: dict[str, Any] = field(default_factory=dict)
 
 
 @dataclass
@@ -133,16 +146,53 @@ class History:
     # --- plots ------------------------------------------------------------------------------
 
     def plot_training(self, path: str | os.PathLike, window: int = 100, title: str = "") -> Path:
-        """Saves the study's training figure: average reward per ``window`` episodes."""
-        from qlearn.plots import plot_training
-
-        return plot_training(self, path, window, title)
+        """Saves the study's training figure (``qlearn.plots.plot_training``)."""
+        return plots.plot_training(self, path, window, title)
 
     def plot_inference(self, path: str | os.PathLike, title: str = "") -> Path:
-        """Saves the study's inference figure: reward of each test episode."""
-        from qlearn.plots import plot_inference
+        """Saves the study's inference figure (``qlearn.plots.plot_inference``)."""
+        return plots.plot_inference(self, path, title)
 
-        return plot_inference(self, path, title)
+
+def run_meta(
+    mode: str,
+    episodes: int,
+    max_steps: int | None,
+    seed: int | None,
+    learner: dict[str, Any],
+    schedules: tuple[Schedule | None, Schedule | None] = (None, None),
+) -> dict[str, Any]:
+    """A run's settings, stored next to its results (CleanRL style).
+
+    Args:
+        mode: "train" or "evaluate".
+        episodes, max_steps, seed: The loop's arguments.
+        learner: The learner's ``state_shape``, ``n_actions``, ``gamma``, ``alpha``,
+            ``epsilon``, ``initial_value`` and ``episodes_trained`` when the run starts.
+        schedules: The epsilon and alpha schedules of a training run.
+    """
+    described = [_describe(s) if mode == "train" else None for s in schedules]
+    return {
+        "mode": mode,
+        "episodes": episodes,
+        "max_steps": max_steps,
+        "seed": seed,
+        "state_shape": list(learner["state_shape"]),
+        "n_actions": learner["n_actions"],
+        "gamma": learner["gamma"],
+        "alpha": learner["alpha"],
+        "epsilon": learner["epsilon"],
+        "initial_value": learner["initial_value"],
+        "epsilon_schedule": described[0],
+        "alpha_schedule": described[1],
+        "episodes_trained_before": learner["episodes_trained"],
+    }
+
+
+def _describe(schedule: Schedule | None) -> dict | str | None:
+    if schedule is None:
+        return None
+    return schedule_to_dict(schedule) or repr(schedule)
 
 
 def _scalar(value: Any) -> bool:

@@ -14,15 +14,17 @@ from __future__ import annotations
 import math
 import sys
 from collections.abc import Callable
-from dataclasses import dataclass, field
-from typing import Any, Protocol
+from typing import IO, Any, Protocol
 
 import numpy as np
 
-from qlearn.errors import ObservationError, QLearnError, RewardError
-from qlearn.history import History
+from qlearn.checks import finite_reward
+from qlearn.errors import ObservationError, QLearnError
+from qlearn.history import EpisodeRecord, History, run_meta
 from qlearn.learner import QLearner, State
-from qlearn.schedules import Schedule, as_schedule, schedule_to_dict
+from qlearn.schedules import Schedule, resolve_schedule
+
+__all__ = ["EpisodeRecord", "as_state", "evaluate", "print_progress", "run_episode", "train"]
 
 
 class Env(Protocol):
@@ -33,21 +35,8 @@ class Env(Protocol):
     def step(self, action: int) -> tuple: ...
 
 
-@dataclass(frozen=True)
-class EpisodeRecord:
-    """What one episode produced; passed to callbacks and stored in the History."""
-
-    episode: int
-    total_reward: float
-    length: int
-    terminated: bool
-    truncated: bool
-    epsilon: float | None
-    alpha: float | None
-    info: dict[str, Any] = field(default_factory=dict)
-
-
 Callback = Callable[[EpisodeRecord, QLearner], "bool | None"]
+StateOf = Callable[[Any], State]
 
 
 def as_state(obs: Any) -> State:
@@ -68,50 +57,46 @@ def as_state(obs: Any) -> State:
     )
 
 
-def _finite_reward(reward: float, step: int) -> float:
-    try:
-        ok = -math.inf < reward < math.inf
-    except TypeError:
-        ok = False
-    if not ok:
-        raise RewardError(f"step {step}: env returned reward {reward!r}, not a finite number")
-    return reward
-
-
 def run_episode(
-    env: Env, agent: QLearner, state_of, max_steps, *, learn: bool, seed=None, episode: int = 0
-):
+    env: Env,
+    agent: QLearner,
+    state_of: StateOf,
+    max_steps: int | None,
+    *,
+    learn: bool,
+    seed: int | None = None,
+    episode: int = 0,
+) -> tuple[float, int, bool, bool, dict]:
     """Plays one episode: epsilon-greedy with updates if ``learn``, greedy without otherwise.
 
     Returns:
         (total reward, length, terminated, truncated, last info).
 
     Raises:
-        QLearnError: A bad observation, state or reward, with the episode number added.
+        QLearnError: A bad observation, state or reward, with the episode and step added.
     """
-    try:
-        return _play(env, agent, state_of, max_steps, learn, seed)
-    except QLearnError as exc:
-        raise type(exc)(f"episode {episode}: {exc}") from exc
-
-
-def _play(env: Env, agent: QLearner, state_of, max_steps, learn: bool, seed):
-    """The body of ``run_episode``."""
     obs, info = env.reset(seed=seed)
-    state = state_of(obs)
-    action = agent.act(state) if learn else agent.greedy(state)
+    try:
+        state = state_of(obs)
+        action = agent.act(state) if learn else agent.greedy(state)
+    except QLearnError as exc:
+        raise type(exc)(f"episode {episode}: reset: {exc}") from exc
     total, t, terminated, truncated = 0.0, 0, False, False
     while action is not None:
         obs, reward, terminated, truncated, info = env.step(action)
         t += 1
-        next_state = state_of(obs)
         truncated = bool(truncated) or (max_steps is not None and t >= max_steps)
         terminated = bool(terminated)
-        if learn:
-            action = agent.step_update(state, action, reward, next_state, terminated, truncated)
-        else:
-            _finite_reward(reward, t)
-            action = None if terminated or truncated else agent.greedy(next_state)
+        try:
+            if type(reward) is not float or not math.isfinite(reward):
+                reward = finite_reward(reward)
+            next_state = state_of(obs)
+            if learn:
+                action = agent.step_update(state, action, reward, next_state, terminated, truncated)
+            else:
+                action = None if terminated or truncated else agent.greedy(next_state)
+        except QLearnError as exc:
+            raise type(exc)(f"episode {episode}: step {t}: {exc}") from exc
         total += reward
         state = next_state
     return total, t, terminated, truncated, info
@@ -149,10 +134,11 @@ def train(
     Implements: the study, Q-Learning training procedure (Table I budget via QConfig).
     """
     state_of = state_of or as_state
-    epsilon_s = _pick(epsilon, agent.epsilon_schedule, agent.epsilon)
-    alpha_s = _pick(alpha, agent.alpha_schedule, agent.alpha)
+    epsilon_s = resolve_schedule(epsilon, agent.epsilon_schedule, agent.epsilon)
+    alpha_s = resolve_schedule(alpha, agent.alpha_schedule, agent.alpha)
     agent.epsilon_schedule, agent.alpha_schedule = epsilon_s, alpha_s
-    history = History(meta=_run_meta("train", agent, episodes, max_steps, seed))
+    meta = run_meta("train", episodes, max_steps, seed, _settings(agent), (epsilon_s, alpha_s))
+    history = History(meta=meta)
     for k in range(episodes):
         episode = agent.episodes_trained
         agent.epsilon, agent.alpha = epsilon_s(episode), alpha_s(episode)
@@ -190,7 +176,7 @@ def evaluate(
     Implements: the study, Q-Learning inference (100 test episodes, Table I).
     """
     state_of = state_of or as_state
-    history = History(meta=_run_meta("evaluate", agent, episodes, max_steps, seed))
+    history = History(meta=run_meta("evaluate", episodes, max_steps, seed, _settings(agent)))
     for k in range(episodes):
         result = run_episode(
             env,
@@ -208,14 +194,14 @@ def evaluate(
     return history
 
 
-def print_progress(every: int = 100, file=None) -> Callback:
+def print_progress(every: int = 100, file: IO[str] | None = None) -> Callback:
     """A callback printing the mean reward of the last ``every`` episodes, every ``every``."""
     window: list[float] = []
 
     def report(record: EpisodeRecord, agent: QLearner) -> None:
         window.append(record.total_reward)
         if len(window) == every:
-            eps = "" if record.epsilon is None else f" epsilon {record.epsilon:.4f}"
+            eps = f" epsilon {record.epsilon:.4f}" if record.epsilon is not None else ""
             print(
                 f"episode {record.episode + 1}: mean reward {sum(window) / every:.3f}{eps}",
                 file=file or sys.stdout,
@@ -226,32 +212,9 @@ def print_progress(every: int = 100, file=None) -> Callback:
     return report
 
 
-def _pick(given, saved, current: float) -> Schedule:
-    if given is not None:
-        return as_schedule(given)
-    return saved if saved is not None else as_schedule(current)
-
-
-def _run_meta(mode: str, agent: QLearner, episodes: int, max_steps, seed) -> dict[str, Any]:
-    """The run's settings, stored next to its results (CleanRL style)."""
-    return {
-        "mode": mode,
-        "episodes": episodes,
-        "max_steps": max_steps,
-        "seed": seed,
-        "state_shape": list(agent.state_shape),
-        "n_actions": agent.n_actions,
-        "gamma": agent.gamma,
-        "alpha": agent.alpha,
-        "epsilon": agent.epsilon,
-        "initial_value": agent.initial_value,
-        "epsilon_schedule": _describe(agent.epsilon_schedule) if mode == "train" else None,
-        "alpha_schedule": _describe(agent.alpha_schedule) if mode == "train" else None,
-        "episodes_trained_before": agent.episodes_trained,
-    }
-
-
-def _describe(schedule) -> dict | str | None:
-    if schedule is None:
-        return None
-    return schedule_to_dict(schedule) or repr(schedule)
+def _settings(agent: QLearner) -> dict[str, Any]:
+    """The learner's settings that ``run_meta`` records."""
+    names = ("state_shape", "n_actions", "gamma", "alpha", "epsilon", "initial_value")
+    settings = {name: getattr(agent, name) for name in names}
+    settings["episodes_trained"] = agent.episodes_trained
+    return settings

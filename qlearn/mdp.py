@@ -12,12 +12,16 @@ sec. 4.4); the cliff walk of Sutton & Barto (2018), example 6.6.
 from __future__ import annotations
 
 import bisect
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
 from qlearn.errors import ActionError, QLearnError
+from qlearn.rng import BufferedUniform, BufferedUniforms
+
+ENV_BLOCK = 1024  # uniforms an env's stream draws per refill
 
 # Gridworld actions, in this order.
 UP, RIGHT, DOWN, LEFT = 0, 1, 2, 3
@@ -213,22 +217,18 @@ class TabularEnv:
         self._rewards = mdp.R.tolist()
         self._terminal = mdp.terminal.tolist()
         self.np_random = np.random.default_rng()
-        self._uniforms: list[float] = []
+        self._uniforms = BufferedUniform(self.np_random, ENV_BLOCK)
         self.state: int | None = None
         self._t = 0
 
-    def _uniform(self) -> float:
-        if not self._uniforms:
-            self._uniforms = self.np_random.random(1024).tolist()[::-1]
-        return self._uniforms.pop()
-
     def _sample(self, cum: list[float]) -> int:
-        return min(bisect.bisect_right(cum, self._uniform() * cum[-1]), len(cum) - 1)
+        """Inverse-CDF sampling: the first index whose cumulative probability exceeds u."""
+        return min(bisect.bisect_right(cum, self._uniforms.next() * cum[-1]), len(cum) - 1)
 
     def reset(self, *, seed: int | None = None, options: dict | None = None) -> tuple[int, dict]:
         if seed is not None:
             self.np_random = np.random.default_rng(seed)
-            self._uniforms = []
+            self._uniforms = BufferedUniform(self.np_random, ENV_BLOCK)
         self.state = self._sample(self._start_cum)
         self._t = 0
         return self.state, {}
@@ -245,3 +245,113 @@ class TabularEnv:
         terminated = self._terminal[nxt]
         truncated = self.max_steps is not None and self._t >= self.max_steps and not terminated
         return nxt, self._rewards[s][action][nxt], terminated, truncated, {}
+
+
+SAME_STEP = "SameStep"
+"""Gymnasium's ``AutoresetMode.SAME_STEP.value``: an ended env is reset inside ``step``."""
+
+
+class TabularVectorEnv:
+    """``num_envs`` copies of ``TabularEnv`` stepped together, with same-step autoreset.
+
+    The Gymnasium 1.x vector API without Gymnasium: ``reset(seed=None, options=None) -> (obs,
+    info)`` and ``step(actions) -> (obs, rewards, terminated, truncated, info)``, observations
+    an int array (num_envs,). When env i's episode ends in a step, ``obs[i]`` is already the
+    first state of its next episode, ``info["final_obs"][i]`` the state the episode ended in,
+    and ``info["_final_obs"]`` (and ``"_final_info"``) mark the ended envs, as Gymnasium's
+    ``AutoresetMode.SAME_STEP``.
+
+    Env i is ``TabularEnv`` with its own generator and exactly its random draws: seeded the
+    same, it gives the same episodes, bit for bit. ``reset(seed=s)`` seeds env i with
+    ``s + i`` (Gymnasium's convention) or with ``s[i]`` for a list;
+    ``reset(options={"reset_mask": mask})`` resets only the masked envs.
+
+    Args:
+        mdp: The MDP every env runs.
+        num_envs: Number of envs.
+        max_steps: Time limit per episode, or None.
+    """
+
+    metadata: dict[str, Any] = {"render_modes": [], "autoreset_mode": SAME_STEP}
+
+    def __init__(self, mdp: TabularMDP, num_envs: int, max_steps: int | None = None) -> None:
+        if isinstance(num_envs, bool) or not isinstance(num_envs, int) or num_envs < 1:
+            raise QLearnError(f"num_envs must be an integer >= 1, got {num_envs!r}")
+        self.mdp, self.num_envs, self.max_steps = mdp, num_envs, max_steps
+        self._cum = np.cumsum(mdp.P, axis=2)
+        self._start_cum = np.cumsum(mdp.start)
+        self._uniforms = BufferedUniforms(
+            [np.random.default_rng() for _ in range(num_envs)], ENV_BLOCK
+        )
+        self.state: np.ndarray | None = None
+        self._t = np.zeros(num_envs, dtype=np.int64)
+
+    def _sample(self, envs: np.ndarray, cum: np.ndarray) -> np.ndarray:
+        """Inverse-CDF sampling per env, as ``TabularEnv._sample`` (``cum`` one row per env)."""
+        x = self._uniforms.take(envs) * cum[:, -1]
+        return np.minimum((cum <= x[:, None]).sum(axis=1), cum.shape[1] - 1)
+
+    def _seeds(self, seed: int | Sequence[int | None] | None) -> list[int | None]:
+        if seed is None:
+            return [None] * self.num_envs
+        if isinstance(seed, (int, np.integer)):
+            return [int(seed) + i for i in range(self.num_envs)]
+        seeds = list(seed)
+        if len(seeds) != self.num_envs:
+            raise QLearnError(f"{len(seeds)} seeds given for {self.num_envs} envs")
+        return seeds
+
+    def reset(
+        self, *, seed: int | Sequence[int | None] | None = None, options: dict | None = None
+    ) -> tuple[np.ndarray, dict]:
+        mask = np.ones(self.num_envs, dtype=bool)
+        if options and "reset_mask" in options:
+            mask = np.asarray(options["reset_mask"], dtype=bool)
+            if mask.shape != (self.num_envs,):
+                raise QLearnError(f"reset_mask must have shape ({self.num_envs},)")
+        envs = np.flatnonzero(mask)
+        for i, s in zip(envs.tolist(), np.array(self._seeds(seed), dtype=object)[envs]):
+            if s is not None:
+                self._uniforms.reseed(i, np.random.default_rng(s))
+        state = np.zeros(self.num_envs, dtype=np.int64) if self.state is None else self.state
+        state[envs] = self._sample(
+            envs, np.broadcast_to(self._start_cum, (len(envs), self.mdp.n_states))
+        )
+        self.state = state
+        self._t[envs] = 0
+        return state.copy(), {}
+
+    def step(self, actions: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict]:
+        if self.state is None:
+            raise QLearnError("call reset() before step()")
+        a = np.asarray(actions)
+        if a.shape != (self.num_envs,) or a.dtype.kind not in "iu":
+            raise ActionError(f"actions must be an integer array of shape ({self.num_envs},)")
+        if ((a < 0) | (a >= self.mdp.n_actions)).any():
+            i = int(np.flatnonzero((a < 0) | (a >= self.mdp.n_actions))[0])
+            raise ActionError(f"env {i}: action {a[i]} is outside 0..{self.mdp.n_actions - 1}")
+        s = self.state
+        every = np.arange(self.num_envs)
+        nxt = self._sample(every, self._cum[s, a])
+        rewards = self.mdp.R[s, a, nxt]
+        self._t += 1
+        terminated = self.mdp.terminal[nxt]
+        truncated = np.zeros(self.num_envs, dtype=bool)
+        if self.max_steps is not None:
+            truncated = (self._t >= self.max_steps) & ~terminated
+        ended = terminated | truncated
+        info: dict[str, Any] = {}
+        if ended.any():
+            done = np.flatnonzero(ended)
+            info = {
+                "final_obs": np.where(ended, nxt, 0),
+                "_final_obs": ended,
+                "final_info": {},
+                "_final_info": ended.copy(),
+            }
+            nxt[done] = self._sample(
+                done, np.broadcast_to(self._start_cum, (len(done), self.mdp.n_states))
+            )
+            self._t[done] = 0
+        self.state = nxt
+        return nxt.copy(), rewards, terminated, truncated, info

@@ -8,15 +8,24 @@ from __future__ import annotations
 
 import os
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import Any, Protocol
 
-from qlearn._io import atomic_write
+import numpy as np
 
-if TYPE_CHECKING:
-    from qlearn.history import History
+from qlearn.fileio import atomic_write
 
 
-def _figure():
+class Returns(Protocol):
+    """What the plots read from a ``qlearn.History``."""
+
+    returns: list[float]
+
+    def __len__(self) -> int: ...
+
+    def window_means(self, window: int = 100) -> tuple[np.ndarray, np.ndarray]: ...
+
+
+def _figure() -> tuple[Any, Any]:
     """A figure and its axes, without pyplot (no GUI backend, no global figure state)."""
     from matplotlib.figure import Figure
 
@@ -24,12 +33,14 @@ def _figure():
     return fig, fig.add_subplot()
 
 
-def _save(fig, path: str | os.PathLike) -> Path:
+def _save(fig: Any, path: str | os.PathLike) -> Path:
     fmt = Path(path).suffix.lstrip(".") or "png"
     return atomic_write(path, lambda f: fig.savefig(f, format=fmt, dpi=120))
 
 
-def plot_training(history: History, path: str | os.PathLike, window: int = 100, title: str = ""):
+def plot_training(
+    history: Returns, path: str | os.PathLike, window: int = 100, title: str = ""
+) -> Path:
     """Average reward per ``window`` training episodes, against the episode number."""
     fig, ax = _figure()
     ends, means = history.window_means(window)
@@ -41,7 +52,7 @@ def plot_training(history: History, path: str | os.PathLike, window: int = 100, 
     return _save(fig, path)
 
 
-def plot_inference(history: History, path: str | os.PathLike, title: str = ""):
+def plot_inference(history: Returns, path: str | os.PathLike, title: str = "") -> Path:
     """Reward of each test episode, with the mean as a dashed line."""
     fig, ax = _figure()
     episodes = range(1, len(history) + 1)

@@ -137,9 +137,9 @@ def as_schedule(value: float | Schedule) -> Schedule:
 def schedule_to_dict(schedule: Schedule) -> dict | None:
     """JSON-ready description of one of this module's schedules (None for other callables)."""
     kind = type(schedule).__name__
-    if kind not in _KINDS:
+    if _KINDS.get(kind) is not type(schedule):
         return None
-    return {"kind": kind, **schedule.__dict__}
+    return {"kind": kind, **vars(schedule)}
 
 
 def schedule_from_dict(data: dict) -> Schedule:
@@ -156,3 +156,13 @@ def schedule_from_dict(data: dict) -> Schedule:
         return _KINDS[kind](**fields)
     except TypeError as exc:
         raise ScheduleError(f"schedule {kind}: {exc}") from exc
+
+
+def resolve_schedule(
+    given: float | Schedule | None, saved: Schedule | None, current: float
+) -> Schedule:
+    """The schedule a training run uses: the one given, else the learner's saved one, else its
+    current value held constant."""
+    if given is not None:
+        return as_schedule(given)
+    return saved if saved is not None else Constant(current)

@@ -151,9 +151,10 @@ def test_float_observation_without_state_of_is_a_clear_error():
 
 
 def test_nan_reward_from_the_env_is_reported_in_training_and_evaluation():
-    with pytest.raises(RewardError, match="episode 0: reward must be a finite number"):
+    message = "episode 0: step 2: reward must be a finite number, got nan"
+    with pytest.raises(RewardError, match=message):
         train(TwoStepEnv(reward=float("nan")), agent_for(), 1)
-    with pytest.raises(RewardError, match="episode 0: step 2: env returned reward nan"):
+    with pytest.raises(RewardError, match=message):
         evaluate(TwoStepEnv(reward=float("nan")), agent_for(), 1)
 
 

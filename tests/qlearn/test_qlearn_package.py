@@ -13,7 +13,7 @@ from qlearn import QLearner, evaluate, train
 PACKAGE = Path(qlearn.__file__).parent
 STDLIB_OK = {
     "__future__", "bisect", "collections", "csv", "dataclasses", "io", "json", "math",
-    "numbers", "operator", "os", "pathlib", "sys", "tempfile", "typing", "zipfile",
+    "numbers", "operator", "os", "pathlib", "sys", "tempfile", "typing", "zipfile", "zlib",
 }  # fmt: skip
 
 

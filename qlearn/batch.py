@@ -134,6 +134,10 @@ class BatchQLearner:
         n_states = math.prod(self.state_shape)
         self._rows = tables.reshape(self.n_learners * n_states, self.n_actions)  # a view
         self._first_row = np.arange(self.n_learners, dtype=np.int64) * n_states
+        self._state_strides = np.array(
+            [math.prod(self.state_shape[j + 1 :]) for j in range(len(self.state_shape))]
+        )
+        self._shape_bound = np.array(self.state_shape, dtype=np.uint64)
 
     @property
     def alpha(self) -> np.ndarray:
@@ -188,16 +192,26 @@ class BatchQLearner:
         }
 
     # --- indices and checks -----------------------------------------------------------------
+    # ``learners`` is None (all K, in order: the fast path, no gathers) or distinct indices.
 
-    def _learners(self, learners: Sequence[int] | np.ndarray | None) -> Index:
+    def _learners(self, learners: Sequence[int] | np.ndarray | None) -> Index | None:
         if learners is None:
-            return np.arange(self.n_learners, dtype=np.int64)
+            return None
         idx = np.asarray(learners, dtype=np.int64).reshape(-1)
-        if ((idx < 0) | (idx >= self.n_learners)).any() or len(np.unique(idx)) != len(idx):
+        if idx.size and (
+            idx.min() < 0 or idx.max() >= self.n_learners or np.bincount(idx).max() > 1
+        ):
             raise QLearnError(f"learners must be distinct indices in 0..{self.n_learners - 1}")
         return idx
 
-    def rows(self, states: np.ndarray, learners: Index) -> np.ndarray:
+    def _count(self, learners: Index | None) -> int:
+        return self.n_learners if learners is None else len(learners)
+
+    def _of(self, values: np.ndarray, learners: Index | None) -> np.ndarray:
+        """The per-learner ``values`` (K,) of the learners addressed."""
+        return values if learners is None else values[learners]
+
+    def rows(self, states: np.ndarray, learners: Index | None = None) -> np.ndarray:
         """Row numbers in ``q.reshape(-1, n_actions)`` of each learner's state.
 
         Raises:
@@ -207,67 +221,79 @@ class BatchQLearner:
         states = np.asarray(states)
         if states.ndim == 1 and len(self.state_shape) == 1:
             states = states[:, None]
-        if states.shape != (len(learners), len(self.state_shape)) or states.dtype.kind not in "iu":
+        n = self._count(learners)
+        if states.shape != (n, len(self.state_shape)) or states.dtype.kind not in "iu":
             self._explain(states, learners)
-        try:
-            flat = np.ravel_multi_index(tuple(states.T), self.state_shape)
-        except ValueError:
+        if states.dtype != np.int64:
+            states = states.astype(np.int64)
+        # as unsigned, a negative component is huge: one comparison checks both bounds
+        if np.any(states.view(np.uint64) >= self._shape_bound):
             self._explain(states, learners)
-        return self._first_row[learners] + flat
+        return self._of(self._first_row, learners) + states @ self._state_strides
 
-    def _explain(self, states: np.ndarray, learners: Index) -> NoReturn:
+    def _explain(self, states: np.ndarray, learners: Index | None) -> NoReturn:
         """Raises the StateError that says what is wrong with ``states``."""
-        if states.ndim != 2 or len(states) != len(learners):
+        idx = np.arange(self.n_learners) if learners is None else learners
+        if states.ndim != 2 or len(states) != len(idx):
             raise StateError(
-                f"states have shape {states.shape}, expected ({len(learners)}, "
+                f"states have shape {states.shape}, expected ({len(idx)}, "
                 f"{len(self.state_shape)}): one row per learner"
             )
-        for k, row in zip(learners.tolist(), states, strict=True):
+        for k, row in zip(idx.tolist(), states, strict=True):
             try:
                 checks.state_index(tuple(row.tolist()), self.state_shape)
             except StateError as exc:
                 raise _about(StateError(f"learner {k}: {exc}"), k) from None
         raise StateError(f"states of dtype {states.dtype} are not integer arrays")
 
-    def _actions(self, actions: Any, learners: Index) -> np.ndarray:
+    def _actions(self, actions: Any, learners: Index | None) -> np.ndarray:
         a = np.asarray(actions)
-        if a.shape != learners.shape or a.dtype.kind not in "iu":
-            raise ActionError(f"actions must be an integer array of shape {learners.shape}")
-        bad = np.flatnonzero((a < 0) | (a >= self.n_actions))
-        if len(bad):
-            k = int(learners[bad[0]])
-            message = f"learner {k}: action {a[bad[0]]} is outside 0..{self.n_actions - 1}"
+        n = self._count(learners)
+        if a.shape != (n,) or a.dtype.kind not in "iu":
+            raise ActionError(f"actions must be an integer array of shape ({n},)")
+        if a.dtype != np.int64:
+            a = a.astype(np.int64)
+        if np.any(a.view(np.uint64) >= self.n_actions):  # negative actions included
+            i = int(np.flatnonzero((a < 0) | (a >= self.n_actions))[0])
+            k = i if learners is None else int(learners[i])
+            message = f"learner {k}: action {a[i]} is outside 0..{self.n_actions - 1}"
             raise _about(ActionError(message), k)
-        return a.astype(np.int64, copy=False)
+        return a
 
-    def _rewards(self, rewards: Any, learners: Index) -> np.ndarray:
+    def _rewards(self, rewards: Any, learners: Index | None) -> np.ndarray:
         try:
             r = np.asarray(rewards, dtype=float)
         except (TypeError, ValueError):
             raise RewardError(f"rewards {rewards!r} are not numbers") from None
-        if r.shape != learners.shape:
-            raise RewardError(f"rewards have shape {r.shape}, expected {learners.shape}")
+        if r.shape != (self._count(learners),):
+            raise RewardError(f"rewards have shape {r.shape}, expected ({self._count(learners)},)")
         return r
 
     # --- the algorithm, for many learners at once -------------------------------------------
 
-    def _choose(self, values: np.ndarray, learners: Index) -> np.ndarray:
+    def _choose(self, values: np.ndarray, learners: Index | None) -> np.ndarray:
         """Epsilon-greedy choice from one row per learner, as ``qlearn.fast.choose`` per row.
 
         Each learner draws one number, plus one more when exploring or when several of its
-        actions are maximal (the random action, or which of the tied actions).
+        actions are maximal. That second number picks among the candidates (every action when
+        exploring, else the maximal ones) as ``BufferedUniform.below`` does: the candidate
+        of rank ``min(int(u * n), n - 1)`` in index order.
         """
-        explore = self.uniforms.take(learners) < self._epsilon[learners]
-        is_best = values == values.max(axis=1, keepdims=True)
-        actions = is_best.argmax(axis=1)
-        ties = is_best.sum(axis=1)
-        second = explore | (ties > 1)
-        if second.any():
+        explore = self.uniforms.take(learners) < self._of(self._epsilon, learners)
+        candidates = (values == values.max(axis=1, keepdims=True)) | explore[:, None]
+        n = candidates.sum(axis=1)
+        actions = candidates.argmax(axis=1)  # the only candidate, where there is one
+        second = explore | (n > 1)
+        if second.all():
+            j, streams = slice(None), learners
+        elif second.any():
             j = np.flatnonzero(second)
-            n = np.where(explore[j], self.n_actions, ties[j])
-            pick = np.minimum((self.uniforms.take(learners[j]) * n).astype(np.int64), n - 1)
-            nth_best = (np.cumsum(is_best[j], axis=1) > pick[:, None]).argmax(axis=1)
-            actions[j] = np.where(explore[j], pick, nth_best)
+            streams = j if learners is None else learners[j]
+        else:
+            return actions
+        n = n[j]
+        rank = np.minimum((self.uniforms.take(streams) * n).astype(np.int64), n - 1)
+        actions[j] = (np.cumsum(candidates[j], axis=1) > rank[:, None]).argmax(axis=1)
         return actions
 
     def act(
@@ -301,7 +327,7 @@ class BatchQLearner:
         rewards: np.ndarray,
         future: np.ndarray,
         terminated: np.ndarray,
-        learners: Index,
+        learners: Index | None,
     ) -> tuple[np.ndarray, np.ndarray]:
         """Q <- Q + alpha (r + gamma max Q(s') (1 - terminated) - Q) per learner.
 
@@ -310,23 +336,38 @@ class BatchQLearner:
 
         Refuses (leaving every table unchanged) a non-finite reward or a non-finite result.
         """
-        target = rewards + self._gamma[learners] * future * ~terminated
+        target = rewards + self._of(self._gamma, learners) * future * ~terminated
         q_sa = self._rows[rows, actions]
         td_error = target - q_sa
-        new = q_sa + self._alpha[learners] * td_error
+        new = q_sa + self._of(self._alpha, learners) * td_error
         if not np.isfinite(new).all():
-            i = int(np.flatnonzero(~np.isfinite(new))[0])
-            k = int(learners[i])
-            state = np.unravel_index(rows[i] - self._first_row[k], self.state_shape)
-            where = (tuple(int(c) for c in state), int(actions[i]))
-            try:
-                checks.finite_reward(float(rewards[i]))
-                checks.finite_update(float(new[i]), float(rewards[i]), where)
-            except RewardError as exc:
-                raise _about(RewardError(f"learner {k}: {exc}"), k) from None
+            self._refuse(new, rewards, rows, actions, learners)
         self._rows[rows, actions] = new
-        self.updates[learners] += 1
+        if learners is None:
+            self.updates += 1
+        else:
+            self.updates[learners] += 1
         return new, td_error
+
+    def _refuse(
+        self,
+        new: np.ndarray,
+        rewards: np.ndarray,
+        rows: np.ndarray,
+        actions: np.ndarray,
+        learners: Index | None,
+    ) -> NoReturn:
+        """Raises the RewardError for the first learner whose update is not finite."""
+        i = int(np.flatnonzero(~np.isfinite(new))[0])
+        k = i if learners is None else int(learners[i])
+        state = np.unravel_index(rows[i] - self._first_row[k], self.state_shape)
+        where = (tuple(int(c) for c in state), int(actions[i]))
+        try:
+            checks.finite_reward(float(rewards[i]))
+            checks.finite_update(float(new[i]), float(rewards[i]), where)
+        except RewardError as exc:
+            raise _about(RewardError(f"learner {k}: {exc}"), k) from None
+        raise AssertionError("unreachable: a non-finite update has a reason")
 
     def update(
         self,
@@ -373,13 +414,15 @@ class BatchQLearner:
         reward = self._rewards(rewards, idx)
         new = self._apply(rows, a, reward, next_values.max(axis=1), term, idx)[0]
         same = np.flatnonzero(next_rows == rows)  # s' == s: that row just changed
-        next_values[same, a[same]] = new[same]
+        if same.size:
+            next_values[same, a[same]] = new[same]
         going = ~(term | np.asarray(truncated, dtype=bool))
         if going.all():
             return self._choose(next_values, idx)
-        out = np.full(len(idx), -1, dtype=np.int64)
+        out = np.full(self._count(idx), -1, dtype=np.int64)
         if going.any():
-            out[going] = self._choose(next_values[going], idx[going])
+            g = np.flatnonzero(going)
+            out[g] = self._choose(next_values[g], g if idx is None else idx[g])
         return out
 
     # --- single learners and files ----------------------------------------------------------

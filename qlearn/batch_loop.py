@@ -240,12 +240,15 @@ class _Lockstep:
         if self.max_steps is not None:
             truncated |= self.t >= self.max_steps
         L = self.learning
-        self.totals[L] += rewards[L]
-        step = (self.states[L], self.actions[L], rewards[L], next_states[L])
-        self.actions[L] = self._guarded(
-            self.batch.step_update, *step, terminated[L], truncated[L], L
+        everyone = len(L) == self.batch.n_learners  # then no gathers: the fast path
+        sel = slice(None) if everyone else L
+        self.totals[sel] += rewards[sel]
+        step = (self.states[sel], self.actions[sel], rewards[sel], next_states[sel])
+        self.actions[sel] = self._guarded(
+            self.batch.step_update, *step, terminated[sel], truncated[sel], None if everyone else L
         )
-        ended = L[(terminated | truncated)[L]]
+        ends = terminated | truncated
+        ended = np.flatnonzero(ends) if everyone else L[ends[L]]
         self.states = next_states
         self.states[ended] = starts[ended]
         if ended.size:

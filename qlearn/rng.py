@@ -128,22 +128,33 @@ class BufferedUniforms:
         self.block = block
         self.buffer = np.zeros((len(self.rngs), block))
         self.position = np.full(len(self.rngs), block, dtype=np.int64)  # all empty
+        self._every = np.arange(len(self.rngs))
 
     def __len__(self) -> int:
         return len(self.rngs)
 
-    def take(self, streams: np.ndarray) -> np.ndarray:
-        """The next number of each stream in ``streams`` (distinct indices), shape (n,)."""
-        empty = self.position[streams] == self.block
-        if empty.any():
-            for k in streams[empty].tolist():
-                self.buffer[k] = self.rngs[k].random(self.block)
-                self.position[k] = 0
+    def take(self, streams: np.ndarray | None = None) -> np.ndarray:
+        """The next number of each stream in ``streams`` (distinct indices; None: all), (n,)."""
+        if streams is None:
+            where = self.position
+            if where.max() == self.block:
+                self._refill(np.flatnonzero(where == self.block))
+            numbers = self.buffer[self._every, where]
+            where += 1
+            return numbers
         where = self.position[streams]
+        if where.max(initial=0) == self.block:
+            self._refill(streams[where == self.block])
+            where = self.position[streams]
         self.position[streams] = where + 1
         return self.buffer[streams, where]
 
-    def below(self, streams: np.ndarray, n: np.ndarray | int) -> np.ndarray:
+    def _refill(self, streams: np.ndarray) -> None:
+        for k in streams.tolist():
+            self.buffer[k] = self.rngs[k].random(self.block)
+            self.position[k] = 0
+
+    def below(self, streams: np.ndarray | None, n: np.ndarray | int) -> np.ndarray:
         """A uniform integer in ``0..n-1`` per stream, as ``BufferedUniform.below``."""
         return np.minimum((self.take(streams) * n).astype(np.int64), np.asarray(n) - 1)
 

@@ -284,6 +284,8 @@ class BatchQLearner:
         n = candidates.sum(axis=1)
         actions = candidates.argmax(axis=1)  # the only candidate, where there is one
         second = explore | (n > 1)
+        j: slice | np.ndarray
+        streams: Index | None
         if second.all():
             j, streams = slice(None), learners
         elif second.any():

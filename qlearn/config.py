@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import dataclasses
 import numbers
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -62,7 +63,7 @@ class QConfig:
 
     def __post_init__(self) -> None:
         for f in dataclasses.fields(self):
-            _check_type(f.name, getattr(self, f.name), f.type)
+            _check_type(f.name, getattr(self, f.name), str(f.type))
         for name in ("epsilon_start", "epsilon_end", "alpha_start", "alpha_end", "gamma"):
             _check_range(name, getattr(self, name), 0.0, 1.0)
         _check_range("decay_fraction", self.decay_fraction, 1e-9, 1.0)
@@ -128,7 +129,9 @@ class QConfig:
         """Radar readings -> bucket indices, ``buckets`` per radar over [radar_low, radar_high]."""
         return Discretizer(self.radar_low, self.radar_high, self.buckets, dims=self.n_radars)
 
-    def make_learner(self, n_actions: int, action_names=None, seed: int | None = None) -> QLearner:
+    def make_learner(
+        self, n_actions: int, action_names: Sequence[str] | None = None, seed: int | None = None
+    ) -> QLearner:
         """A fresh QLearner for this config (seed defaults to ``self.seed``)."""
         agent = QLearner(
             self.state_shape,

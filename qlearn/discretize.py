@@ -89,7 +89,7 @@ class Discretizer:
             ) from exc
         return tuple(out)
 
-    def _why(self, values) -> str:
+    def _why(self, values: Sequence[float]) -> str:
         n = len(self._plan)
         if len(values) != n:
             return f"observation has {len(values)} values, the Discretizer expects {n}"
@@ -124,7 +124,12 @@ class Discretizer:
         return isinstance(other, Discretizer) and self.to_dict() == other.to_dict()
 
 
-def _broadcast(low, high, buckets, dims):
+def _broadcast(
+    low: float | Sequence[float],
+    high: float | Sequence[float],
+    buckets: int | Sequence[int],
+    dims: int | None,
+) -> tuple[list[float], list[float], list[int]]:
     """Expands scalar arguments to per-dimension lists of one common length."""
     lists = [np.atleast_1d(np.asarray(a, dtype=float)).tolist() for a in (low, high)]
     counts = np.atleast_1d(np.asarray(buckets)).tolist()

@@ -107,7 +107,7 @@ def step_update(
     new = q_sa + alpha * (target - q_sa)
     if not math.isfinite(new):
         finite_reward(reward)
-        finite_update(new, reward, (state, action))
+        finite_update(new, reward, (state_index(state, table.shape), action))
     table.flat[i] = new
     if terminated or truncated:
         return None

@@ -18,7 +18,7 @@ def _umask() -> int:
     return mask
 
 
-def atomic_write(path: str | os.PathLike, write: Callable[[BinaryIO], None]) -> Path:
+def atomic_write(path: str | os.PathLike, write: Callable[[BinaryIO], object]) -> Path:
     """Calls ``write(f)`` on a temporary binary file next to ``path``, then moves it there."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)

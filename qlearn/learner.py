@@ -190,12 +190,12 @@ class QLearner:
         Implements: the study, Q-Learning eq. (1) (the alpha = 1 case of this update);
         Sutton & Barto (2018), eq. 6.8.
         """
-        sa = self.index(state) + (checks.action_index(action, self.n_actions),)
-        next_values = self.q[self.index(next_state)]
-        reward = checks.finite_reward(reward)
-        target = reward + self.gamma * next_values.max() * (1 - bool(terminated))
-        td_error = target - self.q[sa]
-        self.q[sa] = checks.finite_update(self.q[sa] + self.alpha * td_error, reward, sa)
+        s, a = self.index(state), checks.action_index(action, self.n_actions)
+        s_next, reward = self.index(next_state), checks.finite_reward(reward)
+        target = reward + self.gamma * self.q[s_next].max() * (1 - bool(terminated))
+        td_error = target - self.q[s + (a,)]
+        new_value = self.q[s + (a,)] + self.alpha * td_error
+        self.q[s + (a,)] = checks.finite_update(new_value, reward, (s, a))
         self.updates += 1
         return float(td_error)
 

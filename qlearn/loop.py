@@ -78,7 +78,7 @@ def run_episode(
     obs, info = env.reset(seed=seed)
     try:
         state = state_of(obs)
-        action = agent.act(state) if learn else agent.greedy(state)
+        action: int | None = agent.act(state) if learn else agent.greedy(state)
     except QLearnError as exc:
         raise type(exc)(f"episode {episode}: reset: {exc}") from exc
     total, t, terminated, truncated = 0.0, 0, False, False

@@ -80,7 +80,10 @@ class BufferedUniform:
     """
 
     def __init__(
-        self, rng: np.random.Generator, block: int = BLOCK, pending: Sequence[float] = ()
+        self,
+        rng: np.random.Generator,
+        block: int = BLOCK,
+        pending: Sequence[float] | np.ndarray = (),
     ) -> None:
         self.rng = rng
         self.block = block
@@ -184,7 +187,7 @@ class BufferedUniforms:
         self.rngs[k] = rng
         self.position[k] = self.block
 
-    def set_pending(self, k: int, pending: Sequence[float]) -> None:
+    def set_pending(self, k: int, pending: Sequence[float] | np.ndarray) -> None:
         """Makes ``pending`` the next numbers of stream k (at most ``block`` of them)."""
         values = _check_pending(pending, self.block)
         start = self.block - len(values)

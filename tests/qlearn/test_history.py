@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from qlearn import History, QLearnError
-from qlearn.loop import EpisodeRecord
+from qlearn.history import EpisodeRecord
 
 
 def history_of(returns, infos=None):

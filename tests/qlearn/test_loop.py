@@ -161,3 +161,47 @@ def test_nan_reward_from_the_env_is_reported_in_training_and_evaluation():
 def test_observation_outside_the_table_is_a_state_error():
     with pytest.raises(StateError, match="outside 0..1"):
         train(TwoStepEnv(), agent_for(n_states=2), 1)
+
+
+def test_a_reward_that_would_overflow_the_table_is_refused_naming_episode_and_step():
+    agent = agent_for(gamma=1.0)
+    agent.q[2] = 1e308
+    before = agent.q.copy()
+    message = r"episode 0: step 2: reward 1e\+308 would make Q\[\(\(1,\), 0\)\] = inf"
+    with pytest.raises(RewardError, match=message):
+        train(TwoStepEnv("truncated", reward=1e308), agent, 1)
+    assert np.isfinite(agent.q).all()
+    assert np.array_equal(agent.q, before)  # step 1 wrote Q[0] = 0 + 1 * max Q[1] = 0
+
+
+def test_a_float32_reward_is_learned_in_float64_arithmetic():
+    # float32 + a Python float stays float32 under numpy 2's promotion rules; the loop converts
+    agents = [agent_for(alpha=0.3, gamma=0.9), agent_for(alpha=0.3, gamma=0.9)]
+    for agent, reward in zip(agents, [np.float32(0.1), float(np.float32(0.1))], strict=True):
+        agent.q[2] = 1 / 3
+        train(TwoStepEnv("truncated", reward=reward), agent, 5)
+    assert np.array_equal(agents[0].q, agents[1].q)
+    assert agents[0].q[1, 0] != np.float32(agents[0].q[1, 0])  # not rounded to float32
+
+
+def test_train_30_save_load_train_30_equals_train_60(tmp_path):
+    """Resume at an episode boundary, bit for bit: the random stream is saved with the table."""
+    from qlearn.mdp import random_mdp
+
+    def fresh():
+        return QLearner(6, 3, alpha=0.5, gamma=0.9, epsilon=0.0, seed=3)
+
+    schedule = LinearDecay(1.0, 0.05, 40)
+    mdp = random_mdp(seed=4)
+    straight = fresh()
+    whole = train(TabularEnv(mdp), straight, 60, max_steps=25, epsilon=schedule, seed=8)
+    env, first = TabularEnv(mdp), fresh()
+    part1 = train(env, first, 30, max_steps=25, epsilon=schedule, seed=8)
+    first.save(tmp_path / "q.npz")
+    resumed = QLearner.load(tmp_path / "q.npz")  # the schedule comes back from the file
+    part2 = train(env, resumed, 30, max_steps=25)  # the same env continues its own stream
+    assert np.array_equal(resumed.q, straight.q)
+    assert part1.returns + part2.returns == whole.returns
+    assert part1.epsilons + part2.epsilons == whole.epsilons
+    assert resumed.uniforms.state() == straight.uniforms.state()
+    assert (resumed.episodes_trained, resumed.updates) == (60, straight.updates)

@@ -1,5 +1,6 @@
 """Saving and loading: round trip, bit-for-bit resume, atomic writes, corrupt and wrong files."""
 
+import io
 import json
 import zipfile
 
@@ -133,3 +134,88 @@ def test_file_is_a_plain_npz_without_pickles(tmp_path):
         assert sorted(z.namelist()) == ["meta.npy", "q.npy", "uniforms.npy"]
     with np.load(tmp_path / "a.npz", allow_pickle=False) as data:
         assert data["q"].shape == (4, 3, 2)
+
+
+@pytest.mark.parametrize(
+    ("field", "value", "message"),
+    [
+        ("uniforms", np.zeros((3, 2)), r"field 'uniforms' has shape \(3, 2\), expected 1 dim"),
+        ("uniforms", np.zeros(3, dtype=np.int64), r"field 'uniforms' has dtype int64"),
+        ("uniforms", np.full(5000, 0.5), r"field 'uniforms' holds 5000 numbers, more than one"),
+        ("uniforms", np.array([0.5, 1.5]), r"field 'uniforms' must hold numbers in \[0, 1\)"),
+        ("q", np.zeros((4, 3, 2), dtype=np.int32), r"field 'q' has dtype int32"),
+        ("meta", np.zeros(2), r"field 'meta' has dtype float64"),
+        ("meta", np.array(["{}", "{}"]), r"field 'meta' has shape \(2,\), expected 0 dim"),
+    ],
+)
+def test_a_field_of_the_wrong_shape_or_dtype_is_refused_at_load(tmp_path, field, value, message):
+    src, bad = tmp_path / "a.npz", tmp_path / "bad.npz"
+    trained_agent().save(src)
+    _rewrite(src, bad, **{field: value})
+    with pytest.raises(QTableFileError, match=rf"bad\.npz: {message}"):
+        QLearner.load(bad)
+
+
+@pytest.mark.parametrize(
+    ("key", "value", "message"),
+    [
+        ("episodes_trained", "many", "'episodes_trained': episodes_trained must be an integer"),
+        ("updates", -3, "'updates': updates must be an integer >= 0"),
+        ("rng", {"bit_generator": "PCG64", "state": "x"}, "'rng': invalid PCG64 state"),
+        ("rng", {"bit_generator": "Evil", "state": {}}, "'rng': unknown bit generator 'Evil'"),
+        ("epsilon_schedule", {"kind": "Sudden"}, "'epsilon_schedule': unknown schedule kind"),
+        ("discretizer", {"low": 0}, "'discretizer'"),
+        ("action_names", ["only one"], "1 action_names given for 2 actions"),
+        ("metadata", [1, 2], "'metadata': metadata must be a JSON object"),
+    ],
+)
+def test_a_header_field_of_the_wrong_type_is_refused_naming_it(tmp_path, key, value, message):
+    src, bad = tmp_path / "a.npz", tmp_path / "bad.npz"
+    trained_agent().save(src)
+    with np.load(src) as data:
+        meta = json.loads(str(data["meta"]))
+    meta[key] = value
+    _rewrite(src, bad, meta=np.array(json.dumps(meta)))
+    with pytest.raises(QTableFileError, match=rf"bad\.npz: invalid metadata.*{message}"):
+        QLearner.load(bad)
+
+
+def test_an_npz_bomb_is_refused_before_any_allocation(tmp_path):
+    src = tmp_path / "a.npz"
+    trained_agent().save(src)
+    with np.load(src) as data:
+        arrays = {k: data[k] for k in data.files}
+    bomb = tmp_path / "bomb.npz"
+    np.savez(bomb, meta=arrays["meta"], uniforms=arrays["uniforms"])
+    with zipfile.ZipFile(bomb, "a") as z:  # q claims 8 * 10**12 bytes: 8 TB of zeros
+        header = {"descr": "<f8", "fortran_order": False, "shape": (10**6, 10**6)}
+        buffer = io.BytesIO()
+        np.lib.format.write_array_header_1_0(buffer, header)
+        z.writestr("q.npy", buffer.getvalue() + b"\0" * 64)
+    with pytest.raises(QTableFileError, match=r"bomb\.npz: field 'q' of shape \(1000000, 1000000\) "
+                       r"takes the file to 8,000,000,000,000 bytes decompressed, above "
+                       r"the limit of 1,073,741,824 \(pass max_bytes= or set "
+                       r"\$QLEARN_MAX_LOAD_BYTES"):  # fmt: skip
+        QLearner.load(bomb)
+
+
+def test_a_real_compressed_bomb_is_refused_without_reading_it(tmp_path, monkeypatch):
+    import tracemalloc
+
+    agent = QLearner((500, 500), 8, alpha=0.5, gamma=0.9, epsilon=0.1, seed=0)  # 16 MB of zeros
+    agent.save(tmp_path / "big.npz")
+    assert (tmp_path / "big.npz").stat().st_size < 100_000  # it compresses to almost nothing
+    tracemalloc.start()
+    with pytest.raises(QTableFileError, match="above the limit of 1,000,000"):
+        QLearner.load(tmp_path / "big.npz", max_bytes=1_000_000)
+    peak = tracemalloc.get_traced_memory()[1]
+    tracemalloc.stop()
+    assert peak < 2_000_000  # the 16 MB table was never allocated
+    monkeypatch.setenv("QLEARN_MAX_LOAD_BYTES", "1000000")
+    with pytest.raises(QTableFileError, match="above the limit of 1,000,000"):
+        QLearner.load(tmp_path / "big.npz")
+    monkeypatch.setenv("QLEARN_MAX_LOAD_BYTES", str(20 * 2**20))
+    assert QLearner.load(tmp_path / "big.npz").q.shape == (500, 500, 8)
+    monkeypatch.setenv("QLEARN_MAX_LOAD_BYTES", "lots")
+    with pytest.raises(ValueError, match=r"\$QLEARN_MAX_LOAD_BYTES must be a positive integer"):
+        QLearner.load(tmp_path / "big.npz")

@@ -55,6 +55,9 @@ def state_index(state: Any, shape: tuple[int, ...]) -> tuple[int, ...]:
     Raises:
         StateError: Wrong number of components, a non-integer, or a component out of range.
     """
+    if type(state) is tuple and len(state) == len(shape):  # the common case, checked quickly
+        if all(type(i) is int and 0 <= i < n for i, n in zip(state, shape, strict=True)):
+            return state
     key = state
     if isinstance(state, np.ndarray):
         state = tuple(state.tolist())

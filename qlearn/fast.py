@@ -70,6 +70,12 @@ def choose(row: list[float], epsilon: float, uniforms: BufferedUniform) -> int:
     return tied[uniforms.below(ties)]
 
 
+def greedy(table: FlatTable, state: Any) -> int:
+    """The lowest-index maximal action in ``state``, as ``np.argmax(q[state])``."""
+    row = table.row(table.offset(state))
+    return row.index(max(row))
+
+
 def step_update(
     table: FlatTable,
     uniforms: BufferedUniform,

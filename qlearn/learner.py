@@ -170,8 +170,12 @@ class QLearner:
         return int(best[self.uniforms.below(len(best))])
 
     def greedy(self, state: State) -> int:
-        """The lowest-index action with the largest Q-value in ``state`` (no randomness)."""
-        return int(np.argmax(self.q[self.index(state)]))
+        """The lowest-index action with the largest Q-value in ``state`` (no randomness).
+
+        That is ``int(np.argmax(self.q[state]))``, computed on the fast path
+        (``qlearn.fast.greedy``) because evaluation calls it once per environment step.
+        """
+        return fast.greedy(self._fast, state)
 
     def values(self, state: State) -> np.ndarray:
         """A copy of the Q-values of ``state``, one per action."""

@@ -67,3 +67,10 @@ def test_choose_draws_like_act_on_rows_with_ties(epsilon):
         s = k % len(rows)
         assert choose(rows[s], epsilon, stream) == agent.act(s)
     assert stream.state() == agent.uniforms.state()
+
+
+def test_greedy_on_the_fast_path_is_argmax_of_the_row():
+    agent = QLearner((4, 5), 3, alpha=0.5, gamma=0.9, epsilon=0.1, seed=0)
+    agent.q = np.random.default_rng(1).integers(0, 3, size=(4, 5, 3)).astype(float)  # ties
+    for state in np.ndindex(4, 5):
+        assert agent.greedy(state) == int(np.argmax(agent.q[state]))

@@ -155,6 +155,8 @@ def train_batch(
     n = batch.n_learners
     _check_env(vec_env, n)
     counts = [int(e) for e in _per_learner("episodes", episodes, n)]
+    if min(counts) < 0:
+        raise QLearnError(f"episodes must be >= 0, got {episodes!r}")
     eps_given, alpha_given = _per_learner("epsilon", epsilon, n), _per_learner("alpha", alpha, n)
     histories = []
     for k, env_seed in enumerate(_env_seeds(seed, n)):

@@ -29,3 +29,24 @@ def test_gridworld_example_learns_the_optimal_walk(tmp_path):
     agent = QLearner.load(tmp_path / "run" / "agent.npz")
     assert agent.episodes_trained == 300 and agent.action_names == ["up", "right", "down", "left"]
     assert np.isfinite(agent.q).all()
+
+
+def test_gridworld_many_seeds_at_once_match_the_single_seed_runs(tmp_path):
+    env = {**os.environ, "PYTHONPATH": str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", "")}
+
+    def run(*args):
+        script = str(ROOT / "examples" / "gridworld.py")
+        done = subprocess.run([sys.executable, script, "--episodes", "200", *args], cwd=tmp_path,
+                              env=env, capture_output=True, text=True, timeout=120)  # fmt: skip
+        assert done.returncode == 0, done.stderr
+        return done.stdout.splitlines()
+
+    lines = run("--seeds", "3", "--seed", "4")
+    assert [line.split(":")[0] for line in lines] == ["seed 4", "seed 5", "seed 6"]
+    single = run("--seed", "5")
+    mean = single[4].split(": ")[1]  # "mean reward of the last 100 training episodes: ..."
+    error = single[-1].split(": ")[1]  # "max |Q - Q*| over reachable states: ..."
+    assert (
+        lines[1]
+        == f"seed 5: mean reward of the last 100 training episodes {mean}, max |Q - Q*| {error}"
+    )

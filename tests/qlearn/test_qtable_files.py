@@ -219,3 +219,15 @@ def test_a_real_compressed_bomb_is_refused_without_reading_it(tmp_path, monkeypa
     monkeypatch.setenv("QLEARN_MAX_LOAD_BYTES", "lots")
     with pytest.raises(ValueError, match=r"\$QLEARN_MAX_LOAD_BYTES must be a positive integer"):
         QLearner.load(tmp_path / "big.npz")
+
+
+def test_a_file_written_before_the_stream_block_was_recorded_still_loads(tmp_path):
+    agent = trained_agent()
+    agent.save(tmp_path / "a.npz")
+    with np.load(tmp_path / "a.npz") as data:
+        meta = json.loads(str(data["meta"]))
+    del meta["rng"]["block"]  # the layout of files written before this change
+    _rewrite(tmp_path / "a.npz", tmp_path / "old.npz", meta=np.array(json.dumps(meta)))
+    back = QLearner.load(tmp_path / "old.npz")
+    assert back.uniforms.state() == agent.uniforms.state()
+    assert [back.act((1, 1)) for _ in range(500)] == [agent.act((1, 1)) for _ in range(500)]

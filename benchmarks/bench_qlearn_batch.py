@@ -88,7 +88,7 @@ class RandomWalkVectorEnv:
     def step(self, actions):
         moves, crash = np.divmod(self.uniforms.below(self.every, CODES), CRASH_CODES)
         deltas = (moves[:, None] // POWERS) % 3 - 1 + BIAS[actions]
-        self.state = np.clip(self.state + deltas, 0, TOP)
+        self.state = np.minimum(np.maximum(self.state + deltas, 0), TOP)
         self.t += 1
         terminated = crash == 0
         truncated = (self.t >= MAX_STEPS) & ~terminated

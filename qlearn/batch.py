@@ -227,7 +227,7 @@ class BatchQLearner:
         if states.dtype != np.int64:
             states = states.astype(np.int64)
         # as unsigned, a negative component is huge: one comparison checks both bounds
-        if np.any(states.view(np.uint64) >= self._shape_bound):
+        if (states.view(np.uint64) >= self._shape_bound).any():
             self._explain(states, learners)
         return self._of(self._first_row, learners) + states @ self._state_strides
 
@@ -253,7 +253,7 @@ class BatchQLearner:
             raise ActionError(f"actions must be an integer array of shape ({n},)")
         if a.dtype != np.int64:
             a = a.astype(np.int64)
-        if np.any(a.view(np.uint64) >= self.n_actions):  # negative actions included
+        if (a.view(np.uint64) >= self.n_actions).any():  # negative actions included
             i = int(np.flatnonzero((a < 0) | (a >= self.n_actions))[0])
             k = i if learners is None else int(learners[i])
             message = f"learner {k}: action {a[i]} is outside 0..{self.n_actions - 1}"

@@ -19,6 +19,7 @@ Implements: signed centre-line progress (our extension; the study counts checkpo
 from __future__ import annotations
 
 import math
+from collections import deque
 
 import numpy as np
 
@@ -107,24 +108,33 @@ def wrapped_delta(before: float | np.ndarray, after: float | np.ndarray, length:
 def fill_unmapped(arc: np.ndarray, wall: np.ndarray, max_rounds: int = 2000) -> np.ndarray:
     """Spread arc lengths from mapped pixels into unmapped road pixels (4-neighbour steps
     through road only), so that a wide open area still has a progress value everywhere a car
-    can go. Pixels no road path reaches stay ``UNMAPPED``. Modifies and returns ``arc``."""
-    road = ~wall
-    for _ in range(max_rounds):
-        todo = np.isnan(arc) & road
-        if not todo.any():
+    can go. Pixels no road path reaches stay ``UNMAPPED``. Modifies and returns ``arc``.
+
+    The rule, in rounds (at most ``max_rounds``): each round makes four passes, taking values
+    from the neighbour above, below, left and right in that order; in a pass every unmapped
+    road pixel whose neighbour on that side is mapped takes its value, all at once, and later
+    passes see the earlier passes' values. Only pixels next to one filled in the last four
+    passes can take a value in a pass (any older neighbour was offered to them four passes
+    ago, on the same side), so each pass looks at those few pixels, not the whole map.
+    """
+    h, w = arc.shape
+    cols = w + 2
+    values = np.full((h + 2, cols), np.nan, dtype=arc.dtype)  # a NaN, non-road border
+    values[1:-1, 1:-1] = arc
+    values = values.reshape(-1)
+    road = np.zeros((h + 2, cols), dtype=bool)
+    road[1:-1, 1:-1] = ~wall
+    road = road.reshape(-1)
+    sides = (-cols, cols, -1, 1)  # above, below, left, right: where a pixel takes from
+    recent = deque([np.flatnonzero(~np.isnan(values))], maxlen=4)  # the last 4 passes' fills
+    for n in range(4 * max_rounds):
+        sources = np.concatenate(recent)
+        if sources.size == 0:
             break
-        changed = False
-        for axis, shift in ((0, 1), (0, -1), (1, 1), (1, -1)):
-            src = np.roll(arc, shift, axis=axis)
-            if shift == 1:
-                (src[0, :] if axis == 0 else src[:, 0]).fill(np.nan)
-            else:
-                (src[-1, :] if axis == 0 else src[:, -1]).fill(np.nan)
-            take = todo & ~np.isnan(src)
-            if take.any():
-                arc[take] = src[take]
-                todo &= ~take
-                changed = True
-        if not changed:
-            break
+        takers = sources - sides[n % 4]
+        takes = road[takers] & np.isnan(values[takers])
+        takers = takers[takes]
+        values[takers] = values[sources[takes]]
+        recent.append(takers)
+    arc[...] = values.reshape(h + 2, cols)[1:-1, 1:-1]
     return arc

@@ -3,7 +3,8 @@
 Building the tables (radar ray lengths for 24 headings, the crash clearance table, the
 centre line's arc-length map) takes a few seconds for a 1920 x 1080 map, so a course is built
 once per track and car parameters and shared by every ``RaceEnv`` and ``BatchRace`` on it (a
-small in-process cache; the radar table is also cached on disk, see ``sim.radar``).
+small in-process cache), and the tables are cached on disk between runs (``sim.cache``: the
+radar table under its own key, the clearance and arc-length tables under the course's).
 """
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ from functools import cached_property
 
 import numpy as np
 
+from sim import cache
 from sim.car import CarParams, Kinematics
 from sim.centreline import arc_length_map, centre_line, fill_unmapped, lap_length, wrapped_delta
 from sim.footprint import build_clearance_table, build_crash_table, corner_clearance
@@ -29,6 +31,9 @@ _CACHE_LIMIT = 8
 ARC_REACH = 100.0
 """Pixels within this distance of the centre line get their arc length directly; farther road
 pixels get it spread from their neighbours (``sim.centreline.fill_unmapped``)."""
+
+FORMAT_VERSION = 1
+"""Version of the cached clearance and arc-length tables; part of their cache key."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -71,17 +76,10 @@ class Course:
             return _CACHE[key]
         kinematics = Kinematics.of(params)
         radar = radar_table or RadarTable.for_track(
-            track.wall, params.turn_step, params.radar_range
+            track.wall, params.turn_step, params.radar_range, label=track.name
         )
-        if params.crash_test == "swept":
-            clearance = build_clearance_table(
-                track.wall, kinematics, params.size, params.max_speed + 1
-            )
-        else:
-            clearance = corner_clearance(build_crash_table(track.wall, kinematics))
         centre = centre_line(track)
-        arc = arc_length_map(centre, track.width, track.height, ARC_REACH)
-        fill_unmapped(arc, track.wall)
+        clearance, arc = course_tables(track, params, kinematics, centre)
         length = lap_length(centre)
         checkpoint_arc = tuple(float(_arc_at(arc, c.x, c.y)) - c.radius for c in track.checkpoints)
         course = cls(
@@ -126,6 +124,33 @@ class Course:
         n = len(self.params.radar_angles)
         high = np.full(n, self.params.radar_range, np.float32)
         return Box(np.zeros(n, np.float32), high)
+
+
+def course_tables(
+    track: Track, params: CarParams, kinematics: Kinematics, centre: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """The clearance table and the arc-length map of a course: from the disk cache (keyed by
+    the wall mask, the car parameters and the centre line), else built and cached."""
+    key = "course-" + cache.content_key(track.wall, params, centre, ARC_REACH)
+    key += f"-v{FORMAT_VERSION}"
+    h, w = track.wall.shape
+    expected = {
+        "clearance": ((params.n_headings, h, w), np.uint8),
+        "arc": ((h, w), np.float32),
+    }
+    tables = cache.load(key, expected)
+    if tables is not None:
+        return tables["clearance"], tables["arc"]
+    with cache.BuildProgress(f"crash and progress tables for {track.name}"):
+        if params.crash_test == "swept":
+            reach = params.max_speed + 1
+            clearance = build_clearance_table(track.wall, kinematics, params.size, reach)
+        else:
+            clearance = corner_clearance(build_crash_table(track.wall, kinematics))
+        arc = arc_length_map(centre, track.width, track.height, ARC_REACH)
+        fill_unmapped(arc, track.wall)
+    cache.save(key, {"clearance": clearance, "arc": arc})
+    return clearance, arc
 
 
 def _wall_digest(wall: np.ndarray) -> str:

@@ -20,6 +20,7 @@ import math
 import numpy as np
 
 from sim.car import Kinematics
+from sim.radar import first_hits
 
 
 def corner_pixel_offsets(kin: Kinematics) -> list[list[tuple[int, int]]]:
@@ -97,17 +98,13 @@ def build_clearance_table(wall: np.ndarray, kin: Kinematics, size: int, reach: i
     (``body_mask``), so a wall of any thickness, or a pointed tip, cannot slip between two of
     them: the body mask is at least the car's width thick.
     """
-    h, w = wall.shape
-    table = np.full((len(kin.dirs), h, w), CLEAR, dtype=np.uint8)
-    pad = reach + 2
+    if not 0 <= reach < CLEAR:
+        raise ValueError(f"clearance reach must be in 0..{CLEAR - 1}, got {reach}")
+    table = np.empty((len(kin.dirs),) + wall.shape, dtype=np.uint8)
     for k, (dx, dy) in enumerate(kin.dirs):
-        hit = body_mask(wall, kin, k, size)
-        padded = np.ones((h + 2 * pad, w + 2 * pad), dtype=bool)
-        padded[pad : pad + h, pad : pad + w] = hit
-        plane = table[k]
-        for L in range(reach, -1, -1):  # backwards, so each pixel keeps its first hit
-            ox, oy = math.floor(L * dx), math.floor(L * dy)
-            np.copyto(plane, L, where=padded[pad + oy : pad + oy + h, pad + ox : pad + ox + w])
+        ray = [(math.floor(L * dx), math.floor(L * dy)) for L in range(reach + 1)]
+        lengths = first_hits(body_mask(wall, kin, k, size), ray)
+        table[k] = np.where(lengths > reach, CLEAR, lengths)
     return table
 
 

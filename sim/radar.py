@@ -9,24 +9,31 @@ pixel and heading alone.
 
 That property is what makes the radar fast: headings are multiples of 15 degrees, so a ray has
 only 24 possible directions, and a per-map table ``lengths[direction, y, x]`` built once with
-numpy turns every radar read into a lookup (``RadarTable``). ``cast_ray_reference`` is the
-straightforward per-pixel ``Surface.get_at`` loop, kept as the oracle the table is tested
-against and as the benchmark's baseline.
+numpy turns every radar read into a lookup (``RadarTable``). ``build_ray_lengths`` builds one
+direction from the wall's edge pixels (about a second for all 24 of a 1920 x 1080 map);
+``sweep_ray_lengths``, the straightforward sweep over every pixel and length, and
+``cast_ray_reference``, the per-pixel ``Surface.get_at`` loop, are kept as the oracles it is
+tested against (``cast_ray_reference`` is also the benchmark's baseline).
+
+Tables are cached on disk (``sim.cache``), lossless and compressed (about 7 MB for a bundled
+map, where the table is 100 MB in memory).
 
 Implements: the study, "Car Configuration" (five radars at -90, -45, 0, 45, 90 degrees).
 """
 
 from __future__ import annotations
 
-import hashlib
 import math
-import os
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
 
+from sim import cache as disk
 from sim.car import unit_vector
-from sim.fileio import atomic_path
+
+FORMAT_VERSION = 2
+"""Version of the cached table's form (1 was a bare .npy); part of the cache key."""
 
 
 def ray_offsets(angle_deg: float, radar_range: int) -> list[tuple[int, int]]:
@@ -35,16 +42,79 @@ def ray_offsets(angle_deg: float, radar_range: int) -> list[tuple[int, int]]:
     return [(math.floor(L * dx), math.floor(L * dy)) for L in range(radar_range)]
 
 
+def _padded(wall: np.ndarray, pad: int) -> np.ndarray:
+    """``wall`` inside a border of ``pad`` wall pixels: off-map samples count as walls."""
+    h, w = wall.shape
+    padded = np.ones((h + 2 * pad, w + 2 * pad), dtype=bool)
+    padded[pad : pad + h, pad : pad + w] = wall
+    return padded
+
+
 def build_ray_lengths(wall: np.ndarray, angle_deg: float, radar_range: int) -> np.ndarray:
     """Ray length from every pixel along one direction, as a (height, width) uint16 array.
+
+    Equal to ``sweep_ray_lengths``, pixel for pixel (see ``first_hits`` for how).
+    """
+    return first_hits(wall, ray_offsets(angle_deg, radar_range))
+
+
+def first_hits(wall: np.ndarray, offsets: list[tuple[int, int]]) -> np.ndarray:
+    """For every pixel ``p``, the first ``L`` with ``wall[p + offsets[L]]`` (off-map counts as
+    wall), or ``len(offsets)`` if none; uint16. ``offsets`` is a ray: ``offsets[0] == (0, 0)``
+    and consecutive offsets differ by at most one pixel on each axis.
+
+    It visits only the pixels where a ray can end. A ray from a non-wall pixel ends at the
+    first wall sample ``q = p + o(L)``, and the sample before it, ``p + o(L - 1)``, is not a
+    wall: so ``q`` is a wall pixel whose neighbour ``q - s`` is not, where
+    ``s = o(L) - o(L - 1)`` is the ray's step at ``L`` (one of at most three unit steps for a
+    straight ray). Each such edge pixel marks the pixel ``q - o(L)`` whose ray meets it at
+    length ``L``; marking from the longest ``L`` down lets the shortest one win, as the first
+    hit must. Steps with ``s = (0, 0)`` (a sample repeated) and ``L = 0`` (the pixel itself) can
+    never be a first hit from a non-wall pixel and are skipped; wall pixels get 0.
+    """
+    h, w = wall.shape
+    pad = max((max(abs(ox), abs(oy)) for ox, oy in offsets), default=0) + 1
+    rows, cols = h + 2 * pad, w + 2 * pad
+    ring = _padded(wall, 2)  # edges (off-map ones too) lie within one pixel of the map
+    lengths = np.full(rows * cols, len(offsets), dtype=np.uint16)
+    edges: dict[tuple[int, int], tuple[np.ndarray, np.ndarray]] = {}
+    for L in range(len(offsets) - 1, 0, -1):
+        (ox, oy), (px, py) = offsets[L], offsets[L - 1]
+        step = (ox - px, oy - py)
+        if step == (0, 0):
+            continue
+        if step not in edges:
+            edges[step] = _entered_walls(ring, step, pad, cols)
+        q, target = edges[step]
+        np.subtract(q, oy * cols + ox, out=target)
+        lengths[target] = L
+    lengths = lengths.reshape(rows, cols)[pad : pad + h, pad : pad + w]
+    lengths[wall] = 0
+    return lengths
+
+
+def _entered_walls(ring: np.ndarray, step: tuple[int, int], pad: int, cols: int):
+    """The wall (or off-map) pixels ``q`` within one pixel of the map whose neighbour
+    ``q - step`` is not a wall, as flat indices into the map padded by ``pad`` on every side
+    (``cols`` wide); and a scratch array of the same size. ``ring`` is the wall mask padded by
+    two wall pixels."""
+    sx, sy = step
+    n_rows, n_cols = ring.shape
+    entered = ring[1:-1, 1:-1] & ~ring[1 - sy : n_rows - 1 - sy, 1 - sx : n_cols - 1 - sx]
+    r, c = np.divmod(np.flatnonzero(entered), n_cols - 2)
+    q = (r + pad - 1) * cols + (c + pad - 1)  # entered[0, 0] is map pixel (-1, -1)
+    return q, np.empty_like(q)
+
+
+def sweep_ray_lengths(wall: np.ndarray, angle_deg: float, radar_range: int) -> np.ndarray:
+    """The straightforward table of one direction (the reference for ``build_ray_lengths``).
 
     Works backwards over ``L``: a pixel whose ``L``-th sample is a wall gets ``L``, so after the
     sweep each pixel holds its *first* hit. Off-map samples count as walls (the map is padded).
     """
     h, w = wall.shape
     pad = radar_range + 1
-    padded = np.ones((h + 2 * pad, w + 2 * pad), dtype=bool)
-    padded[pad : pad + h, pad : pad + w] = wall
+    padded = _padded(wall, pad)
     lengths = np.full((h, w), radar_range, dtype=np.uint16)
     offsets = ray_offsets(angle_deg, radar_range)
     for L in range(radar_range - 1, -1, -1):
@@ -58,8 +128,8 @@ class RadarTable:
     """Ray lengths for every pixel and every heading direction of one track.
 
     ``lengths[k, y, x]`` is the radar reading from pixel (x, y) along heading ``k * turn_step``
-    degrees. About 100 MB for a 1920x1080 map with 24 directions; built in a few seconds and
-    cached on disk (see ``cache_dir``) keyed by the wall mask's content.
+    degrees: about 100 MB in memory for a 1920x1080 map with 24 directions, built in about a
+    second and cached on disk (``sim.cache``) keyed by the wall mask's content.
     """
 
     def __init__(self, lengths: np.ndarray, turn_step: int, radar_range: int):
@@ -70,24 +140,40 @@ class RadarTable:
         self.flat = lengths.reshape(-1)
 
     @classmethod
-    def build(cls, wall: np.ndarray, turn_step: int = 15, radar_range: int = 300) -> RadarTable:
+    def build(
+        cls,
+        wall: np.ndarray,
+        turn_step: int = 15,
+        radar_range: int = 300,
+        progress: Callable[[int, int], None] | None = None,
+    ) -> RadarTable:
+        """Build the table; ``progress(done, total)`` is called after each direction."""
         n = 360 // turn_step
         lengths = np.empty((n,) + wall.shape, dtype=np.uint16)
         for k in range(n):
             lengths[k] = build_ray_lengths(wall, k * turn_step, radar_range)
+            if progress is not None:
+                progress(k + 1, n)
         return cls(lengths, turn_step, radar_range)
 
     @classmethod
     def for_track(
-        cls, wall: np.ndarray, turn_step: int = 15, radar_range: int = 300, cache: bool = True
+        cls,
+        wall: np.ndarray,
+        turn_step: int = 15,
+        radar_range: int = 300,
+        cache: bool = True,
+        label: str = "",
     ) -> RadarTable:
-        """The table for a wall mask: from memory, then the disk cache, else built and cached."""
-        key = _table_key(wall, turn_step, radar_range)
+        """The table for a wall mask: from memory, then the disk cache (unless ``cache`` is
+        false), else built (with a progress line on stderr naming ``label``) and cached."""
+        key = table_key(wall, turn_step, radar_range)
         if key in _MEMORY:
             return _MEMORY[key]
-        table = _load_cached(key, turn_step, radar_range) if cache else None
+        table = _load_cached(key, wall, turn_step, radar_range) if cache else None
         if table is None:
-            table = cls.build(wall, turn_step, radar_range)
+            with disk.BuildProgress(f"radar table{' for ' + label if label else ''}") as progress:
+                table = cls.build(wall, turn_step, radar_range, progress)
             if cache:
                 _save_cached(key, table.lengths)
         while len(_MEMORY) >= _MEMORY_LIMIT:  # tables are ~100 MB each: keep a few
@@ -118,45 +204,30 @@ _MEMORY: dict[str, RadarTable] = {}
 _MEMORY_LIMIT = 8
 
 
-def _table_key(wall: np.ndarray, turn_step: int, radar_range: int) -> str:
-    digest = hashlib.sha1(np.packbits(wall).tobytes() + repr(wall.shape).encode()).hexdigest()
-    return f"{digest[:20]}-t{turn_step}-r{radar_range}-v1"
+def table_key(wall: np.ndarray, turn_step: int, radar_range: int) -> str:
+    """The cache name of a table: the wall's content, the parameters and the format version."""
+    digest = disk.content_key(wall, turn_step, radar_range)
+    return f"radar-{digest}-t{turn_step}-r{radar_range}-v{FORMAT_VERSION}"
 
 
 def cache_dir() -> Path | None:
-    """Where radar tables are cached: ``$NEATQ_CACHE_DIR``, else ``~/.cache/neat-vs-qlearning``.
-
-    Set ``NEATQ_CACHE_DIR=off`` to disable the disk cache.
-    """
-    env = os.environ.get("NEATQ_CACHE_DIR")
-    if env == "off":
-        return None
-    return Path(env) if env else Path.home() / ".cache" / "neat-vs-qlearning"
+    """Where tables are cached (see ``sim.cache.cache_dir``)."""
+    return disk.cache_dir()
 
 
-def _load_cached(key: str, turn_step: int, radar_range: int) -> RadarTable | None:
-    folder = cache_dir()
-    path = folder / f"radar-{key}.npy" if folder else None
-    if path is None or not path.is_file():
+def _load_cached(key: str, wall: np.ndarray, turn_step: int, radar_range: int):
+    shape = (360 // turn_step, *wall.shape)
+    arrays = disk.load(key, {"lengths": (shape, np.uint16)})
+    if arrays is None:
         return None
-    try:
-        lengths = np.load(path, mmap_mode="r")
-    except (OSError, ValueError):
-        return None  # a corrupt cache file is rebuilt, never trusted
-    if lengths.dtype != np.uint16 or lengths.ndim != 3 or lengths.shape[0] != 360 // turn_step:
-        return None
-    return RadarTable(np.asarray(lengths), turn_step, radar_range)
+    lengths = arrays["lengths"]
+    if lengths.size and lengths.max() > radar_range:
+        return None  # readings past the range: not a table of these parameters
+    return RadarTable(lengths, turn_step, radar_range)
 
 
 def _save_cached(key: str, lengths: np.ndarray) -> None:
-    folder = cache_dir()
-    if folder is None:
-        return
-    try:
-        with atomic_path(folder / f"radar-{key}.npy") as tmp, open(tmp, "wb") as fh:
-            np.save(fh, lengths)
-    except OSError:
-        pass  # the cache is an optimisation: a read-only home must not stop a run
+    disk.save(key, {"lengths": lengths})
 
 
 def cast_ray_reference(surface, wall_color, x: float, y: float, angle: int, radar_range: int):

@@ -1,0 +1,100 @@
+"""The course's tables: the fast arc-length fill against its straightforward form, and the
+disk cache of the clearance and arc-length tables."""
+
+import numpy as np
+import pytest
+
+from sim import cache, course, radar
+from sim.car import CarParams
+from sim.centreline import arc_length_map, centre_line, fill_unmapped
+from sim.course import Course
+
+
+def fill_by_whole_map_rolls(arc, wall, max_rounds=2000):
+    """The rule of ``fill_unmapped`` written over the whole map: rounds of four passes (from
+    above, below, left, right), each shifting the map by one pixel (the first, slow form)."""
+    road = ~wall
+    for _ in range(max_rounds):
+        todo = np.isnan(arc) & road
+        if not todo.any():
+            break
+        changed = False
+        for axis, shift in ((0, 1), (0, -1), (1, 1), (1, -1)):
+            src = np.roll(arc, shift, axis=axis)
+            edge = 0 if shift == 1 else -1
+            (src[edge, :] if axis == 0 else src[:, edge]).fill(np.nan)
+            take = todo & ~np.isnan(src)
+            if take.any():
+                arc[take] = src[take]
+                todo &= ~take
+                changed = True
+        if not changed:
+            break
+    return arc
+
+
+def test_fill_equals_the_whole_map_rule_on_random_maps():
+    rng = np.random.default_rng(5)
+    for _ in range(200):
+        h, w = (int(v) for v in rng.integers(1, 40, 2))
+        wall = rng.random((h, w)) < rng.uniform(0.0, 0.6)
+        mapped = rng.random((h, w)) < rng.uniform(0.0, 0.2)
+        arc = np.where(mapped, rng.random((h, w)) * 100, np.nan).astype(np.float32)
+        rounds = int(rng.integers(1, 30))
+        expected = fill_by_whole_map_rolls(arc.copy(), wall, rounds)
+        assert np.array_equal(fill_unmapped(arc.copy(), wall, rounds), expected, equal_nan=True)
+
+
+def test_fill_reaches_a_wide_open_area_and_not_a_walled_off_one():
+    wall = np.zeros((30, 60), dtype=bool)
+    wall[:, 40] = True  # columns 41.. are cut off from the mapped pixel
+    arc = np.full((30, 60), np.nan, dtype=np.float32)
+    arc[0, 0] = 7.0
+    fill_unmapped(arc, wall)
+    assert (arc[:, :40] == 7.0).all() and np.isnan(arc[:, 40:]).all()
+
+
+@pytest.fixture
+def cache_in(tmp_path, monkeypatch):
+    folder = tmp_path / "cache"
+    monkeypatch.setenv("NEATQ_CACHE_DIR", str(folder))
+    monkeypatch.delenv("NEATQ_CACHE_MAX_MB", raising=False)
+    course._CACHE.clear()
+    radar._MEMORY.clear()
+    yield folder
+    course._CACHE.clear()
+    radar._MEMORY.clear()
+
+
+def test_course_tables_come_back_from_the_disk_cache(oval, cache_in):
+    built = Course.build(oval)
+    assert len(list(cache_in.glob("course-*.npz"))) == 1
+    course._CACHE.clear()
+    loaded = Course.build(oval)
+    assert loaded is not built
+    assert np.array_equal(loaded.clearance, built.clearance)
+    assert np.array_equal(loaded.arc, built.arc, equal_nan=True)
+    other = Course.build(oval, CarParams(crash_test="corners"))  # other params, other entry
+    assert len(list(cache_in.glob("course-*.npz"))) == 2
+    assert not np.array_equal(other.clearance, built.clearance)
+
+
+def test_a_wrong_shape_course_file_is_rebuilt(oval, cache_in):
+    built = Course.build(oval)
+    (path,) = cache_in.glob("course-*.npz")
+    key = path.stem
+    cache.save(key, {"clearance": np.zeros((24, 10, 10), np.uint8),
+                     "arc": np.zeros((10, 10), np.float32)})  # fmt: skip
+    course._CACHE.clear()
+    rebuilt = Course.build(oval)
+    assert rebuilt.clearance.shape == built.clearance.shape
+    assert np.array_equal(rebuilt.clearance, built.clearance)
+
+
+def test_every_road_pixel_of_the_oval_gets_an_arc_length(oval, cache_in):
+    """The oval's ring is wider than ARC_REACH in places, so the fill has work to do there."""
+    near = arc_length_map(centre_line(oval), oval.width, oval.height, course.ARC_REACH)
+    assert np.isnan(near[~oval.wall]).any()
+    for _ in range(2):  # built, then from the cache
+        assert not np.isnan(Course.build(oval).arc[~oval.wall]).any()
+        course._CACHE.clear()

@@ -6,11 +6,18 @@ of 200 cars drive at millions of car-steps per second. The arithmetic is that of
 operation for operation, so each car follows exactly the trajectory it would follow alone
 (tested car for car).
 
+A step touches only the running cars (``running_index``, kept up to date as cars stop), and its
+fixed cost is kept small, because for a population of a few hundred cars the number of numpy
+calls, not the number of cars, sets the time of a step: the per-heading and per-speed
+arithmetic is looked up in tables built once (the tables hold the very numbers ``RaceEnv``
+computes), and the checkpoint and finish-line tests run only on the cars they can concern.
+
 The API follows Gymnasium's vector environments (arrays of shape ``(n_cars,)`` for reward,
 terminated and truncated; ``num_envs``, ``single_observation_space``, ``single_action_space``),
 except that there is no autoreset: a crashed (or, with ``max_laps``, finished) car stays
 where it stopped until ``reset``. ``metadata["autoreset_mode"]`` says so. ``running`` is the
-mask of cars still driving.
+mask of cars still driving. ``step_running`` is a faster step for drivers that keep their
+own books (no observation, reward or info built).
 
 Implements: the study, "Simulator" and "Car Configuration", for a population at once.
 """
@@ -28,7 +35,7 @@ from sim.centreline import wrapped_delta
 from sim.course import Course
 from sim.env import as_track, check_max_laps, check_seed, check_start_pose, resolve_reward
 from sim.errors import ActionError
-from sim.laps import crosses_forwards_batch
+from sim.laps import crosses_forwards, in_checkpoint
 from sim.radar import RadarTable
 from sim.spaces import Discrete
 from sim.track import Track
@@ -88,22 +95,45 @@ class BatchRace:
         return self.course.crash_table
 
     def _build_tables(self) -> None:
-        kin = self.kinematics
-        self._turn = np.array([a.turn for a in self.actions], dtype=np.int64)
-        self._accel = np.array([a.accel * self.params.speed_step for a in self.actions])
-        self._dx = np.array([d[0] for d in kin.dirs])
-        self._dy = np.array([d[1] for d in kin.dirs])
-        self._radar_dirs = np.array(kin.radar_dirs, dtype=np.int64)
-        cps = self.track.checkpoints
-        self._cp_x = np.array([c.x for c in cps])
-        self._cp_y = np.array([c.y for c in cps])
-        self._cp_r2 = np.array([c.radius * c.radius for c in cps])
-        self._cp_arc = np.array(self.course.checkpoint_arc)
-        self._clear_flat = self.course.clearance.reshape(-1)
-        self._arc_flat = self.course.arc.reshape(-1)
-        self._swept = self.params.crash_test == "swept"
+        """Everything a step looks up, precomputed once with ``RaceEnv``'s arithmetic.
+
+        A car's heading ``k`` and speed ``v`` are one *motion* index ``k * n_speeds + v``;
+        per motion the tables hold the next motion for each action (the turn, then the speed
+        change clipped to the limits), the move ``dx(k) * v`` and ``dy(k) * v``, the offset of
+        heading ``k``'s clearance plane and of the radar directions' planes.
+        """
+        kin, p = self.kinematics, self.params
         self._w, self._h = self.track.width, self.track.height
         self._plane = self._w * self._h
+        self._n_speeds = n_speeds = p.max_speed + 1
+        heading = np.repeat(np.arange(p.n_headings, dtype=np.int64), n_speeds)
+        speed = np.tile(np.arange(n_speeds, dtype=np.int64), p.n_headings)
+        self._heading_of, self._speed_of = heading, speed
+        turn = np.array([a.turn for a in self.actions], dtype=np.int64)
+        accel = np.array([a.accel * p.speed_step for a in self.actions], dtype=np.int64)
+        turned = (heading[:, None] + turn) % p.n_headings
+        sped = np.minimum(np.maximum(speed[:, None] + accel, p.min_speed), p.max_speed)
+        self._next_motion = turned * n_speeds + sped  # [motion, action]
+        dx = np.array([d[0] for d in kin.dirs])
+        dy = np.array([d[1] for d in kin.dirs])
+        self._move_x, self._move_y = dx[heading] * speed, dy[heading] * speed
+        self._clear_plane = heading * self._plane
+        self._radar_planes = np.array(kin.radar_dirs, dtype=np.int64)[heading] * self._plane
+        self._max_x, self._max_y = self._w - p.size, self._h - p.size
+        self._half = 0.5 * p.size
+        cps = self.track.checkpoints
+        self._n_cp = len(cps)
+        # an arc past the last checkpoint's that no car reaches: index it with next_checkpoint
+        # directly, even for cars on the last stretch (next_checkpoint == n_cp)
+        self._checkpoints = [(c.x, c.y, c.radius) for c in cps]
+        self._cp_arc = np.array(list(self.course.checkpoint_arc) + [np.inf])
+        self._clear_flat = self.course.clearance.reshape(-1)
+        self._arc_flat = self.course.arc.reshape(-1).astype(float)  # float64 once, not per step
+        self._swept = p.crash_test == "swept"
+        (px, py), (qx, qy) = self.course.finish
+        reach = p.max_speed  # a car's centre moves at most this far in a step
+        self._finish_box = (min(px, qx) - reach, max(px, qx) + reach,
+                            min(py, qy) - reach, max(py, qy) + reach)  # fmt: skip
 
     # -- the vector-env API ------------------------------------------------------------------
     def reset(self, seed: int | None = None, options: dict[str, Any] | None = None):
@@ -113,7 +143,7 @@ class BatchRace:
         if seed is not None:
             self.np_random = np.random.default_rng(seed)
             self.single_action_space.seed(seed)
-        n, half = self.n_cars, 0.5 * self.params.size
+        n, half = self.n_cars, self._half
         poses = (options or {}).get("poses")
         if poses is None:
             s = self.track.start
@@ -128,122 +158,209 @@ class BatchRace:
             raise ValueError(f"every pose must lie on the {self._w} x {self._h} map")
         self.px = poses[:, 0] - half
         self.py = poses[:, 1] - half
-        self.heading = (poses[:, 2].astype(np.int64) % 360) // self.params.turn_step
-        self.speed = np.full(n, self.params.start_speed, dtype=np.int64)
+        heading = (poses[:, 2].astype(np.int64) % 360) // self.params.turn_step
+        self.motion = heading * self._n_speeds + self.params.start_speed
         self.distance = np.zeros(n)
         self.next_checkpoint = np.zeros(n, dtype=np.int64)
+        self.progress = np.zeros(n)
         self.checkpoints = np.zeros(n, dtype=np.int64)
         self.laps = np.zeros(n, dtype=np.int64)
         self.steps = np.zeros(n, dtype=np.int64)
         self.finished = np.zeros(n, dtype=bool)
-        self.progress = np.zeros(n)
-        self.step_progress = np.zeros(n)
         self.lap_start = np.zeros(n, dtype=np.int64)
         self.lap_time = np.full(n, -1, dtype=np.int64)
-        self.cx, self.cy = self.px + half, self.py + half
-        pixel = self._pixel(self.cx, self.cy)
-        self.arc = np.nan_to_num(self._arc_flat[pixel].astype(float), nan=0.0)
+        cx, cy = self.cx, self.cy
+        self.pixel = np.floor(cy).astype(np.int64) * self._w + np.floor(cx).astype(np.int64)
+        self.arc = np.nan_to_num(self._arc_flat[self.pixel], nan=0.0)
         self.lap_progress = wrapped_delta(0.0, self.arc, self.course.lap_length)
-        self.alive = self._clear_flat[self.heading * self._plane + pixel] > 0
-        self.radars = self._read_radars(pixel)
+        self.alive = self._clear_flat[self._clear_plane[self.motion] + self.pixel] > 0
+        radar = self.radar.flat[self._radar_planes[self.motion] + self.pixel[:, None]]
+        self.radars = radar.astype(np.float32)
+        self.laps_gained = 0
+        self._t = 0
+        self._running = np.flatnonzero(self.alive)
+        self._moved, self._moved_progress = self._running[:0], np.zeros(0)
         return self.radars.copy(), self._info()
+
+    @property
+    def heading(self) -> np.ndarray:
+        """Each car's heading index ``k`` (its angle is ``k * turn_step`` degrees)."""
+        return self._heading_of[self.motion]
+
+    @property
+    def speed(self) -> np.ndarray:
+        """Each car's speed, px per step."""
+        return self._speed_of[self.motion]
+
+    @property
+    def cx(self) -> np.ndarray:
+        """Each car's centre, x."""
+        return self.px + self._half
+
+    @property
+    def cy(self) -> np.ndarray:
+        """Each car's centre, y."""
+        return self.py + self._half
+
+    @property
+    def step_progress(self) -> np.ndarray:
+        """Each car's signed centre-line progress in the last step (0 for cars that did not
+        move in it)."""
+        out = np.zeros(self.n_cars)
+        out[self._moved] = self._moved_progress
+        return out
 
     @property
     def running(self) -> np.ndarray:
         """Cars still driving: neither crashed nor finished."""
         return self.alive & ~self.finished
 
+    @property
+    def running_index(self) -> np.ndarray:
+        """The indices of the cars still driving, ascending. A new array whenever a car stops
+        (the same object otherwise), so ``is`` tells whether any car stopped."""
+        return self._running
+
     def step(self, actions):
-        a = self._check_actions(actions)
+        a = self._check_actions(actions, self.n_cars)
+        moved = self._running
+        crashed, got_cp, got_lap = self._advance(a[moved])
+        reward = np.zeros(self.n_cars)
+        if moved.size:
+            gained_cp = np.zeros(moved.size, dtype=np.int64)
+            gained_cp[got_cp] = 1
+            gained_lap = np.zeros(moved.size, dtype=np.int64)
+            gained_lap[got_lap] = 1
+            distance, progress = self.distance[moved], self._moved_progress
+            r = self.reward_fn(gained_cp, gained_lap, crashed, distance, progress)
+            r = np.asarray(r, dtype=float)
+            if not np.isfinite(r).all():
+                raise ValueError(f"the reward function returned {r[~np.isfinite(r)][0]}")
+            reward[moved] = r
         running = self.running
-        half = 0.5 * self.params.size
-        before_x, before_y = self.cx, self.cy
-        p = self.params
-        turned = (self.heading + self._turn[a]) % p.n_headings
-        self.heading = np.where(running, turned, self.heading)
-        speed = np.minimum(np.maximum(self.speed + self._accel[a], p.min_speed), p.max_speed)
-        self.speed = np.where(running, speed, self.speed)
-        start = self._clear_flat[self.heading * self._plane + self._pixel(before_x, before_y)]
-        px = np.minimum(
-            np.maximum(self.px + self._dx[self.heading] * self.speed, 0.0), self._w - p.size
-        )
-        py = np.minimum(
-            np.maximum(self.py + self._dy[self.heading] * self.speed, 0.0), self._h - p.size
-        )
-        self.px = np.where(running, px, self.px)
-        self.py = np.where(running, py, self.py)
-        self.distance = np.where(running, self.distance + self.speed, self.distance)
-        self.steps += running
-        self.cx, self.cy = cx, cy = self.px + half, self.py + half
-        pixel = self._pixel(cx, cy)
-        hit = self._clear_flat[self.heading * self._plane + pixel] == 0
-        if self._swept:
-            hit |= start <= self.speed
-        crashed = running & hit
-        self.radars = self._read_radars(pixel)
-        driving = running & ~crashed
-        self._advance(pixel, running, driving)
-        gained_cp, gained_lap = self._laps(before_x, before_y, cx, cy, driving)
-        reward = self.reward_fn(gained_cp, gained_lap, crashed, self.distance, self.step_progress)
-        reward = np.asarray(reward, float) * running
-        if not np.all(np.isfinite(reward)):
-            raise ValueError(f"the reward function returned {reward[~np.isfinite(reward)][0]}")
-        self.alive = self.alive & ~crashed
-        terminated = ~self.running
-        truncated = self.running & (self.steps >= self.max_steps)
+        terminated = ~running
+        truncated = running & (self.steps >= self.max_steps)
         return self.radars.copy(), reward, terminated, truncated, self._info()
 
-    # -- the mechanics, for all cars at once ------------------------------------------------
-    def _pixel(self, cx: np.ndarray, cy: np.ndarray) -> np.ndarray:
-        """Flat index ``y * width + x`` of the pixel holding each car's centre."""
-        return np.floor(cy).astype(np.int64) * self._w + np.floor(cx).astype(np.int64)
+    def step_running(self, actions) -> None:
+        """Step only the running cars, ``actions[i]`` for car ``running_index[i]``: the fast
+        path for a driver that keeps its own books (a NEAT generation). Builds no
+        observation, reward or info: read the state arrays (``radars``, ``distance``,
+        ``speed``, ``laps``, ``finished``, ...) and ``laps_gained`` (laps completed in this
+        step, by all cars) instead. The same motion as ``step``."""
+        self._advance(self._check_actions(actions, len(self._running)))
 
-    def _read_radars(self, pixel: np.ndarray) -> np.ndarray:
-        idx = self._radar_dirs[self.heading] * self._plane + pixel[:, None]
-        return self.radar.flat[idx].astype(np.float32)
+    # -- the mechanics, for the running cars at once ----------------------------------------
+    def _advance(self, a: np.ndarray):
+        """Move the running cars (``a``: their actions, in ``running_index`` order), then
+        update crashes, radars, progress, checkpoints and laps. Returns, for those cars,
+        whether each crashed, and the positions among them of the cars that reached a
+        checkpoint and of those that finished a lap (lists)."""
+        i = self._running
+        self.laps_gained = 0
+        self._moved = i
+        if i.size == 0:
+            self._moved_progress = np.zeros(0)
+            return np.zeros(0, bool), [], []
+        motion = self._next_motion[self.motion[i], a]
+        plane = self._clear_plane[motion]
+        start = self._clear_flat[plane + self.pixel[i]]
+        before_x, before_y = self.px[i], self.py[i]
+        px, py = before_x + self._move_x[motion], before_y + self._move_y[motion]
+        np.minimum(np.maximum(px, 0.0, out=px), self._max_x, out=px)
+        np.minimum(np.maximum(py, 0.0, out=py), self._max_y, out=py)
+        cx, cy = px + self._half, py + self._half
+        pixel = cy.astype(np.int64) * self._w + cx.astype(np.int64)  # centres are >= 0: floor
+        crashed = self._clear_flat[plane + pixel] == 0
+        speed = self._speed_of[motion]
+        if self._swept:
+            crashed |= start <= speed
+        self._t += 1
+        self.motion[i], self.px[i], self.py[i], self.pixel[i] = motion, px, py, pixel
+        self.steps[i] = self._t
+        self.distance[i] += speed
+        self.radars[i] = self.radar.flat[self._radar_planes[motion] + pixel[:, None]]
+        lap_progress = self._progress(i, pixel)
+        before = (before_x + self._half, before_y + self._half)
+        got, lap = self._laps(i, before, (cx, cy), lap_progress, crashed)
+        self.lap_progress[i] = lap_progress
+        if np.count_nonzero(crashed) or (self.laps_gained and self.max_laps is not None):
+            self.alive[i[crashed]] = False
+            self._running = i[~(crashed | self.finished[i])]
+        return crashed, got, lap
 
-    def _advance(self, pixel: np.ndarray, running: np.ndarray, driving: np.ndarray) -> None:
-        """Signed centre-line progress of this step (``sim.centreline``), for running cars."""
-        arc = self._arc_flat[pixel].astype(float)
-        arc = np.where(np.isnan(arc), self.arc, arc)
-        delta = wrapped_delta(self.arc, arc, self.course.lap_length)
-        self.step_progress = np.where(running, delta, 0.0)
-        self.arc = np.where(running, arc, self.arc)
-        self.progress = self.progress + self.step_progress
-        self.lap_progress = self.lap_progress + self.step_progress
+    def _progress(self, i: np.ndarray, pixel: np.ndarray) -> np.ndarray:
+        """Signed centre-line progress of this step (``sim.centreline``) for cars ``i``;
+        returns their new ``lap_progress`` (stored by the caller after the lap rules)."""
+        before = self.arc[i]
+        arc = self._arc_flat[pixel]
+        np.copyto(arc, before, where=np.isnan(arc))  # off the map of arcs: no progress
+        delta = wrapped_delta(before, arc, self.course.lap_length)
+        self.arc[i] = arc
+        self._moved_progress = delta
+        self.progress[i] += delta
+        return self.lap_progress[i] + delta
 
-    def _laps(self, bx, by, cx, cy, driving):
-        """Checkpoint and finish-line gains of this step (see ``sim.laps``)."""
-        n_cp = len(self._cp_x)
-        k = np.minimum(self.next_checkpoint, n_cp - 1)
-        dx, dy = cx - self._cp_x[k], cy - self._cp_y[k]
-        inside = driving & (self.next_checkpoint < n_cp) & (dx * dx + dy * dy <= self._cp_r2[k])
-        inside &= self.lap_progress >= self._cp_arc[k]
-        self.next_checkpoint += inside
-        self.checkpoints += inside
-        at_finish = driving & (self.next_checkpoint == n_cp)
-        if not at_finish.any():  # the common case: nobody is on the last stretch
-            return inside.astype(np.int64), np.zeros(self.n_cars, dtype=np.int64)
-        p, q = self.course.finish
-        lap = at_finish & crosses_forwards_batch(bx, by, cx, cy, p, q)
-        self.laps += lap
-        self.next_checkpoint = np.where(lap, 0, self.next_checkpoint)
-        self.lap_progress = np.where(lap, self.lap_progress - self.course.lap_length,
-                                     self.lap_progress)  # fmt: skip
-        self.lap_time = np.where(lap, self.steps - self.lap_start, self.lap_time)
-        self.lap_start = np.where(lap, self.steps, self.lap_start)
+    def _laps(self, i, before, after, lap_progress, crashed):
+        """Checkpoint and finish-line gains of this step for the running cars ``i``, given
+        their centres ``before`` and ``after`` the move (x and y arrays) and their new
+        ``lap_progress`` (updated); returns the positions among them of the cars that reached
+        their next checkpoint and of those that finished a lap (lists). See ``sim.laps``.
+
+        Two array comparisons pick the few cars the rules can concern: those that have come
+        far enough along the lap for their next checkpoint, and those on the last stretch. The
+        rules then run car by car, with ``RaceEnv``'s own functions on the same floats (a
+        handful of cars per step, where a dozen array calls would cost more). A car that
+        crashed in this step gains nothing; a car more than a step away from the finish line
+        cannot cross it.
+        """
+        got, lap = [], []
+        k = self.next_checkpoint[i]
+        near = np.flatnonzero(lap_progress >= self._cp_arc[k])
+        if near.size:
+            x, y = after[0][near].tolist(), after[1][near].tolist()
+            for j, kj, xj, yj, hit in zip(near.tolist(), k[near].tolist(), x, y,
+                                          crashed[near].tolist()):  # fmt: skip
+                if not hit and in_checkpoint(xj, yj, *self._checkpoints[kj]):
+                    got.append(j)
+            if got:
+                k[got] += 1
+                cars = i[got]
+                self.next_checkpoint[cars] = k[got]
+                self.checkpoints[cars] += 1
+        last = np.flatnonzero(k == self._n_cp)
+        if last.size:
+            x0, x1, y0, y1 = self._finish_box
+            p, q = self.course.finish
+            coords = (c[last].tolist() for c in (*before, *after))
+            for j, bx, by, x, y, hit in zip(last.tolist(), *coords, crashed[last].tolist()):
+                if not hit and x0 <= x <= x1 and y0 <= y <= y1:
+                    if crosses_forwards(bx, by, x, y, p, q):
+                        lap.append(j)
+            if lap:
+                lap_progress[lap] -= self.course.lap_length
+                self._finish_laps(i[lap])
+        return got, lap
+
+    def _finish_laps(self, cars: np.ndarray) -> None:
+        """Cars ``cars`` crossed the finish line after their last checkpoint."""
+        self.next_checkpoint[cars] = 0
+        self.laps[cars] += 1
+        self.laps_gained = len(cars)
+        self.lap_time[cars] = self.steps[cars] - self.lap_start[cars]
+        self.lap_start[cars] = self.steps[cars]
         if self.max_laps is not None:
-            self.finished |= self.laps >= self.max_laps
-        return inside.astype(np.int64), lap.astype(np.int64)
+            self.finished[cars] = self.laps[cars] >= self.max_laps
 
-    def _check_actions(self, actions) -> np.ndarray:
+    def _check_actions(self, actions, n: int) -> np.ndarray:
         a = np.asarray(actions)
-        if a.shape != (self.n_cars,) or a.dtype.kind not in "iu":
+        if a.shape != (n,) or a.dtype.kind not in "iu":
             raise ActionError(
-                f"actions must be an integer array of shape ({self.n_cars},), "
+                f"actions must be an integer array of shape ({n},), "
                 f"got shape {a.shape} dtype {a.dtype}"
             )
-        if a.size and (a.min() < 0 or a.max() >= len(self.actions)):
+        # one comparison catches both ends: a negative int becomes a huge unsigned one
+        if np.count_nonzero(a.astype(np.uint64) >= len(self.actions)):
             bad = a[(a < 0) | (a >= len(self.actions))][0]
             raise ActionError(f"action {bad} is outside the action set 0..{len(self.actions) - 1}")
         return a
@@ -251,10 +368,10 @@ class BatchRace:
     def _info(self) -> dict[str, np.ndarray]:
         return {
             "distance": self.distance.copy(),
-            "speed": self.speed.copy(),
+            "speed": self.speed,
             "angle": self.heading * self.params.turn_step,
-            "x": self.cx.copy(),
-            "y": self.cy.copy(),
+            "x": self.cx,
+            "y": self.cy,
             "checkpoints": self.checkpoints.copy(),
             "next_checkpoint": self.next_checkpoint.copy(),
             "laps": self.laps.copy(),
@@ -262,7 +379,7 @@ class BatchRace:
             "crashed": ~self.alive,
             "finished": self.finished.copy(),
             "progress": self.progress.copy(),
-            "step_progress": self.step_progress.copy(),
+            "step_progress": self.step_progress,
             "lap_progress": self.lap_progress.copy(),
             "lap_steps": self.steps - self.lap_start,
             "lap_time": self.lap_time.copy(),

@@ -33,6 +33,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from neatlite.nn import BatchNetwork
+from neatlite.nn.decode import decode_genome
 from sim import BatchRace
 
 INPUT_SCALE = 30.0
@@ -151,40 +152,88 @@ class NeatDriver:
         self.generations.append(drive)
 
     def drive(self, genomes, config) -> tuple[np.ndarray, GenerationDrive]:
-        """Drive one car per genome until every car has stopped or time runs out."""
+        """Drive one car per genome until every car has stopped or time runs out.
+
+        Only the running cars are stepped (``BatchRace.step_running``) and only their
+        networks evaluated (``LiveNetworks``); a car's fitness and drive are exactly those
+        of stepping the whole population every step.
+        """
         increment = fitness_function(self.fitness)
-        networks = BatchNetwork.create(genomes, config)
+        networks = LiveNetworks(genomes, config)
         env = self.env(len(genomes), self.tracks[len(self.generations) % len(self.tracks)])
-        obs, info = env.reset()
+        env.reset()
         fitness = np.zeros(len(genomes))
         finish_step = np.full(len(genomes), -1)
         env_steps, first_lap, t = 0, None, 0
         allowance = self.step_allowance
-        while t < self.max_steps and env.running.any():
+        running = env.running_index
+        while t < self.max_steps and running.size:
             if allowance is not None and env_steps >= allowance:
                 break
-            running = env.running
-            actions = np.argmax(networks.activate(network_inputs(obs)), axis=1)
-            obs, _, _, _, info = env.step(actions)
-            env_steps += int(running.sum())
-            fitness += np.where(running, increment(info["distance"], info["speed"]), 0.0)
-            if first_lap is None and info["laps"].max() > 0:
-                first_lap = env_steps
+            env.step_running(networks.actions(running, env.radars))
+            env_steps += running.size
+            fitness[running] += increment(env.distance[running], env.speed[running])
             t += 1
-            finish_step = np.where(running & info["finished"], t, finish_step)
+            if first_lap is None and env.laps_gained:
+                first_lap = env_steps
+            if env.running_index is not running:  # some cars stopped
+                finish_step[running[env.finished[running]]] = t
+                running = env.running_index
         if self.fitness == "progress":
             early = np.where(finish_step >= 0, 1.0 - finish_step / self.max_steps, 0.0)
-            fitness = info["progress"] / env.course.lap_length + early
+            fitness = env.progress / env.course.lap_length + early
         drive = GenerationDrive(
             env_steps=env_steps,
-            max_laps=int(info["laps"].max()),
+            max_laps=int(env.laps.max()),
             first_lap_step=first_lap,
-            best_distance=float(info["distance"].max()),
+            best_distance=float(env.distance.max()),
             steps=t,
-            best_progress=float(info["progress"].max()),
-            finished=int(info["finished"].sum()),
+            best_progress=float(env.progress.max()),
+            finished=int(env.finished.sum()),
         )
         return fitness, drive
+
+
+class LiveNetworks:
+    """The population's networks, evaluated for the cars still driving.
+
+    Genomes are decoded once; the batch is packed for all of them, then packed again for the
+    running cars only each time a quarter of the rows it holds belong to cars that have
+    stopped (a NEAT generation loses most of its cars in its first steps; a packing costs about
+    as much as 100 steps of the rows it drops). Each network computes exactly what it computes
+    in the whole population's batch: rows never mix.
+    """
+
+    REPACK_AT = 0.75
+    """Pack again when the running cars are at most this fraction of the batch's rows."""
+
+    def __init__(self, genomes, config):
+        gc = config.genome_config
+        self.plans = [decode_genome(g, gc.input_keys, gc.output_keys) for g in _genomes(genomes)]
+        self.num_inputs, self.num_outputs = len(gc.input_keys), len(gc.output_keys)
+        self._pack(np.arange(len(self.plans)))
+
+    def _pack(self, rows: np.ndarray) -> None:
+        self.rows = rows
+        self.batch = BatchNetwork([self.plans[i] for i in rows], self.num_inputs,
+                                  self.num_outputs)  # fmt: skip
+        self._for, self._pick = rows, None
+
+    def actions(self, running: np.ndarray, radars: np.ndarray) -> np.ndarray:
+        """The argmax action of the networks of cars ``running`` (ascending indices, a subset
+        of the rows) from every car's radars ``radars`` (n_cars, 5)."""
+        if running.size <= self.REPACK_AT * self.rows.size:
+            self._pack(running)
+        if running is not self._for:  # cars stopped since the last call: find the others' rows
+            self._for = running
+            self._pick = np.searchsorted(self.rows, running)
+        outputs = self.batch.activate(network_inputs(radars[self.rows]))
+        return np.argmax(outputs if self._pick is None else outputs[self._pick], axis=1)
+
+
+def _genomes(genomes) -> list:
+    items = list(genomes.values()) if isinstance(genomes, dict) else list(genomes)
+    return [item[1] if isinstance(item, tuple) else item for item in items]
 
 
 def genome_policy(genome, config):

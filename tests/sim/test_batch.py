@@ -14,12 +14,13 @@ def noisy_policy(rng, noise):
     return act
 
 
-def test_batch_agrees_with_race_env_car_for_car(oval):
-    n, steps = 24, 300
-    rng = np.random.default_rng(0)
-    batch = sim.BatchRace(oval, n)
+def drive_side_by_side(track, n, steps, max_laps=None, seed=0):
+    """Step a BatchRace and n RaceEnvs with the same noisy wall follower; assert that every
+    car's observation, reward, flags and info agree exactly at every step."""
+    rng = np.random.default_rng(seed)
+    batch = sim.BatchRace(track, n, max_laps=max_laps)
     obs, _ = batch.reset()
-    envs = [sim.RaceEnv(oval) for _ in range(n)]
+    envs = [sim.RaceEnv(track, max_laps=max_laps) for _ in range(n)]
     singles = [e.reset()[0] for e in envs]
     assert np.array_equal(np.stack(singles), obs)
     policy = noisy_policy(rng, noise=np.linspace(0.0, 0.5, n))
@@ -37,9 +38,47 @@ def test_batch_agrees_with_race_env_car_for_car(oval):
             for key in info:
                 assert inf[key] == info[key][i], key
             done[i] = te
+    return info, done
+
+
+def test_batch_agrees_with_race_env_car_for_car(oval):
+    info, done = drive_side_by_side(oval, 24, 300)
     # the test means something only if cars both crashed and lapped along the way
+    n = 24
     assert done.any() and (~done).any() and info["laps"].max() >= 1
     assert (info["lap_time"] > 0).any() and (info["progress"] < 0).sum() < n
+
+
+def test_batch_agrees_with_race_env_when_cars_finish_their_laps(oval):
+    """With max_laps, cars that finish stop (terminated, reward 0, frozen) like crashed ones."""
+    info, done = drive_side_by_side(oval, 24, 500, max_laps=2, seed=1)
+    assert info["finished"].sum() >= 2 and info["crashed"].sum() >= 2
+    assert (info["laps"][info["finished"]] == 2).all() and done[info["finished"]].all()
+
+
+STATE = ("px", "py", "heading", "speed", "distance", "laps", "next_checkpoint", "checkpoints",
+         "steps", "progress", "lap_progress", "lap_time", "alive", "finished", "radars")  # fmt: skip
+
+
+def test_step_running_moves_the_cars_exactly_as_step(oval):
+    n = 30
+    rng = np.random.default_rng(4)
+    a, b = sim.BatchRace(oval, n, max_laps=1), sim.BatchRace(oval, n, max_laps=1)
+    obs, _ = a.reset()
+    b.reset()
+    policy = noisy_policy(rng, noise=np.linspace(0.0, 0.4, n))
+    laps = 0
+    for _ in range(400):
+        actions = policy(obs)
+        obs, *_ = a.step(actions)
+        b.step_running(actions[b.running_index])
+        laps += b.laps_gained
+        for key in STATE:
+            assert np.array_equal(getattr(a, key), getattr(b, key)), key
+        assert np.array_equal(a.running_index, np.flatnonzero(a.running))
+    assert laps == b.laps.sum() >= 1 and b.finished.any() and not b.alive.all()
+    with pytest.raises(sim.ActionError, match="shape"):
+        b.step_running(np.zeros(n + 1, dtype=np.int64))
 
 
 def test_crashed_cars_stay_crashed_and_frozen(oval):
@@ -87,3 +126,17 @@ def test_reset_poses_are_checked(oval):
         batch.reset(options={"poses": [[240, 230, 0], [240, 400, 0]]})
     obs, _ = batch.reset(options={"poses": [[240, 230, 0], [240, 230, 180]]})
     assert obs[0, 2] != obs[1, 2]  # facing opposite ways, the front radars differ
+
+
+def test_a_car_that_crashes_inside_a_checkpoint_does_not_collect_it(oval):
+    """The first checkpoint (390, 160, r 50) sits by the oval's east wall: heading north from
+    (415, 160) collects it; heading east, the same step ends in the wall, inside the circle."""
+    batch = sim.BatchRace(oval, 2)
+    batch.reset(options={"poses": [[415, 160, 90], [415, 160, 0]]})
+    _, reward, term, _, info = batch.step(np.array([0, 0]))
+    assert list(info["checkpoints"]) == [1, 0] and list(term) == [False, True]
+    for angle, i in ((90, 0), (0, 1)):
+        env = sim.RaceEnv(oval)
+        env.reset(options={"pose": (415, 160, angle)})
+        _, r, te, _, one = env.step(0)
+        assert (r, te, one["checkpoints"]) == (reward[i], term[i], info["checkpoints"][i])

@@ -6,7 +6,7 @@ Usage:
         [--fitness study|progress] [--generations N] [--repeats R]
         [--baseline COMMIT | --no-baseline]
 
-Each command runs as its own process (``python -m study ...``): today's from this checkout, the
+Each command runs as its own process (the ``study`` command's entry point): today's from this checkout, the
 baseline's from a copy of ``COMMIT`` extracted with ``git archive`` into a temporary folder (by
 default the commit before issue 10's faster NEAT drive). Old and new runs alternate, ``R``
 times each, so that both see the same load; the table reports each run's wall time and the CPU
@@ -34,6 +34,8 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 BASELINE = "af01621"
 """The last commit before issue 10's faster NEAT drive and lighter caches."""
+STUDY = "import sys; from study.cli import main; sys.exit(main(sys.argv[1:]))"
+"""The ``study`` console script's entry point, run from a given checkout."""
 COMPARED = ("env_steps", "best_fitness", "generations", "final_generation", "nodes")
 """Summary fields that two versions driving the same seed must agree on."""
 
@@ -48,12 +50,14 @@ def extract(commit: str, folder: Path) -> Path:
 
 
 def run(code: Path, argv: list[str]) -> tuple[float, float]:
-    """Run ``python -m study *argv`` from ``code``; returns (wall s, CPU s of the process)."""
+    """Run the ``study`` command with ``argv`` from ``code``; returns (wall s, CPU s of the
+    process)."""
     env = dict(os.environ, PYTHONPATH=str(code))
+    command = [sys.executable, "-c", STUDY, *argv]
     before = os.times()
     start = time.perf_counter()
-    done = subprocess.run([sys.executable, "-m", "study", *argv], cwd=code, env=env,
-                          stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)  # fmt: skip
+    done = subprocess.run(command, cwd=code, env=env, stdout=subprocess.DEVNULL,
+                          stderr=subprocess.PIPE, text=True)  # fmt: skip
     wall = time.perf_counter() - start
     after = os.times()
     if done.returncode != 0:
@@ -79,7 +83,7 @@ def main() -> None:
     parser.add_argument("--fitness", choices=["study", "progress"], default=None,
                         help="NEAT fitness (default: the preset's, study)")  # fmt: skip
     parser.add_argument("--generations", type=int, default=None,
-                        help="fewer NEAT generations than the preset's 100, for a quick look")  # fmt: skip
+                        help="fewer NEAT generations than the preset's 100 (a quick look)")  # fmt: skip
     parser.add_argument("--repeats", type=int, default=1)
     parser.add_argument("--baseline", default=BASELINE)
     parser.add_argument("--no-baseline", action="store_true", help="time today's code only")

@@ -35,7 +35,7 @@ from sim.centreline import wrapped_delta
 from sim.course import Course
 from sim.env import as_track, check_max_laps, check_seed, check_start_pose, resolve_reward
 from sim.errors import ActionError
-from sim.laps import crosses_forwards, in_checkpoint
+from sim.laps import crosses_forwards
 from sim.radar import RadarTable
 from sim.spaces import Discrete
 from sim.track import Track
@@ -125,15 +125,22 @@ class BatchRace:
         self._n_cp = len(cps)
         # an arc past the last checkpoint's that no car reaches: index it with next_checkpoint
         # directly, even for cars on the last stretch (next_checkpoint == n_cp)
-        self._checkpoints = [(c.x, c.y, c.radius) for c in cps]
+        self._cp_x = np.array([c.x for c in cps] + [0])
+        self._cp_y = np.array([c.y for c in cps] + [0])
+        self._cp_r2 = np.array([c.radius * c.radius for c in cps] + [-1])
         self._cp_arc = np.array(list(self.course.checkpoint_arc) + [np.inf])
         self._clear_flat = self.course.clearance.reshape(-1)
         self._arc_flat = self.course.arc.reshape(-1).astype(float)  # float64 once, not per step
         self._swept = p.crash_test == "swept"
         (px, py), (qx, qy) = self.course.finish
         reach = p.max_speed  # a car's centre moves at most this far in a step
-        self._finish_box = (min(px, qx) - reach, max(px, qx) + reach,
-                            min(py, qy) - reach, max(py, qy) + reach)  # fmt: skip
+        box = (min(px, qx) - reach, max(px, qx) + reach, min(py, qy) - reach, max(py, qy) + reach)
+        self._finish_box = box
+        near = np.zeros((self._h, self._w), dtype=bool)  # pixels with a point inside the box
+        x0, x1 = max(0, int(np.floor(box[0]))), max(0, int(np.floor(box[1])) + 1)
+        y0, y1 = max(0, int(np.floor(box[2]))), max(0, int(np.floor(box[3])) + 1)
+        near[y0:y1, x0:x1] = True
+        self._near_finish = near.reshape(-1)
 
     # -- the vector-env API ------------------------------------------------------------------
     def reset(self, seed: int | None = None, options: dict[str, Any] | None = None):
@@ -282,7 +289,7 @@ class BatchRace:
         self.radars[i] = self.radar.flat[self._radar_planes[motion] + pixel[:, None]]
         lap_progress = self._progress(i, pixel)
         before = (before_x + self._half, before_y + self._half)
-        got, lap = self._laps(i, before, (cx, cy), lap_progress, crashed)
+        got, lap = self._laps(i, pixel, before, (cx, cy), lap_progress, crashed)
         self.lap_progress[i] = lap_progress
         if np.count_nonzero(crashed) or (self.laps_gained and self.max_laps is not None):
             self.alive[i[crashed]] = False
@@ -301,39 +308,35 @@ class BatchRace:
         self.progress[i] += delta
         return self.lap_progress[i] + delta
 
-    def _laps(self, i, before, after, lap_progress, crashed):
+    def _laps(self, i, pixel, before, after, lap_progress, crashed):
         """Checkpoint and finish-line gains of this step for the running cars ``i``, given
-        their centres ``before`` and ``after`` the move (x and y arrays) and their new
+        their pixels, their centres ``before`` and ``after`` the move (x and y arrays), their new
         ``lap_progress`` (updated); returns the positions among them of the cars that reached
-        their next checkpoint and of those that finished a lap (lists). See ``sim.laps``.
+        their next checkpoint and of those that finished a lap. See ``sim.laps``.
 
-        Two array comparisons pick the few cars the rules can concern: those that have come
-        far enough along the lap for their next checkpoint, and those on the last stretch. The
-        rules then run car by car, with ``RaceEnv``'s own functions on the same floats (a
-        handful of cars per step, where a dozen array calls would cost more). A car that
-        crashed in this step gains nothing; a car more than a step away from the finish line
-        cannot cross it.
+        The rules are ``RaceEnv``'s, applied only to the cars they can concern: a checkpoint's
+        circle is tested for the cars that have come far enough along the lap for it, and the
+        finish line for the cars on the last stretch whose centre is within a step of it (a
+        per-pixel mask picks them; the exact test then runs car by car with ``RaceEnv``'s own
+        function on the same floats). A car that crashed in this step gains nothing.
         """
-        got, lap = [], []
         k = self.next_checkpoint[i]
-        near = np.flatnonzero(lap_progress >= self._cp_arc[k])
+        got = (lap_progress >= self._cp_arc[k]).nonzero()[0]
+        if got.size:
+            kg = k[got]
+            dx, dy = after[0][got] - self._cp_x[kg], after[1][got] - self._cp_y[kg]
+            got = got[(dx * dx + dy * dy <= self._cp_r2[kg]) & ~crashed[got]]
+            k[got] += 1
+            cars = i[got]
+            self.next_checkpoint[cars] = k[got]
+            self.checkpoints[cars] += 1
+        lap = []
+        near = ((k == self._n_cp) & self._near_finish[pixel]).nonzero()[0]
         if near.size:
-            x, y = after[0][near].tolist(), after[1][near].tolist()
-            for j, kj, xj, yj, hit in zip(near.tolist(), k[near].tolist(), x, y,
-                                          crashed[near].tolist()):  # fmt: skip
-                if not hit and in_checkpoint(xj, yj, *self._checkpoints[kj]):
-                    got.append(j)
-            if got:
-                k[got] += 1
-                cars = i[got]
-                self.next_checkpoint[cars] = k[got]
-                self.checkpoints[cars] += 1
-        last = np.flatnonzero(k == self._n_cp)
-        if last.size:
             x0, x1, y0, y1 = self._finish_box
             p, q = self.course.finish
-            coords = (c[last].tolist() for c in (*before, *after))
-            for j, bx, by, x, y, hit in zip(last.tolist(), *coords, crashed[last].tolist()):
+            coords = (c[near].tolist() for c in (*before, *after))
+            for j, bx, by, x, y, hit in zip(near.tolist(), *coords, crashed[near].tolist()):
                 if not hit and x0 <= x <= x1 and y0 <= y <= y1:
                     if crosses_forwards(bx, by, x, y, p, q):
                         lap.append(j)

@@ -198,13 +198,13 @@ class LiveNetworks:
     """The population's networks, evaluated for the cars still driving.
 
     Genomes are decoded once; the batch is packed for all of them, then packed again for the
-    running cars only each time a quarter of the rows it holds belong to cars that have
-    stopped (a NEAT generation loses most of its cars in its first steps; a packing costs about
-    as much as 100 steps of the rows it drops). Each network computes exactly what it computes
+    running cars only each time a tenth of the rows it holds belong to cars that have stopped
+    (a NEAT generation loses most of its cars in its first steps; a packing costs about as much
+    as 100 steps of the rows it drops). Each network computes exactly what it computes
     in the whole population's batch: rows never mix.
     """
 
-    REPACK_AT = 0.75
+    REPACK_AT = 0.9
     """Pack again when the running cars are at most this fraction of the batch's rows."""
 
     def __init__(self, genomes, config):

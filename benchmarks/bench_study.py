@@ -6,9 +6,10 @@ Usage:
         [--fitness study|progress] [--generations N] [--repeats R]
         [--baseline COMMIT | --no-baseline]
 
-Each command runs as its own process (the ``study`` command's entry point): today's from this checkout, the
-baseline's from a copy of ``COMMIT`` extracted with ``git archive`` into a temporary folder (by
-default the commit before issue 10's faster NEAT drive). Old and new runs alternate, ``R``
+Each command runs as its own process (the ``study`` command's entry point): today's from this
+checkout, the baseline's from a copy of ``COMMIT`` extracted with ``git archive`` into a
+temporary folder (by default the commit before issue 10's faster NEAT drive). Old and new runs
+alternate, ``R``
 times each, so that both see the same load; the table reports each run's wall time and the CPU
 time of its process, and the ratio of the medians. Both versions drive the same cars with the
 same seed, so their summaries must agree (the script says whether they do). The disk cache is
@@ -83,7 +84,7 @@ def main() -> None:
     parser.add_argument("--fitness", choices=["study", "progress"], default=None,
                         help="NEAT fitness (default: the preset's, study)")  # fmt: skip
     parser.add_argument("--generations", type=int, default=None,
-                        help="fewer NEAT generations than the preset's 100 (a quick look)")  # fmt: skip
+                        help="fewer generations than the preset's 100 (a quick look)")  # fmt: skip
     parser.add_argument("--repeats", type=int, default=1)
     parser.add_argument("--baseline", default=BASELINE)
     parser.add_argument("--no-baseline", action="store_true", help="time today's code only")

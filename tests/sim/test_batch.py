@@ -57,7 +57,8 @@ def test_batch_agrees_with_race_env_when_cars_finish_their_laps(oval):
 
 
 STATE = ("px", "py", "heading", "speed", "distance", "laps", "next_checkpoint", "checkpoints",
-         "steps", "progress", "lap_progress", "lap_time", "alive", "finished", "radars")  # fmt: skip
+         "steps", "progress", "lap_progress", "lap_time", "alive", "finished",
+         "radars")  # fmt: skip
 
 
 def test_step_running_moves_the_cars_exactly_as_step(oval):

@@ -9,11 +9,10 @@ Usage:
 Each command runs as its own process (the ``study`` command's entry point): today's from this
 checkout, the baseline's from a copy of ``COMMIT`` extracted with ``git archive`` into a
 temporary folder (by default the commit before issue 10's faster NEAT drive). Old and new runs
-alternate, ``R``
-times each, so that both see the same load; the table reports each run's wall time and the CPU
-time of its process, and the ratio of the medians. Both versions drive the same cars with the
-same seed, so their summaries must agree (the script says whether they do). The disk cache is
-warmed for both versions before timing starts.
+alternate, ``R`` times each, so that both see the same load; the table reports each run's wall
+time and the CPU time of its process, and the ratio of the medians. Both versions drive the
+same cars with the same seed, so their summaries must agree (the script says whether they do).
+The disk cache is warmed for both versions before timing starts.
 
 Targets: the NEAT paper preset (Table II: 200 genomes x 100 generations x up to 2000 steps) in
 at most half of the baseline's time (issue 10); the Q-learning paper preset (Table I) in at most

@@ -29,6 +29,7 @@ from typing import Any
 
 import numpy as np
 
+from sim import batch_kernel
 from sim.actions import STUDY_ACTIONS, Action
 from sim.car import CarParams
 from sim.centreline import wrapped_delta
@@ -48,6 +49,8 @@ class BatchRace:
         track: a Track or a bundled map's name.
         n_cars: number of cars.
         actions, params, max_steps, max_laps, reward, radar_table: as for ``RaceEnv``.
+        compiled: step with the numba-compiled loop (``sim.batch_kernel``) rather than numpy;
+            the same motion, bit for bit. Default: when numba is installed.
 
     ``step(actions)`` takes an integer array of shape ``(n_cars,)`` and returns
     ``(obs (n_cars, 5) float32, reward (n_cars,), terminated (n_cars,), truncated (n_cars,),
@@ -69,6 +72,7 @@ class BatchRace:
         max_laps: int | None = None,
         reward: str | Callable = "study",
         radar_table: RadarTable | None = None,
+        compiled: bool | None = None,
     ):
         if isinstance(n_cars, bool) or not isinstance(n_cars, int) or n_cars < 1:
             raise ValueError(f"n_cars must be a positive int, got {n_cars!r}")
@@ -87,6 +91,9 @@ class BatchRace:
         self.single_action_space = Discrete(len(self.actions))
         self.single_observation_space = course.observation_space()
         self.np_random = np.random.default_rng()
+        if compiled and not batch_kernel.AVAILABLE:
+            raise ImportError("compiled=True needs numba: pip install 'neat-vs-qlearning[fast]'")
+        self.compiled = batch_kernel.AVAILABLE if compiled is None else bool(compiled)
         self._build_tables()
 
     @property
@@ -136,6 +143,14 @@ class BatchRace:
         reach = p.max_speed  # a car's centre moves at most this far in a step
         box = (min(px, qx) - reach, max(px, qx) + reach, min(py, qy) - reach, max(py, qy) + reach)
         self._finish_box = box
+        self._kernel_tables = (
+            self._next_motion, self._speed_of, self._move_x, self._move_y, self._clear_plane,
+            self._clear_flat, self._radar_planes, self.radar.flat, self._arc_flat, self._cp_x,
+            self._cp_y, self._cp_r2, self._cp_arc,
+            (self._half, float(self._max_x), float(self._max_y), self._w, int(self._swept),
+             float(self.course.lap_length), self._n_cp, self.max_laps or 0,
+             float(px), float(py), float(qx), float(qy), *(float(v) for v in box)),
+        )  # fmt: skip
         near = np.zeros((self._h, self._w), dtype=bool)  # pixels with a point inside the box
         x0, x1 = max(0, int(np.floor(box[0]))), max(0, int(np.floor(box[1])) + 1)
         y0, y1 = max(0, int(np.floor(box[2]))), max(0, int(np.floor(box[3])) + 1)
@@ -269,6 +284,8 @@ class BatchRace:
         if i.size == 0:
             self._moved_progress = np.zeros(0)
             return np.zeros(0, bool), [], []
+        if self.compiled:
+            return self._advance_compiled(i, a)
         motion = self._next_motion[self.motion[i], a]
         plane = self._clear_plane[motion]
         start = self._clear_flat[plane + self.pixel[i]]
@@ -295,6 +312,21 @@ class BatchRace:
             self.alive[i[crashed]] = False
             self._running = i[~(crashed | self.finished[i])]
         return crashed, got, lap
+
+    def _advance_compiled(self, i: np.ndarray, a: np.ndarray):
+        """``_advance`` by ``sim.batch_kernel.advance``: one compiled loop over the cars."""
+        self._t += 1
+        crashed, got, lap = (np.empty(i.size, dtype=bool) for _ in range(3))
+        self._moved_progress = np.empty(i.size)
+        state = (self.motion, self.px, self.py, self.pixel, self.distance, self.arc,
+                 self.progress, self.lap_progress, self.next_checkpoint, self.checkpoints,
+                 self.laps, self.steps, self.lap_start, self.lap_time, self.finished,
+                 self.alive, self.radars)  # fmt: skip
+        out = (crashed, got, lap, self._moved_progress)
+        self.laps_gained = batch_kernel.advance(i, a, self._t, state, self._kernel_tables, out)
+        if np.count_nonzero(crashed) or (self.laps_gained and self.max_laps is not None):
+            self._running = i[~(crashed | self.finished[i])]
+        return crashed, got.nonzero()[0], lap.nonzero()[0]
 
     def _progress(self, i: np.ndarray, pixel: np.ndarray) -> np.ndarray:
         """Signed centre-line progress of this step (``sim.centreline``) for cars ``i``;

@@ -2,7 +2,16 @@ import numpy as np
 import pytest
 
 import sim
+from sim import batch_kernel
 from sim.drivers import follow_walls
+
+STEPS = [
+    False,
+    pytest.param(
+        True, marks=pytest.mark.skipif(not batch_kernel.AVAILABLE, reason="numba not installed")
+    ),
+]
+"""The two steps of BatchRace: numpy, and the numba-compiled loop (when numba is installed)."""
 
 
 def noisy_policy(rng, noise):
@@ -14,11 +23,11 @@ def noisy_policy(rng, noise):
     return act
 
 
-def drive_side_by_side(track, n, steps, max_laps=None, seed=0):
+def drive_side_by_side(track, n, steps, max_laps=None, seed=0, compiled=False):
     """Step a BatchRace and n RaceEnvs with the same noisy wall follower; assert that every
     car's observation, reward, flags and info agree exactly at every step."""
     rng = np.random.default_rng(seed)
-    batch = sim.BatchRace(track, n, max_laps=max_laps)
+    batch = sim.BatchRace(track, n, max_laps=max_laps, compiled=compiled)
     obs, _ = batch.reset()
     envs = [sim.RaceEnv(track, max_laps=max_laps) for _ in range(n)]
     singles = [e.reset()[0] for e in envs]
@@ -41,17 +50,19 @@ def drive_side_by_side(track, n, steps, max_laps=None, seed=0):
     return info, done
 
 
-def test_batch_agrees_with_race_env_car_for_car(oval):
-    info, done = drive_side_by_side(oval, 24, 300)
+@pytest.mark.parametrize("compiled", STEPS)
+def test_batch_agrees_with_race_env_car_for_car(oval, compiled):
+    info, done = drive_side_by_side(oval, 24, 300, compiled=compiled)
     # the test means something only if cars both crashed and lapped along the way
     n = 24
     assert done.any() and (~done).any() and info["laps"].max() >= 1
     assert (info["lap_time"] > 0).any() and (info["progress"] < 0).sum() < n
 
 
-def test_batch_agrees_with_race_env_when_cars_finish_their_laps(oval):
+@pytest.mark.parametrize("compiled", STEPS)
+def test_batch_agrees_with_race_env_when_cars_finish_their_laps(oval, compiled):
     """With max_laps, cars that finish stop (terminated, reward 0, frozen) like crashed ones."""
-    info, done = drive_side_by_side(oval, 24, 500, max_laps=2, seed=1)
+    info, done = drive_side_by_side(oval, 24, 500, max_laps=2, seed=1, compiled=compiled)
     assert info["finished"].sum() >= 2 and info["crashed"].sum() >= 2
     assert (info["laps"][info["finished"]] == 2).all() and done[info["finished"]].all()
 
@@ -61,10 +72,13 @@ STATE = ("px", "py", "heading", "speed", "distance", "laps", "next_checkpoint", 
          "radars")  # fmt: skip
 
 
-def test_step_running_moves_the_cars_exactly_as_step(oval):
+@pytest.mark.parametrize("compiled", STEPS)
+def test_step_running_moves_the_cars_exactly_as_step(oval, compiled):
+    """step_running (with either step) against the numpy step."""
     n = 30
     rng = np.random.default_rng(4)
-    a, b = sim.BatchRace(oval, n, max_laps=1), sim.BatchRace(oval, n, max_laps=1)
+    a = sim.BatchRace(oval, n, max_laps=1, compiled=False)
+    b = sim.BatchRace(oval, n, max_laps=1, compiled=compiled)
     obs, _ = a.reset()
     b.reset()
     policy = noisy_policy(rng, noise=np.linspace(0.0, 0.4, n))
@@ -129,10 +143,11 @@ def test_reset_poses_are_checked(oval):
     assert obs[0, 2] != obs[1, 2]  # facing opposite ways, the front radars differ
 
 
-def test_a_car_that_crashes_inside_a_checkpoint_does_not_collect_it(oval):
+@pytest.mark.parametrize("compiled", STEPS)
+def test_a_car_that_crashes_inside_a_checkpoint_does_not_collect_it(oval, compiled):
     """The first checkpoint (390, 160, r 50) sits by the oval's east wall: heading north from
     (415, 160) collects it; heading east, the same step ends in the wall, inside the circle."""
-    batch = sim.BatchRace(oval, 2)
+    batch = sim.BatchRace(oval, 2, compiled=compiled)
     batch.reset(options={"poses": [[415, 160, 90], [415, 160, 0]]})
     _, reward, term, _, info = batch.step(np.array([0, 0]))
     assert list(info["checkpoints"]) == [1, 0] and list(term) == [False, True]
@@ -141,3 +156,10 @@ def test_a_car_that_crashes_inside_a_checkpoint_does_not_collect_it(oval):
         env.reset(options={"pose": (415, 160, angle)})
         _, r, te, _, one = env.step(0)
         assert (r, te, one["checkpoints"]) == (reward[i], term[i], info["checkpoints"][i])
+
+
+def test_compiled_needs_numba(oval, monkeypatch):
+    monkeypatch.setattr(batch_kernel, "AVAILABLE", False)
+    with pytest.raises(ImportError, match="numba"):
+        sim.BatchRace(oval, 2, compiled=True)
+    assert not sim.BatchRace(oval, 2).compiled  # the numpy step, by default without numba

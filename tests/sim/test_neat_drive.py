@@ -1,0 +1,66 @@
+"""The NEAT drive that steps only running cars (``BatchRace.step_running``) and evaluates only
+their networks (``study.neat_driver.LiveNetworks``) equals the plain drive: the whole
+population's networks and ``BatchRace.step`` at every step, fitness accumulated from ``info``.
+"""
+
+import numpy as np
+import pytest
+
+from neatlite import Config, Population
+from neatlite.nn import BatchNetwork
+from study.neat_driver import NeatDriver, fitness_function, network_inputs
+from study.neat_run import preset_config_path
+
+
+def plain_drive(driver, env, genomes, config):
+    """The drive loop before issue 10, kept as the reference."""
+    increment = fitness_function(driver.fitness)
+    networks = BatchNetwork.create(genomes, config)
+    obs, info = env.reset()
+    fitness = np.zeros(len(genomes))
+    finish_step = np.full(len(genomes), -1)
+    env_steps, first_lap, t = 0, None, 0
+    while t < driver.max_steps and env.running.any():
+        if driver.step_allowance is not None and env_steps >= driver.step_allowance:
+            break
+        running = env.running
+        actions = np.argmax(networks.activate(network_inputs(obs)), axis=1)
+        obs, _, _, _, info = env.step(actions)
+        env_steps += int(running.sum())
+        fitness += np.where(running, increment(info["distance"], info["speed"]), 0.0)
+        if first_lap is None and info["laps"].max() > 0:
+            first_lap = env_steps
+        t += 1
+        finish_step = np.where(running & info["finished"], t, finish_step)
+    if driver.fitness == "progress":
+        early = np.where(finish_step >= 0, 1.0 - finish_step / driver.max_steps, 0.0)
+        fitness = info["progress"] / env.course.lap_length + early
+    summary = (env_steps, int(info["laps"].max()), first_lap, float(info["distance"].max()), t,
+               float(info["progress"].max()), int(info["finished"].sum()))  # fmt: skip
+    return fitness, summary
+
+
+@pytest.mark.parametrize(
+    "fitness, allowance", [("study", None), ("progress", None), ("study", 9_000)]
+)
+def test_the_live_drive_equals_the_plain_drive(oval, fitness, allowance):
+    config = Config.from_file(preset_config_path("paper"))
+    driver = NeatDriver(oval, max_steps=250, fitness=fitness, laps=1, step_allowance=allowance)
+    population = Population(config, seed=5)
+    checked = {"stopped": 0, "laps": 0, "finished": 0}
+    for _ in range(3):  # a few generations, so that some networks have hidden nodes
+        genomes = list(population.population.items())
+        expected, summary = plain_drive(driver, driver.env(len(genomes)), genomes, config)
+        got, drive = driver.drive(genomes, config)
+        assert np.array_equal(got, expected)
+        assert summary == (drive.env_steps, drive.max_laps, drive.first_lap_step,
+                           drive.best_distance, drive.steps, drive.best_progress,
+                           drive.finished)  # fmt: skip
+        env = driver.env(len(genomes))
+        checked["stopped"] += int((~env.running).sum())
+        checked["laps"] += drive.max_laps
+        checked["finished"] += drive.finished
+        population.run(driver, 1)
+    # the comparison covered cars that stopped, cars that lapped, and (progress) finishers
+    assert checked["stopped"] > 0 and checked["laps"] > 0
+    assert checked["finished"] > 0 or fitness != "progress"

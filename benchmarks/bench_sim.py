@@ -1,5 +1,6 @@
-"""Car-steps per second: ``sim.BatchRace`` (numpy, radar lookup table) against a straightforward
-per-pixel ``Surface.get_at`` simulator (``tutorial_sim.py``), side by side in one run.
+"""Car-steps per second: ``sim.BatchRace`` (radar lookup table; its numpy step and, with numba
+installed, its compiled step) against a straightforward per-pixel ``Surface.get_at`` simulator
+(``tutorial_sim.py``), side by side in one run.
 
 Usage:
     python benchmarks/bench_sim.py [--map map1_loop] [--cars 200] [--steps 2000]
@@ -7,7 +8,7 @@ Usage:
 Both simulators drive the same cars with the same policy (the wall follower plus 5 % random
 actions from one seeded generator) and only their ``step`` calls are timed. A car-step is one
 step of one car that was still on the road. numpy is pinned to one thread: the figure is for one
-core. The radar table is built (or loaded from its cache) before timing; its build time is
+core. The radar table is built before timing (without the disk cache); its build time is
 reported separately.
 """
 
@@ -31,6 +32,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from tutorial_sim import TutorialStyleCars  # noqa: E402
 
 import sim  # noqa: E402
+from sim import batch_kernel  # noqa: E402
 from sim.drivers import follow_walls  # noqa: E402
 from sim.radar import RadarTable  # noqa: E402
 
@@ -40,9 +42,9 @@ def policy(obs, rng, noise=0.05):
     return np.where(rng.random(len(a)) < noise, rng.integers(0, 6, len(a)), a)
 
 
-def time_batch(track, n_cars, steps, table, seed=0):
+def time_batch(track, n_cars, steps, table, seed=0, compiled=False):
     rng = np.random.default_rng(seed)
-    env = sim.BatchRace(track, n_cars, radar_table=table)
+    env = sim.BatchRace(track, n_cars, radar_table=table, compiled=compiled)
     obs, _ = env.reset(seed=seed)
     car_steps, elapsed = 0, 0.0
     for _ in range(steps):
@@ -87,14 +89,20 @@ def main() -> None:
     t = time.perf_counter()
     table = RadarTable.for_track(track.wall, cache=False)
     build = time.perf_counter() - t
-    fast_steps, fast_time = time_batch(track, args.cars, args.steps, table)
+    rates = {}
+    for compiled in (False, True) if batch_kernel.AVAILABLE else (False,):
+        if compiled:  # compile (or load the compiled code) before timing
+            time_batch(track, args.cars, 2, table, compiled=True)
+        steps, seconds = time_batch(track, args.cars, args.steps, table, compiled=compiled)
+        rates["BatchRace, " + ("compiled" if compiled else "numpy")] = (steps, steps / seconds)
     slow_steps, slow_time = time_tutorial(track, args.cars, args.baseline_steps)
-    fast, slow = fast_steps / fast_time, slow_steps / slow_time
+    slow = slow_steps / slow_time
     print(f"map {track.name}, {args.cars} cars, numpy threads pinned to 1")
     print(f"radar table build: {build:.2f} s ({table.lengths.nbytes / 1e6:.0f} MB)")
-    print(f"BatchRace        : {fast:12,.0f} car-steps/s ({fast_steps:,} car-steps)")
-    print(f"get_at per pixel : {slow:12,.0f} car-steps/s ({slow_steps:,} car-steps)")
-    print(f"ratio            : {fast / slow:12,.1f} x")
+    for name, (steps, rate) in rates.items():
+        print(f"{name:20s}: {rate:12,.0f} car-steps/s ({steps:,} car-steps), "
+              f"{rate / slow:,.1f} x get_at")  # fmt: skip
+    print(f"{'get_at per pixel':20s}: {slow:12,.0f} car-steps/s ({slow_steps:,} car-steps)")
 
 
 if __name__ == "__main__":

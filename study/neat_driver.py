@@ -195,29 +195,43 @@ class NeatDriver:
 
 
 class LiveNetworks:
-    """The population's networks, evaluated for the cars still driving.
+    """The population's networks, evaluated for the cars still driving, each input seen once.
 
-    Genomes are decoded once; the batch is packed for all of them, then packed again for the
-    running cars only each time a tenth of the rows it holds belong to cars that have stopped
-    (a NEAT generation loses most of its cars in its first steps; a packing costs about as much
-    as 100 steps of the rows it drops). Each network computes exactly what it computes
-    in the whole population's batch: rows never mix.
+    * Genomes are decoded once; the batch is packed for all of them, then packed again for the
+      running cars only each time a fifth of the rows it holds belong to cars that have stopped
+      (a NEAT generation loses most of its cars in its first steps; a packing costs about as
+      much as 100 steps of the rows it drops).
+    * A network is a pure function of its inputs, and the inputs are whole numbers
+      (``network_inputs``: 11 levels per radar, 11^5 combinations): each network's action for
+      each input it has met is kept (``memo``, one byte per genome and combination, when that
+      fits in ``MEMO_BYTES``). A step whose running cars all meet known inputs needs no network
+      at all; a car driving laps meets the same inputs lap after lap.
+
+    Either way each network computes exactly what it computes in the whole population's
+    batch: rows never mix, and a kept action is the one the network computed.
     """
 
-    REPACK_AT = 0.9
+    REPACK_AT = 0.8
     """Pack again when the running cars are at most this fraction of the batch's rows."""
+    MEMO_BYTES = 64 * 2**20
+    """The most memory the kept actions may take (200 genomes x 11^5 inputs: 32 MB)."""
 
-    def __init__(self, genomes, config):
+    def __init__(self, genomes, config, levels: int = 11):
         gc = config.genome_config
         self.plans = [decode_genome(g, gc.input_keys, gc.output_keys) for g in _genomes(genomes)]
         self.num_inputs, self.num_outputs = len(gc.input_keys), len(gc.output_keys)
+        self._combinations = levels**self.num_inputs
+        self._code = float(levels) ** np.arange(self.num_inputs)  # exact for small whole numbers
+        fits = len(self.plans) * self._combinations <= self.MEMO_BYTES and self.num_outputs < 128
+        self.memo = np.full(len(self.plans) * self._combinations, -1, np.int8) if fits else None
         self._pack(np.arange(len(self.plans)))
 
     def _pack(self, rows: np.ndarray) -> None:
         self.rows = rows
         self.batch = BatchNetwork([self.plans[i] for i in rows], self.num_inputs,
                                   self.num_outputs)  # fmt: skip
-        self._for, self._pick = rows, None
+        self._first = rows * self._combinations  # each row's first entry in the memo
+        self._for, self._pick = rows, slice(None)
 
     def actions(self, running: np.ndarray, radars: np.ndarray) -> np.ndarray:
         """The argmax action of the networks of cars ``running`` (ascending indices, a subset
@@ -227,8 +241,19 @@ class LiveNetworks:
         if running is not self._for:  # cars stopped since the last call: find the others' rows
             self._for = running
             self._pick = np.searchsorted(self.rows, running)
-        outputs = self.batch.activate(network_inputs(radars[self.rows]))
-        return np.argmax(outputs if self._pick is None else outputs[self._pick], axis=1)
+        inputs = network_inputs(radars[self.rows])
+        if self.memo is None:
+            return self._evaluate(inputs)[self._pick]
+        entry = self._first + (inputs @ self._code).astype(np.intp)
+        known = self.memo[entry]
+        if np.count_nonzero(known[self._pick] < 0):
+            known = self._evaluate(inputs)
+            self.memo[entry] = known
+        return known[self._pick].astype(np.intp)
+
+    def _evaluate(self, inputs: np.ndarray) -> np.ndarray:
+        """Every row's argmax action for ``inputs`` (one row per batch row)."""
+        return np.argmax(self.batch.activate(inputs), axis=1)
 
 
 def _genomes(genomes) -> list:

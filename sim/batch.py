@@ -202,6 +202,11 @@ class BatchRace:
         self._t = 0
         self._running = np.flatnonzero(self.alive)
         self._moved, self._moved_progress = self._running[:0], np.zeros(0)
+        self._kernel_state = (self.motion, self.px, self.py, self.pixel, self.distance, self.arc,
+                              self.progress, self.lap_progress, self.next_checkpoint,
+                              self.checkpoints, self.laps, self.steps, self.lap_start,
+                              self.lap_time, self.finished, self.alive, self.radars)  # fmt: skip
+        self._kernel_out = (np.empty(n, bool), np.empty(n, bool), np.empty(n, bool), np.empty(n))
         return self.radars.copy(), self._info()
 
     @property
@@ -316,17 +321,14 @@ class BatchRace:
     def _advance_compiled(self, i: np.ndarray, a: np.ndarray):
         """``_advance`` by ``sim.batch_kernel.advance``: one compiled loop over the cars."""
         self._t += 1
-        crashed, got, lap = (np.empty(i.size, dtype=bool) for _ in range(3))
-        self._moved_progress = np.empty(i.size)
-        state = (self.motion, self.px, self.py, self.pixel, self.distance, self.arc,
-                 self.progress, self.lap_progress, self.next_checkpoint, self.checkpoints,
-                 self.laps, self.steps, self.lap_start, self.lap_time, self.finished,
-                 self.alive, self.radars)  # fmt: skip
-        out = (crashed, got, lap, self._moved_progress)
-        self.laps_gained = batch_kernel.advance(i, a, self._t, state, self._kernel_tables, out)
+        crashed, got, lap, progress = (column[: i.size] for column in self._kernel_out)
+        self.laps_gained = batch_kernel.advance(
+            i, a, self._t, self._kernel_state, self._kernel_tables, (crashed, got, lap, progress)
+        )
+        self._moved_progress = progress.copy()
         if np.count_nonzero(crashed) or (self.laps_gained and self.max_laps is not None):
             self._running = i[~(crashed | self.finished[i])]
-        return crashed, got.nonzero()[0], lap.nonzero()[0]
+        return crashed.copy(), got.nonzero()[0], lap.nonzero()[0]
 
     def _progress(self, i: np.ndarray, pixel: np.ndarray) -> np.ndarray:
         """Signed centre-line progress of this step (``sim.centreline``) for cars ``i``;

@@ -131,6 +131,7 @@ class NeatDriver:
     laps: int = 3
     generations: list[GenerationDrive] = field(default_factory=list)
     _envs: dict[tuple, BatchRace] = field(default_factory=dict, repr=False)
+    _memo: np.ndarray | None = field(default=None, repr=False)  # reused by each generation
 
     def __post_init__(self) -> None:
         fitness_function(self.fitness)
@@ -159,7 +160,8 @@ class NeatDriver:
         of stepping the whole population every step.
         """
         increment = fitness_function(self.fitness)
-        networks = LiveNetworks(genomes, config)
+        networks = LiveNetworks(genomes, config, memo=self._memo)
+        self._memo = networks.memo
         env = self.env(len(genomes), self.tracks[len(self.generations) % len(self.tracks)])
         env.reset()
         fitness = np.zeros(len(genomes))
@@ -216,14 +218,18 @@ class LiveNetworks:
     MEMO_BYTES = 64 * 2**20
     """The most memory the kept actions may take (200 genomes x 11^5 inputs: 32 MB)."""
 
-    def __init__(self, genomes, config, levels: int = 11):
+    def __init__(self, genomes, config, levels: int = 11, memo: np.ndarray | None = None):
+        """``memo``: an earlier generation's memo to reuse (cleared), if it has the size."""
         gc = config.genome_config
         self.plans = [decode_genome(g, gc.input_keys, gc.output_keys) for g in _genomes(genomes)]
         self.num_inputs, self.num_outputs = len(gc.input_keys), len(gc.output_keys)
         self._combinations = levels**self.num_inputs
         self._code = float(levels) ** np.arange(self.num_inputs)  # exact for small whole numbers
-        fits = len(self.plans) * self._combinations <= self.MEMO_BYTES and self.num_outputs < 128
-        self.memo = np.full(len(self.plans) * self._combinations, -1, np.int8) if fits else None
+        size = len(self.plans) * self._combinations
+        self.memo = None
+        if size <= self.MEMO_BYTES and self.num_outputs < 128:
+            self.memo = memo if memo is not None and memo.size == size else np.empty(size, np.int8)
+            self.memo.fill(-1)  # -1: not met yet
         self._pack(np.arange(len(self.plans)))
 
     def _pack(self, rows: np.ndarray) -> None:

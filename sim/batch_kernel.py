@@ -8,8 +8,9 @@ test, the radars, ``sim.centreline.wrapped_delta``, ``sim.laps.in_checkpoint`` a
 ``crosses_forwards``), so that it moves every car exactly as the numpy step does (tested car
 for car, bit for bit).
 
-numba is optional (``pip install '.[fast]'``): ``AVAILABLE`` says whether it is installed;
-without it ``BatchRace`` uses its numpy step, which stays the reference.
+numba is optional (``pip install '.[fast]'``): ``AVAILABLE`` says whether it is installed
+(and not switched off with ``NEATQ_NUMBA=0``); without it ``BatchRace`` uses its numpy step,
+which stays the reference.
 
 Implements: the study, "Simulator" and "Car Configuration", for a population at once.
 """
@@ -17,14 +18,15 @@ Implements: the study, "Simulator" and "Car Configuration", for a population at 
 from __future__ import annotations
 
 import math
+import os
 
 try:
     import numba
 except ImportError:  # the numpy step is used instead
     numba = None
 
-AVAILABLE = numba is not None
-"""Is numba installed (so that ``BatchRace`` can use the compiled step)?"""
+AVAILABLE = numba is not None and os.environ.get("NEATQ_NUMBA", "1") != "0"
+"""Can ``BatchRace`` use the compiled step? (numba installed, ``NEATQ_NUMBA`` not ``0``)"""
 
 
 def _njit(fn):

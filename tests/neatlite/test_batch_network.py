@@ -4,7 +4,6 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from phenotype_helpers import HandGenome, make_config, make_genome
 
 from neatlite.activations import ACTIVATIONS
 from neatlite.aggregations import AGGREGATIONS
@@ -14,6 +13,7 @@ from neatlite.genome import Genome
 from neatlite.innovation import InnovationTracker
 from neatlite.mutation import mutate
 from neatlite.nn import BatchNetwork, FeedForwardNetwork, NetworkInputError
+from tests.neatlite.phenotype_helpers import HandGenome, make_config, make_genome
 
 finite = st.floats(-2.0, 2.0, allow_nan=False)
 

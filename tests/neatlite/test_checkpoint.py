@@ -5,13 +5,13 @@ import json
 import pickle
 
 import pytest
-from core_helpers import xor_eval_genomes
 
 from neatlite.checkpoint import Checkpointer, restore_checkpoint, save_checkpoint
 from neatlite.config import Config, GenomeSection, NeatSection, SpeciesSetSection
 from neatlite.errors import CheckpointError
 from neatlite.population import Population
 from neatlite.reporting import StatisticsReporter
+from tests.neatlite.core_helpers import xor_eval_genomes
 
 
 def _config():

@@ -2,7 +2,6 @@
 
 import numpy as np
 import pytest
-from core_helpers import FixedDraws, fig4_parents, make_genome, small_config
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -10,6 +9,7 @@ from neatlite import mutation as m
 from neatlite.crossover import crossover, inherit_connection
 from neatlite.genome import Genome
 from neatlite.innovation import InnovationTracker
+from tests.neatlite.core_helpers import FixedDraws, fig4_parents, make_genome, small_config
 
 # One draw per decision, in the order they are made: for each gene of the fitter parent a
 # pick if it matches (< 0.5: the fitter parent's), then a disable draw if it is disabled in

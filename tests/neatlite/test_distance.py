@@ -1,9 +1,9 @@
 """Compatibility distance on hand-built genomes, worked out by hand."""
 
 import pytest
-from core_helpers import fig4_parents, make_genome, small_config
 
 from neatlite.distance import compatibility_distance, neat_python_distance, paper_distance
+from tests.neatlite.core_helpers import fig4_parents, make_genome, small_config
 
 
 def test_paper_eq1_by_hand():

@@ -1,10 +1,10 @@
 import math
 
 import pytest
-from phenotype_helpers import make_config, make_genome
 
 from neatlite.graphs import GraphCycleError
 from neatlite.nn import FeedForwardNetwork, NetworkInputError, NetworkStructureError
+from tests.neatlite.phenotype_helpers import make_config, make_genome
 
 CONFIG = make_config(2, 1)
 

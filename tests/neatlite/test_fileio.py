@@ -4,13 +4,13 @@ import os
 import stat
 
 import pytest
-from core_helpers import xor_eval_genomes
 
 from neatlite import fileio
 from neatlite.checkpoint import Checkpointer, save_checkpoint
 from neatlite.config import Config, NeatSection
 from neatlite.population import Population
 from neatlite.reporting import StatisticsReporter
+from tests.neatlite.core_helpers import xor_eval_genomes
 
 
 @pytest.fixture

@@ -4,12 +4,12 @@ import json
 
 import numpy as np
 import pytest
-from core_helpers import make_genome, small_config
 
 from neatlite.errors import GenomeError, GenomeFileError
 from neatlite.genome import Genome
 from neatlite.graphs import has_cycle
 from neatlite.innovation import InnovationTracker
+from tests.neatlite.core_helpers import make_genome, small_config
 
 
 def _create(mode, key=1, seed=0, **genome):

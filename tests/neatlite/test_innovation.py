@@ -1,11 +1,11 @@
 """InnovationTracker: the same structural mutation in one generation gets the same numbers."""
 
 import numpy as np
-from core_helpers import small_config
 
 from neatlite.genome import Genome
 from neatlite.innovation import InnovationTracker
 from neatlite.mutation import add_connection, add_node
+from tests.neatlite.core_helpers import small_config
 
 
 def test_same_pair_same_generation_same_number():

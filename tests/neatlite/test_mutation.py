@@ -2,7 +2,6 @@
 
 import numpy as np
 import pytest
-from core_helpers import FixedDraws, make_genome, small_config
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -10,6 +9,7 @@ from neatlite import mutation as m
 from neatlite.genome import Genome
 from neatlite.graphs import has_cycle
 from neatlite.innovation import InnovationTracker
+from tests.neatlite.core_helpers import FixedDraws, make_genome, small_config
 
 
 def _setup(**genome):

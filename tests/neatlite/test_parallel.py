@@ -2,11 +2,10 @@
 
 from concurrent.futures import ThreadPoolExecutor
 
-from core_helpers import xor_eval_genome, xor_eval_genomes
-
 from neatlite.config import Config, GenomeSection, NeatSection
 from neatlite.parallel import ParallelEvaluator
 from neatlite.population import Population
+from tests.neatlite.core_helpers import xor_eval_genome, xor_eval_genomes
 
 
 def _config():

@@ -4,12 +4,12 @@ import math
 
 import numpy as np
 import pytest
-from core_helpers import xor_eval_genomes
 
 from neatlite.config import Config, GenomeSection, NeatSection, StagnationSection
 from neatlite.errors import CompleteExtinctionError, FitnessError
 from neatlite.population import Population
 from neatlite.reporting import BaseReporter
+from tests.neatlite.core_helpers import xor_eval_genomes
 
 
 def _config(**neat):

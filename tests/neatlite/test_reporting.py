@@ -4,11 +4,10 @@ import csv
 import json
 import statistics
 
-from core_helpers import xor_eval_genomes
-
 from neatlite.config import Config, GenomeSection, NeatSection
 from neatlite.population import Population
 from neatlite.reporting import StatisticsReporter, StdOutReporter
+from tests.neatlite.core_helpers import xor_eval_genomes
 
 
 def _run(reporter, generations=3, pop_size=20):

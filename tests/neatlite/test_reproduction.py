@@ -2,7 +2,6 @@
 
 import numpy as np
 import pytest
-from core_helpers import complete_ini, make_genome, small_config
 
 from neatlite.config import Config, NeatSection, ReproductionSection, SpeciesSetSection
 from neatlite.errors import ConfigError
@@ -16,6 +15,7 @@ from neatlite.reproduction import (
     spawn_counts,
 )
 from neatlite.species import Species, SpeciesSet
+from tests.neatlite.core_helpers import complete_ini, make_genome, small_config
 
 
 def _species(key, fitnesses, start_key):

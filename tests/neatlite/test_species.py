@@ -3,13 +3,12 @@
 import dataclasses
 from pathlib import Path
 
-from core_helpers import make_genome, small_config, xor_eval_genomes
-
 from neatlite.checkpoint import restore_checkpoint, save_checkpoint
 from neatlite.config import Config, SpeciesSetSection, StagnationSection
 from neatlite.population import Population
 from neatlite.species import SpeciesSet
 from neatlite.stagnation import update_stagnation
+from tests.neatlite.core_helpers import make_genome, small_config, xor_eval_genomes
 
 
 def _genome(key, bias, fitness=None):

@@ -3,9 +3,9 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 from matplotlib.image import imread
-from phenotype_helpers import make_config, make_genome
 
 from neatlite.visualize import PlotError, draw_net, layered_positions, plot_species, plot_stats
+from tests.neatlite.phenotype_helpers import make_config, make_genome
 
 CONFIG = make_config(2, 1)
 

@@ -2,7 +2,8 @@
 the real entry point and shared (read-only) by the tests that inspect them."""
 
 import pytest
-from study_helpers import NEAT_ARGS, Q_ARGS, run_cli
+
+from tests.study.study_helpers import NEAT_ARGS, Q_ARGS, run_cli
 
 
 @pytest.fixture(scope="session")

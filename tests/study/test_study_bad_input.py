@@ -5,12 +5,12 @@ import re
 
 import numpy as np
 import pytest
-from study_helpers import NEAT_ARGS, Q_ARGS, folder_state, run_cli
 
 import sim
 from neatlite.config import Config
 from neatlite.population import Population
 from qlearn import QLearner
+from tests.study.study_helpers import NEAT_ARGS, Q_ARGS, folder_state, run_cli
 
 MAPS_DIR = sim.load_track("map1_loop").image_path.parent
 

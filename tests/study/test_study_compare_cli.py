@@ -5,7 +5,8 @@ import re
 import statistics
 
 import pytest
-from study_helpers import folder_state, read_json, run_cli
+
+from tests.study.study_helpers import folder_state, read_json, run_cli
 
 MAPS = ["map1_loop", "map2_curves"]
 BUDGET = 5000

@@ -1,11 +1,11 @@
 """``study neat`` through the real entry point: the run folder, reproducibility, resume."""
 
 import pytest
-from study_helpers import NEAT_ARGS, read_csv, read_json, run_cli
 
 from neatlite.checkpoint import restore_checkpoint
 from neatlite.config import Config
 from neatlite.genome import Genome
+from tests.study.study_helpers import NEAT_ARGS, read_csv, read_json, run_cli
 
 FIGURES = {
     "fitness_best.png", "fitness_best_mean.png", "fitness_mean.png",

@@ -9,12 +9,12 @@ import sys
 
 import pytest
 from PIL import Image
-from study_helpers import run_cli
 
 import sim
 from sim.track import ASPECT_KEYS
 from study.agents import load_agent
 from study.evaluate import run_episodes
+from tests.study.study_helpers import run_cli
 
 STEPS = 20
 

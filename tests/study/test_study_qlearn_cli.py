@@ -2,10 +2,10 @@
 
 import numpy as np
 import pytest
-from study_helpers import Q_ARGS, folder_state, read_csv, read_json, run_cli
 
 import study.q_run
 from qlearn import QLearner
+from tests.study.study_helpers import Q_ARGS, folder_state, read_csv, read_json, run_cli
 
 Q_FILES = {
     "run.json", "qconfig.json", "qtable.npz", "train.csv", "test.csv",

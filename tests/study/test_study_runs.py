@@ -4,7 +4,6 @@ import os
 import stat
 
 import pytest
-from study_helpers import Q_ARGS, read_csv, run_cli
 
 from study.runs import (
     Progress,
@@ -15,6 +14,7 @@ from study.runs import (
     write_csv,
     write_json,
 )
+from tests.study.study_helpers import Q_ARGS, read_csv, run_cli
 
 
 def test_write_atomic_replaces_and_leaves_no_temp_file(tmp_path):

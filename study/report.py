@@ -190,23 +190,71 @@ def _heatmaps(results, train_maps, test_maps, path: Path) -> Path:
     return save_figure(fig, path)
 
 
-def conclusion(table, maps, preset, baseline=None) -> list[str]:
-    """The conclusion, as sentences computed from the aggregated numbers."""
+MIN_SEEDS = 3
+"""Fewer seeds than this give no interval worth stating: the report says so instead."""
+
+
+def score_arrays(results: list[dict], tracks: list[str], key: str = "mean_score",
+                 part: str = "test") -> dict[str, np.ndarray]:  # fmt: skip
+    """``{learner: (seeds, tracks)}`` arrays of one test measure: ``part="test"`` reads each
+    run's own training map(s) (``tracks`` are training-map labels), ``"cross"`` its tests on
+    other tracks. Only seeds with a value on every track are kept."""
+    out = {}
+    for learner in LEARNERS:
+        by_seed: dict[int, dict[str, float]] = {}
+        for r in results:
+            if r["learner"] != learner:
+                continue
+            if part == "test" and r["map"] in tracks:
+                by_seed.setdefault(r["seed"], {})[r["map"]] = r["test"][key]
+            elif part == "cross":
+                for name, summary in r["cross"].items():
+                    if name in tracks:
+                        by_seed.setdefault(r["seed"], {})[name] = summary[key]
+        rows = [[v[t] for t in tracks] for _, v in sorted(by_seed.items())
+                if all(t in v and v[t] is not None for t in tracks)]  # fmt: skip
+        out[learner] = np.array(rows, dtype=float).reshape(len(rows), len(tracks))
+    return out
+
+
+def interval_lines(scores: dict[str, np.ndarray], where: str, budget: str) -> list[str]:
+    """The sentences the intervals support for one set of tracks: IQM and mean with CIs, the
+    verdict on the difference of means, and P(NEAT > Q-learning)."""
+    from study import stats
+
+    n = min(len(v) for v in scores.values())
+    if n < MIN_SEEDS:
+        return [f"With {n} seed(s) per learner {where}, no confidence interval is stated (at "
+                f"least {MIN_SEEDS} are needed); the tables give the raw numbers."]  # fmt: skip
+    agg = stats.aggregates(scores)
+    diff = stats.mean_difference(scores["neat"], scores["qlearn"])
+    p = stats.improvement(scores["neat"], scores["qlearn"])
+    return [
+        stats.verdict(diff, "NEAT", "Q-learning", where, budget),
+        f"Score {where} ({n} seeds x {scores['neat'].shape[1]} tracks, 95 % stratified-bootstrap "
+        f"CIs): IQM NEAT {agg['neat']['iqm'].fmt(3)}, Q-learning {agg['qlearn']['iqm'].fmt(3)}; "
+        f"mean NEAT {agg['neat']['mean'].fmt(3)}, Q-learning {agg['qlearn']['mean'].fmt(3)}; "
+        f"P(NEAT > Q-learning) = {p.fmt(2)}.",
+    ]
+
+
+def conclusion(table, maps, preset, baseline=None, results=None, heldout=None) -> list[str]:
+    """The conclusion, as sentences computed from the measurements: winners only where the
+    confidence interval of the difference excludes 0 (``study.stats.verdict``)."""
+    budget = f"{preset.step_budget:,} environment steps per run"
     lines = []
-    wins = {"neat": [], "qlearn": [], "tie": []}
-    for m in maps:
-        n, q = table[("neat", m)]["mean_score"][0], table[("qlearn", m)]["mean_score"][0]
-        wins["neat" if n > q else "qlearn" if q > n else "tie"].append(m)
-    lines.append(
-        f"At an equal budget of {preset.step_budget:,} environment steps per run "
-        f"({preset.seeds} seeds per training map and learner), NEAT's final agents scored higher "
-        f"than Q-learning's on {len(wins['neat'])} of {len(maps)} training maps"
-        + (f" ({', '.join(wins['neat'])})" if wins["neat"] else "")
-        + f", lower on {len(wins['qlearn'])}"
-        + (f" ({', '.join(wins['qlearn'])})" if wins["qlearn"] else "")
-        + f" and the same on {len(wins['tie'])} (means over seeds; no test of significance"
-        " yet, so small differences mean little)."
-    )
+    if results is not None:
+        scores = score_arrays(results, maps)
+        lines += interval_lines(scores, f"over the {len(maps)} training maps", budget)
+        if len(maps) > 1 and min(len(v) for v in scores.values()) >= MIN_SEEDS:
+            from study import stats
+
+            for j, m in enumerate(maps):
+                diff = stats.mean_difference(scores["neat"][:, j], scores["qlearn"][:, j])
+                lines.append(stats.verdict(diff, "NEAT", "Q-learning", f"on {m}", budget))
+        if heldout:
+            lines += interval_lines(score_arrays(results, heldout, part="cross"),
+                                    f"on the {len(heldout)} held-out tracks", budget)  # fmt: skip
     for learner in LEARNERS:
         score = statistics.fmean(table[(learner, m)]["mean_score"][0] for m in maps)
         success = statistics.fmean(table[(learner, m)]["success_rate"][0] for m in maps)
@@ -214,7 +262,7 @@ def conclusion(table, maps, preset, baseline=None) -> list[str]:
         lines.append(
             f"{LABEL[learner]}: score {score:.3f} of the ceiling on average over the training "
             f"maps, {success:.2f} of test episodes finished all {preset.laps} laps, crash rate "
-            f"{crash:.2f}."
+            f"{crash:.2f} ({preset.seeds} seeds, {budget})."
         )
     if baseline:
         score = statistics.fmean(baseline[m]["mean_score"] for m in maps if m in baseline)
@@ -231,6 +279,25 @@ def conclusion(table, maps, preset, baseline=None) -> list[str]:
                 f"{statistics.fmean(cross):.3f} ({len(cross)} agent x track pairs)."
             )
     return lines
+
+
+def _profiles(results, maps, path: Path) -> Path:
+    """Performance profiles of the test score: the fraction of runs above each threshold."""
+    from study import stats
+
+    scores = score_arrays(results, maps)
+    tau = np.linspace(0.0, 1.1, 45)
+    fig, ax = plt.subplots(figsize=(6.4, 3.8))
+    if min(len(v) for v in scores.values()) >= 1:
+        for learner, (prof, low, high) in stats.performance_profile(scores, tau).items():
+            ax.plot(tau, prof, color=COLOR[learner], label=LABEL[learner])
+            ax.fill_between(tau, low, high, color=COLOR[learner], alpha=0.2)
+    ax.axvline(1.0, color="tab:red", linestyle="--", linewidth=1, label="ceiling")
+    ax.set(xlabel="score threshold τ", ylabel="fraction of runs with score > τ",
+           title="Performance profiles (95 % CIs, rliable)", ylim=(0, 1.02))  # fmt: skip
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
+    return save_figure(fig, path)
 
 
 def saturation_lines(results: list[dict], preset) -> list[str]:
@@ -289,6 +356,7 @@ def write_report(
                        "Crash rate over test episodes", baseline, unit_range=True),
         "curves": _learning_curves(out, results, maps, out / "fig_learning.png"),
         "general": _heatmaps(results, maps, tested, out / "fig_generalisation.png"),
+        "profiles": _profiles(results, maps, out / "fig_profiles.png"),
     }  # fmt: skip
     lines = [
         "# Q-learning vs NEAT: the comparison the study did not write",
@@ -300,7 +368,7 @@ def write_report(
         "",
         "## Conclusion",
         "",
-        *[f"- {s}" for s in conclusion(table, maps, preset, baseline)],
+        *[f"- {s}" for s in conclusion(table, maps, preset, baseline, results, heldout)],
         *[f"- {s}" for s in saturation_lines(results, preset)],
         "",
         "## The task and its measures",
@@ -360,6 +428,8 @@ def write_report(
         f"![success rate]({figs['success'].name})",
         "",
         f"![crash rate]({figs['crash'].name})",
+        "",
+        f"![performance profiles]({figs['profiles'].name})",
         "",
         "## Learning against environment steps",
         "",

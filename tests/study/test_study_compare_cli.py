@@ -12,7 +12,7 @@ MAPS = ["map1_loop", "map2_curves"]
 BUDGET = 5000
 ARGS = ["--maps", ",".join(MAPS), "--seeds", "1", "--budget", BUDGET, "--test-episodes", 2]
 FIGURES = ["fig_score.png", "fig_success.png", "fig_crash.png", "fig_learning.png",
-           "fig_generalisation.png"]  # fmt: skip
+           "fig_generalisation.png", "fig_profiles.png"]  # fmt: skip
 LABEL = {"neat": "NEAT", "qlearn": "Q-learning"}
 
 
@@ -52,7 +52,7 @@ def test_report_names_every_map_both_learners_and_the_budget(compared):
     report = (compared / "report.md").read_text(encoding="utf-8")
     for m in MAPS:
         assert f"| {m} | NEAT |" in report and f"| {m} | Q-learning |" in report
-    assert f"At an equal budget of {BUDGET:,} environment steps" in report
+    assert f"{BUDGET:,} environment steps per run" in report
     for fig in FIGURES:
         assert (compared / fig).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
         assert f"]({fig})" in report
@@ -76,9 +76,7 @@ def test_conclusion_numbers_are_the_results(compared):
         assert f"{label}: score {score:.3f} of the ceiling" in line
         assert f"{success:.2f} of test episodes finished all 3 laps" in line
         assert f"crash rate {crash:.2f}" in line
-    neat_wins = sum(seed_mean("neat", m, "mean_score") > seed_mean("qlearn", m, "mean_score")
-                    for m in MAPS)  # fmt: skip
-    assert re.search(rf"than Q-learning's on {neat_wins} of {len(MAPS)} training maps", lines[0])
+    assert lines[0].startswith("With 1 seed(s) per learner over the 2 training maps, no conf")
 
 
 def test_generalisation_line_averages_the_cross_map_tests(compared):
@@ -197,7 +195,7 @@ def test_resume_with_another_budget_does_not_misreport_it(compared, tmp_path):
     if code == 2:
         return  # refused: fine
     assert code == 0
-    stated = re.search(r"At an equal budget of ([\d,]+)", (copy / "report.md").read_text())
+    stated = re.search(r"([\d,]+) environment steps per run", (copy / "report.md").read_text())
     budget = int(stated.group(1).replace(",", ""))
     assert all(r["env_steps"] >= budget for r in read_json(copy / "results.json"))
 

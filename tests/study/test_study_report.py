@@ -3,6 +3,7 @@
 from dataclasses import replace
 
 import numpy as np
+import pytest
 
 from study.compare import COMPARE_PRESETS
 from study.report import (
@@ -49,13 +50,44 @@ def results() -> list[dict]:
     return out
 
 
-def test_win_counts_and_maps():
-    lines = conclusion(aggregate(results(), MAPS), MAPS, PRESET)
-    assert lines[0].startswith(
-        "At an equal budget of 1,000 environment steps per run (2 seeds per training map and "
-        "learner), NEAT's final agents scored higher than Q-learning's on 1 of 3 training maps "
-        "(m1), lower on 1 (m2) and the same on 1"
-    )
+def synthetic(neat_mean: float, q_mean: float, seeds: int = 10) -> list[dict]:
+    """Runs on MAPS whose scores scatter (sd 0.05) around the given means; both learners get
+    the same scatter, so equal means are an exact tie."""
+    noise = np.random.default_rng(0).normal(0, 0.05, (len(MAPS), seeds))
+    out = []
+    for learner, mean in (("neat", neat_mean), ("qlearn", q_mean)):
+        for j, m in enumerate(MAPS):
+            for seed in range(seeds):
+                score = float(np.clip(mean + noise[j, seed], 0, 1))
+                out.append({"learner": learner, "map": m, "train": [m], "seed": seed,
+                            "env_steps": 1000, "train_seconds": 1.0, "first_lap_env_steps": 10,
+                            "first_lap_seconds": 1.0, "test": summary(score, 0.5, 0.5),
+                            "cross": {}})  # fmt: skip
+    return out
+
+
+@pytest.mark.parametrize(
+    ("neat", "q", "overall"),
+    [
+        (0.5, 0.5, "NEAT and Q-learning are not distinguishable over the 3 training maps"),
+        (0.7, 0.4, "NEAT is better than Q-learning over the 3 training maps"),
+        (0.3, 0.6, "Q-learning is better than NEAT over the 3 training maps"),
+    ],
+)
+def test_the_conclusion_flips_with_the_intervals(neat, q, overall):
+    res = synthetic(neat, q)
+    lines = conclusion(aggregate(res, MAPS), MAPS, PRESET, results=res)
+    assert lines[0].startswith(overall), lines[0]
+    per_map = [line for line in lines if " on m" in line and "score difference" in line]
+    assert len(per_map) == 3
+    assert all(line.startswith(overall.split(" over")[0]) for line in per_map)
+    assert "P(NEAT > Q-learning)" in lines[1]
+
+
+def test_too_few_seeds_state_no_interval():
+    res = synthetic(0.9, 0.1, seeds=2)
+    lines = conclusion(aggregate(res, MAPS), MAPS, PRESET, results=res)
+    assert lines[0].startswith("With 2 seed(s) per learner over the 3 training maps, no confid")
 
 
 def test_learner_lines_average_over_maps_of_seed_means():
@@ -63,7 +95,8 @@ def test_learner_lines_average_over_maps_of_seed_means():
     # NEAT: score (0.6 + 0.1 + 0.3) / 3, success (0.75 + 0 + 0) / 3, crash (0.25 + 1 + 0) / 3
     assert (
         "NEAT: score 0.333 of the ceiling on average over the training maps, 0.25 of test "
-        "episodes finished all 3 laps, crash rate 0.42." in lines
+        "episodes finished all 3 laps, crash rate 0.42 (2 seeds, 1,000 environment steps per "
+        "run)." in lines
     )
 
 
@@ -91,7 +124,7 @@ def test_write_report_writes_markdown_and_figures(tmp_path):
     assert "| m2 | Q-learning | 0.500 ± 0.141 | 0.75 ± 0.35 |" in text
     assert "| m1 | 0.900 | 1.00 |" in text
     for name in ("fig_score.png", "fig_success.png", "fig_crash.png", "fig_learning.png",
-                 "fig_generalisation.png"):  # fmt: skip
+                 "fig_generalisation.png", "fig_profiles.png"):  # fmt: skip
         assert (tmp_path / name).is_file()
         assert f"({name})" in text
 

@@ -1,0 +1,140 @@
+"""Statistics a reviewer would accept: interval estimates from rliable, and sentences from them.
+
+Following Agarwal et al. (2021), "Deep RL at the Edge of the Statistical Precipice", every
+aggregate is given with a 95 % stratified-bootstrap confidence interval computed by their
+library, rliable (``rliable.library.get_interval_estimates``): the interquartile mean (IQM, the
+mean of the middle 50 % of runs, robust to outlier seeds) and the mean of a score over runs
+(seeds) and tasks (tracks), the probability of improvement P(X > Y), and performance profiles
+(the fraction of runs above each score threshold). Henderson et al. (2018), "Deep RL that
+Matters", is why there are many seeds and why a difference is claimed only when its interval
+excludes zero: ``verdict`` writes "X is better" only then, and "not distinguishable at this
+budget" otherwise.
+
+Score arrays are shaped ``(runs, tasks)``: one row per seed, one column per track.
+
+Implements: the statistics of the report (issue: rliable aggregates, P(improvement), profiles).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+CONFIDENCE = 0.95
+DEFAULT_REPS = 2000
+
+
+def _rliable():
+    try:
+        from rliable import library, metrics
+    except ImportError as exc:  # pragma: no cover - the study extra installs it
+        raise ImportError(
+            "the report's statistics need rliable: pip install 'neat-vs-qlearning[study]'"
+        ) from exc
+    return library, metrics
+
+
+@dataclass(frozen=True)
+class Interval:
+    """A point estimate with its confidence interval."""
+
+    value: float
+    low: float
+    high: float
+
+    def excludes(self, x: float) -> bool:
+        return self.low > x or self.high < x
+
+    def fmt(self, digits: int = 2) -> str:
+        return f"{self.value:.{digits}f} [{self.low:.{digits}f}, {self.high:.{digits}f}]"
+
+
+def aggregates(scores: dict[str, np.ndarray], reps: int = DEFAULT_REPS, seed: int = 0):
+    """IQM and mean of each learner's ``(runs, tasks)`` scores, with 95 % CIs:
+    ``{learner: {"iqm": Interval, "mean": Interval}}``."""
+    library, metrics = _rliable()
+
+    def both(x):
+        return np.array([metrics.aggregate_iqm(x), metrics.aggregate_mean(x)])
+
+    point, ci = library.get_interval_estimates(
+        _finite(scores), both, reps=reps, confidence_interval_size=CONFIDENCE,
+        random_state=np.random.RandomState(seed),
+    )  # fmt: skip
+    return {
+        k: {
+            "iqm": Interval(float(point[k][0]), float(ci[k][0, 0]), float(ci[k][1, 0])),
+            "mean": Interval(float(point[k][1]), float(ci[k][0, 1]), float(ci[k][1, 1])),
+        }
+        for k in scores
+    }
+
+
+def improvement(x: np.ndarray, y: np.ndarray, reps: int = DEFAULT_REPS, seed: int = 0) -> Interval:
+    """P(X > Y): the probability that a run of X on a random task beats a run of Y (ties count
+    half), with its 95 % CI (``rliable.metrics.probability_of_improvement``)."""
+    library, metrics = _rliable()
+    point, ci = library.get_interval_estimates(
+        {"x,y": (_finite1(x), _finite1(y))},
+        metrics.probability_of_improvement,
+        reps=reps,
+        confidence_interval_size=CONFIDENCE,
+        random_state=np.random.RandomState(seed),
+    )
+    return Interval(float(point["x,y"]), float(ci["x,y"][0, 0]), float(ci["x,y"][1, 0]))
+
+
+def mean_difference(x: np.ndarray, y: np.ndarray, reps: int = DEFAULT_REPS, seed: int = 0):
+    """mean(X) - mean(Y) over runs and tasks, with its 95 % stratified-bootstrap CI (rliable
+    resamples the runs of X and of Y independently, task by task)."""
+    library, _ = _rliable()
+
+    def diff(a, b):
+        return np.mean(a) - np.mean(b)
+
+    point, ci = library.get_interval_estimates(
+        {"x-y": (_finite1(x), _finite1(y))}, diff, reps=reps, confidence_interval_size=CONFIDENCE,
+        random_state=np.random.RandomState(seed),
+    )  # fmt: skip
+    return Interval(float(point["x-y"]), float(ci["x-y"][0, 0]), float(ci["x-y"][1, 0]))
+
+
+def performance_profile(scores: dict[str, np.ndarray], thresholds: np.ndarray,
+                        reps: int = DEFAULT_REPS, seed: int = 0):  # fmt: skip
+    """For each learner, the fraction of runs (over all tasks) whose score exceeds each
+    threshold, with 95 % CIs: ``{learner: (fractions, lower, upper)}``."""
+    library, _ = _rliable()
+    np.random.seed(seed)  # rliable's profiles take no random_state: its bootstrap uses numpy's
+    profiles, cis = library.create_performance_profile(
+        _finite(scores), thresholds, reps=reps, confidence_interval_size=CONFIDENCE
+    )
+    return {k: (profiles[k], cis[k][0], cis[k][1]) for k in scores}
+
+
+def verdict(diff: Interval, a: str, b: str, where: str, budget: str) -> str:
+    """The sentence a difference of means supports: a winner only when the interval excludes 0.
+
+    ``diff`` is mean(a) - mean(b)."""
+    if diff.low > 0:
+        return f"{a} is better than {b} {where} ({diff.fmt(3)} score difference, 95 % CI)."
+    if diff.high < 0:
+        flipped = Interval(-diff.value, -diff.high, -diff.low)
+        return f"{b} is better than {a} {where} ({flipped.fmt(3)} score difference, 95 % CI)."
+    return (
+        f"{a} and {b} are not distinguishable {where} at {budget} (score difference "
+        f"{diff.fmt(3)}, 95 % CI, includes 0)."
+    )
+
+
+def _finite(scores: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+    return {k: _finite1(v) for k, v in scores.items()}
+
+
+def _finite1(x: np.ndarray) -> np.ndarray:
+    x = np.asarray(x, dtype=float)
+    if x.ndim == 1:
+        x = x[:, None]
+    if not np.all(np.isfinite(x)):
+        raise ValueError("scores must be finite: a run without a result cannot be aggregated")
+    return x

@@ -1,0 +1,54 @@
+"""``study.stats``: rliable's interval estimates, and conclusion sentences that follow them."""
+
+import numpy as np
+import pytest
+
+pytest.importorskip("rliable")
+
+from study.stats import aggregates, improvement, mean_difference, performance_profile, verdict
+
+
+def runs(mean, n=10, tasks=3, sd=0.05, seed=0):
+    return np.clip(np.random.default_rng(seed).normal(mean, sd, (n, tasks)), 0, 1)
+
+
+def test_intervals_contain_the_point_and_shrink_with_more_runs():
+    few = aggregates({"a": runs(0.5, n=4)})["a"]["iqm"]
+    many = aggregates({"a": runs(0.5, n=40)})["a"]["iqm"]
+    for iv in (few, many):
+        assert iv.low <= iv.value <= iv.high
+    assert (many.high - many.low) < (few.high - few.low)
+
+
+def test_probability_of_improvement_is_near_one_half_for_equal_learners():
+    p = improvement(runs(0.5, seed=1), runs(0.5, seed=2))
+    assert p.low < 0.5 < p.high
+    assert improvement(runs(0.8, seed=1), runs(0.3, seed=2)).low > 0.9
+
+
+@pytest.mark.parametrize(
+    ("a_mean", "b_mean", "expected"),
+    [
+        (0.5, 0.5, "NEAT and Q-learning are not distinguishable on m at 1k steps"),
+        (0.8, 0.3, "NEAT is better than Q-learning on m"),
+        (0.2, 0.7, "Q-learning is better than NEAT on m"),
+    ],
+)
+def test_the_conclusion_sentence_flips_when_the_intervals_say_so(a_mean, b_mean, expected):
+    diff = mean_difference(runs(a_mean, seed=3), runs(b_mean, seed=4))
+    sentence = verdict(diff, "NEAT", "Q-learning", "on m", "1k steps")
+    assert sentence.startswith(expected), sentence
+
+
+def test_performance_profile_falls_from_one_to_zero():
+    tau = np.linspace(0, 1, 11)
+    prof, low, high = performance_profile({"a": runs(0.5)}, tau)["a"]
+    assert prof[0] == 1.0 and prof[-1] == 0.0
+    assert np.all(np.diff(prof) <= 0) and np.all(low <= prof) and np.all(prof <= high)
+
+
+def test_a_run_without_a_result_is_an_error_not_a_silent_gap():
+    bad = runs(0.5)
+    bad[0, 0] = np.nan
+    with pytest.raises(ValueError, match="finite"):
+        aggregates({"a": bad})

@@ -106,6 +106,11 @@ def build_parser() -> argparse.ArgumentParser:
     _add_common(c)
     c.set_defaults(func=cmd_compare)
 
+    r = sub.add_parser("report", help="rebuild a comparison's report from its run folder")
+    r.add_argument("run_dir", type=Path, help="the folder of a `study compare` run")
+    r.add_argument("--out", type=Path, default=None, help="write the report here instead")
+    r.set_defaults(func=cmd_report)
+
     p = sub.add_parser("play", help="watch a saved genome or Q-table drive")
     p.add_argument("--map", default="map1_loop", help="bundled map name or track .json")
     p.add_argument(
@@ -245,6 +250,15 @@ def cmd_compare(args) -> int:
     from study.compare import run_compare
 
     return run_compare(args)
+
+
+def cmd_report(args) -> int:
+    from study.compare import report_from_folder
+
+    if args.out is not None:
+        args.out.mkdir(parents=True, exist_ok=True)
+    print(f"report: {report_from_folder(args.run_dir, args.out)}")
+    return 0
 
 
 def cmd_play(args) -> int:

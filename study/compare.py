@@ -226,7 +226,8 @@ def run_compare(args) -> int:
             )
     else:
         out = prepare_run_dir(args.out or default_run_dir("compare", args.preset, None))
-        write_run_info(out, "compare", vars(args), preset=asdict(preset), maps=maps)
+        write_run_info(out, "compare", vars(args), preset=asdict(preset), maps=maps,
+                       heldout=heldout, rotate=rotate)  # fmt: skip
     jobs = make_jobs(out, maps, preset, first_seed=args.seed, heldout=heldout, rotate=rotate)
     workers = args.jobs or min(2, os.cpu_count() or 1)
     print(
@@ -256,7 +257,7 @@ def run_compare(args) -> int:
     seconds = time.perf_counter() - started
     labels = list(dict.fromkeys(job["map"] for job in jobs))
     report = write_report(out, results, preset, labels, seconds, command, baseline=baseline,
-                          heldout=heldout)  # fmt: skip
+                          heldout=heldout, planned=len(jobs))  # fmt: skip
     print(f"report: {report}")
     if args.report_dir is not None:
         import shutil
@@ -267,6 +268,42 @@ def run_compare(args) -> int:
             shutil.copy2(f, target / f.name)
         print(f"report copied to {target}")
     return 0
+
+
+def report_from_folder(out: Path, target: Path | None = None) -> Path:
+    """Rebuild the report of a comparison from its run folder, without training: from
+    ``results.json``, or, for a partial study, from every finished run's ``result.json``.
+    The wall follower's yardstick is read from ``baseline.json`` or measured again."""
+    from study.report import write_report
+    from study.runs import RunFolderError
+
+    out = Path(out)
+    info = read_run_info(out)
+    if info.get("command") != "compare":
+        raise RunFolderError(f"{out}: not a `study compare` run (run.json says "
+                             f"{info.get('command')!r})")  # fmt: skip
+    preset = ComparePreset(**info["preset"])
+    maps, heldout = info.get("maps", []), info.get("heldout", [])
+    jobs = make_jobs(out, maps, preset, info.get("args", {}).get("seed") or 0, heldout=heldout,
+                     rotate=info.get("rotate", False))  # fmt: skip
+    results = [
+        json.loads((Path(job["out"]) / "result.json").read_text())
+        for job in jobs
+        if (Path(job["out"]) / "result.json").is_file()
+    ]
+    if not results:
+        raise RunFolderError(f"{out}: no run has finished yet: there is nothing to report")
+    baseline_path = out / "baseline.json"
+    if baseline_path.is_file():
+        baseline = json.loads(baseline_path.read_text())
+    else:
+        baseline = baseline_results(maps + heldout, preset, jobs[0]["seed"])
+        write_json(baseline_path, baseline)
+    labels = list(dict.fromkeys(job["map"] for job in jobs))
+    command = " ".join(["study", *info.get("argv", [])])
+    report = write_report(target or out, results, preset, labels, None, command,
+                          baseline=baseline, heldout=heldout, planned=len(jobs))  # fmt: skip
+    return report
 
 
 def baseline_results(maps: list[str], preset: ComparePreset, seed: int) -> dict[str, dict]:

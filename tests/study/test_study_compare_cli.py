@@ -227,3 +227,33 @@ def test_every_test_episode_is_saved_with_its_track_and_measures(compared):
         mean = statistics.fmean(float(row["score"]) for row in own)
         assert mean == pytest.approx(r["test"]["mean_score"])
         assert {row["track"] for row in rows} == set(MAPS)
+
+
+def test_report_rebuilds_the_report_from_the_folder_without_training(compared, tmp_path):
+    import shutil
+
+    copy = tmp_path / "copy"
+    shutil.copytree(compared, copy)
+    (copy / "report.md").unlink()
+    assert run_cli(["report", copy]) == 0
+    again = (copy / "report.md").read_text()
+    original = (compared / "report.md").read_text()
+
+    def body(text):  # all but the first paragraph, which states this invocation's wall time
+        return text.split("## Conclusion", 1)[1]
+
+    assert body(again) == body(original)
+    for fig in FIGURES:
+        assert (copy / fig).is_file()
+
+
+def test_a_partial_study_is_reported_as_partial(compared, tmp_path):
+    import shutil
+
+    copy = tmp_path / "partial"
+    shutil.copytree(compared, copy)
+    (copy / "runs" / "neat-map2_curves-s0" / "result.json").unlink()
+    assert run_cli(["report", copy, "--out", tmp_path / "rep"]) == 0
+    text = (tmp_path / "rep" / "report.md").read_text()
+    assert "Partial study: 1 of 4 runs have not finished." in text
+    assert run_cli(["report", tmp_path]) == 2  # not a run folder: a clear error

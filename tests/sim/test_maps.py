@@ -10,9 +10,8 @@ import numpy as np
 import pytest
 
 import sim
-from sim.mapspecs import BUNDLED_SPECS
-from sim.trackdraw import wall_mask
-from sim.trackgen import generate_track
+from sim.trackgen import BUNDLED_SPECS, generate_track
+from sim.trackgen.draw import wall_mask
 
 NAMES = ["map1_loop", "map2_curves", "map3_sharp", "map4_twists", "map5_narrow", "map6_long"]
 CELL = 4

@@ -9,10 +9,10 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import sim
-from sim.trackdraw import wall_mask
 from sim.trackgen import generate_track, main, write_track
-from sim.trackgeom import centre_line
-from sim.trackmeasure import (
+from sim.trackgen.draw import wall_mask
+from sim.trackgen.geometry import centre_line
+from sim.trackgen.measure import (
     MIN_STRAIGHT_PX,
     centreline_aspects,
     cyclic_runs,
@@ -20,7 +20,7 @@ from sim.trackmeasure import (
     measure_width,
     resample_closed,
 )
-from sim.trackspec import TrackSpec, TrackSpecError, spec_from_dict
+from sim.trackgen.spec import TrackSpec, TrackSpecError, spec_from_dict
 
 SMALL = dict(image_size=(960, 540), width=60, wall_thickness=32, margin=20, n_checkpoints=6)
 

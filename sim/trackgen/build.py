@@ -1,7 +1,7 @@
-"""Procedural tracks: a control polygon with rounded corners, rasterised and written as PNG + JSON.
+"""Build a track from its spec: centre line, layout, image, measured aspects, JSON document.
 
-How a track is built from a ``TrackSpec`` (``sim/trackspec.py``; geometry in
-``sim/trackgeom.py``):
+How a track is built from a ``TrackSpec`` (``sim.trackgen.spec``; geometry in
+``sim.trackgen.geometry``):
 
 1. ``control_polygon``: the spec's points, or a random star-shaped polygon from a seeded
    ``numpy.random.Generator``, turned so its start edge points east or west and stretched
@@ -14,13 +14,8 @@ How a track is built from a ``TrackSpec`` (``sim/trackspec.py``; geometry in
    parameter to change.
 4. ``layout``: the finish line across the road, the start pose 40 px after it, and
    ``n_checkpoints`` checkpoints evenly spaced by arc length, the last one before the finish.
-5. ``sim.trackdraw.draw_track`` paints the image; ``sim.trackmeasure`` measures the five
-   aspects from the centre line and the painted walls; ``write_track`` saves both files.
-
-Command line::
-
-    python -m sim.trackgen --all                    # regenerate maps/ and maps/preview.png
-    python -m sim.trackgen --spec my.json --out DIR # your own track
+5. ``sim.trackgen.draw.draw_track`` paints the image; ``sim.trackgen.measure`` measures the
+   five aspects from the centre line and the painted walls; ``write_track`` saves both files.
 
 Implements: the study, "Maps" (tracks varied by total distance, straight sections, turn
 sections, turn sharpness and track width) and "Simulator" (image tracks with a start and
@@ -29,7 +24,6 @@ checkpoints).
 
 from __future__ import annotations
 
-import argparse
 import json
 import math
 from dataclasses import dataclass
@@ -39,14 +33,14 @@ from typing import Any
 import numpy as np
 
 from sim.fileio import write_text_atomic
-from sim.trackdraw import (
+from sim.trackgen.draw import (
     WALL,
     draw_preview,
     draw_track,
     save_png_atomic,
     wall_mask,
 )
-from sim.trackgeom import (
+from sim.trackgen.geometry import (
     START_OFFSET,
     centre_line,
     check_clearance,
@@ -54,8 +48,8 @@ from sim.trackgeom import (
     corner_radii,
     start_heading,
 )
-from sim.trackmeasure import centreline_aspects, measure_width
-from sim.trackspec import TrackSpec, TrackSpecError, load_spec
+from sim.trackgen.measure import centreline_aspects, measure_width
+from sim.trackgen.spec import TrackSpec
 
 
 @dataclass(frozen=True)
@@ -186,49 +180,3 @@ def write_preview(tracks: list[GeneratedTrack], path: str | Path) -> Path:
     """One image of all tracks: a 3-column grid of thumbnails with names and aspects."""
     entries = [(t.spec.name, t.surface, t.aspects) for t in tracks]
     return save_png_atomic(draw_preview(entries), path)
-
-
-def regenerate_bundled(out_dir: str | Path | None = None) -> list[Path]:
-    """Regenerate the bundled maps and ``preview.png`` (into ``maps/`` by default)."""
-    from maps import MAPS_DIR
-    from sim.mapspecs import BUNDLED_SPECS
-
-    out = Path(out_dir) if out_dir is not None else Path(MAPS_DIR)
-    tracks = [generate_track(spec) for spec in BUNDLED_SPECS]
-    written = [p for t in tracks for p in write_track(t, out)]
-    return written + [write_preview(tracks, out / "preview.png")]
-
-
-def main(argv: list[str] | None = None) -> int:
-    """Command line: ``--all`` for the bundled maps, or ``--spec FILE.json --out DIR``."""
-    parser = argparse.ArgumentParser(
-        prog="python -m sim.trackgen", description=__doc__.split("\n")[0]
-    )
-    what = parser.add_mutually_exclusive_group(required=True)
-    what.add_argument("--all", action="store_true", help="regenerate the bundled maps + preview")
-    what.add_argument("--spec", type=Path, help="a track spec JSON file (TrackSpec fields)")
-    parser.add_argument("--out", type=Path, help="output folder (default: maps/ with --all)")
-    args = parser.parse_args(argv)
-    if args.spec is not None and args.out is None:
-        parser.error("--spec needs --out DIR")
-    try:
-        if args.all:
-            written = regenerate_bundled(args.out)
-        else:
-            spec = load_spec(args.spec)
-            try:
-                track = generate_track(spec)
-            except TrackSpecError as exc:
-                raise TrackSpecError(f"{args.spec}: {exc}") from exc
-            if (args.out / f"{track.spec.name}.json").resolve() == args.spec.resolve():
-                parser.error(f"writing {args.spec} would overwrite the spec; use another --out")
-            written = list(write_track(track, args.out))
-    except TrackSpecError as exc:
-        parser.exit(2, f"error: {exc}\n")
-    for path in written:
-        print(path)
-    return 0
-
-
-if __name__ == "__main__":
-    raise SystemExit(main())

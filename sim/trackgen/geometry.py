@@ -15,8 +15,8 @@ import math
 
 import numpy as np
 
-from sim.trackmeasure import resample_closed
-from sim.trackspec import TrackSpec, TrackSpecError
+from sim.trackgen.measure import resample_closed
+from sim.trackgen.spec import TrackSpec, TrackSpecError
 
 CENTRE_STEP = 2.0
 START_OFFSET = 40.0

@@ -9,7 +9,7 @@ Implements: the study, "Maps" (four maps of growing difficulty), plus two maps o
 
 from __future__ import annotations
 
-from sim.trackspec import TrackSpec
+from sim.trackgen.spec import TrackSpec
 
 MAP1_LOOP = TrackSpec(
     name="map1_loop",

@@ -1,0 +1,5 @@
+"""``python -m sim.trackgen``: see ``sim.trackgen.cli``."""
+
+from sim.trackgen.cli import main
+
+raise SystemExit(main())

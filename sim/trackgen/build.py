@@ -41,6 +41,7 @@ from sim.trackgen.draw import (
     wall_mask,
 )
 from sim.trackgen.geometry import (
+    CENTRE_STEP,
     START_OFFSET,
     centre_line,
     check_clearance,
@@ -50,6 +51,11 @@ from sim.trackgen.geometry import (
 )
 from sim.trackgen.measure import centreline_aspects, measure_width
 from sim.trackgen.spec import TrackSpec
+
+SIDECAR_CENTRE_STEP = 10.0
+"""Spacing of the centre line written into the sidecar, px (every 5th generator point)."""
+POINTS_PER_LINE = 6
+"""Centre-line points per line of the JSON file."""
 
 
 @dataclass(frozen=True)
@@ -144,9 +150,20 @@ def generate_track(spec: TrackSpec) -> GeneratedTrack:
         "finish_line": [list(p) for p in plan.finish_line],
         "wall_color": list(WALL),
         "aspects": aspects,
+        "centre_line": sidecar_centre_line(centre),
         "generator": {"module": "sim.trackgen", "spec": spec.to_dict()},
     }
     return GeneratedTrack(spec, centre, surface, document)
+
+
+def sidecar_centre_line(centre: np.ndarray) -> list[list[float]]:
+    """The generator's centre line for the sidecar: every ``SIDECAR_CENTRE_STEP`` px (a subset
+    of its own points, so the finish point comes first), in driving order, rounded to 0.1 px.
+
+    ``sim.centreline`` reads it back as the line along which progress is measured.
+    """
+    every = max(1, int(round(SIDECAR_CENTRE_STEP / CENTRE_STEP)))
+    return [[round(float(x), 1), round(float(y), 1)] for x, y in centre[::every]]
 
 
 def write_track(track: GeneratedTrack, out_dir: str | Path) -> tuple[Path, Path]:
@@ -158,7 +175,8 @@ def write_track(track: GeneratedTrack, out_dir: str | Path) -> tuple[Path, Path]
 
 
 def format_document(document: dict[str, Any]) -> str:
-    """A track's JSON, one field per line (one checkpoint or spec field per line inside)."""
+    """A track's JSON, one field per line (one checkpoint, spec field or ``POINTS_PER_LINE``
+    centre-line points per line inside)."""
 
     def block(items: list[str], indent: str) -> str:
         return "\n" + ",\n".join(indent + item for item in items) + "\n" + indent[:-2]
@@ -167,6 +185,10 @@ def format_document(document: dict[str, Any]) -> str:
     for key, value in document.items():
         if key == "checkpoints":
             text = "[" + block([json.dumps(cp) for cp in value], "    ") + "]"
+        elif key == "centre_line":
+            rows = [value[i : i + POINTS_PER_LINE] for i in range(0, len(value), POINTS_PER_LINE)]
+            items = [", ".join(json.dumps(p) for p in row) for row in rows]
+            text = "[" + block(items, "    ") + "]"
         elif key == "generator":
             spec = block([f'"{k}": {json.dumps(v)}' for k, v in value["spec"].items()], "      ")
             text = f'{{"module": {json.dumps(value["module"])}, "spec": {{{spec}}}}}'

@@ -146,6 +146,27 @@ def test_committed_maps_match_the_generator(spec):
     assert [(c.x, c.y) for c in track.checkpoints] == [
         (c["x"], c["y"]) for c in generated.document["checkpoints"]
     ]
+    assert [list(p) for p in track.centre_line] == generated.document["centre_line"]
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_sidecar_centre_line_runs_from_the_finish_through_every_checkpoint_in_order(name):
+    """The stored centre line starts at the finish line's midpoint, is spaced ~10 px, measures
+    the lap length of the aspects, and passes each checkpoint centre (they are placed on it) in
+    driving order."""
+    track = sim.load_track(name)
+    line = np.asarray(track.centre_line)
+    (x1, y1), (x2, y2) = track.finish_line
+    assert line[0] == pytest.approx(((x1 + x2) / 2, (y1 + y2) / 2), abs=0.051)
+    gaps = np.hypot(*np.diff(np.vstack([line, line[:1]]), axis=0).T)
+    assert gaps.max() < 10.5 and np.median(gaps) == pytest.approx(10, abs=0.2)
+    assert gaps.sum() == pytest.approx(track.aspects["total_distance"], rel=2e-3)
+    nearest = [
+        int(np.argmin(np.hypot(line[:, 0] - cp.x, line[:, 1] - cp.y))) for cp in track.checkpoints
+    ]
+    for cp, i in zip(track.checkpoints, nearest, strict=True):
+        assert math.hypot(line[i, 0] - cp.x, line[i, 1] - cp.y) < 6
+    assert nearest == sorted(nearest) and len(set(nearest)) == len(nearest)
 
 
 def test_map_images_are_small():

@@ -97,6 +97,10 @@ def test_rounded_rectangle_track_matches_its_geometry(tmp_path):
     assert a["turn_sharpness"] == pytest.approx(math.degrees(100 / r), abs=0.5)
     assert a["track_width"] == pytest.approx(60, abs=1)
     assert track.document["start"] == {"x": 180 + w / 2 + 20, "y": 400.0, "angle": 0}
+    line = np.asarray(track.document["centre_line"])  # from the finish, east along the bottom
+    assert line[0] == pytest.approx((180 + w / 2 - 20, 400), abs=0.05)
+    assert line[1] - line[0] == pytest.approx((10, 0), abs=0.1)
+    assert line[:, 1].min() == pytest.approx(100, abs=0.1)
 
 
 def test_same_seed_same_files_and_other_seed_other_track(tmp_path):
@@ -115,6 +119,7 @@ def test_written_track_loads_and_keeps_its_spec(tmp_path):
     loaded = sim.load_track(json_path)
     assert loaded.name == "mine" and loaded.start.angle % 15 == 0
     assert loaded.aspects == track.aspects
+    assert [list(p) for p in loaded.centre_line] == track.document["centre_line"]
     assert len(loaded.checkpoints) == 6 and loaded.checkpoints[0].radius == 30
     data = json.loads(json_path.read_text())
     assert spec_from_dict(data["generator"]["spec"]) == spec

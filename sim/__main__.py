@@ -1,4 +1,5 @@
-"""``python -m sim``: a headless drive on a bundled map that writes a PNG (and optionally a GIF).
+"""``python -m sim``: a headless drive on a bundled map that writes a PNG (and optionally a GIF);
+``python -m sim check TRACK.json [MORE.json ...]``: every problem of each track file.
 
 The hand-written wall follower (``sim.drivers.follow_walls``) drives; the picture shows the track,
 the car's path, its final radars, the checkpoints and the finish line.
@@ -11,12 +12,53 @@ import sys
 from pathlib import Path
 
 import sim
+from sim.car import CRASH_TESTS, CarParams
+from sim.centreline import centre_line, lap_length
 from sim.drivers import follow_walls
 from sim.render import save_gif, save_png
 
 
+def check(argv: list[str]) -> int:
+    """``check``: load each track with every check; print "ok" and a summary, or every problem.
+    Exit status 1 when any track has a problem."""
+    parser = argparse.ArgumentParser(
+        prog="python -m sim check",
+        description="Check track files (JSON sidecar + image): print every problem of each.",
+    )
+    parser.add_argument("tracks", nargs="+", help="track .json paths or bundled map names")
+    parser.add_argument(
+        "--crash-test",
+        choices=CRASH_TESTS,
+        default=CarParams().crash_test,
+        help="the car's crash rule; thin walls matter only with 'corners' (default: %(default)s)",
+    )
+    args = parser.parse_args(argv)
+    params = CarParams(crash_test=args.crash_test)
+    status = 0
+    for name in args.tracks:
+        try:
+            track = sim.load_track(name, params)
+        except sim.TrackError as exc:
+            print(exc)
+            status = 1
+            continue
+        width = track.aspects.get("track_width")
+        print(
+            f"{name}: ok: lap {lap_length(centre_line(track)):.0f} px, width {width:.0f} px,"
+            f" {len(track.checkpoints)} checkpoints"
+        )
+    return status
+
+
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m sim", description=__doc__)
+    argv = sys.argv[1:] if argv is None else argv
+    if argv[:1] == ["check"]:
+        return check(argv[1:])
+    parser = argparse.ArgumentParser(
+        prog="python -m sim",
+        description=__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
     parser.add_argument("--map", default=None, help="bundled map name or track .json path")
     parser.add_argument("--steps", type=int, default=2000, help="maximum steps (default 2000)")
     parser.add_argument("--out", type=Path, default=Path("drive.png"), help="PNG to write")

@@ -16,13 +16,14 @@ from __future__ import annotations
 
 import json
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from sim.errors import TrackError
+from sim.car import CarParams
+from sim.errors import TrackError, TrackProblem
 
 ASPECT_KEYS = (
     "total_distance",
@@ -31,8 +32,10 @@ ASPECT_KEYS = (
     "turn_sharpness",
     "track_width",
 )
-REQUIRED_KEYS = ("name", "image", "start", "checkpoints", "finish_line", "wall_color", "aspects")
-OPTIONAL_KEYS = ("description", "generator", "centre_line")
+REQUIRED_KEYS = ("name", "image", "start", "checkpoints", "finish_line", "wall_color")
+OPTIONAL_KEYS = ("aspects", "description", "generator", "centre_line")
+GEOMETRY_KEYS = ("image", "start", "checkpoints", "finish_line", "wall_color")
+"""Fields without which no ``Track`` can be built, so the image and road cannot be checked."""
 
 
 @dataclass(frozen=True)
@@ -67,7 +70,8 @@ class Track:
         checkpoints: checkpoints in driving order.
         finish_line: ((x1, y1), (x2, y2)), the segment that completes a lap.
         wall_color: RGB of wall pixels.
-        aspects: the study's five map aspects (see ``ASPECT_KEYS``).
+        aspects: the study's five map aspects (see ``ASPECT_KEYS``), measured when the sidecar
+            has none.
         description: free text.
         centre_line: the road's centre line as ``(x, y)`` points in driving order, starting at
             the finish line (a closed loop: the last point joins the first); None when the
@@ -136,13 +140,23 @@ def resolve_track_json(name_or_path: str | Path) -> Path:
     )
 
 
-def load_track(name_or_path: str | Path) -> Track:
+def load_track(name_or_path: str | Path, params: CarParams | None = None) -> Track:
     """Load a bundled track by name (see ``list_tracks()``) or any track by its JSON path.
 
+    Every problem of the file is collected first (``parse_track_fields``, the image, then
+    ``sim.trackcheck.check_track`` for the car ``params``, default ``CarParams()``) and
+    reported in one ``TrackError``. Absent ``aspects`` are measured from the centre line and
+    the walls.
+
     Raises:
-        TrackError: naming the file and what is wrong (missing image, bad JSON, missing,
-            unknown or mistyped fields, a start pose or checkpoint on a wall).
+        TrackError: naming the file, then every problem with the field it concerns (missing
+            image, bad JSON, missing, unknown or mistyped fields, a start pose that leaves no
+            room, a checkpoint or finish line a car can drive around, ...); its ``problems``
+            attribute lists them.
     """
+    # trackcheck needs Track, and sim.centreline, which imports this module: import it here.
+    from sim import trackcheck
+
     json_path = resolve_track_json(name_or_path)
     try:
         data = json.loads(json_path.read_text(encoding="utf-8"))
@@ -150,11 +164,15 @@ def load_track(name_or_path: str | Path) -> Track:
         raise TrackError(f"{json_path}: cannot read track file: {exc}") from exc
     except json.JSONDecodeError as exc:
         raise TrackError(f"{json_path}: not valid JSON: {exc}") from exc
-    spec = parse_track_spec(data, json_path)
-    image_path = (json_path.parent / spec["image"]).resolve()
-    wall = load_wall_mask(image_path, spec["wall_color"], json_path)
+    spec, problems = parse_track_fields(data)
+    wall = None
+    if spec.get("image") is not None and spec.get("wall_color") is not None:
+        image_path = (json_path.parent / spec["image"]).resolve()
+        wall = read_wall_mask(image_path, spec["wall_color"], problems)
+    if wall is None or any(spec.get(k) is None for k in GEOMETRY_KEYS):
+        raise TrackError.listing(json_path, problems)
     track = Track(
-        name=spec["name"],
+        name=spec["name"] or json_path.stem,
         image_path=image_path,
         json_path=json_path,
         wall=wall,
@@ -162,142 +180,174 @@ def load_track(name_or_path: str | Path) -> Track:
         checkpoints=spec["checkpoints"],
         finish_line=spec["finish_line"],
         wall_color=spec["wall_color"],
-        aspects=spec["aspects"],
+        aspects=spec["aspects"] if spec["aspects"] is not None else {},
         description=spec["description"],
         centre_line=spec["centre_line"],
     )
-    check_track_geometry(track)
+    if "aspects" not in data:
+        track = replace(track, aspects=trackcheck.measured_aspects(track))
+    problems += trackcheck.check_track(track, params if params is not None else CarParams())
+    if problems:
+        raise TrackError.listing(json_path, problems)
     return track
+
+
+def read_wall_mask(
+    image_path: Path, wall_color: tuple[int, int, int], problems: list[TrackProblem]
+) -> np.ndarray | None:
+    """The wall mask of a PNG, or None with a problem added when it is missing or unreadable."""
+    try:
+        return load_wall_mask(image_path, wall_color, image_path)
+    except TrackError as exc:
+        problems.append(TrackProblem("image", str(exc).split(": ", 1)[1]))
+        return None
 
 
 def load_wall_mask(image_path: Path, wall_color: tuple[int, int, int], source: Path) -> np.ndarray:
     """Read a PNG and return a boolean (height, width) array, True where pixels are wall."""
     if not image_path.is_file():
         raise TrackError(f"{source}: image {image_path} does not exist")
+    rgb = read_rgb(image_path, source)
+    return np.ascontiguousarray(np.all(rgb == np.asarray(wall_color), axis=2).T)
+
+
+def read_rgb(image_path: Path, source: Path) -> np.ndarray:
+    """The image's pixels as a (width, height, 3) uint8 array (pygame's axis order)."""
     import pygame
 
     try:
         surface = pygame.image.load(str(image_path))
     except pygame.error as exc:
         raise TrackError(f"{source}: cannot read image {image_path}: {exc}") from exc
-    rgb = pygame.surfarray.array3d(surface)  # (width, height, 3)
-    return np.ascontiguousarray(np.all(rgb == np.asarray(wall_color), axis=2).T)
+    return pygame.surfarray.array3d(surface)
 
 
-def _field_error(path: Path, key: str, problem: str) -> TrackError:
-    return TrackError(f"{path}: field {key!r} {problem}")
+class _Fields:
+    """Collects the problems of one sidecar while its fields are parsed."""
+
+    def __init__(self) -> None:
+        self.problems: list[TrackProblem] = []
+
+    def fail(self, where: str, message: str) -> None:
+        self.problems.append(TrackProblem(where, message))
+
+    def number(self, value: Any, where: str) -> float | None:
+        number = isinstance(value, int | float) and not isinstance(value, bool)
+        if not number or not math.isfinite(value):
+            return self.fail(where, f"must be a finite number, got {value!r}")
+        return float(value)
+
+    def point(self, value: Any, where: str) -> tuple[float, float] | None:
+        if not isinstance(value, list | tuple) or len(value) != 2:
+            return self.fail(where, f"must be a point [x, y], got {value!r}")
+        x, y = self.number(value[0], where + "[0]"), self.number(value[1], where + "[1]")
+        return None if x is None or y is None else (x, y)
+
+    def start(self, value: Any) -> Pose | None:
+        if not isinstance(value, dict) or set(value) != {"x", "y", "angle"}:
+            return self.fail("start", f'must be {{"x": .., "y": .., "angle": ..}}, got {value!r}')
+        x, y = self.number(value["x"], "start.x"), self.number(value["y"], "start.y")
+        angle = value["angle"]
+        if isinstance(angle, bool) or not isinstance(angle, int) or angle % 15 != 0:
+            return self.fail("start.angle", f"must be an integer multiple of 15, got {angle!r}")
+        return None if x is None or y is None else Pose(x, y, angle % 360)
+
+    def checkpoints(self, value: Any) -> tuple[Checkpoint, ...] | None:
+        if not isinstance(value, list) or not value:
+            return self.fail("checkpoints", "must be a non-empty list of {x, y, radius}")
+        out = []
+        for i, cp in enumerate(value):
+            key = f"checkpoints[{i}]"
+            if not isinstance(cp, dict) or set(cp) != {"x", "y", "radius"}:
+                self.fail(key, f'must be {{"x": .., "y": .., "radius": ..}}, got {cp!r}')
+                continue
+            x, y = self.number(cp["x"], key + ".x"), self.number(cp["y"], key + ".y")
+            radius = self.number(cp["radius"], key + ".radius")
+            if radius is not None and radius <= 0:
+                radius = self.fail(key + ".radius", f"must be positive, got {radius}")
+            if None not in (x, y, radius):
+                out.append(Checkpoint(x, y, radius))
+        return tuple(out) if len(out) == len(value) else None
+
+    def finish_line(self, value: Any) -> tuple[tuple[float, float], tuple[float, float]] | None:
+        if not isinstance(value, list | tuple) or len(value) != 2:
+            return self.fail("finish_line", f"must be [[x1, y1], [x2, y2]], got {value!r}")
+        a, b = self.point(value[0], "finish_line[0]"), self.point(value[1], "finish_line[1]")
+        if a is not None and a == b:
+            return self.fail("finish_line", f"its two ends are the same point {list(a)}")
+        return None if a is None or b is None else (a, b)
+
+    def wall_color(self, value: Any) -> tuple[int, int, int] | None:
+        ok = isinstance(value, list | tuple) and len(value) == 3
+        ok = ok and all(type(c) is int and 0 <= c <= 255 for c in value)
+        if not ok:
+            return self.fail("wall_color", f"must be [r, g, b] with ints 0..255, got {value!r}")
+        return (int(value[0]), int(value[1]), int(value[2]))
+
+    def aspects(self, value: Any) -> dict[str, Any] | None:
+        if not isinstance(value, dict):
+            return self.fail("aspects", f"must be an object with keys {list(ASPECT_KEYS)}")
+        missing = [k for k in ASPECT_KEYS if k not in value]
+        unknown = [k for k in value if k not in ASPECT_KEYS]
+        if missing or unknown:
+            self.fail(
+                "aspects", f"missing {missing} / unknown {unknown}; expected {list(ASPECT_KEYS)}"
+            )
+        return dict(value)
+
+    def centre_line(self, value: Any) -> tuple[tuple[float, float], ...] | None:
+        if not isinstance(value, list) or len(value) < 3:
+            return self.fail("centre_line", "must be a list of at least 3 points [x, y]")
+        points = [self.point(p, f"centre_line[{i}]") for i, p in enumerate(value)]
+        return None if None in points else tuple(points)
+
+    def text(self, value: Any, where: str, empty_ok: bool = False) -> str | None:
+        if not isinstance(value, str) or not (value or empty_ok):
+            kind = "a string" if empty_ok else "a non-empty string"
+            return self.fail(where, f"must be {kind}, got {value!r}")
+        return value
 
 
-def _number(value: Any, path: Path, key: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
-        raise _field_error(path, key, f"must be a finite number, got {value!r}")
-    return float(value)
+def parse_track_fields(data: Any) -> tuple[dict[str, Any], list[TrackProblem]]:
+    """Typed values of a track JSON document and the problems of its fields, all of them.
 
-
-def _point(value: Any, path: Path, key: str) -> tuple[float, float]:
-    if not isinstance(value, list | tuple) or len(value) != 2:
-        raise _field_error(path, key, f"must be a point [x, y], got {value!r}")
-    return (_number(value[0], path, key), _number(value[1], path, key))
-
-
-def _parse_start(value: Any, path: Path) -> Pose:
-    if not isinstance(value, dict) or set(value) != {"x", "y", "angle"}:
-        raise _field_error(
-            path, "start", f'must be {{"x": .., "y": .., "angle": ..}}, got {value!r}'
-        )
-    angle = value["angle"]
-    if isinstance(angle, bool) or not isinstance(angle, int) or angle % 15 != 0:
-        raise _field_error(path, "start.angle", f"must be an integer multiple of 15, got {angle!r}")
-    return Pose(
-        _number(value["x"], path, "start.x"), _number(value["y"], path, "start.y"), angle % 360
-    )
-
-
-def _parse_checkpoints(value: Any, path: Path) -> tuple[Checkpoint, ...]:
-    if not isinstance(value, list) or not value:
-        raise _field_error(path, "checkpoints", "must be a non-empty list of {x, y, radius}")
-    out = []
-    for i, cp in enumerate(value):
-        key = f"checkpoints[{i}]"
-        if not isinstance(cp, dict) or set(cp) != {"x", "y", "radius"}:
-            raise _field_error(path, key, f'must be {{"x": .., "y": .., "radius": ..}}, got {cp!r}')
-        radius = _number(cp["radius"], path, key + ".radius")
-        if radius <= 0:
-            raise _field_error(path, key + ".radius", f"must be positive, got {radius}")
-        out.append(Checkpoint(_number(cp["x"], path, key), _number(cp["y"], path, key), radius))
-    return tuple(out)
-
-
-def _parse_wall_color(value: Any, path: Path) -> tuple[int, int, int]:
-    ok = isinstance(value, list | tuple) and len(value) == 3
-    ok = ok and all(isinstance(c, int) and not isinstance(c, bool) and 0 <= c <= 255 for c in value)
-    if not ok:
-        raise _field_error(path, "wall_color", f"must be [r, g, b] with ints 0..255, got {value!r}")
-    return (int(value[0]), int(value[1]), int(value[2]))
-
-
-def _parse_aspects(value: Any, path: Path) -> dict[str, Any]:
-    if not isinstance(value, dict):
-        raise _field_error(path, "aspects", f"must be an object with keys {ASPECT_KEYS}")
-    missing = [k for k in ASPECT_KEYS if k not in value]
-    unknown = [k for k in value if k not in ASPECT_KEYS]
-    if missing or unknown:
-        raise _field_error(
-            path, "aspects", f"missing {missing} / unknown {unknown}; expected {ASPECT_KEYS}"
-        )
-    return dict(value)
-
-
-def _parse_centre_line(value: Any, path: Path) -> tuple[tuple[float, float], ...] | None:
-    if value is None:
-        return None
-    if not isinstance(value, list) or len(value) < 3:
-        raise _field_error(path, "centre_line", "must be a list of at least 3 points [x, y]")
-    return tuple(_point(p, path, f"centre_line[{i}]") for i, p in enumerate(value))
+    A field with a problem maps to None (an absent optional field too); ``aspects`` keys are
+    checked here, their values by ``sim.trackcheck.check_track``.
+    """
+    fields = _Fields()
+    if not isinstance(data, dict):
+        fields.fail("file", f"a track file must hold a JSON object, got {type(data).__name__}")
+        return {}, fields.problems
+    missing = [k for k in REQUIRED_KEYS if k not in data]
+    if missing:
+        fields.fail("file", f"missing field(s) {missing}; required: {list(REQUIRED_KEYS)}")
+    unknown = [k for k in data if k not in REQUIRED_KEYS + OPTIONAL_KEYS]
+    if unknown:
+        allowed = list(REQUIRED_KEYS + OPTIONAL_KEYS)
+        fields.fail("file", f"unknown field(s) {unknown}; allowed: {allowed}")
+    parsers = {
+        "name": lambda v: fields.text(v, "name"),
+        "image": lambda v: fields.text(v, "image"),
+        "description": lambda v: fields.text(v, "description", empty_ok=True),
+        "start": fields.start,
+        "checkpoints": fields.checkpoints,
+        "finish_line": fields.finish_line,
+        "wall_color": fields.wall_color,
+        "aspects": fields.aspects,
+        "centre_line": fields.centre_line,
+    }
+    spec = {key: parse(data[key]) if key in data else None for key, parse in parsers.items()}
+    spec["description"] = spec["description"] or ""
+    return spec, fields.problems
 
 
 def parse_track_spec(data: Any, path: Path) -> dict[str, Any]:
-    """Validate a track JSON document and convert it to typed values."""
-    if not isinstance(data, dict):
-        raise TrackError(f"{path}: a track file must hold a JSON object, got {type(data).__name__}")
-    missing = [k for k in REQUIRED_KEYS if k not in data]
-    if missing:
-        raise TrackError(f"{path}: missing field(s) {missing}; required: {list(REQUIRED_KEYS)}")
-    unknown = [k for k in data if k not in REQUIRED_KEYS + OPTIONAL_KEYS]
-    if unknown:
-        raise TrackError(
-            f"{path}: unknown field(s) {unknown}; allowed: {list(REQUIRED_KEYS + OPTIONAL_KEYS)}"
-        )
-    for key in ("name", "image"):
-        if not isinstance(data[key], str) or not data[key]:
-            raise _field_error(path, key, f"must be a non-empty string, got {data[key]!r}")
-    finish = data["finish_line"]
-    if not isinstance(finish, list | tuple) or len(finish) != 2:
-        raise _field_error(path, "finish_line", f"must be [[x1, y1], [x2, y2]], got {finish!r}")
-    description = data.get("description", "")
-    if not isinstance(description, str):
-        raise _field_error(path, "description", "must be a string")
-    return {
-        "centre_line": _parse_centre_line(data.get("centre_line"), path),
-        "name": data["name"],
-        "image": data["image"],
-        "start": _parse_start(data["start"], path),
-        "checkpoints": _parse_checkpoints(data["checkpoints"], path),
-        "finish_line": (
-            _point(finish[0], path, "finish_line[0]"),
-            _point(finish[1], path, "finish_line[1]"),
-        ),
-        "wall_color": _parse_wall_color(data["wall_color"], path),
-        "aspects": _parse_aspects(data["aspects"], path),
-        "description": description,
-    }
+    """Validate a track JSON document and convert it to typed values.
 
-
-def check_track_geometry(track: Track) -> None:
-    """The start pose and every checkpoint centre must lie on the road (not on a wall pixel)."""
-    where = track.json_path or track.image_path
-    if track.is_wall(track.start.x, track.start.y):
-        raise TrackError(f"{where}: start pose ({track.start.x}, {track.start.y}) is on a wall")
-    for i, cp in enumerate(track.checkpoints):
-        if track.is_wall(cp.x, cp.y):
-            raise TrackError(f"{where}: checkpoint {i} centre ({cp.x}, {cp.y}) is on a wall")
+    Raises:
+        TrackError: naming ``path`` and every problem of the document's fields.
+    """
+    spec, problems = parse_track_fields(data)
+    if problems:
+        raise TrackError.listing(path, problems)
+    return spec

@@ -63,3 +63,9 @@ def oval_path(tmp_path):
 @pytest.fixture
 def oval(oval_path):
     return sim.load_track(oval_path)
+
+
+@pytest.fixture
+def track_writer():
+    """``write_track`` itself, for tests that draw variants of the oval."""
+    return write_track

@@ -1,3 +1,4 @@
+import dataclasses
 import json
 
 import pytest
@@ -66,7 +67,7 @@ def test_unknown_field(oval_path):
         ({"wall_color": [255, 255]}, "wall_color"),
         ({"finish_line": [[0, 0]]}, "finish_line"),
         ({"aspects": {"track_width": 3}}, "aspects"),
-        ({"name": 5}, "'name'"),
+        ({"name": 5}, "name: must be a non-empty string"),
     ],
 )
 def test_mistyped_fields_are_named(oval_path, changes, message):
@@ -104,10 +105,12 @@ def test_wall_mask_matches_colour_exactly(oval):
     assert not (grey & mask).any() and grey[230, 240]
 
 
-def test_start_pose_too_close_to_the_edge_is_rejected_by_envs(oval_path):
+def test_start_pose_too_close_to_the_edge_is_rejected_by_envs(oval_path, oval):
     # centre on the road (y = 270) but the 40 px car's corners reach the wall at row 280
     _rewrite(oval_path, start={"x": 240, "y": 270, "angle": 0})
-    track = sim.load_track(oval_path)
+    with pytest.raises(sim.TrackError, match="start: .* corner of the 40 px car is on a wall"):
+        sim.load_track(oval_path)
+    track = dataclasses.replace(oval, start=sim.Pose(240, 270, 0))  # built in memory: unchecked
     with pytest.raises(sim.TrackError, match="corner of the 40 px car is on a wall"):
         sim.RaceEnv(track)
     with pytest.raises(sim.TrackError, match="corner"):

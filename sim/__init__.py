@@ -1,9 +1,10 @@
 """The track simulator shared by both learners (the study's "Simulator" and "Car Configuration").
 
-Public names: ``list_tracks``, ``load_track``, ``Track``, ``RaceEnv`` (one car, Gymnasium API
-shape), ``BatchRace`` (N cars stepped with numpy), ``make_gym_env`` (a real ``gymnasium.Env``
-when gymnasium is installed), ``CarParams``, ``ACTIONS`` / ``STUDY_ACTIONS`` /
-``THREE_ACTIONS``, ``RadarTable``, ``TrackError``, ``ActionError``.
+Public names: ``list_tracks``, ``load_track``, ``Track``, ``TRACK_SETS`` / ``track_sets``,
+``RaceEnv`` (one car, Gymnasium API shape), ``BatchRace`` (N cars stepped with numpy),
+``make_gym_env`` (a real ``gymnasium.Env`` when gymnasium is installed), ``CarParams``,
+``ACTIONS`` / ``STUDY_ACTIONS`` / ``THREE_ACTIONS``, ``RadarTable``, ``TrackError`` /
+``TrackProblem``, ``ActionError``.
 """
 
 import os
@@ -15,17 +16,18 @@ from sim.batch import BatchRace
 from sim.car import RADAR_ANGLES, Car, CarParams
 from sim.course import Course
 from sim.env import RaceEnv
-from sim.errors import ActionError, TrackError
+from sim.errors import ActionError, TrackError, TrackProblem
 from sim.gym_adapter import make_gym_env, register_gym_env
 from sim.radar import RadarTable
 from sim.rewards import study_reward, tutorial_copy_reward
-from sim.track import Checkpoint, Pose, Track, list_tracks, load_track
+from sim.track import TRACK_SETS, Checkpoint, Pose, Track, list_tracks, load_track, track_sets
 
 __all__ = [
     "ACTIONS",
     "RADAR_ANGLES",
     "STUDY_ACTIONS",
     "THREE_ACTIONS",
+    "TRACK_SETS",
     "Action",
     "ActionError",
     "BatchRace",
@@ -38,10 +40,12 @@ __all__ = [
     "RadarTable",
     "Track",
     "TrackError",
+    "TrackProblem",
     "list_tracks",
     "load_track",
     "make_gym_env",
     "register_gym_env",
     "study_reward",
+    "track_sets",
     "tutorial_copy_reward",
 ]

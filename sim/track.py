@@ -119,24 +119,54 @@ def maps_dir() -> Path:
     return Path(maps.MAPS_DIR)
 
 
-def list_tracks() -> list[str]:
-    """Names of the bundled maps, in their documented order (``maps/*.json``, sorted)."""
-    return sorted(p.stem for p in maps_dir().glob("*.json"))
+TRACK_SETS = ("bundled", "challenge", "challenge-train", "challenge-test")
+"""The named sets of tracks shipped in ``maps/``: the six bundled maps, and the ``challenge``
+set (``maps/challenge/``, made by ``sim.trackgen.challenge``) with its training and held-out
+test tracks."""
+
+_SET_FILES = {
+    "bundled": ("", "*.json"),
+    "challenge-train": ("challenge", "ch_train_*.json"),
+    "challenge-test": ("challenge", "ch_test_*.json"),
+}
+
+
+def track_sets() -> list[str]:
+    """The names ``list_tracks`` accepts (``TRACK_SETS``)."""
+    return list(TRACK_SETS)
+
+
+def list_tracks(track_set: str = "bundled") -> list[str]:
+    """Names of the tracks of a set (``TRACK_SETS``), in their documented order: the bundled
+    maps (``maps/*.json``, sorted) by default; ``"challenge"`` is its training tracks, then its
+    test tracks.
+
+    Raises:
+        ValueError: for an unknown set name, listing the known ones.
+    """
+    if track_set == "challenge":
+        return list_tracks("challenge-train") + list_tracks("challenge-test")
+    if track_set not in _SET_FILES:
+        raise ValueError(f"unknown track set {track_set!r}; known: {', '.join(TRACK_SETS)}")
+    folder, pattern = _SET_FILES[track_set]
+    return sorted(p.stem for p in (maps_dir() / folder).glob(pattern))
 
 
 def resolve_track_json(name_or_path: str | Path) -> Path:
-    """Find a track's JSON: a bundled map's name, or a path to a JSON file."""
+    """Find a track's JSON: a shipped track's name (any set), or a path to a JSON file."""
     candidate = Path(name_or_path)
     if candidate.suffix.lower() == ".json" or candidate.exists():
         if not candidate.is_file():
             raise TrackError(f"track file {candidate} does not exist")
         return candidate
-    bundled = maps_dir() / f"{name_or_path}.json"
-    if bundled.is_file():
-        return bundled
+    for folder in dict.fromkeys(folder for folder, _ in _SET_FILES.values()):
+        shipped = maps_dir() / folder / f"{name_or_path}.json"
+        if shipped.is_file():
+            return shipped
     raise TrackError(
-        f"unknown track {str(name_or_path)!r}; bundled tracks: {', '.join(list_tracks())} "
-        "(or pass the path of a track's .json file)"
+        f"unknown track {str(name_or_path)!r}; bundled tracks: {', '.join(list_tracks())};"
+        f" other sets: {', '.join(TRACK_SETS[1:])} (sim.list_tracks(set)); or pass the path of"
+        " a track's .json file"
     )
 
 

@@ -19,11 +19,13 @@ How a cut is tested. A car's centre never comes closer than ``centre_clearance``
 less than that: slivers of road a centre cannot use do not count as a way around, and the
 rasterised edge of a checkpoint circle that just reaches the wall does not leak. The cut's
 pixels (the checkpoint's disc; the finish line drawn 3 px thick, so that no diagonal step leaks
-through it) are removed, and so is a *far cut*, a line across the road half a lap away that
-opens the loop (without it the road is a ring, and the two sides of any single cut stay joined
-the long way round). The cut is bypassable when the centre-line points just before and just
-after it are still in one connected region of what remains. Unlike a window around the cut,
-this finds detours of any length and needs no guess of how far a detour may reach.
+through it) are removed, and so is a *far cut*, the road's narrowest cross-section
+``BEHIND_PX`` behind the cut along the centre line, which opens the loop (without it the road
+is a ring, and the two sides of any single cut stay joined the long way round, however small
+the track). The cut is bypassable when the centre-line points just before and just after it
+are still in one 8-connected region of what remains, within a box around that stretch of
+centre line grown by ``WINDOW_MARGIN`` px (the box only keeps the labelling cheap; the far cut
+is what makes the test sound on a track that fits in it).
 
 Implements: issue 8's track checks ("a flood fill of the road with the line removed"; start pose,
 wall colour, wall thickness, aspects) on the study's "Simulator" rules.

@@ -7,8 +7,10 @@ One module per step, in the order a track is made:
 * ``measure``: the study's five map aspects, measured from the centre line and the walls;
 * ``draw``: painting the image, atomic PNG writes, the preview grid;
 * ``build``: ``generate_track`` puts them together (layout, image, JSON document);
+* ``width``: the road width along the lap (narrowing sections);
 * ``specs``: the specs of the six bundled maps;
-* ``cli``: ``python -m sim.trackgen --all | --spec FILE --out DIR``.
+* ``challenge``: the challenge set, a family of random tracks with hairpins and chicanes;
+* ``cli``: ``python -m sim.trackgen --all | --challenge | --spec FILE --out DIR``.
 
 Implements: the study, "Maps" (tracks varied by total distance, straight sections, turn
 sections, turn sharpness and track width) and "Simulator" (image tracks with a start and
@@ -16,19 +18,26 @@ checkpoints).
 """
 
 from sim.trackgen.build import GeneratedTrack, generate_track, write_preview, write_track
-from sim.trackgen.cli import main, regenerate_bundled
+from sim.trackgen.challenge import FAMILY, TEST_SEEDS, TRAIN_SEEDS, ChallengeFamily, challenge_specs
+from sim.trackgen.cli import main, regenerate_bundled, regenerate_challenge
 from sim.trackgen.spec import TrackSpec, TrackSpecError, load_spec, spec_from_dict
 from sim.trackgen.specs import BUNDLED_SPECS
 
 __all__ = [
     "BUNDLED_SPECS",
+    "FAMILY",
+    "TEST_SEEDS",
+    "TRAIN_SEEDS",
+    "ChallengeFamily",
     "GeneratedTrack",
     "TrackSpec",
     "TrackSpecError",
+    "challenge_specs",
     "generate_track",
     "load_spec",
     "main",
     "regenerate_bundled",
+    "regenerate_challenge",
     "spec_from_dict",
     "write_preview",
     "write_track",

@@ -51,6 +51,7 @@ from sim.trackgen.geometry import (
 )
 from sim.trackgen.measure import centreline_aspects, measure_width
 from sim.trackgen.spec import TrackSpec
+from sim.trackgen.width import road_widths
 
 SIDECAR_CENTRE_STEP = 10.0
 """Spacing of the centre line written into the sidecar, px (every 5th generator point)."""
@@ -73,24 +74,25 @@ def _normal_at(centre: np.ndarray, i: int) -> np.ndarray:
     return np.array([-d[1], d[0]]) / np.linalg.norm(d)
 
 
-def layout(centre: np.ndarray, start_angle: int, spec: TrackSpec) -> Layout:
+def layout(centre: np.ndarray, widths: np.ndarray, start_angle: int, spec: TrackSpec) -> Layout:
     """Finish line across the road at centre[0], start pose ``START_OFFSET`` px after it, and
-    checkpoints at arc lengths (k - 1/2) L / n for k = 1..n, so the last is before the finish.
+    checkpoints at arc lengths (k - 1/2) L / n for k = 1..n, so the last is before the finish;
+    each as wide as the road (``widths``, per centre-line point) where it lies.
 
     Implements: the study, "Simulator" (checkpoints in driving order, a finish line).
     """
     n = len(centre)
-    half = spec.width / 2
+    half = widths[0] / 2
     normal = _normal_at(centre, 0)
     heading = np.array([math.cos(math.radians(start_angle)), -math.sin(math.radians(start_angle))])
     start = centre[0] + heading * START_OFFSET
-    radius = spec.checkpoint_radius if spec.checkpoint_radius is not None else half
     checkpoints, marks = [], []
     for k in range(1, spec.n_checkpoints + 1):
         i = int(round((k - 0.5) * n / spec.n_checkpoints)) % n
         x, y = centre[i]
+        radius = spec.checkpoint_radius or round(float(widths[i]) / 2, 1)
         checkpoints.append((round(float(x), 1), round(float(y), 1), float(radius)))
-        nrm = _normal_at(centre, i) * (half - 4)
+        nrm = _normal_at(centre, i) * (widths[i] / 2 - 4)
         marks.append((centre[i] - nrm, centre[i] + nrm))
     ends = (centre[0] - normal * half, centre[0] + normal * half)
     return Layout(
@@ -99,6 +101,36 @@ def layout(centre: np.ndarray, start_angle: int, spec: TrackSpec) -> Layout:
         checkpoints=tuple(checkpoints),
         checkpoint_marks=tuple(marks),
     )
+
+
+@dataclass(frozen=True)
+class Plan:
+    """A track's geometry before any pixel is painted: control polygon, corner radii, start
+    edge and heading, centre line and the road width at each centre-line point."""
+
+    points: np.ndarray
+    radii: np.ndarray
+    start_edge: int
+    angle: int
+    centre: np.ndarray
+    widths: np.ndarray
+
+
+def plan_track(spec: TrackSpec) -> Plan:
+    """The geometry of ``spec`` (steps 1-3 of the module docstring), checked: cheap, so that a
+    family of random specs can try draws until one fits.
+
+    Raises:
+        TrackSpecError: naming the parameter to change when the track would not fit, overlap
+            itself, taper too fast or have corners tighter than the road allows.
+    """
+    points, start = control_polygon(spec)
+    angle = start_heading(points, start)
+    radii = corner_radii(points, start, spec)
+    centre = centre_line(points, radii, start)
+    widths = road_widths(points, radii, start, spec, len(centre))
+    check_clearance(centre, spec, widths)
+    return Plan(points, radii, start, angle, centre, widths)
 
 
 @dataclass(frozen=True)
@@ -124,15 +156,13 @@ def generate_track(spec: TrackSpec) -> GeneratedTrack:
 
     Implements: the study, "Maps" (tracks with chosen aspects) and "Simulator" (image tracks).
     """
-    points, start = control_polygon(spec)
-    angle = start_heading(points, start)
-    centre = centre_line(points, corner_radii(points, start, spec), start)
-    check_clearance(centre, spec)
-    plan = layout(centre, angle, spec)
+    geometry = plan_track(spec)
+    centre, angle = geometry.centre, geometry.angle
+    plan = layout(centre, geometry.widths, angle, spec)
     heading = np.array([math.cos(math.radians(angle)), -math.sin(math.radians(angle))])
     surface = draw_track(
         centre,
-        spec.width,
+        geometry.widths,
         spec.wall_thickness,
         spec.image_size,
         centre[0],
@@ -198,7 +228,12 @@ def format_document(document: dict[str, Any]) -> str:
     return "{\n" + ",\n".join(lines) + "\n}\n"
 
 
-def write_preview(tracks: list[GeneratedTrack], path: str | Path) -> Path:
-    """One image of all tracks: a 3-column grid of thumbnails with names and aspects."""
+def write_preview(
+    tracks: list[GeneratedTrack],
+    path: str | Path,
+    columns: int = 3,
+    thumb: tuple[int, int] = (480, 270),
+) -> Path:
+    """One image of all tracks: a grid of thumbnails with names and aspects."""
     entries = [(t.spec.name, t.surface, t.aspects) for t in tracks]
-    return save_png_atomic(draw_preview(entries), path)
+    return save_png_atomic(draw_preview(entries, columns, thumb), path)

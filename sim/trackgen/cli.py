@@ -11,6 +11,7 @@ from pathlib import Path
 
 from sim.track import maps_dir
 from sim.trackgen.build import generate_track, write_preview, write_track
+from sim.trackgen.challenge import challenge_specs
 from sim.trackgen.spec import TrackSpecError, load_spec
 from sim.trackgen.specs import BUNDLED_SPECS
 
@@ -23,6 +24,15 @@ def regenerate_bundled(out_dir: str | Path | None = None) -> list[Path]:
     return written + [write_preview(tracks, out / "preview.png")]
 
 
+def regenerate_challenge(out_dir: str | Path | None = None) -> list[Path]:
+    """Regenerate the challenge set, training then test tracks, and its ``preview.png`` (into
+    ``maps/challenge/`` by default)."""
+    out = Path(out_dir) if out_dir is not None else maps_dir() / "challenge"
+    tracks = [generate_track(s) for split in ("train", "test") for s in challenge_specs(split)]
+    written = [p for t in tracks for p in write_track(t, out)]
+    return written + [write_preview(tracks, out / "preview.png", columns=4, thumb=(360, 203))]
+
+
 def main(argv: list[str] | None = None) -> int:
     """Command line: ``--all`` for the bundled maps, or ``--spec FILE.json --out DIR``."""
     parser = argparse.ArgumentParser(
@@ -31,14 +41,21 @@ def main(argv: list[str] | None = None) -> int:
     )
     what = parser.add_mutually_exclusive_group(required=True)
     what.add_argument("--all", action="store_true", help="regenerate the bundled maps + preview")
+    what.add_argument(
+        "--challenge", action="store_true", help="regenerate the challenge set + its preview"
+    )
     what.add_argument("--spec", type=Path, help="a track spec JSON file (TrackSpec fields)")
-    parser.add_argument("--out", type=Path, help="output folder (default: maps/ with --all)")
+    parser.add_argument(
+        "--out", type=Path, help="output folder (default: maps/, or maps/challenge/)"
+    )
     args = parser.parse_args(argv)
     if args.spec is not None and args.out is None:
         parser.error("--spec needs --out DIR")
     try:
         if args.all:
             written = regenerate_bundled(args.out)
+        elif args.challenge:
+            written = regenerate_challenge(args.out)
         else:
             spec = load_spec(args.spec)
             try:

@@ -2,9 +2,9 @@
 
 Layers, in painting order: grass everywhere, the wall band (every pixel within
 ``width / 2 + wall_thickness`` of the centre line, pure white), the asphalt (within
-``width / 2``), thin checkpoint marks and the start/finish chequer. Only walls are pure white:
-the chequer is black and light grey. No anti-aliasing, so the image holds a few flat colours
-(small PNGs, exact wall pixels).
+``width / 2``, the width where the line is), thin checkpoint marks and the start/finish
+chequer. Only walls are pure white: the chequer is black and light grey. No anti-aliasing, so
+the image holds a few flat colours (small PNGs, exact wall pixels).
 
 Implements: the study, "Simulator" (a track image whose white border is the wall).
 """
@@ -34,13 +34,15 @@ def _pygame():
     return pygame
 
 
-def stamp_band(surface, centre: np.ndarray, radius: float, colour: tuple[int, int, int]) -> None:
-    """Paint every pixel within ``radius`` of the closed centre line (discs along it)."""
+def stamp_band(
+    surface, centre: np.ndarray, radius: np.ndarray, colour: tuple[int, int, int]
+) -> None:
+    """Paint every pixel within ``radius[i]`` of centre-line point i (discs along the line)."""
     pygame = _pygame()
     step = float(np.mean(np.linalg.norm(np.diff(centre, axis=0), axis=1)))
     every = max(1, int(STAMP_SPACING // step))
-    for x, y in centre[::every]:
-        pygame.draw.circle(surface, colour, (float(x), float(y)), radius)
+    for (x, y), r in zip(centre[::every], radius[::every], strict=True):
+        pygame.draw.circle(surface, colour, (float(x), float(y)), float(r))
 
 
 def draw_chequer(surface, finish: np.ndarray, heading: np.ndarray, width: float) -> None:
@@ -62,7 +64,7 @@ def draw_chequer(surface, finish: np.ndarray, heading: np.ndarray, width: float)
 
 def draw_track(
     centre: np.ndarray,
-    width: float,
+    widths: np.ndarray,
     wall_thickness: float,
     size: tuple[int, int],
     finish: np.ndarray,
@@ -73,7 +75,7 @@ def draw_track(
 
     Args:
         centre: closed centre line (N, 2), evenly sampled, pixels.
-        width: road width.
+        widths: road width at each centre-line point.
         wall_thickness: wall band thickness on each side.
         size: image (width, height).
         finish: the finish point on the centre line.
@@ -85,11 +87,11 @@ def draw_track(
     pygame = _pygame()
     surface = pygame.Surface(size)
     surface.fill(GRASS)
-    stamp_band(surface, centre, width / 2 + wall_thickness, WALL)
-    stamp_band(surface, centre, width / 2, ASPHALT)
+    stamp_band(surface, centre, widths / 2 + wall_thickness, WALL)
+    stamp_band(surface, centre, widths / 2, ASPHALT)
     for a, b in checkpoint_marks:
         pygame.draw.line(surface, CHECKPOINT_MARK, tuple(map(float, a)), tuple(map(float, b)), 3)
-    draw_chequer(surface, finish, heading, width)
+    draw_chequer(surface, finish, heading, float(widths[0]))
     return surface
 
 

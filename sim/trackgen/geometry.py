@@ -68,7 +68,7 @@ def edge_vectors(points: np.ndarray) -> np.ndarray:
 
 def border(spec: TrackSpec) -> float:
     """Distance the centre line must keep from the image border."""
-    return spec.width / 2 + spec.wall_thickness + EDGE_GRASS
+    return spec.max_width / 2 + spec.wall_thickness + EDGE_GRASS
 
 
 def fill_image(points: np.ndarray, spec: TrackSpec) -> np.ndarray:
@@ -150,11 +150,12 @@ def corner_radii(points: np.ndarray, start: int, spec: TrackSpec) -> np.ndarray:
     tangent = tangent * np.minimum(shrink, np.roll(shrink, 1))
     with np.errstate(divide="ignore", invalid="ignore"):
         radii = np.where(half_turn > 1e-9, tangent / np.tan(half_turn), wanted)
-    least = spec.width / 2 + TURN_CLEARANCE
+    least = np.array([spec.width_of_corner(i) for i in range(len(points))]) / 2 + TURN_CLEARANCE
     for i in np.flatnonzero((radii < least) & (half_turn > 1e-9)):
         raise TrackSpecError(
             f"field 'corner_radius': corner {i} at ({points[i][0]:.0f}, {points[i][1]:.0f}) gets"
-            f" radius {radii[i]:.0f} px, needs >= {least:.0f} (width / 2 + {TURN_CLEARANCE:.0f});"
+            f" radius {radii[i]:.0f} px, needs >= {least[i]:.0f} (width / 2 +"
+            f" {TURN_CLEARANCE:.0f});"
             " raise 'corner_radius', spread the 'points' (or use fewer 'n_points', less"
             " 'angle_jitter', another 'seed') or reduce 'width'"
         )
@@ -183,47 +184,66 @@ def centre_line(points: np.ndarray, radii: np.ndarray, start: int) -> np.ndarray
 
     Implements: corner rounding by tangent circular arcs (straights and constant-radius bends).
     """
+    raw, _ = traced_polyline(points, radii, start)
+    return resample_closed(raw, CENTRE_STEP)
+
+
+def traced_polyline(
+    points: np.ndarray, radii: np.ndarray, start: int
+) -> tuple[np.ndarray, np.ndarray]:
+    """The centre line before resampling (from the finish point, arcs joined by straights) and
+    each corner's arc as (first, last) arc length along it, shape (n_corners, 2)."""
     n = len(points)
     edges = edge_vectors(points)
     unit = edges / np.linalg.norm(edges, axis=1, keepdims=True)
     arcs = [arc_points(points[i], unit[i - 1], unit[i], radii[i]) for i in range(n)]
     straight_from, straight_to = arcs[start][-1], arcs[(start + 1) % n][0]
     finish = (straight_from + straight_to) / 2 - unit[start] * START_OFFSET / 2
-    pieces = [finish[None, :]]
-    for k in range(1, n + 1):
-        pieces.append(arcs[(start + k) % n])
+    pieces = [finish[None, :]] + [arcs[(start + k) % n] for k in range(1, n + 1)]
     raw = np.vstack(pieces)
+    along = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(raw, axis=0), axis=1))])
+    firsts = np.cumsum([0] + [len(piece) for piece in pieces[:-1]])
+    spans = np.zeros((n, 2))
+    for k, first in enumerate(firsts[1:], start=1):
+        spans[(start + k) % n] = along[first], along[first + len(pieces[k]) - 1]
     keep = np.ones(len(raw), dtype=bool)
     keep[1:] = np.linalg.norm(np.diff(raw, axis=0), axis=1) > 1e-9
-    return resample_closed(raw[keep], CENTRE_STEP)
+    return raw[keep], spans
 
 
-def check_clearance(centre: np.ndarray, spec: TrackSpec) -> None:
+def check_clearance(centre: np.ndarray, spec: TrackSpec, widths: np.ndarray | None = None) -> None:
     """Parts of the centre line far apart along it must be far apart in space, and away from the
     image border; otherwise raise ``TrackSpecError`` naming what to change.
 
-    "Far apart along it" means more than pi / 2 times the needed gap, the arc of a hairpin
-    whose two legs are just the needed gap apart.
+    Two parts need ``(w1 + w2) / 2 + 2 * wall_thickness + margin`` between their centre lines,
+    for road widths ``w1``, ``w2`` there (``widths``, one per centre-line point; default the
+    spec's single width). "Far apart along it" means more than pi / 2 times that, the arc of a
+    hairpin whose two legs are just that far apart.
 
     Implements: a track that neither overlaps nor nearly touches itself, with a wall band of
-    ``wall_thickness`` on each side of every road and ``margin`` between them.
+    ``wall_thickness`` on each side of every road and ``margin`` between them (one shared wall
+    when ``margin`` is negative).
     """
-    needed = spec.width + 2 * spec.wall_thickness + spec.margin
-    coarse = centre[:: max(1, int(round(10.0 / CENTRE_STEP)))]
+    if widths is None:
+        widths = np.full(len(centre), spec.max_width)
+    every = max(1, int(round(10.0 / CENTRE_STEP)))
+    coarse, width = centre[::every], widths[::every]
     n = len(coarse)
     step = float(np.linalg.norm(coarse[1] - coarse[0]))
     idx = np.arange(n)
     along = np.abs(idx[:, None] - idx[None, :])
     along = np.minimum(along, n - along) * step
+    needed = (width[:, None] + width[None, :]) / 2 + 2 * spec.wall_thickness + spec.margin
     gap = np.linalg.norm(coarse[:, None, :] - coarse[None, :, :], axis=2)
-    gap[along <= math.pi / 2 * needed] = np.inf
-    i, j = np.unravel_index(int(np.argmin(gap)), gap.shape)
-    if gap[i, j] < needed:
+    short = gap - needed
+    short[along <= math.pi / 2 * needed] = np.inf
+    i, j = np.unravel_index(int(np.argmin(short)), short.shape)
+    if short[i, j] < 0:
         raise TrackSpecError(
             f"track {spec.name!r}: the centre line passes within {gap[i, j]:.0f} px of itself at"
             f" ({coarse[i][0]:.0f}, {coarse[i][1]:.0f}) and ({coarse[j][0]:.0f},"
-            f" {coarse[j][1]:.0f}); it needs >= {needed:.0f} (width + 2 * wall_thickness +"
-            " margin): spread the 'points' (or change 'seed', 'radial_jitter'), or reduce"
+            f" {coarse[j][1]:.0f}); it needs >= {needed[i, j]:.0f} (width + 2 * wall_thickness"
+            " + margin): spread the 'points' (or change 'seed', 'radial_jitter'), or reduce"
             " 'width', 'wall_thickness' or 'margin'"
         )
     low = border(spec) - 1e-6

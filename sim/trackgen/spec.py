@@ -11,7 +11,8 @@ study's five map aspects:
 * turn sections: one turn per corner (``n_points``, ``angle_jitter``, ``radial_jitter``,
   ``wave``);
 * turn sharpness: ``corner_radius`` (the largest arc radius, in px) and the corner angles;
-* track width: ``width`` (road width in px), with ``wall_thickness`` px of wall on each side.
+* track width: ``width`` (road width in px; one per corner for a road that narrows and widens
+  along the lap), with ``wall_thickness`` px of wall on each side.
 
 Implements: the study, "Maps" (tracks varied by their five aspects), as generator parameters.
 """
@@ -51,9 +52,12 @@ class TrackSpec:
             corners alternating in and out make the track twist from one bend into the next.
         corner_radius: the largest arc radius a corner is rounded with (one value, or one per
             corner); a corner whose neighbours are too close gets the largest radius that fits.
-        width: road width.
+        width: road width (one value, or one per corner: the width on that corner's arc, blended
+            smoothly along the straights between corners).
         wall_thickness: thickness of the white wall band on each side of the road (>= 32).
-        margin: extra space required between parts of the track that pass each other.
+        margin: extra space required between parts of the track that pass each other; it may
+            be negative down to ``32 - 2 * wall_thickness``, where the two parts share one wall
+            (of ``2 * wall_thickness + margin`` px) instead of each having its own.
         n_checkpoints: checkpoints per lap, evenly spaced along the centre line.
         checkpoint_radius: checkpoint circle radius; None for half the road width.
         start_edge: index i of the polygon edge points[i] -> points[i+1] on which the start and
@@ -71,7 +75,7 @@ class TrackSpec:
     angle_jitter: float = 0.3
     wave: float = 0.0
     corner_radius: float | tuple[float, ...] = 200.0
-    width: float = 140.0
+    width: float | tuple[float, ...] = 140.0
     wall_thickness: float = 40.0
     margin: float = 40.0
     n_checkpoints: int = 10
@@ -80,7 +84,7 @@ class TrackSpec:
     image_size: tuple[int, int] = (1920, 1080)
 
     def __post_init__(self) -> None:
-        for key in ("points", "corner_radius", "image_size"):  # accept JSON-style lists
+        for key in ("points", "corner_radius", "width", "image_size"):  # JSON-style lists
             object.__setattr__(self, key, _as_tuple(getattr(self, key)))
         validate_spec(self)
 
@@ -94,10 +98,19 @@ class TrackSpec:
             return float(self.corner_radius[i])
         return float(self.corner_radius)
 
+    def width_of_corner(self, i: int) -> float:
+        """The road width on corner i's arc."""
+        return float(self.width[i]) if isinstance(self.width, tuple) else float(self.width)
+
+    @property
+    def max_width(self) -> float:
+        """The widest the road gets."""
+        return float(max(self.width)) if isinstance(self.width, tuple) else float(self.width)
+
     def to_dict(self) -> dict[str, Any]:
         """A JSON-ready dict that ``spec_from_dict`` turns back into an equal spec."""
         data = asdict(self)
-        for key in ("points", "corner_radius", "image_size"):
+        for key in ("points", "corner_radius", "width", "image_size"):
             if isinstance(data[key], tuple):
                 data[key] = [list(v) if isinstance(v, tuple) else v for v in data[key]]
         return data
@@ -144,9 +157,14 @@ def validate_spec(spec: TrackSpec) -> None:
         isinstance(spec.corner_radius, tuple) and len(radii) != spec.n_corners
     ):
         raise _fail("corner_radius", f"must be a positive number or one per corner, got {radii}")
-    _check_number(spec, "width", 20.0)
+    widths = spec.width if isinstance(spec.width, tuple) else (spec.width,)
+    if not all(_is_number(w) and w >= 20 for w in widths) or (
+        isinstance(spec.width, tuple) and len(widths) != spec.n_corners
+    ):
+        raise _fail("width", f"must be a number >= 20 or one per corner, got {spec.width!r}")
     _check_number(spec, "wall_thickness", MIN_WALL_THICKNESS)
-    _check_number(spec, "margin", 0.0)
+    if _is_number(spec.wall_thickness):
+        _check_number(spec, "margin", MIN_WALL_THICKNESS - 2 * spec.wall_thickness)
     if not _is_int(spec.n_checkpoints) or spec.n_checkpoints < 2:
         raise _fail("n_checkpoints", f"must be an integer >= 2, got {spec.n_checkpoints!r}")
     if spec.checkpoint_radius is not None:

@@ -199,3 +199,67 @@ def test_cli_reports_an_impossible_spec_with_its_file(tmp_path, capsys):
         main(["--spec", str(spec_file), "--out", str(tmp_path / "out")])
     assert stop.value.code == 2
     assert "over.json" in capsys.readouterr().err and not (tmp_path / "out" / "u.json").exists()
+
+
+def test_per_corner_widths_hold_on_arcs_and_change_linearly_between():
+    """A rectangle whose two left corners are 60 px wide and two right ones 100 px wide: the
+    road is 60 / 100 px on those arcs, and in between changes at a steady rate."""
+    from sim.trackgen.build import plan_track
+    from sim.trackgen.geometry import traced_polyline
+
+    pts = ((200, 420), (760, 420), (760, 120), (200, 120))
+    spec = TrackSpec(
+        name="w",
+        points=pts,
+        corner_radius=80,
+        width=(60, 100, 100, 60),
+        **{k: v for k, v in SMALL.items() if k != "width"},
+    )
+    plan = plan_track(spec)
+    _, spans = traced_polyline(plan.points, plan.radii, plan.start_edge)
+    length = np.sum(np.linalg.norm(np.diff(plan.centre, axis=0, append=plan.centre[:1]), axis=1))
+    s = np.arange(len(plan.centre)) * (length / len(plan.centre))
+    for corner, width in enumerate(spec.width):
+        a, b = spans[corner]
+        assert np.all(plan.widths[(s > a + 1) & (s < b - 1)] == width)
+    right = (s > spans[1][1] + 1) & (s < spans[2][0] - 1)  # the right edge: 100 to 100
+    assert np.all(plan.widths[right] == 100)
+    top = (s > spans[2][1]) & (s < spans[3][0])  # the top edge: 100 down to 60, linearly
+    assert np.ptp(np.diff(plan.widths[top])) < 1e-9 and plan.widths[top][0] > plan.widths[top][-1]
+    track = generate_track(spec)
+    assert (
+        track.document["checkpoints"][0]["radius"] in {30.0, 50.0}
+        or 30
+        <= min(c["radius"] for c in track.document["checkpoints"])
+        < max(c["radius"] for c in track.document["checkpoints"])
+        <= 50
+    )
+
+
+def test_a_taper_steeper_than_the_limit_is_refused():
+    pts = ((200, 650), (1000, 650), (1000, 250), (200, 250))
+    big = {k: v for k, v in SMALL.items() if k not in ("width", "image_size")}
+    widths = (40, 40, 240, 240)  # 40 -> 240 px over the right edge's 100 px of straight
+    with pytest.raises(TrackSpecError, match="'width': the road changes from 40 px"):
+        generate_track(
+            TrackSpec(
+                name="t", points=pts, corner_radius=150, width=widths, image_size=(1200, 800), **big
+            )
+        )
+
+
+def test_parts_passing_close_may_share_one_wall_but_not_a_thin_one():
+    """Two straights 110 px apart with 60 px roads: a negative margin lets them share the 50 px
+    of wall between them (their 40 px bands overlap); a margin that would leave less than 32 px
+    is refused."""
+    pts = ((180, 400), (780, 400), (780, 290), (180, 290))
+    base = {**SMALL, "wall_thickness": 40}
+    with pytest.raises(TrackSpecError, match="passes within 110 px"):
+        generate_track(TrackSpec(name="s", points=pts, corner_radius=80, **base))
+    shared = generate_track(
+        TrackSpec(name="s", points=pts, corner_radius=80, **{**base, "margin": -40})
+    )
+    wall = wall_mask(shared.surface)
+    assert wall[321:370, 480].all() and not wall[318, 480] and not wall[372, 480]
+    with pytest.raises(TrackSpecError, match="'margin'"):
+        TrackSpec(name="s", points=pts, **{**base, "margin": -50})

@@ -1,22 +1,8 @@
-"""Can a track be lapped as its sidecar says? Every problem of a loaded track, in one list.
+"""Can a checkpoint or the finish line be driven around? The cut test of ``check_track``.
 
-``check_track`` looks at a ``Track`` against its image and returns a ``TrackProblem`` per thing
-wrong (``sim.load_track`` raises them together in one ``TrackError``; ``python -m sim check``
-prints them):
-
-* ``aspects`` values are numbers (section counts whole numbers);
-* ``wall_color`` occurs in the image (else every pixel is road, and nothing else is checked);
-* the start pose: its centre and the car's four footprint corners on road, and room ahead
-  (no corner on a wall for ``ROOM_STEPS`` steps straight ahead at the minimum speed);
-* every checkpoint centre on road, and the sidecar's centre line passing the checkpoints in
-  their order;
-* every checkpoint and the finish line cut the road from wall to wall (``bypass_problem``);
-* with ``CarParams.crash_test == "corners"`` only, walls at least as thick as a car corner
-  moves in one step at top speed (``thin_wall_problem``): the swept test cannot be tunnelled.
-
-How a cut is tested. A car's centre never comes closer than ``centre_clearance`` (10 px for the
-40 px car, driving along a wall) to a wall, so the test runs on the road *eroded* by a little
-less than that: slivers of road a centre cannot use do not count as a way around, and the
+A car's centre never comes closer than ``centre_clearance`` (10 px for the 40 px car, driving
+along a wall) to a wall, so the test runs on the road *eroded* by a little less than that
+(``drivable``): slivers of road a centre cannot use do not count as a way around, and the
 rasterised edge of a checkpoint circle that just reaches the wall does not leak. The cut's
 pixels (the checkpoint's disc; the finish line drawn 3 px thick, so that no diagonal step leaks
 through it) are removed, and so is a *far cut*, the road's narrowest cross-section
@@ -27,8 +13,8 @@ are still in one 8-connected region of what remains, within a box around that st
 centre line grown by ``WINDOW_MARGIN`` px (the box only keeps the labelling cheap; the far cut
 is what makes the test sound on a track that fits in it).
 
-Implements: issue 8's track checks ("a flood fill of the road with the line removed"; start pose,
-wall colour, wall thickness, aspects) on the study's "Simulator" rules.
+Implements: issue 8, "every checkpoint and the finish line cut the road from wall to wall, so
+they cannot be driven around (a flood fill of the road with the line removed)".
 """
 
 from __future__ import annotations
@@ -38,15 +24,10 @@ from collections.abc import Iterable
 
 import numpy as np
 
-from sim.car import CORNER_ANGLES, CarParams, Kinematics
-from sim.centreline import centre_line
-from sim.errors import TrackError, TrackProblem
-from sim.footprint import corner_pixel_offsets
-from sim.track import ASPECT_KEYS, Track, read_rgb
-from sim.trackgen.measure import centreline_aspects, measure_width
+from sim.car import CORNER_ANGLES, CarParams
+from sim.errors import TrackProblem
+from sim.track import Track
 
-ROOM_STEPS = 2
-"""Steps at the minimum speed straight ahead that the start pose must leave free."""
 RASTER_SLACK = 2
 """Pixels of erosion short of the centre clearance: rasterised edges are not exact."""
 CUT_THICKNESS = 1.5
@@ -56,143 +37,6 @@ BEHIND_PX = 800.0
 WINDOW_MARGIN = 300
 """The flood fill runs in the box around that stretch of centre line and the cut, grown by
 this many px; a detour leaving it is not looked for."""
-WHOLE_SECTIONS = ("straight_sections", "turn_sections")
-
-
-def check_track(track: Track, params: CarParams | None = None) -> list[TrackProblem]:
-    """Every problem of ``track`` for a car with ``params`` (default ``CarParams()``).
-
-    Implements: issue 8, "load_track reports every problem of a sidecar at once".
-    """
-    params = params if params is not None else CarParams()
-    problems = aspect_problems(track.aspects)
-    if not track.wall.any():
-        return problems + [wall_colour_problem(track)]
-    problems += start_problems(track, params)
-    problems += checkpoint_problems(track)
-    margin = centre_clearance(params) - RASTER_SLACK
-    road = drivable(track.wall, margin)
-    road_mask, line = pixel_mask(road), centre_line(track)
-    for where, cut in cuts_of(track):
-        if where != "finish_line" and track.is_wall(*cut.centre):
-            continue  # reported above as a centre on a wall
-        problem = bypass_problem(track, road, road_mask, line, where, cut, margin)
-        if problem is not None:
-            problems.append(problem)
-    if params.crash_test == "corners":
-        thin = thin_wall_problem(track, params)
-        problems += [thin] if thin is not None else []
-    return problems
-
-
-def measured_aspects(track: Track) -> dict[str, float | int]:
-    """The five aspects measured from the track's centre line and walls (``sim.trackgen``'s
-    definitions; rough when the centre line is derived from the checkpoints)."""
-    line = centre_line(track)
-    aspects = centreline_aspects(line)
-    aspects["track_width"] = round(measure_width(track.wall, line), 1)
-    return aspects
-
-
-def aspect_problems(aspects: dict) -> list[TrackProblem]:
-    """Aspect values must be non-negative numbers, the section counts whole numbers."""
-    problems = []
-    for key in (k for k in ASPECT_KEYS if k in aspects):
-        value = aspects[key]
-        number = isinstance(value, int | float) and not isinstance(value, bool)
-        if not number or not math.isfinite(value) or value < 0:
-            problems.append(
-                TrackProblem(f"aspects.{key}", f"must be a non-negative number, got {value!r}")
-            )
-        elif key in WHOLE_SECTIONS and value != int(value):
-            problems.append(TrackProblem(f"aspects.{key}", f"must be a whole number, got {value}"))
-    return problems
-
-
-def wall_colour_problem(track: Track) -> TrackProblem:
-    """``wall_color`` matches no pixel: name the image's most common colours instead."""
-    common = ""
-    try:
-        rgb = read_rgb(track.image_path, track.image_path).reshape(-1, 3).astype(np.int64)
-        packed, counts = np.unique(rgb @ [65536, 256, 1], return_counts=True)
-        top = np.argsort(counts, kind="stable")[::-1][:3]
-        share = [
-            f"{[int(packed[i]) >> 16, int(packed[i]) >> 8 & 255, int(packed[i]) & 255]}"
-            f" ({100 * counts[i] / len(rgb):.0f} %)"
-            for i in top
-        ]
-        common = f"; its most common colours are {', '.join(share)}"
-    except TrackError:
-        pass
-    return TrackProblem(
-        "wall_color",
-        f"{list(track.wall_color)} occurs nowhere in {track.image_path.name}, so every pixel is"
-        f" road and the checkpoints and finish line cannot be checked{common}; set wall_color"
-        " to the walls' colour",
-    )
-
-
-def start_problems(track: Track, params: CarParams) -> list[TrackProblem]:
-    """The start centre and the four footprint corners on road, then ``ROOM_STEPS`` free steps
-    ahead at the minimum speed (corners as ``sim.footprint`` places them)."""
-    s = track.start
-    if track.is_wall(s.x, s.y):
-        return [TrackProblem("start", f"start pose ({s.x}, {s.y}) is on a wall")]
-    if s.angle % params.turn_step:
-        step = params.turn_step
-        return [TrackProblem("start.angle", f"{s.angle} is not a multiple of the turn step {step}")]
-    kin = Kinematics.of(params)
-    k = s.angle // params.turn_step
-    offsets = corner_pixel_offsets(kin)[k]
-    dx, dy = kin.dirs[k]
-    for n in range(ROOM_STEPS + 1):
-        x, y = s.x + n * params.min_speed * dx, s.y + n * params.min_speed * dy
-        hit = [(cx, cy) for cx, cy in corner_pixels(x, y, offsets) if track.is_wall(cx, cy)]
-        if hit and n == 0:
-            return [
-                TrackProblem(
-                    "start",
-                    f"at the start pose ({s.x}, {s.y}, {s.angle}) a corner of the {params.size} px"
-                    f" car is on a wall at {hit[0]}; move the start away from the edge",
-                )
-            ]
-        if hit:
-            return [
-                TrackProblem(
-                    "start",
-                    f"no room ahead: {n} step(s) of {params.min_speed} px straight ahead of"
-                    f" ({s.x}, {s.y}) at heading {s.angle} put a corner of the car on a wall at"
-                    f" {hit[0]}; point the start along the road",
-                )
-            ]
-    return []
-
-
-def corner_pixels(x: float, y: float, offsets: Iterable[tuple[int, int]]) -> list[tuple[int, int]]:
-    """The footprint corners' pixels of a car centred at (x, y) (``sim.footprint``'s rule)."""
-    ix, iy = math.floor(x), math.floor(y)
-    return [(ix + ox, iy + oy) for ox, oy in offsets]
-
-
-def checkpoint_problems(track: Track) -> list[TrackProblem]:
-    """Checkpoint centres on road; a sidecar centre line must pass them in their order."""
-    problems = [
-        TrackProblem(f"checkpoints[{i}]", f"checkpoint {i} centre ({cp.x}, {cp.y}) is on a wall")
-        for i, cp in enumerate(track.checkpoints)
-        if track.is_wall(cp.x, cp.y)
-    ]
-    if track.centre_line is not None:
-        line = centre_line(track)
-        order = [nearest_index(line, (cp.x, cp.y)) for cp in track.checkpoints]
-        if order != sorted(order):
-            problems.append(
-                TrackProblem(
-                    "centre_line",
-                    "does not pass the checkpoints in their order from the finish line (nearest"
-                    f" points at {order} of {len(line)}); list its points in driving order",
-                )
-            )
-    return problems
 
 
 def nearest_index(line: np.ndarray, point: tuple[float, float]) -> int:
@@ -459,90 +303,3 @@ def nearest_wall(wall: np.ndarray, x: float, y: float, search: int) -> float:
         return min(max(edge, 0.0), float(search))
     d = np.hypot(xs + x0 + 0.5 - x, ys + y0 + 0.5 - y).min()
     return float(min(d, max(edge, 0.0), search))
-
-
-def corner_step_reach(params: CarParams) -> float:
-    """The farthest a footprint corner moves in one step at top speed, turning or not (px)."""
-    kin, n = Kinematics.of(params), params.n_headings
-    reach = 0.0
-    for k in range(n):
-        for turn in (-1, 0, 1):
-            k2 = (k + turn) % n
-            dx, dy = kin.dirs[k2]
-            for (ax, ay), (bx, by) in zip(kin.corner_offsets[k], kin.corner_offsets[k2]):
-                move = math.hypot(params.max_speed * dx + bx - ax, params.max_speed * dy + by - ay)
-                reach = max(reach, move)
-    return reach
-
-
-def wall_normals(wall: np.ndarray, xs: np.ndarray, ys: np.ndarray, half: int = 3) -> np.ndarray:
-    """Unit vectors into the wall at pixels (xs, ys): toward the centroid of the wall pixels
-    in the (2 half + 1)^2 box around each (off-map counts as wall); zero where it is centred."""
-    h, w = wall.shape
-    oy, ox = np.mgrid[-half : half + 1, -half : half + 1]
-    ox, oy = ox.ravel(), oy.ravel()
-    px, py = xs[:, None] + ox[None, :], ys[:, None] + oy[None, :]
-    on_map = (px >= 0) & (py >= 0) & (px < w) & (py < h)
-    hit = ~on_map | wall[np.clip(py, 0, h - 1), np.clip(px, 0, w - 1)]
-    g = np.column_stack([hit @ ox, hit @ oy]).astype(float)
-    norm = np.hypot(g[:, 0], g[:, 1])
-    return np.where(norm[:, None] > 0, g / np.maximum(norm, 1e-12)[:, None], 0.0)
-
-
-def wall_thickness(wall: np.ndarray, xs: np.ndarray, ys: np.ndarray, limit: int) -> np.ndarray:
-    """Thickness of the wall next to road pixels (xs, ys), along its normal: the wall pixels
-    a ray crosses before it reaches non-wall pixels again; ``inf`` beyond ``limit`` px, off the
-    map, or where the ray meets no wall within 3 px."""
-    h, w = wall.shape
-    n = wall_normals(wall, xs, ys)
-    t = np.arange(1, limit + 1)
-    px = np.floor(xs[:, None] + 0.5 + t[None, :] * n[:, 0:1]).astype(int)
-    py = np.floor(ys[:, None] + 0.5 + t[None, :] * n[:, 1:2]).astype(int)
-    on_map = (px >= 0) & (py >= 0) & (px < w) & (py < h)
-    hit = ~on_map | wall[np.clip(py, 0, h - 1), np.clip(px, 0, w - 1)]
-    enter = np.argmax(hit, axis=1)
-    after = hit | (t[None, :] <= t[enter][:, None])  # a non-wall step after entering = exit
-    exits = ~after.all(axis=1)
-    exit_at = np.argmin(after, axis=1)
-    usable = hit[np.arange(len(xs)), enter] & (enter < 3) & exits & on_map.all(axis=1)
-    return np.where(usable, (exit_at - enter).astype(float), np.inf)
-
-
-def thin_wall_problem(track: Track, params: CarParams) -> TrackProblem | None:
-    """Walls next to the start's road thinner than ``corner_step_reach``: with the study's
-    corner test a corner can step over them (the swept test cannot be tunnelled)."""
-    reach = corner_step_reach(params)
-    open_ = ~track.wall
-    s = (math.floor(track.start.x), math.floor(track.start.y))
-    on_road = mask_array(pixel_mask(open_).connected_component(s))
-    touching = np.zeros_like(open_)
-    touching[1:] |= track.wall[:-1]
-    touching[:-1] |= track.wall[1:]
-    touching[:, 1:] |= track.wall[:, :-1]
-    touching[:, :-1] |= track.wall[:, 1:]
-    ys, xs = np.nonzero(on_road & touching & open_)
-    if len(xs) == 0:
-        return None
-    thickness = wall_thickness(track.wall, xs, ys, math.ceil(reach) + 2)
-    thin = np.flatnonzero(thickness < reach)
-    if len(thin) == 0:
-        return None
-    examples = spaced(xs[thin], ys[thin], thickness[thin], 100.0)[:3]
-    near = ", ".join(f"({x}, {y}): {d:.0f} px" for x, y, d in examples)
-    return TrackProblem(
-        "walls",
-        f"{len(thin)} road-side wall pixels are on walls thinner than {reach:.1f} px (how far a"
-        f" car corner moves in one step at the top speed {params.max_speed}), e.g. near {near};"
-        " with crash_test='corners' a car can jump through them: make walls at least"
-        f" {math.ceil(reach)} px thick (32 px is safe) or use CarParams(crash_test='swept')",
-    )
-
-
-def spaced(xs: np.ndarray, ys: np.ndarray, d: np.ndarray, gap: float) -> list[tuple]:
-    """Points at least ``gap`` px apart, thinnest first (examples for a message)."""
-    chosen: list[tuple] = []
-    for k in np.argsort(d, kind="stable"):
-        x, y = int(xs[k]), int(ys[k])
-        if all(math.hypot(x - cx, y - cy) >= gap for cx, cy, _ in chosen):
-            chosen.append((x, y, float(d[k])))
-    return chosen

@@ -1,7 +1,7 @@
-"""Procedural tracks: a control polygon with rounded corners, rasterised and written as PNG + JSON.
+"""Build a track from its spec: centre line, layout, image, measured aspects, JSON document.
 
-How a track is built from a ``TrackSpec`` (``sim/trackspec.py``; geometry in
-``sim/trackgeom.py``):
+How a track is built from a ``TrackSpec`` (``sim.trackgen.spec``; geometry in
+``sim.trackgen.geometry``):
 
 1. ``control_polygon``: the spec's points, or a random star-shaped polygon from a seeded
    ``numpy.random.Generator``, turned so its start edge points east or west and stretched
@@ -14,13 +14,8 @@ How a track is built from a ``TrackSpec`` (``sim/trackspec.py``; geometry in
    parameter to change.
 4. ``layout``: the finish line across the road, the start pose 40 px after it, and
    ``n_checkpoints`` checkpoints evenly spaced by arc length, the last one before the finish.
-5. ``sim.trackdraw.draw_track`` paints the image; ``sim.trackmeasure`` measures the five
-   aspects from the centre line and the painted walls; ``write_track`` saves both files.
-
-Command line::
-
-    python -m sim.trackgen --all                    # regenerate maps/ and maps/preview.png
-    python -m sim.trackgen --spec my.json --out DIR # your own track
+5. ``sim.trackgen.draw.draw_track`` paints the image; ``sim.trackgen.measure`` measures the
+   five aspects from the centre line and the painted walls; ``write_track`` saves both files.
 
 Implements: the study, "Maps" (tracks varied by total distance, straight sections, turn
 sections, turn sharpness and track width) and "Simulator" (image tracks with a start and
@@ -29,7 +24,6 @@ checkpoints).
 
 from __future__ import annotations
 
-import argparse
 import json
 import math
 from dataclasses import dataclass
@@ -39,14 +33,15 @@ from typing import Any
 import numpy as np
 
 from sim.fileio import write_text_atomic
-from sim.trackdraw import (
+from sim.trackgen.draw import (
     WALL,
     draw_preview,
     draw_track,
     save_png_atomic,
     wall_mask,
 )
-from sim.trackgeom import (
+from sim.trackgen.geometry import (
+    CENTRE_STEP,
     START_OFFSET,
     centre_line,
     check_clearance,
@@ -54,8 +49,14 @@ from sim.trackgeom import (
     corner_radii,
     start_heading,
 )
-from sim.trackmeasure import centreline_aspects, measure_width
-from sim.trackspec import TrackSpec, TrackSpecError, load_spec
+from sim.trackgen.measure import centreline_aspects, measure_width
+from sim.trackgen.spec import TrackSpec
+from sim.trackgen.width import road_widths
+
+SIDECAR_CENTRE_STEP = 10.0
+"""Spacing of the centre line written into the sidecar, px (every 5th generator point)."""
+POINTS_PER_LINE = 6
+"""Centre-line points per line of the JSON file."""
 
 
 @dataclass(frozen=True)
@@ -73,24 +74,25 @@ def _normal_at(centre: np.ndarray, i: int) -> np.ndarray:
     return np.array([-d[1], d[0]]) / np.linalg.norm(d)
 
 
-def layout(centre: np.ndarray, start_angle: int, spec: TrackSpec) -> Layout:
+def layout(centre: np.ndarray, widths: np.ndarray, start_angle: int, spec: TrackSpec) -> Layout:
     """Finish line across the road at centre[0], start pose ``START_OFFSET`` px after it, and
-    checkpoints at arc lengths (k - 1/2) L / n for k = 1..n, so the last is before the finish.
+    checkpoints at arc lengths (k - 1/2) L / n for k = 1..n, so the last is before the finish;
+    each as wide as the road (``widths``, per centre-line point) where it lies.
 
     Implements: the study, "Simulator" (checkpoints in driving order, a finish line).
     """
     n = len(centre)
-    half = spec.width / 2
+    half = widths[0] / 2
     normal = _normal_at(centre, 0)
     heading = np.array([math.cos(math.radians(start_angle)), -math.sin(math.radians(start_angle))])
     start = centre[0] + heading * START_OFFSET
-    radius = spec.checkpoint_radius if spec.checkpoint_radius is not None else half
     checkpoints, marks = [], []
     for k in range(1, spec.n_checkpoints + 1):
         i = int(round((k - 0.5) * n / spec.n_checkpoints)) % n
         x, y = centre[i]
+        radius = spec.checkpoint_radius or round(float(widths[i]) / 2, 1)
         checkpoints.append((round(float(x), 1), round(float(y), 1), float(radius)))
-        nrm = _normal_at(centre, i) * (half - 4)
+        nrm = _normal_at(centre, i) * (widths[i] / 2 - 4)
         marks.append((centre[i] - nrm, centre[i] + nrm))
     ends = (centre[0] - normal * half, centre[0] + normal * half)
     return Layout(
@@ -99,6 +101,36 @@ def layout(centre: np.ndarray, start_angle: int, spec: TrackSpec) -> Layout:
         checkpoints=tuple(checkpoints),
         checkpoint_marks=tuple(marks),
     )
+
+
+@dataclass(frozen=True)
+class Plan:
+    """A track's geometry before any pixel is painted: control polygon, corner radii, start
+    edge and heading, centre line and the road width at each centre-line point."""
+
+    points: np.ndarray
+    radii: np.ndarray
+    start_edge: int
+    angle: int
+    centre: np.ndarray
+    widths: np.ndarray
+
+
+def plan_track(spec: TrackSpec) -> Plan:
+    """The geometry of ``spec`` (steps 1-3 of the module docstring), checked: cheap, so that a
+    family of random specs can try draws until one fits.
+
+    Raises:
+        TrackSpecError: naming the parameter to change when the track would not fit, overlap
+            itself, taper too fast or have corners tighter than the road allows.
+    """
+    points, start = control_polygon(spec)
+    angle = start_heading(points, start)
+    radii = corner_radii(points, start, spec)
+    centre = centre_line(points, radii, start)
+    widths = road_widths(points, radii, start, spec, len(centre))
+    check_clearance(centre, spec, widths)
+    return Plan(points, radii, start, angle, centre, widths)
 
 
 @dataclass(frozen=True)
@@ -124,15 +156,13 @@ def generate_track(spec: TrackSpec) -> GeneratedTrack:
 
     Implements: the study, "Maps" (tracks with chosen aspects) and "Simulator" (image tracks).
     """
-    points, start = control_polygon(spec)
-    angle = start_heading(points, start)
-    centre = centre_line(points, corner_radii(points, start, spec), start)
-    check_clearance(centre, spec)
-    plan = layout(centre, angle, spec)
+    geometry = plan_track(spec)
+    centre, angle = geometry.centre, geometry.angle
+    plan = layout(centre, geometry.widths, angle, spec)
     heading = np.array([math.cos(math.radians(angle)), -math.sin(math.radians(angle))])
     surface = draw_track(
         centre,
-        spec.width,
+        geometry.widths,
         spec.wall_thickness,
         spec.image_size,
         centre[0],
@@ -150,9 +180,20 @@ def generate_track(spec: TrackSpec) -> GeneratedTrack:
         "finish_line": [list(p) for p in plan.finish_line],
         "wall_color": list(WALL),
         "aspects": aspects,
+        "centre_line": sidecar_centre_line(centre),
         "generator": {"module": "sim.trackgen", "spec": spec.to_dict()},
     }
     return GeneratedTrack(spec, centre, surface, document)
+
+
+def sidecar_centre_line(centre: np.ndarray) -> list[list[float]]:
+    """The generator's centre line for the sidecar: every ``SIDECAR_CENTRE_STEP`` px (a subset
+    of its own points, so the finish point comes first), in driving order, rounded to 0.1 px.
+
+    ``sim.centreline`` reads it back as the line along which progress is measured.
+    """
+    every = max(1, int(round(SIDECAR_CENTRE_STEP / CENTRE_STEP)))
+    return [[round(float(x), 1), round(float(y), 1)] for x, y in centre[::every]]
 
 
 def write_track(track: GeneratedTrack, out_dir: str | Path) -> tuple[Path, Path]:
@@ -164,7 +205,8 @@ def write_track(track: GeneratedTrack, out_dir: str | Path) -> tuple[Path, Path]
 
 
 def format_document(document: dict[str, Any]) -> str:
-    """A track's JSON, one field per line (one checkpoint or spec field per line inside)."""
+    """A track's JSON, one field per line (one checkpoint, spec field or ``POINTS_PER_LINE``
+    centre-line points per line inside)."""
 
     def block(items: list[str], indent: str) -> str:
         return "\n" + ",\n".join(indent + item for item in items) + "\n" + indent[:-2]
@@ -173,6 +215,10 @@ def format_document(document: dict[str, Any]) -> str:
     for key, value in document.items():
         if key == "checkpoints":
             text = "[" + block([json.dumps(cp) for cp in value], "    ") + "]"
+        elif key == "centre_line":
+            rows = [value[i : i + POINTS_PER_LINE] for i in range(0, len(value), POINTS_PER_LINE)]
+            items = [", ".join(json.dumps(p) for p in row) for row in rows]
+            text = "[" + block(items, "    ") + "]"
         elif key == "generator":
             spec = block([f'"{k}": {json.dumps(v)}' for k, v in value["spec"].items()], "      ")
             text = f'{{"module": {json.dumps(value["module"])}, "spec": {{{spec}}}}}'
@@ -182,53 +228,12 @@ def format_document(document: dict[str, Any]) -> str:
     return "{\n" + ",\n".join(lines) + "\n}\n"
 
 
-def write_preview(tracks: list[GeneratedTrack], path: str | Path) -> Path:
-    """One image of all tracks: a 3-column grid of thumbnails with names and aspects."""
+def write_preview(
+    tracks: list[GeneratedTrack],
+    path: str | Path,
+    columns: int = 3,
+    thumb: tuple[int, int] = (480, 270),
+) -> Path:
+    """One image of all tracks: a grid of thumbnails with names and aspects."""
     entries = [(t.spec.name, t.surface, t.aspects) for t in tracks]
-    return save_png_atomic(draw_preview(entries), path)
-
-
-def regenerate_bundled(out_dir: str | Path | None = None) -> list[Path]:
-    """Regenerate the bundled maps and ``preview.png`` (into ``maps/`` by default)."""
-    from maps import MAPS_DIR
-    from sim.mapspecs import BUNDLED_SPECS
-
-    out = Path(out_dir) if out_dir is not None else Path(MAPS_DIR)
-    tracks = [generate_track(spec) for spec in BUNDLED_SPECS]
-    written = [p for t in tracks for p in write_track(t, out)]
-    return written + [write_preview(tracks, out / "preview.png")]
-
-
-def main(argv: list[str] | None = None) -> int:
-    """Command line: ``--all`` for the bundled maps, or ``--spec FILE.json --out DIR``."""
-    parser = argparse.ArgumentParser(
-        prog="python -m sim.trackgen", description=__doc__.split("\n")[0]
-    )
-    what = parser.add_mutually_exclusive_group(required=True)
-    what.add_argument("--all", action="store_true", help="regenerate the bundled maps + preview")
-    what.add_argument("--spec", type=Path, help="a track spec JSON file (TrackSpec fields)")
-    parser.add_argument("--out", type=Path, help="output folder (default: maps/ with --all)")
-    args = parser.parse_args(argv)
-    if args.spec is not None and args.out is None:
-        parser.error("--spec needs --out DIR")
-    try:
-        if args.all:
-            written = regenerate_bundled(args.out)
-        else:
-            spec = load_spec(args.spec)
-            try:
-                track = generate_track(spec)
-            except TrackSpecError as exc:
-                raise TrackSpecError(f"{args.spec}: {exc}") from exc
-            if (args.out / f"{track.spec.name}.json").resolve() == args.spec.resolve():
-                parser.error(f"writing {args.spec} would overwrite the spec; use another --out")
-            written = list(write_track(track, args.out))
-    except TrackSpecError as exc:
-        parser.exit(2, f"error: {exc}\n")
-    for path in written:
-        print(path)
-    return 0
-
-
-if __name__ == "__main__":
-    raise SystemExit(main())
+    return save_png_atomic(draw_preview(entries, columns, thumb), path)

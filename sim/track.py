@@ -170,8 +170,15 @@ def resolve_track_json(name_or_path: str | Path) -> Path:
     )
 
 
+_LOADED: dict[tuple, tuple[tuple, Track]] = {}
+_LOADED_LIMIT = 32
+
+
 def load_track(name_or_path: str | Path, params: CarParams | None = None) -> Track:
     """Load a bundled track by name (see ``list_tracks()``) or any track by its JSON path.
+
+    A track loaded before, whose JSON and image files have not changed since (same size and
+    modification time), is returned from a small in-process cache: the checks run once.
 
     Every problem of the file is collected first (``parse_track_fields``, the image, then
     ``sim.trackcheck.check_track`` for the car ``params``, default ``CarParams()``) and
@@ -184,10 +191,32 @@ def load_track(name_or_path: str | Path, params: CarParams | None = None) -> Tra
             room, a checkpoint or finish line a car can drive around, ...); its ``problems``
             attribute lists them.
     """
+    json_path = resolve_track_json(name_or_path)
+    key = (str(json_path.resolve()), params)
+    stamp = _file_stamp(json_path)
+    cached = _LOADED.get(key)
+    if cached is not None and cached[0] == (stamp, _file_stamp(cached[1].image_path)):
+        return cached[1]
+    track = _load_track_file(json_path, params)
+    while len(_LOADED) >= _LOADED_LIMIT:
+        _LOADED.pop(next(iter(_LOADED)))
+    _LOADED[key] = ((stamp, _file_stamp(track.image_path)), track)
+    return track
+
+
+def _file_stamp(path: Path | None) -> tuple[int, int] | None:
+    try:
+        st = Path(path).stat() if path is not None else None
+    except OSError:
+        return None
+    return None if st is None else (st.st_size, st.st_mtime_ns)
+
+
+def _load_track_file(json_path: Path, params: CarParams | None) -> Track:
+    """``load_track`` without the cache."""
     # trackcheck needs Track, and sim.centreline, which imports this module: import it here.
     from sim import trackcheck
 
-    json_path = resolve_track_json(name_or_path)
     try:
         data = json.loads(json_path.read_text(encoding="utf-8"))
     except (OSError, UnicodeDecodeError) as exc:

@@ -173,6 +173,7 @@ class FusedQTrainer:
         max_steps: Truncation per episode, for all learners or one per learner.
         reward: A reward name the kernel computes (``kernel.REWARD_IDS``).
         params, actions: The car (``CarParams``) and its action set.
+        max_laps: End an episode when the car has finished this many laps (``RaceEnv``'s).
         step_budget: Stop a learner after the episode in which its env steps (its
             ``updates`` count) reach this many (None: no budget).
         threads: Worker threads (None: one per core; 1 without numba).
@@ -192,6 +193,7 @@ class FusedQTrainer:
         reward: str = "study",
         params: CarParams | None = None,
         actions: Sequence[Action] = STUDY_ACTIONS,
+        max_laps: int | None = None,
         step_budget: int | None = None,
         threads: int | None = None,
         unit: int = 1000,
@@ -204,8 +206,9 @@ class FusedQTrainer:
         if len(steps) != len(agents):
             raise ValueError(f"{len(steps)} max_steps given for {len(agents)} learners")
         self.env = RaceEnv(
-            track, actions=actions, params=params, max_steps=max(steps), reward=reward
-        )
+            track, actions=actions, params=params, max_steps=max(steps), max_laps=max_laps,
+            reward=reward,
+        )  # fmt: skip
         self.course = kernel_course(self.env)
         rid = reward_id(reward)
         self.unit = int(unit)

@@ -65,6 +65,11 @@ def build_parser() -> argparse.ArgumentParser:
         "--reward", default=None, choices=sorted(REWARD_NAMES),
         help="training reward (study with --preset paper, else progress)",
     )  # fmt: skip
+    q.add_argument(
+        "--seeds", type=positive_int, default=None, metavar="N",
+        help="train N seeds (--seed .. --seed + N - 1) at once with the fused trainer "
+        "(numba); one run folder each, s<seed>/ inside the run folder",
+    )  # fmt: skip
     _add_common(q)
     q.set_defaults(func=cmd_qlearn)
 
@@ -161,27 +166,73 @@ def _run_dir(args, command: str, label: str):
 
 
 def cmd_qlearn(args) -> int:
-    from study.q_run import preset_qconfig, resumed_qconfig, run_qlearning
+    from study.q_run import run_qlearning
 
     args = apply_resume(args)
     track = sim.load_track(args.map)
-    overrides = {
-        "train_episodes": args.episodes,
-        "test_episodes": args.test_episodes,
-        "max_steps": args.max_steps,
-        "seed": args.seed,
-    }
-    saved = args.resume / "qconfig.json" if args.resume is not None else None
-    if saved is not None and saved.is_file():
-        cfg = resumed_qconfig(saved, **overrides)
-    else:
-        cfg = preset_qconfig(args.preset, **overrides)
+    if args.seeds is not None:
+        return _qlearn_seeds(args, track)
+    cfg = _qconfig(args, args.seed, args.resume)
     out = _run_dir(args, "qlearn", track.name)
     print(f"Q-learning on {track.name} -> {out}\n{cfg.table()}")
     summary = run_qlearning(
         track, out, cfg=cfg, seed=args.seed, resume=args.resume is not None, reward=args.reward
     )
     print(_format_summary(summary))
+    print(f"results in {out}")
+    return 0
+
+
+def _qconfig(args, seed: int, run: Path | None):
+    """The QConfig of a Q-learning run: the resumed run's (``run``) or the preset's, with the
+    command line's overrides."""
+    from study.q_run import preset_qconfig, resumed_qconfig
+
+    overrides = {
+        "train_episodes": args.episodes,
+        "test_episodes": args.test_episodes,
+        "max_steps": args.max_steps,
+        "seed": seed,
+    }
+    saved = run / "qconfig.json" if run is not None else None
+    if saved is not None and saved.is_file():
+        return resumed_qconfig(saved, **overrides)
+    return preset_qconfig(args.preset, **overrides)
+
+
+def _qlearn_seeds(args, track) -> int:
+    """``study qlearn --seeds N``: one run folder per seed (``s<seed>/``, each a complete
+    ``study qlearn`` run that ``--resume`` also takes alone), trained together."""
+    from study.fastq.runs import train_q_batch
+    from study.runs import (
+        RunFolderError,
+        default_run_dir,
+        prepare_run_dir,
+        read_run_info,
+        write_run_info,
+    )
+
+    seeds = list(range(args.seed, args.seed + args.seeds))
+    resumed = args.resume is not None
+    if resumed:
+        out = args.resume
+        if read_run_info(out).get("args", {}).get("seeds") is None:
+            raise RunFolderError(f"--resume {out}: a single run; resume it without --seeds")
+    else:
+        label = f"{track.name}-seeds{seeds[0]}-{seeds[-1]}"
+        out = prepare_run_dir(args.out or default_run_dir("qlearn", label, None))
+        write_run_info(out, "qlearn", vars(args))
+    outs = [out / f"s{seed}" for seed in seeds]
+    cfgs = [_qconfig(args, seed, o if resumed else None) for seed, o in zip(seeds, outs)]
+    for seed, folder in zip(seeds, outs):
+        if not (folder / "run.json").is_file():  # what a single `study qlearn --seed` records
+            folder.mkdir(parents=True, exist_ok=True)
+            single = {**vars(args), "seed": seed, "seeds": None, "out": folder, "resume": None}
+            write_run_info(folder, "qlearn", single)
+    print(f"Q-learning on {track.name}, seeds {seeds[0]}..{seeds[-1]} -> {out}\n{cfgs[0].table()}")
+    summaries = train_q_batch(track, outs, cfgs, seeds, reward=args.reward, resume=resumed)
+    for seed, folder, summary in zip(seeds, outs, summaries):
+        print(f"seed {seed} ({folder}):\n{_format_summary(summary)}")
     print(f"results in {out}")
     return 0
 

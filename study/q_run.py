@@ -163,16 +163,8 @@ def run_qlearning(
     tracks = list(track) if isinstance(track, list | tuple) else [track]
     envs = [RaceEnv(t, max_steps=cfg.max_steps, reward=reward) for t in tracks]
     env = envs[0] if len(envs) == 1 else RotatingEnv(envs)
-    track = tracks[0]
     state_of = cfg.discretizer()  # 11 buckets of 20 px over [0, 220] for the study
-    saved = out / "qtable.npz"
-    previous: list[dict] = []
-    if resume and saved.is_file():
-        agent = QLearner.load(saved)
-        previous = _read_rows(out / "train.json")[: agent.episodes_trained]
-    else:
-        agent = cfg.make_learner(len(STUDY_ACTIONS), [a.name for a in STUDY_ACTIONS], seed)
-    write_json(out / "qconfig.json", cfg.to_dict())
+    agent, previous = start_learner(out, cfg, seed, resume)
     if isinstance(env, RotatingEnv):  # the next episode drives on the track it would have
         env.index = agent.episodes_trained - 1
     remaining = cfg.train_episodes - agent.episodes_trained
@@ -185,11 +177,38 @@ def run_qlearning(
             first_seed = None if agent.episodes_trained else seed
             train(env, agent, remaining, state_of=state_of, callback=log, seed=first_seed)
         finally:  # also on Ctrl-C: the table and the log of the finished episodes are kept
-            agent.save(saved)
-            write_json(out / "train.json", previous + log.rows)
-            # the CSV leaves out wall time, so the same seed gives the same file, byte for byte
-            write_csv(out / "train.csv", [without(r, "seconds") for r in previous + log.rows])
-    rows = previous + log.rows
+            save_training(out, agent, previous + log.rows)
+    return finish_qlearning(out, agent, cfg, tracks[0], previous + log.rows, test_jitter, reward)
+
+
+def start_learner(out: Path, cfg: QConfig, seed: int, resume: bool) -> tuple[QLearner, list]:
+    """The run's learner (the saved one when resuming, else a fresh one for ``seed``) and the
+    training rows logged so far; writes ``qconfig.json``."""
+    saved = out / "qtable.npz"
+    previous: list[dict] = []
+    if resume and saved.is_file():
+        agent = QLearner.load(saved)
+        previous = _read_rows(out)[: agent.episodes_trained]
+    else:
+        agent = cfg.make_learner(len(STUDY_ACTIONS), [a.name for a in STUDY_ACTIONS], seed)
+    write_json(out / "qconfig.json", cfg.to_dict())
+    return agent, previous
+
+
+def save_training(out: Path, agent: QLearner, rows: list[dict]) -> None:
+    """The table and the training log: ``qtable.npz``, ``train.json`` and ``train.csv``."""
+    agent.save(out / "qtable.npz")
+    write_json(out / "train.json", rows)
+    # the CSV leaves out wall time, so the same seed gives the same file, byte for byte
+    write_csv(out / "train.csv", [without(r, "seconds") for r in rows])
+    (out / PARTIAL_ROWS).unlink(missing_ok=True)
+
+
+def finish_qlearning(
+    out: Path, agent: QLearner, cfg: QConfig, track: Track, rows: list[dict],
+    test_jitter: float, reward: str,
+) -> dict[str, Any]:  # fmt: skip
+    """The greedy test drives, the study's two figures and ``summary.json`` of a trained run."""
     train_seconds = rows[-1].get("seconds", 0.0) if rows else 0.0
     test_rows = greedy_test_rows(agent, cfg, track, jitter=test_jitter, reward=reward)
     write_csv(out / "test.csv", test_rows)
@@ -249,7 +268,24 @@ def first_lap(rows: list[dict], measure: str = "env_steps"):
     return None
 
 
-def _read_rows(path: Path) -> list[dict]:
+PARTIAL_ROWS = "train.jsonl"
+"""The training log of a batch run still training (``train_q_batch``'s periodic saves append
+to it; the final save replaces it by ``train.json``)."""
+
+
+def _read_rows(out: Path) -> list[dict]:
+    """The training rows logged in run folder ``out``: the partial log of an unfinished batch
+    run if there is one (its complete lines), else ``train.json``."""
     import json
 
+    partial = out / PARTIAL_ROWS
+    if partial.is_file():
+        rows = []
+        for line in partial.read_text(encoding="utf-8").splitlines():
+            try:
+                rows.append(json.loads(line))
+            except json.JSONDecodeError:
+                break  # a line cut short by a crash: the table's episode count trims it anyway
+        return rows
+    path = out / "train.json"
     return json.loads(path.read_text()) if path.is_file() else []

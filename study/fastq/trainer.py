@@ -215,6 +215,7 @@ class FusedQTrainer:
         self.threads = (threads or os.cpu_count() or 1) if HAVE_NUMBA else 1
         self.learners = []
         self.histories: list[History] = []
+        self.records: list[list[EpisodeRecord]] = [[] for _ in agents]
         for k, (agent, cap) in enumerate(zip(agents, steps)):
             lp = self._params(k, agent, cap, rid, step_budget)
             capacity = max(
@@ -261,19 +262,22 @@ class FusedQTrainer:
         """Trains learner k for ``episodes`` (or ``episodes[k]``) more episodes, or until its
         step budget is spent or ``callback`` returns True for it; returns each one's History.
 
-        ``self.histories`` holds the same, and stays right when an exception stops training
+        ``self.histories`` holds the same (and ``self.records`` each learner's
+        ``EpisodeRecord`` s), and stays right when an exception stops training
         (Ctrl-C, a callback's error): the units running then finish their current kernel call,
         every learner is brought up to date at its last episode boundary, their episodes are
         added to ``self.histories``, and the exception propagates.
         """
         todo = [episodes] * len(self.learners) if isinstance(episodes, int) else list(episodes)
         self.histories = [History() for _ in self.learners]
+        self.records = [[] for _ in self.learners]
         stop = threading.Event()
         running: dict[Future, int] = {}
 
         def collect(k: int, future: Future) -> list[EpisodeRecord]:
             records = self.learners[k].finish_unit(future.result())
             todo[k] -= len(records)
+            self.records[k] += records
             for record in records:
                 self.histories[k].append(record)
             return records

@@ -1,0 +1,163 @@
+"""``train_q_batch``: many ``study qlearn`` runs on one track at once, with the fused trainer.
+
+Each run (a seed, or a seed with its own QConfig) gets its own run folder holding exactly the
+files ``study.q_run.run_qlearning`` writes (``qconfig.json``, ``qtable.npz``, ``train.csv`` /
+``train.json``, ``test.csv``, ``summary.json``, the two figures), with the same contents: the
+fused trainer trains as ``qlearn.train`` does, bit for bit. Only wall times differ: a row's
+``seconds`` is the batch's wall time when the episode ended, shared by the runs that trained
+side by side (episodes of one unit of work share its time in proportion to their steps).
+
+Saving: at the end of every unit of work (``save_every`` episodes) of a run, when at least
+``save_seconds`` have passed since its last save, the run's new log rows are appended to
+``train.jsonl`` and then its table is saved (atomically). The table's episode count is the
+commit point: resuming keeps that many rows, so an interrupted batch resumes bit for bit. On
+the way out (the end, Ctrl-C, an error) every run is saved in full, as ``run_qlearning`` saves.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import time
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+from qlearn import EpisodeRecord, QConfig, QLearner
+from sim import Track
+from study.fastq.jit import HAVE_NUMBA
+from study.fastq.trainer import FusedQTrainer
+from study.q_run import (
+    PARTIAL_ROWS,
+    episode_row,
+    finish_qlearning,
+    run_qlearning,
+    save_training,
+    start_learner,
+)
+from study.runs import write_atomic
+
+
+class BatchLog:
+    """The callback of ``FusedQTrainer.train`` for study runs: each run's log rows (with wall
+    times), one progress line for the whole batch, and the periodic saves."""
+
+    def __init__(
+        self, outs: Sequence[Path], previous: Sequence[list[dict]], total: int,
+        save_seconds: float, show: bool,
+    ) -> None:  # fmt: skip
+        self.outs = list(outs)
+        self.rows = [list(p) for p in previous]
+        self.seconds_before = [p[-1].get("seconds", 0.0) if p else 0.0 for p in previous]
+        self.elapsed_at = [0.0] * len(self.outs)  # batch time of each run's last unit
+        self.saved_rows = [None] * len(self.outs)  # rows already in train.jsonl (None: no file)
+        self.saved_at = [time.perf_counter()] * len(self.outs)
+        self.save_seconds, self.show, self.total = save_seconds, show, total
+        self.done = sum(len(p) for p in previous)
+        self.next_line = self._threshold(self.done)
+        self.started = time.perf_counter()
+
+    def _threshold(self, done: int) -> int:
+        step = max(1, self.total // 20)
+        return (done // step + 1) * step
+
+    def add(self, k: int, records: list[EpisodeRecord]) -> None:
+        """Log rows of run k's newly trained episodes."""
+        now = time.perf_counter() - self.started
+        before, steps = self.elapsed_at[k], sum(r.length for r in records) or 1
+        spent = 0
+        for record in records:
+            spent += record.length
+            row = episode_row(record)
+            row["seconds"] = self.seconds_before[k] + before + (now - before) * spent / steps
+            self.rows[k].append(row)
+        self.elapsed_at[k] = now
+        self.done += len(records)
+
+    def __call__(self, k: int, records: list[EpisodeRecord], agent: QLearner) -> None:
+        self.add(k, records)
+        if self.show and (self.done >= self.next_line or self.done == self.total):
+            elapsed = time.perf_counter() - self.started
+            steps = sum(r["length"] for rows in self.rows for r in rows)
+            print(
+                f"[qlearn x{len(self.outs)}] {self.done}/{self.total} episodes, "
+                f"{steps / max(elapsed, 1e-9):,.0f} env steps/s  elapsed {elapsed:.0f}s",
+                flush=True,
+            )
+            self.next_line = self._threshold(self.done)
+        if time.perf_counter() - self.saved_at[k] >= self.save_seconds:
+            self.checkpoint(k, agent)
+
+    def checkpoint(self, k: int, agent: QLearner) -> None:
+        """Run k's rows into ``train.jsonl`` (appended), then its table: consistent on disk."""
+        path, rows, saved = self.outs[k] / PARTIAL_ROWS, self.rows[k], self.saved_rows[k]
+        lines = "".join(json.dumps(r) + "\n" for r in rows[saved or 0 :])
+        if saved is None:  # the first save of this process: the whole log, atomically
+            write_atomic(path, lines)
+        else:
+            with open(path, "a", encoding="utf-8") as fh:
+                fh.write(lines)
+                fh.flush()
+                os.fsync(fh.fileno())
+        agent.save(self.outs[k] / "qtable.npz")
+        self.saved_rows[k], self.saved_at[k] = len(rows), time.perf_counter()
+
+
+def train_q_batch(
+    track: Track,
+    outs: Sequence[Path],
+    cfgs: Sequence[QConfig],
+    seeds: Sequence[int],
+    *,
+    reward: str = "study",
+    step_budget: int | None = None,
+    resume: bool = False,
+    save_every: int = 1000,
+    save_seconds: float = 60.0,
+    progress: bool = True,
+    test_jitter: float = 10.0,
+    threads: int | None = None,
+) -> list[dict[str, Any]]:
+    """Train and test one study Q-learner per (``outs[k]``, ``cfgs[k]``, ``seeds[k]``) on
+    ``track``, each as ``run_qlearning(track, outs[k], cfg=cfgs[k], seed=seeds[k], ...)``
+    would, all at once; returns their summaries.
+
+    Without numba the runs are made one after another by ``run_qlearning`` itself (the same
+    results, at the reference's speed).
+
+    Raises:
+        ValueError: ``outs``, ``cfgs`` and ``seeds`` differ in length, or a reward the fused
+            kernel does not compute.
+    """
+    if not len(outs) == len(cfgs) == len(seeds):
+        raise ValueError(f"{len(outs)} outs, {len(cfgs)} cfgs and {len(seeds)} seeds given")
+    common = dict(step_budget=step_budget, resume=resume, progress=progress,
+                  test_jitter=test_jitter, reward=reward)  # fmt: skip
+    if not HAVE_NUMBA:
+        print("numba is not installed (pip install '.[fast]'): the runs train one by one")
+        return [
+            run_qlearning(track, out, cfg=cfg, seed=seed, save_every=save_every, **common)
+            for out, cfg, seed in zip(outs, cfgs, seeds)
+        ]
+    outs = [Path(o) for o in outs]
+    started = [start_learner(out, cfg, seed, resume) for out, cfg, seed in zip(outs, cfgs, seeds)]
+    agents = [agent for agent, _ in started]
+    total = sum(cfg.train_episodes for cfg in cfgs)
+    log = BatchLog(outs, [rows for _, rows in started], total, save_seconds, progress)
+    trainer = FusedQTrainer(
+        track, agents, max_steps=[cfg.max_steps for cfg in cfgs], reward=reward,
+        step_budget=step_budget, threads=threads, unit=save_every,
+    )  # fmt: skip
+    remaining = [cfg.train_episodes - a.episodes_trained for cfg, a in zip(cfgs, agents)]
+    log.started = time.perf_counter()  # the clock of training, as run_qlearning's
+    try:
+        trainer.train(remaining, callback=log)
+    finally:  # also on Ctrl-C: every run keeps its finished episodes, table and log together
+        for k, records in enumerate(trainer.records):
+            log.add(k, records[len(log.rows[k]) - len(started[k][1]) :])
+            if remaining[k] > 0:
+                save_training(outs[k], agents[k], log.rows[k])
+    return [
+        finish_qlearning(out, agent, cfg, track, rows, test_jitter, reward)
+        for out, agent, cfg, rows in zip(outs, agents, cfgs, log.rows)
+    ]

@@ -1,0 +1,165 @@
+"""``study qlearn --seeds N`` and ``train_q_batch``: one run folder per seed, each the folder a
+single ``study qlearn --seed k`` writes, and interrupted batches that resume bit for bit."""
+
+import json
+
+import numpy as np
+import pytest
+from study_helpers import Q_ARGS, read_csv, read_json, run_cli
+
+import study.fastq.runs
+from qlearn import QLearner
+from sim import load_track
+from study.fastq.runs import train_q_batch
+from study.q_run import PARTIAL_ROWS, preset_qconfig
+
+SAME_BYTES = ("train.csv", "test.csv", "qconfig.json", "train_reward.png", "test_reward.png")
+WALL_TIMES = ("train_seconds", "first_lap_seconds")
+
+
+@pytest.fixture(scope="module")
+def batch(tmp_path_factory):
+    """``study qlearn --seeds 2 --seed 2`` with the budget of the ``q_run`` fixture (seed 3)."""
+    out = tmp_path_factory.mktemp("batch") / "run"
+    assert run_cli(["qlearn", *Q_ARGS, "--seed", "2", "--seeds", "2", "--out", out]) == 0
+    return out
+
+
+def without(row: dict, keys) -> dict:
+    return {k: v for k, v in row.items() if k not in keys}
+
+
+def assert_same_run_folder(a, b) -> None:
+    """Two run folders with the same results (wall times and run.json aside)."""
+    names = {p.name for p in a.iterdir()} - {"run.json"}
+    assert names == {p.name for p in b.iterdir()} - {"run.json"}
+    for name in SAME_BYTES:
+        assert (a / name).read_bytes() == (b / name).read_bytes(), name
+    rows_a, rows_b = read_json(a / "train.json"), read_json(b / "train.json")
+    assert [without(r, {"seconds"}) for r in rows_a] == [without(r, {"seconds"}) for r in rows_b]
+    summary_a, summary_b = read_json(a / "summary.json"), read_json(b / "summary.json")
+    assert without(summary_a, WALL_TIMES) == without(summary_b, WALL_TIMES)
+    qa, qb = QLearner.load(a / "qtable.npz"), QLearner.load(b / "qtable.npz")
+    assert np.array_equal(qa.q, qb.q)
+    assert qa.header() == qb.header()
+
+
+def test_each_seed_gets_a_complete_run_folder(batch):
+    assert sorted(p.name for p in batch.iterdir()) == ["run.json", "s2", "s3"]
+    for seed in (2, 3):
+        info = read_json(batch / f"s{seed}" / "run.json")
+        assert (info["command"], info["args"]["seed"], info["args"]["seeds"]) == (
+            "qlearn",
+            seed,
+            None,
+        )
+    assert read_json(batch / "run.json")["args"]["seeds"] == 2
+
+
+def test_a_seed_folder_equals_the_single_run_of_that_seed(batch, q_run):
+    assert_same_run_folder(batch / "s3", q_run)
+
+
+def test_the_seeds_train_differently(batch):
+    assert read_csv(batch / "s2" / "train.csv") != read_csv(batch / "s3" / "train.csv")
+
+
+def test_a_seed_folder_resumes_alone_with_the_reference_loop(batch, tmp_path):
+    import shutil
+
+    folder = tmp_path / "s3"
+    shutil.copytree(batch / "s3", folder)
+    assert run_cli(["qlearn", "--resume", folder, "--episodes", "35"]) == 0
+    rows = read_csv(folder / "train.csv")
+    assert [int(r["episode"]) for r in rows] == list(range(35))
+    assert rows[:30] == read_csv(batch / "s3" / "train.csv")
+
+
+def test_resuming_a_finished_batch_trains_nothing(batch, tmp_path):
+    import shutil
+
+    copy = tmp_path / "batch"
+    shutil.copytree(batch, copy)
+    before = (copy / "s2" / "train.csv").read_bytes()
+    assert run_cli(["qlearn", "--resume", copy]) == 0
+    assert (copy / "s2" / "train.csv").read_bytes() == before
+    assert QLearner.load(copy / "s2" / "qtable.npz").episodes_trained == 30
+
+
+def test_seeds_on_a_single_run_folder_is_refused(q_run, capsys):
+    assert run_cli(["qlearn", "--resume", q_run, "--seeds", "2"]) == 2
+    assert "without --seeds" in capsys.readouterr().err
+
+
+# --- interrupted batches -----------------------------------------------------------------------
+
+
+def batch_args(tmp_path, name):
+    seeds = [2, 3]
+    cfgs = [
+        preset_qconfig("quick", train_episodes=30, test_episodes=2, max_steps=200, seed=s)
+        for s in seeds
+    ]
+    outs = [tmp_path / name / f"s{s}" for s in seeds]
+    for out in outs:
+        out.mkdir(parents=True)
+    return load_track("map1_loop"), outs, cfgs, seeds
+
+
+def interrupt_after(monkeypatch, units: int) -> None:
+    """Ctrl-C (KeyboardInterrupt) in the batch's callback after ``units`` units of work."""
+    original, calls = study.fastq.runs.BatchLog.__call__, []
+
+    def call(self, k, records, agent):
+        original(self, k, records, agent)
+        calls.append(k)
+        if len(calls) >= units:
+            raise KeyboardInterrupt
+
+    monkeypatch.setattr(study.fastq.runs.BatchLog, "__call__", call)
+
+
+def test_ctrl_c_keeps_every_run_consistent_and_resume_ends_like_a_straight_run(
+    batch, tmp_path, monkeypatch
+):
+    track, outs, cfgs, seeds = batch_args(tmp_path, "cut")
+    interrupt_after(monkeypatch, 3)
+    with pytest.raises(KeyboardInterrupt):
+        train_q_batch(track, outs, cfgs, seeds, reward="progress", save_every=10, progress=False)
+    monkeypatch.undo()
+    trained = [QLearner.load(out / "qtable.npz").episodes_trained for out in outs]
+    assert 0 < min(trained) and max(trained) < 30  # stopped part way
+    for out, n in zip(outs, trained):
+        assert len(read_json(out / "train.json")) == n
+        assert not (out / PARTIAL_ROWS).exists()
+    train_q_batch(track, outs, cfgs, seeds, reward="progress", resume=True, progress=False)
+    for out, seed in zip(outs, seeds):
+        assert_same_run_folder(out, batch / f"s{seed}")
+
+
+def test_a_killed_batch_resumes_from_its_periodic_saves(batch, tmp_path, monkeypatch):
+    track, outs, cfgs, seeds = batch_args(tmp_path, "killed")
+    interrupt_after(monkeypatch, 3)
+    monkeypatch.setattr(study.fastq.runs, "save_training", lambda *a: None)  # no final save
+    with pytest.raises(KeyboardInterrupt):
+        train_q_batch(
+            track, outs, cfgs, seeds, reward="progress", save_every=10, save_seconds=0,
+            progress=False,
+        )  # fmt: skip
+    monkeypatch.undo()
+    saved = [out for out in outs if (out / "qtable.npz").is_file()]
+    assert saved  # a unit ended with a periodic save
+    for out in saved:
+        rows = [json.loads(line) for line in (out / PARTIAL_ROWS).read_text().splitlines()]
+        assert len(rows) == QLearner.load(out / "qtable.npz").episodes_trained
+        assert not (out / "train.json").exists()
+    train_q_batch(track, outs, cfgs, seeds, reward="progress", resume=True, progress=False)
+    for out, seed in zip(outs, seeds):
+        assert_same_run_folder(out, batch / f"s{seed}")
+        assert not (out / PARTIAL_ROWS).exists()
+
+
+def test_outs_cfgs_and_seeds_must_pair_up(tmp_path):
+    track, outs, cfgs, seeds = batch_args(tmp_path, "bad")
+    with pytest.raises(ValueError, match="2 outs, 1 cfgs and 2 seeds"):
+        train_q_batch(track, outs, cfgs[:1], seeds)

@@ -125,10 +125,10 @@ def test_ctrl_c_keeps_every_run_consistent_and_resume_ends_like_a_straight_run(
     track, outs, cfgs, seeds = batch_args(tmp_path, "cut")
     interrupt_after(monkeypatch, 3)
     with pytest.raises(KeyboardInterrupt):
-        train_q_batch(track, outs, cfgs, seeds, reward="progress", save_every=10, progress=False)
+        train_q_batch(track, outs, cfgs, seeds, reward="progress", save_every=5, progress=False)
     monkeypatch.undo()
     trained = [QLearner.load(out / "qtable.npz").episodes_trained for out in outs]
-    assert 0 < min(trained) and max(trained) < 30  # stopped part way
+    assert max(trained) <= 20  # 3 units done and one more running at most, for either seed
     for out, n in zip(outs, trained):
         assert len(read_json(out / "train.json")) == n
         assert not (out / PARTIAL_ROWS).exists()

@@ -140,10 +140,24 @@ def _train_q(tracks, out: Path, preset: ComparePreset, seed: int):
         "paper", train_episodes=preset.q_episodes, test_episodes=1, max_steps=preset.max_steps,
         decay_fraction=preset.q_decay_fraction, seed=seed,
     )  # fmt: skip
-    summary = run_qlearning(
-        tracks, out, cfg=cfg, seed=seed, step_budget=preset.step_budget, progress=False,
-        reward=preset.q_reward,
-    )  # fmt: skip
+    if len(tracks) == 1:  # the fused trainer (numba; the reference path without it)
+        from study.fastq.runs import train_q_batch
+
+        (summary,) = train_q_batch(
+            tracks[0],
+            [out],
+            [cfg],
+            [seed],
+            reward=preset.q_reward,
+            step_budget=preset.step_budget,
+            progress=False,
+            threads=1,
+        )
+    else:  # a rotating list of tracks: the reference trainer
+        summary = run_qlearning(
+            tracks, out, cfg=cfg, seed=seed, step_budget=preset.step_budget, progress=False,
+            reward=preset.q_reward,
+        )  # fmt: skip
     return summary, q_agent(QLearner.load(out / "qtable.npz"), cfg)
 
 

@@ -10,13 +10,10 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib
+import matplotlib.pyplot as plt
 import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-
-from study.runs import write_atomic  # noqa: E402
+from study.runs import write_atomic
 
 
 def save_figure(fig, path: Path) -> Path:

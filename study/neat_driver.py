@@ -121,6 +121,11 @@ class NeatDriver:
 
     ``laps`` is what a car must finish with the ``progress`` fitness (the generation ends for a
     car when it has); the study's fitness drives every car until it crashes or ``max_steps``.
+
+    With ``start_jitter`` (px), every car of generation ``g`` starts from one pose jittered as
+    test starts are (``study.evaluate.jittered_poses``, seed ``seed + g``), a new one each
+    generation: a champion must then drive well from more than one pose, instead of learning
+    one trajectory by heart. 0 keeps the track's start pose, as the study does.
     """
 
     track: object
@@ -128,6 +133,8 @@ class NeatDriver:
     fitness: str = "study"
     step_allowance: int | None = None
     laps: int = 3
+    start_jitter: float = 0.0
+    seed: int = 0
     generations: list[GenerationDrive] = field(default_factory=list)
     _envs: dict[tuple, BatchRace] = field(default_factory=dict, repr=False)
 
@@ -154,8 +161,15 @@ class NeatDriver:
         """Drive one car per genome until every car has stopped or time runs out."""
         increment = fitness_function(self.fitness)
         networks = BatchNetwork.create(genomes, config)
-        env = self.env(len(genomes), self.tracks[len(self.generations) % len(self.tracks)])
-        obs, info = env.reset()
+        g = len(self.generations)
+        env = self.env(len(genomes), self.tracks[g % len(self.tracks)])
+        options = None
+        if self.start_jitter > 0:
+            from study.evaluate import jittered_poses
+
+            pose = jittered_poses(env.course, 2, self.start_jitter, self.seed + g)[1]
+            options = {"poses": np.tile(pose, (len(genomes), 1))}
+        obs, info = env.reset(options=options)
         fitness = np.zeros(len(genomes))
         finish_step = np.full(len(genomes), -1)
         env_steps, first_lap, t = 0, None, 0

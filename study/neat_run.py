@@ -152,6 +152,7 @@ def run_neat(
     test_episodes: int = 0,
     test_jitter: float = 10.0,
     validation_episodes: int = 5,
+    start_jitter: float | None = None,
 ) -> dict[str, Any]:
     """Evolve drivers for ``track`` (or a rotating list of tracks, one per generation); returns
     a summary and leaves all files in ``out``.
@@ -159,7 +160,9 @@ def run_neat(
     The final agent (``best_genome.json``) is the generation champion with the best test score
     on ``validation_episodes`` held-out start poses per training track (jittered like test
     starts, from a seed no test uses; ``select_final``), not the first genome to reach the
-    fitness cap; the fittest genome ever is kept as ``champion_genome.json``.
+    fitness cap; the fittest genome ever is kept as ``champion_genome.json``. With the
+    ``progress`` fitness, each generation starts from a new jittered pose (``start_jitter``,
+    default ``test_jitter``; see ``NeatDriver``); the study's fitness keeps its fixed start.
 
     With ``test_episodes``, the final agent then drives that many test episodes (from the start
     pose, then from starts jittered by up to ``test_jitter`` px and 15 degrees, as
@@ -171,7 +174,10 @@ def run_neat(
     neat-python; the summary's ``stop_reason`` says which limit ended it.
     """
     tracks = list(track) if isinstance(track, list | tuple) else [track]
-    driver = NeatDriver(tracks, max_steps=max_steps, fitness=fitness, laps=laps)
+    if start_jitter is None:  # the study's fitness from its fixed start; ours from varied ones
+        start_jitter = 0.0 if fitness == "study" else test_jitter
+    driver = NeatDriver(tracks, max_steps=max_steps, fitness=fitness, laps=laps,
+                        start_jitter=start_jitter, seed=seed)  # fmt: skip
     records: list[dict] = []
     champions: list[dict] = []
     checkpoint = latest_checkpoint(out) if resume else None

@@ -264,12 +264,21 @@ def conclusion(table, maps, preset, baseline=None, results=None, heldout=None) -
             f"maps, {success:.2f} of test episodes finished all {preset.laps} laps, crash rate "
             f"{crash:.2f} ({preset.seeds} seeds, {budget})."
         )
-    if baseline:
-        score = statistics.fmean(baseline[m]["mean_score"] for m in maps if m in baseline)
-        success = statistics.fmean(baseline[m]["success_rate"] for m in maps if m in baseline)
+    trained = r_train(results) if results else set(maps)
+    own = [baseline[m] for m in baseline or {} if m in trained]
+    if own:
+        score = statistics.fmean(b["mean_score"] for b in own)
+        success = statistics.fmean(b["success_rate"] for b in own)
         lines.append(
             f"Yardstick: the hand-written wall follower (`sim.drivers.follow_walls`) scored "
-            f"{score:.3f} with success rate {success:.2f} on the same test episodes."
+            f"{score:.3f} with success rate {success:.2f} on the training tracks' test episodes."
+        )
+    far = [baseline[m] for m in heldout or [] if m in (baseline or {})]
+    if far:
+        lines.append(
+            f"On the held-out tracks the wall follower scored "
+            f"{statistics.fmean(b['mean_score'] for b in far):.3f}, success rate "
+            f"{statistics.fmean(b['success_rate'] for b in far):.2f}."
         )
     for learner in LEARNERS:
         cross = [v for m in maps for v in table[(learner, m)]["cross_score"]]

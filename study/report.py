@@ -320,8 +320,13 @@ def saturation_lines(results: list[dict], preset) -> list[str]:
         f"NEAT's fitness (`{preset.neat_fitness}`) has a ceiling of "
         f"{neat[0]['fitness_ceiling']:.4g} per generation. The best genome reached it (within "
         f"0.1 %) in {len(hit)} of {len(neat)} runs"
-        + (f", first at generation {hit[0]}, median {statistics.median(hit):g}" if hit else "")
-        + "; after that, fitness can no longer tell better drivers from worse ones."
+        + (
+            f", first at generation {hit[0]}, median {statistics.median(hit):g}; after that, "
+            "fitness can no longer tell better drivers from worse ones"
+            if hit
+            else ""
+        )
+        + "."
     ]
     finals = [r["final_generation"] for r in neat if r.get("final_generation") is not None]
     if finals:

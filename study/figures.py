@@ -30,7 +30,7 @@ def _series(records, key):
     return [r["generation"] for r in records], [r[key] for r in records]
 
 
-def neat_figures(records: list[dict], out: Path) -> list[Path]:
+def neat_figures(records: list[dict], out: Path, yardstick: float | None = None) -> list[Path]:
     """The five NEAT figures of the study, as PNGs in ``out``."""
     if not records:
         return []
@@ -50,7 +50,7 @@ def neat_figures(records: list[dict], out: Path) -> list[Path]:
         ax.grid(alpha=0.3)
         paths.append(save_figure(fig, out / name))
     if any("validation_score" in r for r in records):
-        paths.append(validation_curve(records, out / "validation_score.png"))
+        paths.append(validation_curve(records, out / "validation_score.png", yardstick))
     paths.append(_species_fitness(records, out / "species_fitness.png"))
     paths.append(_species_sizes(records, out / "species_diversity.png"))
     return paths

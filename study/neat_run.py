@@ -212,6 +212,7 @@ def run_neat(
             break
     config = population.config
     final, scores = select_final(recorder.champions, config, tracks, validation_episodes, seed)
+    yardstick = validation_yardstick(tracks, validation_episodes, seed)
     for record, score in zip(recorder.records, scores):
         record["validation_score"] = score
     recorder.write()
@@ -226,6 +227,7 @@ def run_neat(
         "ceiling_generation": ceiling_generation(recorder.records, ceiling),
         "final_generation": int(np.argmax(scores)) if scores else None,
         "final_validation_score": max(scores) if scores else None,
+        "wall_follower_validation_score": yardstick,
         "env_steps": sum(r["env_steps"] for r in recorder.records),
         "first_lap_env_steps": first_lap_env_steps(recorder.records),
         "first_lap_seconds": first_lap_seconds(recorder.records),
@@ -236,7 +238,7 @@ def run_neat(
     if test_episodes:
         summary.update(_test_best(final, config, tracks[0], test_episodes, test_jitter, seed, out))
     write_json(out / "summary.json", summary)
-    figures.neat_figures(recorder.records, out)
+    figures.neat_figures(recorder.records, out, yardstick=yardstick)
     figures.draw_network(config, final, out / "best_network.png")
     return summary
 
@@ -273,6 +275,21 @@ def select_final(champions: list[dict], config, tracks, episodes: int, seed: int
         scores += per.mean(axis=1) / len(tracks)
     best = int(np.argmax(scores))
     return genomes[best], [float(v) for v in scores]
+
+
+def validation_yardstick(tracks, episodes: int, seed: int) -> float | None:
+    """The wall follower's mean score on the validation poses ``select_final`` uses."""
+    from sim.course import Course
+    from sim.drivers import follow_walls
+    from study.evaluate import drive, jittered_poses
+
+    if episodes <= 0:
+        return None
+    scores = []
+    for track in tracks:
+        poses = jittered_poses(Course.build(track), episodes, 10.0, seed + VALIDATION_SEED_OFFSET)
+        scores += [r.score for r in drive(follow_walls, track, poses)]
+    return float(np.mean(scores))
 
 
 def ceiling_generation(records: list[dict], ceiling: float, tol: float = 1e-3) -> int | None:

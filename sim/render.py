@@ -21,7 +21,17 @@ from sim.car import CarParams, unit_vector
 from sim.fileio import atomic_path
 from sim.track import Track
 
-CAR_COLORS = [(220, 40, 40), (40, 110, 230), (250, 170, 0), (30, 160, 80), (160, 60, 200)]
+CAR_COLORS = [
+    (220, 40, 40),
+    (40, 110, 230),
+    (250, 170, 0),
+    (30, 160, 80),
+    (160, 60, 200),
+    (0, 190, 200),
+    (240, 100, 180),
+    (130, 80, 30),
+]
+"""Car ``i`` of a frame is drawn in ``CAR_COLORS[i % len(CAR_COLORS)]`` (grey once crashed)."""
 RADAR_COLOR = (0, 200, 255)
 TRAIL_COLOR = (255, 120, 0)
 CHECKPOINT_COLOR = (255, 215, 0)
@@ -113,8 +123,13 @@ class Renderer:
         next_checkpoint: int | None = None,
         fps: int | None = None,
         as_array: bool = True,
+        legend: Sequence[tuple[str, tuple[int, int, int]]] = (),
     ) -> np.ndarray | None:
-        """Draw one frame; return it as an (H, W, 3) uint8 array (None if not ``as_array``)."""
+        """Draw one frame; return it as an (H, W, 3) uint8 array (None if not ``as_array``).
+
+        ``legend`` is a list of ``(text, colour)`` lines drawn under the HUD, each after a
+        swatch of its colour (``study race`` names each car's agent, laps and lap time there).
+        """
         pg = self.pygame
         c = self.canvas
         c.blit(self.background, (0, 0))
@@ -126,6 +141,8 @@ class Renderer:
         if hud:
             text = self.font.render(hud, True, (255, 255, 255), (0, 0, 0))
             c.blit(text, (10, 10))
+        if legend:
+            self._draw_legend(legend, top=40 if hud else 10)
         if self.window is not None:
             self._show(fps)
         if not as_array:
@@ -154,6 +171,18 @@ class Renderer:
         sprite = self.sprites[index % len(self.sprites)] if car.alive else self.dead_sprite
         rotated = pg.transform.rotate(sprite, car.angle)
         c.blit(rotated, rotated.get_rect(center=(int(cx), int(cy))))
+
+    def _draw_legend(self, lines: Sequence[tuple[str, tuple[int, int, int]]], top: int) -> None:
+        """A black box of ``(text, colour)`` lines, each after a square of its colour."""
+        pg, c = self.pygame, self.canvas
+        texts = [self.font.render(text, True, (255, 255, 255)) for text, _ in lines]
+        row = max(t.get_height() for t in texts) + 6
+        width = max(t.get_width() for t in texts) + 44
+        pg.draw.rect(c, (0, 0, 0), pg.Rect(10, top, width, row * len(lines) + 8))
+        for i, (text, (_, color)) in enumerate(zip(texts, lines)):
+            y = top + 6 + i * row
+            pg.draw.rect(c, color, pg.Rect(18, y, row - 8, row - 8))
+            c.blit(text, (18 + row, y))
 
     def _show(self, fps: int | None) -> None:
         pg = self.pygame

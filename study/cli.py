@@ -115,6 +115,17 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--max-steps", type=positive_int, default=2000, help="steps to drive")
     p.set_defaults(func=cmd_play)
 
+    r = sub.add_parser("race", help="race several saved agents on one track, one car each")
+    r.add_argument("--map", default="map1_loop", help="bundled map name or track .json")
+    r.add_argument(
+        "--agents", nargs="+", required=True, metavar="AGENT",
+        help="genome .json, Q-table .npz, run dir, or 'wall' / 'baseline' (the wall follower)",
+    )  # fmt: skip
+    r.add_argument("--record", type=Path, default=None, help="write a GIF instead of a window")
+    r.add_argument("--max-steps", type=positive_int, default=2000, help="steps to race")
+    r.add_argument("--laps", type=positive_int, default=3, help="a car stops after this many")
+    r.set_defaults(func=cmd_race)
+
     m = sub.add_parser("maps", help="list the bundled maps with their five aspects")
     m.add_argument("--preview", type=Path, default=None, help="render a preview sheet PNG here")
     m.set_defaults(func=cmd_maps)
@@ -252,6 +263,17 @@ def cmd_play(args) -> int:
 
     try:
         return play(args.agent, args.map, record=args.record, max_steps=args.max_steps)
+    except KeyboardInterrupt:  # Ctrl-C or the window closed: watching simply stops
+        print("stopped")
+        return 0
+
+
+def cmd_race(args) -> int:
+    from study.race import race
+
+    try:
+        return race(args.agents, args.map, record=args.record, max_steps=args.max_steps,
+                    laps=args.laps)  # fmt: skip
     except KeyboardInterrupt:  # Ctrl-C or the window closed: watching simply stops
         print("stopped")
         return 0

@@ -1,0 +1,89 @@
+"""The tutorials (``docs/tutorials/NN-*.md``) run as written and show pictures their code made.
+
+Each chapter's ```python blocks run in order, in one namespace, in a temporary folder, headless,
+through ``docs/tutorials/run.py`` in a subprocess; the pictures go to a temporary folder. Then:
+
+* every picture a chapter shows (``![...](img/NAME.png)``) was written by its code in this run,
+  and is committed under ``docs/tutorials/img/``; every chapter shows at least one;
+* every code reference (``path::symbol``, the notation of ``docs/paper-map.md``) names an
+  existing file and symbol, checked by the same resolver as the paper map.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import os
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+TUTORIALS = ROOT / "docs" / "tutorials"
+PICTURE = re.compile(r"!\[[^\]]*\]\(img/([^)]+\.png)\)")
+
+
+def _load(name: str, path: Path):
+    spec = importlib.util.spec_from_file_location(name, path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+runner = _load("tutorial_runner", TUTORIALS / "run.py")
+paper_map = _load("paper_map_checks", ROOT / "tests" / "test_paper_map.py")
+CHAPTERS = runner.chapters()
+
+
+def test_there_are_six_chapters_with_code():
+    assert [c.name[:2] for c in CHAPTERS] == ["01", "02", "03", "04", "05", "06"]
+    for chapter in CHAPTERS:
+        assert len(runner.python_blocks(chapter)) >= 3, chapter.name
+
+
+@pytest.mark.parametrize("chapter", CHAPTERS, ids=[c.stem for c in CHAPTERS])
+def test_chapter_runs_top_to_bottom_and_makes_its_pictures(chapter, tmp_path):
+    img = tmp_path / "img"
+    env = dict(os.environ, SDL_VIDEODRIVER="dummy", MPLBACKEND="Agg", PYTHONPATH=str(ROOT))
+    done = subprocess.run(
+        [sys.executable, str(TUTORIALS / "run.py"), chapter.name[:2], "--img-dir", str(img)],
+        cwd=tmp_path, env=env, capture_output=True, text=True, timeout=900,
+    )  # fmt: skip
+    assert done.returncode == 0, done.stdout[-3000:] + done.stderr[-3000:]
+    shown = PICTURE.findall(chapter.read_text(encoding="utf-8"))
+    assert shown, f"{chapter.name} shows no picture"
+    for name in shown:
+        assert (img / name).is_file(), f"{chapter.name} shows img/{name}; its code did not write it"
+        assert (TUTORIALS / "img" / name).is_file(), f"img/{name} is not committed"
+    assert list(tmp_path.glob("*")) == [img], "a chapter left files in the working folder"
+
+
+@pytest.mark.parametrize("chapter", CHAPTERS, ids=[c.stem for c in CHAPTERS])
+def test_chapter_links_existing_functions(chapter):
+    refs = paper_map.references(chapter.read_text(encoding="utf-8"))
+    symbols = [(p, s) for p, s in refs if s]
+    assert len(symbols) >= 3, f"{chapter.name} links fewer than 3 functions"
+    problems = [
+        f"`{p}::{s}`: {problem}"
+        for p, s in refs
+        if (problem := paper_map.reference_problem(ROOT, p, s)) is not None
+    ]
+    assert not problems, f"{chapter.name} has stale references:\n" + "\n".join(problems)
+
+
+def test_runner_reports_the_markdown_line_of_a_failing_block(tmp_path, monkeypatch):
+    page = tmp_path / "99-broken.md"
+    page.write_text(
+        "# t\n\n```python\nx = 1\n```\n\ntext\n\n```python\ny = x + 1\nraise ValueError(y)\n```\n",
+        encoding="utf-8",
+    )
+    assert runner.python_blocks(page) == [(4, "x = 1\n"), (10, "y = x + 1\nraise ValueError(y)\n")]
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setenv("TUTORIAL_IMG_DIR", "")  # restored after the test
+    with pytest.raises(ValueError, match="2") as failure:
+        runner.run_chapter(page, tmp_path / "img")
+    last = failure.traceback[-1]
+    assert Path(str(last.path)) == page and last.lineno + 1 == 11
+    assert Path.cwd() == tmp_path  # the runner went back to the working folder

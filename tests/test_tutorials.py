@@ -20,6 +20,8 @@ from pathlib import Path
 
 import pytest
 
+from tests import test_paper_map as paper_map
+
 ROOT = Path(__file__).resolve().parents[1]
 TUTORIALS = ROOT / "docs" / "tutorials"
 PICTURE = re.compile(r"!\[[^\]]*\]\(img/([^)]+\.png)\)")
@@ -33,7 +35,6 @@ def _load(name: str, path: Path):
 
 
 runner = _load("tutorial_runner", TUTORIALS / "run.py")
-paper_map = _load("paper_map_checks", ROOT / "tests" / "test_paper_map.py")
 CHAPTERS = runner.chapters()
 
 

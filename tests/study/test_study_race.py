@@ -6,7 +6,6 @@ import re
 import numpy as np
 import pytest
 from PIL import Image
-from study_helpers import run_cli
 
 import sim
 from qlearn import QConfig
@@ -14,6 +13,7 @@ from sim.drivers import follow_walls
 from sim.render import CAR_COLORS
 from study.agents import q_agent, wall_follower_agent
 from study.race import Racer, agent_name, frame_count, legend_lines, load_racers, run_race
+from tests.study.study_helpers import run_cli
 
 SLOW_DOWN = 3  # sim.actions.STUDY_ACTIONS: 3 is "slow down"
 

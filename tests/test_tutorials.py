@@ -88,3 +88,21 @@ def test_runner_reports_the_markdown_line_of_a_failing_block(tmp_path, monkeypat
     last = failure.traceback[-1]
     assert Path(str(last.path)) == page and last.lineno + 1 == 11
     assert Path.cwd() == tmp_path  # the runner went back to the working folder
+
+
+def test_the_docs_site_names_every_page_and_documents_importable_modules():
+    """What ``mkdocs build --strict`` needs, checked without mkdocs: the nav's pages exist, each
+    tutorial is in the nav, and every ``::: module`` of the API pages imports."""
+    config = (ROOT / "mkdocs.yml").read_text(encoding="utf-8")
+    pages = re.findall(r":\s*(\S+\.md)\s*$", config, re.M)
+    assert all((ROOT / "docs" / page).is_file() for page in pages), pages
+    for chapter in CHAPTERS:
+        assert f"tutorials/{chapter.name}" in pages, f"{chapter.name} is not in the site's nav"
+    assert "paper-map.md" in pages
+    for package in ("sim", "neatlite", "qlearn", "study"):
+        page = ROOT / "docs" / "api" / f"{package}.md"
+        assert f"api/{package}.md" in pages
+        modules = re.findall(r"^::: ([\w.]+)", page.read_text(encoding="utf-8"), re.M)
+        assert modules[0] == package and len(modules) > 5, page
+        for name in modules:
+            importlib.import_module(name)

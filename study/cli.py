@@ -106,6 +106,14 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("--seeds", type=positive_int, default=None, help="seeds per map and learner")
     c.add_argument("--budget", type=positive_int, default=None, help="env steps per run")
     c.add_argument("--test-episodes", type=positive_int, default=None, help="test episodes")
+    c.add_argument(
+        "--neat-fitness", default=None, help="NEAT fitness (the preset's: progress, or study "
+        "with --preset paper)",
+    )  # fmt: skip
+    c.add_argument(
+        "--q-reward", default=None, choices=sorted(REWARD_NAMES),
+        help="Q-learning reward (the preset's: progress, or study with --preset paper)",
+    )  # fmt: skip
     c.add_argument("--jobs", type=positive_int, default=None, help="parallel worker processes")
     c.add_argument("--report-dir", type=Path, default=None, help="also copy the report here")
     _add_common(c)

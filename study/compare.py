@@ -221,7 +221,13 @@ def run_compare(args) -> int:
         "seeds": args.seeds,
         "step_budget": args.budget,
         "test_episodes": args.test_episodes,
+        "neat_fitness": getattr(args, "neat_fitness", None),
+        "q_reward": getattr(args, "q_reward", None),
     }
+    if overrides["neat_fitness"] is not None:
+        from study.neat_driver import fitness_function
+
+        fitness_function(overrides["neat_fitness"])  # a typo is refused before any work
     preset = replace(preset, **{k: v for k, v in overrides.items() if v is not None})
     if args.tracks == "challenge":
         maps = sim.list_tracks("challenge-train")

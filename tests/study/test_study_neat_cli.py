@@ -1,11 +1,15 @@
 """``study neat`` through the real entry point: the run folder, reproducibility, resume."""
 
+from pathlib import Path
+
 import pytest
 
 from neatlite.checkpoint import restore_checkpoint
 from neatlite.config import Config
 from neatlite.genome import Genome
 from tests.study.study_helpers import NEAT_ARGS, read_csv, read_json, run_cli
+
+ROOT = Path(__file__).resolve().parents[2]
 
 FIGURES = {
     "fitness_best.png", "fitness_best_mean.png", "fitness_mean.png",
@@ -158,3 +162,42 @@ def test_best_genome_drives_the_test_episodes(neat_run):
     assert summary["test_mean_laps"] == pytest.approx(mean_laps)
     crashes = sum(r["crashed"] == "True" for r in rows) / len(rows)
     assert summary["test_crash_rate"] == pytest.approx(crashes)
+
+
+def test_reaching_the_fitness_threshold_ends_the_run_like_neat_python(tmp_path):
+    """neat-python's usual setting (no_fitness_termination = False) with a threshold the first
+    generation reaches: the run ends after that generation, saying why, instead of evaluating
+    generation 0 forever."""
+    import subprocess
+    import sys
+
+    text = (ROOT / "study" / "presets" / "neat_quick.ini").read_text()
+    text = text.replace("fitness_threshold     = 100000000", "fitness_threshold     = 0.0001")
+    text = text.replace("no_fitness_termination = True", "no_fitness_termination = False")
+    ini = tmp_path / "threshold.ini"
+    ini.write_text(text)
+    out = tmp_path / "run"
+    argv = [
+        sys.executable,
+        "-m",
+        "study.cli",
+        "neat",
+        "--config",
+        str(ini),
+        "--generations",
+        "5",
+        "--pop",
+        "10",
+        "--max-steps",
+        "60",
+        "--test-episodes",
+        "0",
+        "--out",
+        str(out),
+    ]
+    done = subprocess.run(argv, cwd=ROOT, capture_output=True, text=True, timeout=240)
+    assert done.returncode == 0, done.stderr[-2000:]
+    summary = read_json(out / "summary.json")
+    assert summary["stop_reason"] == "fitness_threshold"
+    assert summary["generations"] == 1
+    assert len(read_json(out / "generations.json")) == 1

@@ -57,6 +57,7 @@ class GenerationRecorder(BaseReporter):
         self.out, self.driver = out, driver
         self.records: list[dict[str, Any]] = records or []
         self.champions: list[dict] = champions or []  # each generation's fittest genome
+        self._written: int | None = None  # champions already in champions.jsonl
         self.started = time.perf_counter()
         self.generation = 0
 
@@ -90,8 +91,21 @@ class GenerationRecorder(BaseReporter):
         self.records[-1]["seconds"] = time.perf_counter() - self.started
         self.write()
 
+    def _append_champions(self) -> None:
+        """``champions.jsonl``: one line per generation, appended (rewriting the whole list
+        every generation would cost the square of the run's length). On resume, lines past the
+        checkpoint's generation, or a torn last line, are dropped (``_read_champions``)."""
+        path = self.out / "champions.jsonl"
+        written = len(_read_champions(self.out)) if self._written is None else self._written
+        if written > len(self.champions):  # a resumed run: start the file again, atomically
+            write_atomic(path, "".join(json.dumps(c) + "\n" for c in self.champions))
+        else:
+            with open(path, "a", encoding="utf-8") as f:
+                f.writelines(json.dumps(c) + "\n" for c in self.champions[written:])
+        self._written = len(self.champions)
+
     def write(self) -> None:
-        write_json(self.out / "champions.json", self.champions)
+        self._append_champions()
         write_json(self.out / "generations.json", self.records)
         flat = [
             {k: v for k, v in r.items() if k not in ("species_sizes", "species_fitness")}
@@ -257,11 +271,16 @@ def select_final(champions: list[dict], config, tracks, episodes: int, seed: int
     from study.evaluate import drive, jittered_poses
     from study.neat_driver import network_inputs
 
-    genomes = [Genome.from_dict(c, source="champions.json") for c in champions]
-    if not genomes:
+    every = [Genome.from_dict(c, source="champions.jsonl") for c in champions]
+    if not every:
         raise ValueError("no generation was evaluated: nothing to select a final agent from")
     if episodes <= 0:
-        return genomes[-1], [0.0] * len(genomes)
+        return every[-1], [0.0] * len(every)
+    # an elite champion stays champion for many generations: drive each distinct one once
+    first = {json.dumps(c, sort_keys=True): i for i, c in reversed(list(enumerate(champions)))}
+    slot = [first[json.dumps(c, sort_keys=True)] for c in champions]
+    unique = sorted(set(slot))
+    genomes = [every[i] for i in unique]
     scores = np.zeros(len(genomes))
     for track in tracks:
         poses = jittered_poses(Course.build(track), episodes, 10.0, seed + VALIDATION_SEED_OFFSET)
@@ -273,8 +292,10 @@ def select_final(champions: list[dict], config, tracks, episodes: int, seed: int
         results = drive(act, track, [p for _ in genomes for p in poses])
         per = np.array([r.score for r in results]).reshape(len(genomes), len(poses))
         scores += per.mean(axis=1) / len(tracks)
-    best = int(np.argmax(scores))
-    return genomes[best], [float(v) for v in scores]
+    by_slot = dict(zip(unique, scores.tolist()))
+    all_scores = [by_slot[i] for i in slot]
+    best = int(np.argmax(all_scores))
+    return every[best], all_scores
 
 
 def validation_yardstick(tracks, episodes: int, seed: int) -> float | None:
@@ -343,8 +364,16 @@ def _read_records(out: Path) -> list[dict]:
 
 
 def _read_champions(out: Path) -> list[dict]:
-    path = out / "champions.json"
-    return json.loads(path.read_text()) if path.is_file() else []
+    path = out / "champions.jsonl"
+    if not path.is_file():
+        return []
+    champions = []
+    for line in path.read_text(encoding="utf-8").splitlines():
+        try:
+            champions.append(json.loads(line))
+        except json.JSONDecodeError:
+            break  # a line torn by a kill: the checkpoint's generation is before it
+    return champions
 
 
 def _drive_fields(record: dict) -> dict:

@@ -28,7 +28,6 @@ nav:
   - From the papers to the code: paper-map.md
   - Contracts: CONTRACTS.md
   - The comparison report: report/report.md
-  - The challenge-set report: report-challenge/report.md
 
 exclude_docs: |
   tutorials/run.py

@@ -20,9 +20,11 @@ HAVE_NUMBA = numba is not None
 if numba is not None:
     prange = numba.prange
 
-    def njit(*, parallel: bool = False):
+    def njit(*, parallel: bool = False, inline: bool = False):
         """Compile with numba in nopython mode, caching the result on disk."""
-        return numba.njit(cache=True, parallel=parallel, nogil=True)
+        return numba.njit(
+            cache=True, parallel=parallel, nogil=True, inline="always" if inline else "never"
+        )
 
     def set_threads(n: int | None) -> int:
         """Use ``n`` threads for ``prange`` loops (None: all cores); returns the count used."""
@@ -33,7 +35,7 @@ if numba is not None:
 else:
     prange = range
 
-    def njit(*, parallel: bool = False):
+    def njit(*, parallel: bool = False, inline: bool = False):
         """numba is missing: leave the function as plain Python."""
         return lambda fn: fn
 

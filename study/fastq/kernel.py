@@ -55,13 +55,13 @@ class LearnerParams(NamedTuple):
     reward_values: np.ndarray  # float64 [3]: sim.rewards' checkpoint, finish, crash values
 
 
-@njit()
+@njit(inline=True)
 def below(u, n):
     """``BufferedUniform.below``: a uniform integer in 0..n-1 from one number."""
     return min(int(u * n), n - 1)
 
 
-@njit()
+@njit(inline=True)
 def choose(q, s, n, epsilon, u, pos):
     """``qlearn.fast.choose`` on the row ``q[s : s + n]``: epsilon-greedy, ties at random.
 
@@ -91,7 +91,7 @@ def choose(q, s, n, epsilon, u, pos):
     return n - 1, pos  # not reached: some action holds the maximum
 
 
-@njit()
+@njit(inline=True)
 def row_max(q, s, n):
     """``max(row)`` of the row at ``s`` (Python's max: the first maximal value)."""
     best = q[s]
@@ -101,7 +101,7 @@ def row_max(q, s, n):
     return best
 
 
-@njit()
+@njit(inline=True)
 def state_offset(c, k, x, y, low, scale, top, strides):
     """Flat table offset of the state seen from (x, y) at heading ``k``, action 0.
 
@@ -126,33 +126,33 @@ def state_offset(c, k, x, y, low, scale, top, strides):
     return offset
 
 
-@njit()
+@njit(inline=True)
 def clearance_at(c, k, x, y):
     """``RaceEnv._clear_at``: the clearance at heading ``k`` in the pixel holding (x, y)."""
     return c.clearance[math.floor(y), math.floor(x), k]
 
 
-@njit()
+@njit(inline=True)
 def arc_at(c, x, y, fallback):
     """``RaceEnv._arc``: the arc length of the pixel holding (x, y), or ``fallback`` (NaN)."""
     value = float(c.arc[math.floor(y), math.floor(x)])
     return fallback if math.isnan(value) else value
 
 
-@njit()
+@njit(inline=True)
 def wrapped_delta(before, after, length):
     """``sim.centreline.wrapped_delta`` on floats."""
     half = 0.5 * length
     return (after - before + half) % length - half
 
 
-@njit()
+@njit(inline=True)
 def orient(ax, ay, bx, by, cx, cy):
     """``sim.laps._orient``: twice the signed area of triangle abc."""
     return (bx - ax) * (cy - ay) - (by - ay) * (cx - ax)
 
 
-@njit()
+@njit(inline=True)
 def crosses_forwards(ax, ay, bx, by, f):
     """``sim.laps.crosses_forwards`` of the path a->b over the finish line ``f`` (px, py, qx,
     qy)."""
@@ -163,14 +163,14 @@ def crosses_forwards(ax, ay, bx, by, f):
     return d1 < 0 and d2 >= 0 and d3 * d4 <= 0
 
 
-@njit()
+@njit(inline=True)
 def in_checkpoint(x, y, cp):
     """``sim.laps.in_checkpoint`` for the circle ``cp`` (x, y, radius)."""
     dx, dy = x - cp[0], y - cp[1]
     return dx * dx + dy * dy <= cp[2] * cp[2]
 
 
-@njit()
+@njit(inline=True)
 def reward_of(reward_id, values, checkpoints, laps, crashed, distance, progress):
     """The reward ``sim.rewards.REWARDS`` names (by ``REWARD_IDS``) of one step.
 

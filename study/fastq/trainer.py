@@ -124,8 +124,12 @@ class _Learner:
         done, steps, status, epsilons, alphas, out_f, out_i = result
         agent, first = self.agent, self.agent.episodes_trained
         records = [
-            _record(first + j, epsilons[j], alphas[j], out_f[j], out_i[j]) for j in range(done)
-        ]
+            _record(first + j, *values)
+            for j, values in enumerate(
+                zip(epsilons[:done].tolist(), alphas[:done].tolist(), out_f[:done].tolist(),
+                    out_i[:done].tolist())
+            )
+        ]  # fmt: skip
         agent.episodes_trained += done
         agent.updates = int(steps)
         if done:
@@ -141,21 +145,33 @@ class _Learner:
         return records
 
 
-def _record(episode, epsilon, alpha, f, i) -> EpisodeRecord:
+def _record(episode: int, epsilon: float, alpha: float, f: list, i: list) -> EpisodeRecord:
     """The ``EpisodeRecord`` ``qlearn.train`` makes of the same episode (with the info keys
-    the study records)."""
+    the study records), from one row of the kernel's results as Python numbers."""
     info = {
-        "distance": float(f[kernel.DISTANCE]),
-        "laps": int(i[kernel.LAPS]),
-        "checkpoints": int(i[kernel.CHECKPOINTS]),
-        "progress": float(f[kernel.PROGRESS]),
-        "crashed": bool(i[kernel.CRASHED]),
-        "steps": int(i[kernel.LENGTH]),
+        "distance": f[kernel.DISTANCE],
+        "laps": i[kernel.LAPS],
+        "checkpoints": i[kernel.CHECKPOINTS],
+        "progress": f[kernel.PROGRESS],
+        "crashed": i[kernel.CRASHED] == 1,
+        "steps": i[kernel.LENGTH],
     }
     return EpisodeRecord(
-        episode, float(f[kernel.RETURN]), int(i[kernel.LENGTH]), bool(i[kernel.TERMINATED]),
-        bool(i[kernel.TRUNCATED]), float(epsilon), float(alpha), info,
+        episode, f[kernel.RETURN], i[kernel.LENGTH], i[kernel.TERMINATED] == 1,
+        i[kernel.TRUNCATED] == 1, epsilon, alpha, info,
     )  # fmt: skip
+
+
+def _extend(history: History, records: list[EpisodeRecord]) -> None:
+    """``history.append`` of every record, column by column (the records are the trainer's
+    own: their info dicts are not shared)."""
+    history.returns += [r.total_reward for r in records]
+    history.lengths += [r.length for r in records]
+    history.terminated += [r.terminated for r in records]
+    history.truncated += [r.truncated for r in records]
+    history.epsilons += [r.epsilon for r in records]
+    history.alphas += [r.alpha for r in records]
+    history.infos += [r.info for r in records]
 
 
 class FusedQTrainer:
@@ -278,8 +294,7 @@ class FusedQTrainer:
             records = self.learners[k].finish_unit(future.result())
             todo[k] -= len(records)
             self.records[k] += records
-            for record in records:
-                self.histories[k].append(record)
+            _extend(self.histories[k], records)
             return records
 
         with ThreadPoolExecutor(max_workers=self.threads) as pool:

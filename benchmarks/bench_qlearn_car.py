@@ -18,9 +18,11 @@ With ``--from-episode W`` the learners first train W episodes with the fused tra
 and reported, not compared), and both sides then start from copies of them: late episodes are
 long (the car laps) and visit more of the table. The script checks that both sides end with
 the same tables, bit for bit, and prints env steps/s, wall and CPU time of each and their
-ratio. The course and the compiled kernel are ready before timing starts (the course's build
-and numba's compile or cache load are printed apart). ``--no-numba N`` also times N episodes
-of learner 0 through the same kernel run as plain Python (a subprocess without numba).
+ratio. Both sides are set up before timing starts (the course's build, the fused trainer's
+table copies and numba's compile or cache load are printed apart). ``--no-numba N`` also
+times N episodes of learner 0 through the same kernel run as plain Python (a subprocess
+without numba). The projection of a paper run scales the timed rate to the paper run's steps;
+early episodes are short, so it is pessimistic unless ``--from-episode`` is large.
 """
 
 from __future__ import annotations
@@ -54,17 +56,22 @@ def timed(fn):
     return result, time.perf_counter() - wall, time.process_time() - cpu
 
 
-def reference(agents, cfg, episodes):
-    histories = []
-    for agent in agents:
-        env = RaceEnv("map1_loop", max_steps=cfg.max_steps, reward="study")
-        histories.append(train(env, agent, episodes, state_of=cfg.discretizer()))
-    return histories
+def reference(agents, cfg):
+    """The reference's runs, ready: one RaceEnv per seed (the course is built once)."""
+    envs = [RaceEnv("map1_loop", max_steps=cfg.max_steps, reward="study") for _ in agents]
+
+    def run(episodes):
+        return [
+            train(env, agent, episodes, state_of=cfg.discretizer())
+            for env, agent in zip(envs, agents)
+        ]
+
+    return run
 
 
-def fused(agents, cfg, episodes, threads):
-    trainer = FusedQTrainer("map1_loop", agents, max_steps=cfg.max_steps, threads=threads)
-    return trainer.train(episodes)
+def fused(agents, cfg, threads):
+    """The fused trainer, ready (its tables copied, its kernel loaded)."""
+    return FusedQTrainer("map1_loop", agents, max_steps=cfg.max_steps, threads=threads).train
 
 
 def line(label, steps, wall, cpu):
@@ -121,14 +128,14 @@ def main(argv=None) -> int:
     _, wall, _ = timed(lambda: RaceEnv("map1_loop"))
     print(f"course (tables) ready in {wall:.1f} s")
     probe = [cfg.make_learner(len(names), names, 0)]
-    _, wall, _ = timed(lambda: fused(probe, cfg, 1, 1))
+    _, wall, _ = timed(lambda: fused(probe, cfg, 1)(1))
     stats = kernel.train_learner.stats
     how = "compiled: cold cache" if stats.cache_misses else "loaded from numba's cache"
     print(f"trainer and kernel ready in {wall:.1f} s ({how})")
 
     agents = [cfg.make_learner(len(names), names, seed) for seed in range(args.seeds)]
     if args.from_episode:
-        hs, wall, cpu = timed(lambda: fused(agents, cfg, args.from_episode, args.threads))
+        hs, wall, cpu = timed(lambda: fused(agents, cfg, args.threads)(args.from_episode))
         line(
             f"fused, episodes 0..{args.from_episode - 1}",
             sum(sum(h.lengths) for h in hs),
@@ -138,8 +145,9 @@ def main(argv=None) -> int:
     last = args.from_episode + args.episodes - 1
     print(f"timed: episodes {args.from_episode}..{last} of each seed")
     ref_agents, fused_agents = [clone(a) for a in agents], [clone(a) for a in agents]
-    ref, ref_wall, ref_cpu = timed(lambda: reference(ref_agents, cfg, args.episodes))
-    got, wall, cpu = timed(lambda: fused(fused_agents, cfg, args.episodes, args.threads))
+    run_reference, run_fused = reference(ref_agents, cfg), fused(fused_agents, cfg, args.threads)
+    ref, ref_wall, ref_cpu = timed(lambda: run_reference(args.episodes))
+    got, wall, cpu = timed(lambda: run_fused(args.episodes))
     steps = sum(sum(h.lengths) for h in ref)
     assert steps == sum(sum(h.lengths) for h in got)
     assert all(np.array_equal(a.q, b.q) for a, b in zip(ref_agents, fused_agents))

@@ -16,6 +16,7 @@ semantics are ``qlearn.train``'s on ``sim.RaceEnv``, which stays the tested refe
 
 from __future__ import annotations
 
+import functools
 import os
 import threading
 from collections.abc import Callable, Sequence
@@ -97,12 +98,8 @@ class _Learner:
     def run_unit(self, c: KernelCourse, episodes: int, stop: threading.Event):
         """Runs up to ``episodes`` episodes in the kernel (in a worker thread)."""
         first = self.agent.episodes_trained
-        epsilons = np.array(
-            [unit_interval("epsilon", self.epsilon_s(e)) for e in range(first, first + episodes)]
-        )
-        alphas = np.array(
-            [unit_interval("alpha", self.alpha_s(e)) for e in range(first, first + episodes)]
-        )
+        epsilons = schedule_values("epsilon", self.epsilon_s, first, episodes)
+        alphas = schedule_values("alpha", self.alpha_s, first, episodes)
         out_f = np.zeros((episodes, kernel.N_FLOAT))
         out_i = np.zeros((episodes, kernel.N_INT), dtype=np.int64)
         done, steps, status = 0, self.agent.updates, kernel.OK
@@ -143,6 +140,23 @@ class _Learner:
                 f"episode {agent.episodes_trained}: an update would make the Q-table non-finite"
             )
         return records
+
+
+def schedule_values(name: str, schedule: Schedule, first: int, n: int) -> np.ndarray:
+    """``schedule(e)`` for episodes ``first .. first + n - 1``, each checked as the learner's
+    ``epsilon`` / ``alpha`` setter checks it; shared by learners with equal schedules."""
+    try:
+        return _cached_values(name, schedule, first, n)
+    except TypeError:  # an unhashable schedule: computed for this learner alone
+        return _schedule_values(name, schedule, first, n)
+
+
+def _schedule_values(name: str, schedule: Schedule, first: int, n: int) -> np.ndarray:
+    values = np.array([unit_interval(name, schedule(e)) for e in range(first, first + n)])
+    return values
+
+
+_cached_values = functools.lru_cache(maxsize=64)(_schedule_values)
 
 
 def _record(episode: int, epsilon: float, alpha: float, f: list, i: list) -> EpisodeRecord:

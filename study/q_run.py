@@ -188,7 +188,7 @@ def start_learner(out: Path, cfg: QConfig, seed: int, resume: bool) -> tuple[QLe
     previous: list[dict] = []
     if resume and saved.is_file():
         agent = QLearner.load(saved)
-        previous = _read_rows(out)[: agent.episodes_trained]
+        previous = _read_rows(out, agent.episodes_trained)
     else:
         agent = cfg.make_learner(len(STUDY_ACTIONS), [a.name for a in STUDY_ACTIONS], seed)
     write_json(out / "qconfig.json", cfg.to_dict())
@@ -196,11 +196,13 @@ def start_learner(out: Path, cfg: QConfig, seed: int, resume: bool) -> tuple[QLe
 
 
 def save_training(out: Path, agent: QLearner, rows: list[dict]) -> None:
-    """The table and the training log: ``qtable.npz``, ``train.json`` and ``train.csv``."""
-    agent.save(out / "qtable.npz")
+    """The training log and the table: ``train.json``, ``train.csv``, then ``qtable.npz``,
+    whose episode count says how many rows a resumed run keeps (so a stop between two of these
+    writes leaves a folder that resumes right)."""
     write_json(out / "train.json", rows)
     # the CSV leaves out wall time, so the same seed gives the same file, byte for byte
     write_csv(out / "train.csv", [without(r, "seconds") for r in rows])
+    agent.save(out / "qtable.npz")
     (out / PARTIAL_ROWS).unlink(missing_ok=True)
 
 
@@ -273,19 +275,21 @@ PARTIAL_ROWS = "train.jsonl"
 to it; the final save replaces it by ``train.json``)."""
 
 
-def _read_rows(out: Path) -> list[dict]:
-    """The training rows logged in run folder ``out``: the partial log of an unfinished batch
-    run if there is one (its complete lines), else ``train.json``."""
+def _read_rows(out: Path, needed: int) -> list[dict]:
+    """The first ``needed`` training rows logged in run folder ``out``: from ``train.json``, or
+    from the partial log of a batch run that stopped before its final save (its complete
+    lines), whichever holds them (else the longer)."""
     import json
 
+    path = out / "train.json"
+    rows = json.loads(path.read_text()) if path.is_file() else []
     partial = out / PARTIAL_ROWS
-    if partial.is_file():
-        rows = []
+    if len(rows) < needed and partial.is_file():
+        logged = []
         for line in partial.read_text(encoding="utf-8").splitlines():
             try:
-                rows.append(json.loads(line))
+                logged.append(json.loads(line))
             except json.JSONDecodeError:
                 break  # a line cut short by a crash: the table's episode count trims it anyway
-        return rows
-    path = out / "train.json"
-    return json.loads(path.read_text()) if path.is_file() else []
+        rows = max(rows, logged, key=len)
+    return rows[:needed]

@@ -163,3 +163,23 @@ def test_outs_cfgs_and_seeds_must_pair_up(tmp_path):
     track, outs, cfgs, seeds = batch_args(tmp_path, "bad")
     with pytest.raises(ValueError, match="2 outs, 1 cfgs and 2 seeds"):
         train_q_batch(track, outs, cfgs[:1], seeds)
+
+
+@pytest.mark.parametrize(
+    ("json_rows", "partial_rows", "kept"),
+    [(5, None, 4), (2, 4, 4), (6, 4, 4), (0, 3, 3), (1, 2, 2)],
+)
+def test_a_resume_takes_its_rows_from_whichever_log_holds_them(
+    tmp_path, json_rows, partial_rows, kept
+):
+    """A stop between writing the log and the table leaves the two logs of different lengths:
+    the table's episode count (4 here) says how many rows count."""
+    from study.q_run import _read_rows
+
+    rows = [{"episode": e, "length": 10 + e} for e in range(8)]
+    if json_rows:
+        (tmp_path / "train.json").write_text(json.dumps(rows[:json_rows]))
+    if partial_rows is not None:
+        lines = "".join(json.dumps(r) + "\n" for r in rows[:partial_rows])
+        (tmp_path / PARTIAL_ROWS).write_text(lines + '{"episode": 9, "len')  # a cut line
+    assert _read_rows(tmp_path, 4) == rows[:kept]

@@ -16,6 +16,7 @@ semantics are ``qlearn.train``'s on ``sim.RaceEnv``, which stays the tested refe
 
 from __future__ import annotations
 
+import functools
 import os
 import threading
 from collections.abc import Callable, Sequence
@@ -97,12 +98,8 @@ class _Learner:
     def run_unit(self, c: KernelCourse, episodes: int, stop: threading.Event):
         """Runs up to ``episodes`` episodes in the kernel (in a worker thread)."""
         first = self.agent.episodes_trained
-        epsilons = np.array(
-            [unit_interval("epsilon", self.epsilon_s(e)) for e in range(first, first + episodes)]
-        )
-        alphas = np.array(
-            [unit_interval("alpha", self.alpha_s(e)) for e in range(first, first + episodes)]
-        )
+        epsilons = schedule_values("epsilon", self.epsilon_s, first, episodes)
+        alphas = schedule_values("alpha", self.alpha_s, first, episodes)
         out_f = np.zeros((episodes, kernel.N_FLOAT))
         out_i = np.zeros((episodes, kernel.N_INT), dtype=np.int64)
         done, steps, status = 0, self.agent.updates, kernel.OK
@@ -124,8 +121,12 @@ class _Learner:
         done, steps, status, epsilons, alphas, out_f, out_i = result
         agent, first = self.agent, self.agent.episodes_trained
         records = [
-            _record(first + j, epsilons[j], alphas[j], out_f[j], out_i[j]) for j in range(done)
-        ]
+            _record(first + j, *values)
+            for j, values in enumerate(
+                zip(epsilons[:done].tolist(), alphas[:done].tolist(), out_f[:done].tolist(),
+                    out_i[:done].tolist())
+            )
+        ]  # fmt: skip
         agent.episodes_trained += done
         agent.updates = int(steps)
         if done:
@@ -141,21 +142,50 @@ class _Learner:
         return records
 
 
-def _record(episode, epsilon, alpha, f, i) -> EpisodeRecord:
+def schedule_values(name: str, schedule: Schedule, first: int, n: int) -> np.ndarray:
+    """``schedule(e)`` for episodes ``first .. first + n - 1``, each checked as the learner's
+    ``epsilon`` / ``alpha`` setter checks it; shared by learners with equal schedules."""
+    try:
+        return _cached_values(name, schedule, first, n)
+    except TypeError:  # an unhashable schedule: computed for this learner alone
+        return _schedule_values(name, schedule, first, n)
+
+
+def _schedule_values(name: str, schedule: Schedule, first: int, n: int) -> np.ndarray:
+    values = np.array([unit_interval(name, schedule(e)) for e in range(first, first + n)])
+    return values
+
+
+_cached_values = functools.lru_cache(maxsize=64)(_schedule_values)
+
+
+def _record(episode: int, epsilon: float, alpha: float, f: list, i: list) -> EpisodeRecord:
     """The ``EpisodeRecord`` ``qlearn.train`` makes of the same episode (with the info keys
-    the study records)."""
+    the study records), from one row of the kernel's results as Python numbers."""
     info = {
-        "distance": float(f[kernel.DISTANCE]),
-        "laps": int(i[kernel.LAPS]),
-        "checkpoints": int(i[kernel.CHECKPOINTS]),
-        "progress": float(f[kernel.PROGRESS]),
-        "crashed": bool(i[kernel.CRASHED]),
-        "steps": int(i[kernel.LENGTH]),
+        "distance": f[kernel.DISTANCE],
+        "laps": i[kernel.LAPS],
+        "checkpoints": i[kernel.CHECKPOINTS],
+        "progress": f[kernel.PROGRESS],
+        "crashed": i[kernel.CRASHED] == 1,
+        "steps": i[kernel.LENGTH],
     }
     return EpisodeRecord(
-        episode, float(f[kernel.RETURN]), int(i[kernel.LENGTH]), bool(i[kernel.TERMINATED]),
-        bool(i[kernel.TRUNCATED]), float(epsilon), float(alpha), info,
+        episode, f[kernel.RETURN], i[kernel.LENGTH], i[kernel.TERMINATED] == 1,
+        i[kernel.TRUNCATED] == 1, epsilon, alpha, info,
     )  # fmt: skip
+
+
+def _extend(history: History, records: list[EpisodeRecord]) -> None:
+    """``history.append`` of every record, column by column (the records are the trainer's
+    own: their info dicts are not shared)."""
+    history.returns += [r.total_reward for r in records]
+    history.lengths += [r.length for r in records]
+    history.terminated += [r.terminated for r in records]
+    history.truncated += [r.truncated for r in records]
+    history.epsilons += [r.epsilon for r in records]
+    history.alphas += [r.alpha for r in records]
+    history.infos += [r.info for r in records]
 
 
 class FusedQTrainer:
@@ -278,8 +308,7 @@ class FusedQTrainer:
             records = self.learners[k].finish_unit(future.result())
             todo[k] -= len(records)
             self.records[k] += records
-            for record in records:
-                self.histories[k].append(record)
+            _extend(self.histories[k], records)
             return records
 
         with ThreadPoolExecutor(max_workers=self.threads) as pool:

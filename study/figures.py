@@ -10,13 +10,10 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib
+import matplotlib.pyplot as plt
 import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-
-from study.runs import write_atomic  # noqa: E402
+from study.runs import write_atomic
 
 
 def save_figure(fig, path: Path) -> Path:
@@ -33,7 +30,7 @@ def _series(records, key):
     return [r["generation"] for r in records], [r[key] for r in records]
 
 
-def neat_figures(records: list[dict], out: Path) -> list[Path]:
+def neat_figures(records: list[dict], out: Path, yardstick: float | None = None) -> list[Path]:
     """The five NEAT figures of the study, as PNGs in ``out``."""
     if not records:
         return []
@@ -53,7 +50,7 @@ def neat_figures(records: list[dict], out: Path) -> list[Path]:
         ax.grid(alpha=0.3)
         paths.append(save_figure(fig, out / name))
     if any("validation_score" in r for r in records):
-        paths.append(validation_curve(records, out / "validation_score.png"))
+        paths.append(validation_curve(records, out / "validation_score.png", yardstick))
     paths.append(_species_fitness(records, out / "species_fitness.png"))
     paths.append(_species_sizes(records, out / "species_diversity.png"))
     return paths

@@ -57,6 +57,7 @@ class GenerationRecorder(BaseReporter):
         self.out, self.driver = out, driver
         self.records: list[dict[str, Any]] = records or []
         self.champions: list[dict] = champions or []  # each generation's fittest genome
+        self._written: int | None = None  # champions already in champions.jsonl
         self.started = time.perf_counter()
         self.generation = 0
 
@@ -90,8 +91,21 @@ class GenerationRecorder(BaseReporter):
         self.records[-1]["seconds"] = time.perf_counter() - self.started
         self.write()
 
+    def _append_champions(self) -> None:
+        """``champions.jsonl``: one line per generation, appended (rewriting the whole list
+        every generation would cost the square of the run's length). On resume, lines past the
+        checkpoint's generation, or a torn last line, are dropped (``_read_champions``)."""
+        path = self.out / "champions.jsonl"
+        written = len(_read_champions(self.out)) if self._written is None else self._written
+        if written > len(self.champions):  # a resumed run: start the file again, atomically
+            write_atomic(path, "".join(json.dumps(c) + "\n" for c in self.champions))
+        else:
+            with open(path, "a", encoding="utf-8") as f:
+                f.writelines(json.dumps(c) + "\n" for c in self.champions[written:])
+        self._written = len(self.champions)
+
     def write(self) -> None:
-        write_json(self.out / "champions.json", self.champions)
+        self._append_champions()
         write_json(self.out / "generations.json", self.records)
         flat = [
             {k: v for k, v in r.items() if k not in ("species_sizes", "species_fitness")}
@@ -152,6 +166,7 @@ def run_neat(
     test_episodes: int = 0,
     test_jitter: float = 10.0,
     validation_episodes: int = 5,
+    start_jitter: float | None = None,
 ) -> dict[str, Any]:
     """Evolve drivers for ``track`` (or a rotating list of tracks, one per generation); returns
     a summary and leaves all files in ``out``.
@@ -159,7 +174,9 @@ def run_neat(
     The final agent (``best_genome.json``) is the generation champion with the best test score
     on ``validation_episodes`` held-out start poses per training track (jittered like test
     starts, from a seed no test uses; ``select_final``), not the first genome to reach the
-    fitness cap; the fittest genome ever is kept as ``champion_genome.json``.
+    fitness cap; the fittest genome ever is kept as ``champion_genome.json``. With the
+    ``progress`` fitness, each generation starts from a new jittered pose (``start_jitter``,
+    default ``test_jitter``; see ``NeatDriver``); the study's fitness keeps its fixed start.
 
     With ``test_episodes``, the final agent then drives that many test episodes (from the start
     pose, then from starts jittered by up to ``test_jitter`` px and 15 degrees, as
@@ -171,7 +188,10 @@ def run_neat(
     neat-python; the summary's ``stop_reason`` says which limit ended it.
     """
     tracks = list(track) if isinstance(track, list | tuple) else [track]
-    driver = NeatDriver(tracks, max_steps=max_steps, fitness=fitness, laps=laps)
+    if start_jitter is None:  # the study's fitness from its fixed start; ours from varied ones
+        start_jitter = 0.0 if fitness == "study" else test_jitter
+    driver = NeatDriver(tracks, max_steps=max_steps, fitness=fitness, laps=laps,
+                        start_jitter=start_jitter, seed=seed)  # fmt: skip
     records: list[dict] = []
     champions: list[dict] = []
     checkpoint = latest_checkpoint(out) if resume else None
@@ -206,6 +226,7 @@ def run_neat(
             break
     config = population.config
     final, scores = select_final(recorder.champions, config, tracks, validation_episodes, seed)
+    yardstick = validation_yardstick(tracks, validation_episodes, seed)
     for record, score in zip(recorder.records, scores):
         record["validation_score"] = score
     recorder.write()
@@ -220,6 +241,7 @@ def run_neat(
         "ceiling_generation": ceiling_generation(recorder.records, ceiling),
         "final_generation": int(np.argmax(scores)) if scores else None,
         "final_validation_score": max(scores) if scores else None,
+        "wall_follower_validation_score": yardstick,
         "env_steps": sum(r["env_steps"] for r in recorder.records),
         "first_lap_env_steps": first_lap_env_steps(recorder.records),
         "first_lap_seconds": first_lap_seconds(recorder.records),
@@ -230,7 +252,7 @@ def run_neat(
     if test_episodes:
         summary.update(_test_best(final, config, tracks[0], test_episodes, test_jitter, seed, out))
     write_json(out / "summary.json", summary)
-    figures.neat_figures(recorder.records, out)
+    figures.neat_figures(recorder.records, out, yardstick=yardstick)
     figures.draw_network(config, final, out / "best_network.png")
     return summary
 
@@ -249,11 +271,16 @@ def select_final(champions: list[dict], config, tracks, episodes: int, seed: int
     from study.evaluate import drive, jittered_poses
     from study.neat_driver import network_inputs
 
-    genomes = [Genome.from_dict(c, source="champions.json") for c in champions]
-    if not genomes:
+    every = [Genome.from_dict(c, source="champions.jsonl") for c in champions]
+    if not every:
         raise ValueError("no generation was evaluated: nothing to select a final agent from")
     if episodes <= 0:
-        return genomes[-1], [0.0] * len(genomes)
+        return every[-1], [0.0] * len(every)
+    # an elite champion stays champion for many generations: drive each distinct one once
+    first = {json.dumps(c, sort_keys=True): i for i, c in reversed(list(enumerate(champions)))}
+    slot = [first[json.dumps(c, sort_keys=True)] for c in champions]
+    unique = sorted(set(slot))
+    genomes = [every[i] for i in unique]
     scores = np.zeros(len(genomes))
     for track in tracks:
         poses = jittered_poses(Course.build(track), episodes, 10.0, seed + VALIDATION_SEED_OFFSET)
@@ -265,8 +292,25 @@ def select_final(champions: list[dict], config, tracks, episodes: int, seed: int
         results = drive(act, track, [p for _ in genomes for p in poses])
         per = np.array([r.score for r in results]).reshape(len(genomes), len(poses))
         scores += per.mean(axis=1) / len(tracks)
-    best = int(np.argmax(scores))
-    return genomes[best], [float(v) for v in scores]
+    by_slot = dict(zip(unique, scores.tolist()))
+    all_scores = [by_slot[i] for i in slot]
+    best = int(np.argmax(all_scores))
+    return every[best], all_scores
+
+
+def validation_yardstick(tracks, episodes: int, seed: int) -> float | None:
+    """The wall follower's mean score on the validation poses ``select_final`` uses."""
+    from sim.course import Course
+    from sim.drivers import follow_walls
+    from study.evaluate import drive, jittered_poses
+
+    if episodes <= 0:
+        return None
+    scores = []
+    for track in tracks:
+        poses = jittered_poses(Course.build(track), episodes, 10.0, seed + VALIDATION_SEED_OFFSET)
+        scores += [r.score for r in drive(follow_walls, track, poses)]
+    return float(np.mean(scores))
 
 
 def ceiling_generation(records: list[dict], ceiling: float, tol: float = 1e-3) -> int | None:
@@ -320,8 +364,16 @@ def _read_records(out: Path) -> list[dict]:
 
 
 def _read_champions(out: Path) -> list[dict]:
-    path = out / "champions.json"
-    return json.loads(path.read_text()) if path.is_file() else []
+    path = out / "champions.jsonl"
+    if not path.is_file():
+        return []
+    champions = []
+    for line in path.read_text(encoding="utf-8").splitlines():
+        try:
+            champions.append(json.loads(line))
+        except json.JSONDecodeError:
+            break  # a line torn by a kill: the checkpoint's generation is before it
+    return champions
 
 
 def _drive_fields(record: dict) -> dict:

@@ -9,10 +9,10 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import sim
-from sim.trackdraw import wall_mask
 from sim.trackgen import generate_track, main, write_track
-from sim.trackgeom import centre_line
-from sim.trackmeasure import (
+from sim.trackgen.draw import wall_mask
+from sim.trackgen.geometry import centre_line
+from sim.trackgen.measure import (
     MIN_STRAIGHT_PX,
     centreline_aspects,
     cyclic_runs,
@@ -20,7 +20,7 @@ from sim.trackmeasure import (
     measure_width,
     resample_closed,
 )
-from sim.trackspec import TrackSpec, TrackSpecError, spec_from_dict
+from sim.trackgen.spec import TrackSpec, TrackSpecError, spec_from_dict
 
 SMALL = dict(image_size=(960, 540), width=60, wall_thickness=32, margin=20, n_checkpoints=6)
 
@@ -97,6 +97,10 @@ def test_rounded_rectangle_track_matches_its_geometry(tmp_path):
     assert a["turn_sharpness"] == pytest.approx(math.degrees(100 / r), abs=0.5)
     assert a["track_width"] == pytest.approx(60, abs=1)
     assert track.document["start"] == {"x": 180 + w / 2 + 20, "y": 400.0, "angle": 0}
+    line = np.asarray(track.document["centre_line"])  # from the finish, east along the bottom
+    assert line[0] == pytest.approx((180 + w / 2 - 20, 400), abs=0.05)
+    assert line[1] - line[0] == pytest.approx((10, 0), abs=0.1)
+    assert line[:, 1].min() == pytest.approx(100, abs=0.1)
 
 
 def test_same_seed_same_files_and_other_seed_other_track(tmp_path):
@@ -115,6 +119,7 @@ def test_written_track_loads_and_keeps_its_spec(tmp_path):
     loaded = sim.load_track(json_path)
     assert loaded.name == "mine" and loaded.start.angle % 15 == 0
     assert loaded.aspects == track.aspects
+    assert [list(p) for p in loaded.centre_line] == track.document["centre_line"]
     assert len(loaded.checkpoints) == 6 and loaded.checkpoints[0].radius == 30
     data = json.loads(json_path.read_text())
     assert spec_from_dict(data["generator"]["spec"]) == spec
@@ -194,3 +199,67 @@ def test_cli_reports_an_impossible_spec_with_its_file(tmp_path, capsys):
         main(["--spec", str(spec_file), "--out", str(tmp_path / "out")])
     assert stop.value.code == 2
     assert "over.json" in capsys.readouterr().err and not (tmp_path / "out" / "u.json").exists()
+
+
+def test_per_corner_widths_hold_on_arcs_and_change_linearly_between():
+    """A rectangle whose two left corners are 60 px wide and two right ones 100 px wide: the
+    road is 60 / 100 px on those arcs, and in between changes at a steady rate."""
+    from sim.trackgen.build import plan_track
+    from sim.trackgen.geometry import traced_polyline
+
+    pts = ((200, 420), (760, 420), (760, 120), (200, 120))
+    spec = TrackSpec(
+        name="w",
+        points=pts,
+        corner_radius=80,
+        width=(60, 100, 100, 60),
+        **{k: v for k, v in SMALL.items() if k != "width"},
+    )
+    plan = plan_track(spec)
+    _, spans = traced_polyline(plan.points, plan.radii, plan.start_edge)
+    length = np.sum(np.linalg.norm(np.diff(plan.centre, axis=0, append=plan.centre[:1]), axis=1))
+    s = np.arange(len(plan.centre)) * (length / len(plan.centre))
+    for corner, width in enumerate(spec.width):
+        a, b = spans[corner]
+        assert np.all(plan.widths[(s > a + 1) & (s < b - 1)] == width)
+    right = (s > spans[1][1] + 1) & (s < spans[2][0] - 1)  # the right edge: 100 to 100
+    assert np.all(plan.widths[right] == 100)
+    top = (s > spans[2][1]) & (s < spans[3][0])  # the top edge: 100 down to 60, linearly
+    assert np.ptp(np.diff(plan.widths[top])) < 1e-9 and plan.widths[top][0] > plan.widths[top][-1]
+    track = generate_track(spec)
+    assert (
+        track.document["checkpoints"][0]["radius"] in {30.0, 50.0}
+        or 30
+        <= min(c["radius"] for c in track.document["checkpoints"])
+        < max(c["radius"] for c in track.document["checkpoints"])
+        <= 50
+    )
+
+
+def test_a_taper_steeper_than_the_limit_is_refused():
+    pts = ((200, 650), (1000, 650), (1000, 250), (200, 250))
+    big = {k: v for k, v in SMALL.items() if k not in ("width", "image_size")}
+    widths = (40, 40, 240, 240)  # 40 -> 240 px over the right edge's 100 px of straight
+    with pytest.raises(TrackSpecError, match="'width': the road changes from 40 px"):
+        generate_track(
+            TrackSpec(
+                name="t", points=pts, corner_radius=150, width=widths, image_size=(1200, 800), **big
+            )
+        )
+
+
+def test_parts_passing_close_may_share_one_wall_but_not_a_thin_one():
+    """Two straights 110 px apart with 60 px roads: a negative margin lets them share the 50 px
+    of wall between them (their 40 px bands overlap); a margin that would leave less than 32 px
+    is refused."""
+    pts = ((180, 400), (780, 400), (780, 290), (180, 290))
+    base = {**SMALL, "wall_thickness": 40}
+    with pytest.raises(TrackSpecError, match="passes within 110 px"):
+        generate_track(TrackSpec(name="s", points=pts, corner_radius=80, **base))
+    shared = generate_track(
+        TrackSpec(name="s", points=pts, corner_radius=80, **{**base, "margin": -40})
+    )
+    wall = wall_mask(shared.surface)
+    assert wall[321:370, 480].all() and not wall[318, 480] and not wall[372, 480]
+    with pytest.raises(TrackSpecError, match="'margin'"):
+        TrackSpec(name="s", points=pts, **{**base, "margin": -50})

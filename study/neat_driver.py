@@ -44,6 +44,11 @@ def network_inputs(obs: np.ndarray) -> np.ndarray:
     return np.floor(obs / INPUT_SCALE)
 
 
+def input_levels(radar_range: int) -> int:
+    """How many values ``network_inputs`` gives one radar: 0 .. ``radar_range // 30``."""
+    return int(radar_range // INPUT_SCALE) + 1
+
+
 def study_fitness(distance: np.ndarray, speed: np.ndarray) -> np.ndarray:
     """Per-step fitness increment of the study's eq. (2): distance x speed x 10^-6."""
     return distance * speed * 1e-6
@@ -167,10 +172,11 @@ class NeatDriver:
         of stepping the whole population every step.
         """
         increment = fitness_function(self.fitness)
-        networks = LiveNetworks(genomes, config, memo=self._memo)
-        self._memo = networks.memo
         g = len(self.generations)
         env = self.env(len(genomes), self.tracks[g % len(self.tracks)])
+        levels = input_levels(env.params.radar_range)
+        networks = LiveNetworks(genomes, config, levels=levels, memo=self._memo)
+        self._memo = networks.memo
         options = None
         if self.start_jitter > 0:
             from study.evaluate import jittered_poses

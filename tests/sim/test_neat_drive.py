@@ -64,3 +64,22 @@ def test_the_live_drive_equals_the_plain_drive(oval, fitness, allowance):
     # the comparison covered cars that stopped, cars that lapped, and (progress) finishers
     assert checked["stopped"] > 0 and checked["laps"] > 0
     assert checked["finished"] > 0 or fitness != "progress"
+
+
+def test_kept_actions_follow_a_longer_radar():
+    """With a 500 px radar the inputs reach 16: the memo must size itself to 17 levels, or
+    different inputs would share an entry and a network would reuse a wrong action."""
+    from study.neat_driver import LiveNetworks, input_levels
+
+    config = Config.from_file(preset_config_path("paper"))
+    population = Population(config, seed=3)
+    genomes = list(population.population.items())
+    reference = BatchNetwork.create(genomes, config)
+    live = LiveNetworks(genomes, config, levels=input_levels(500))
+    assert input_levels(300) == 11 and input_levels(500) == 17
+    rng = np.random.default_rng(0)
+    running = np.arange(len(genomes))
+    for _ in range(40):
+        radars = rng.integers(0, 501, size=(len(genomes), 5)).astype(np.float32)
+        expected = np.argmax(reference.activate(network_inputs(radars)), axis=1)
+        assert np.array_equal(live.actions(running, radars), expected)

@@ -114,7 +114,23 @@ def build_parser() -> argparse.ArgumentParser:
         "--q-reward", default=None, choices=sorted(REWARD_NAMES),
         help="Q-learning reward (the preset's: progress, or study with --preset paper)",
     )  # fmt: skip
-    c.add_argument("--jobs", type=positive_int, default=None, help="parallel worker processes")
+    c.add_argument(
+        "--jobs",
+        type=positive_int,
+        default=None,
+        help="parallel worker processes (local), or CPUs of a local Ray instance",
+    )
+    c.add_argument(
+        "--executor",
+        choices=["local", "ray"],
+        default="local",
+        help="where runs execute: local processes, or Ray tasks (pip install '.[ray]')",
+    )
+    c.add_argument(
+        "--ray-address",
+        default=None,
+        help="Ray cluster address (default: $RAY_ADDRESS, else a local instance)",
+    )
     c.add_argument("--report-dir", type=Path, default=None, help="also copy the report here")
     _add_common(c)
     c.set_defaults(func=cmd_compare)

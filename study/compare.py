@@ -15,7 +15,6 @@ import json
 import os
 import sys
 import time
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
@@ -249,27 +248,26 @@ def run_compare(args) -> int:
         write_run_info(out, "compare", vars(args), preset=asdict(preset), maps=maps,
                        heldout=heldout, rotate=rotate)  # fmt: skip
     jobs = make_jobs(out, maps, preset, first_seed=args.seed, heldout=heldout, rotate=rotate)
-    workers = args.jobs or min(2, os.cpu_count() or 1)
+    from study.executors import make_executor
+
+    executor_name = getattr(args, "executor", "local") or "local"
+    workers = args.jobs or (min(2, os.cpu_count() or 1) if executor_name == "local" else None)
+    executor = make_executor(executor_name, workers, getattr(args, "ray_address", None))
     print(
         f"compare: {len(maps)} training maps{' (rotating)' if rotate else ''}"
         f"{f' + {len(heldout)} held-out' if heldout else ''}, {preset.seeds} seeds, "
         f"2 learners = {len(jobs)} runs, "
-        f"{preset.step_budget:,} env steps each, {workers} workers -> {out}",
+        f"{preset.step_budget:,} env steps each, {executor.workers} workers "
+        f"({executor_name}) -> {out}",
         flush=True,
     )
     _warm_radar_tables(maps + heldout)
     progress = Progress(len(jobs), "compare")
-    results = []
+    results: list[dict[str, Any]] = [{} for _ in jobs]
     started = time.perf_counter()
-    if workers == 1:
-        for i, job in enumerate(jobs):
-            results.append(run_one(job))
-            progress.update(i + 1, _line(results[-1]))
-    else:
-        with ProcessPoolExecutor(max_workers=workers) as pool:
-            for i, result in enumerate(pool.map(run_one, jobs)):
-                results.append(result)
-                progress.update(i + 1, _line(result))
+    for count, (i, result) in enumerate(executor.run(run_one, jobs), start=1):
+        results[i] = result
+        progress.update(count, _line(result))
     write_json(out / "results.json", results)
     baseline = baseline_results(maps + heldout, preset, args.seed)
     write_json(out / "baseline.json", baseline)

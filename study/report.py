@@ -217,6 +217,15 @@ def score_arrays(results: list[dict], tracks: list[str], key: str = "mean_score"
     return out
 
 
+def training_phrase(maps: list[str], results: list[dict] | None) -> str:
+    """What the runs trained on, in words: "the 6 training maps", or, for runs on a rotating
+    list (``--train-on rotate``), "the rotating list of 6 training tracks"."""
+    if maps == ["rotate"]:
+        train = next((r.get("train", []) for r in results or [] if r["map"] == "rotate"), [])
+        return f"the rotating list of {len(train)} training tracks"
+    return f"the {len(maps)} training maps"
+
+
 def interval_lines(scores: dict[str, np.ndarray], where: str, budget: str) -> list[str]:
     """The sentences the intervals support for one set of tracks: IQM and mean with CIs, the
     verdict on the difference of means, and P(NEAT > Q-learning)."""
@@ -245,7 +254,7 @@ def conclusion(table, maps, preset, baseline=None, results=None, heldout=None) -
     lines = []
     if results is not None:
         scores = score_arrays(results, maps)
-        lines += interval_lines(scores, f"over the {len(maps)} training maps", budget)
+        lines += interval_lines(scores, f"over {training_phrase(maps, results)}", budget)
         if len(maps) > 1 and min(len(v) for v in scores.values()) >= MIN_SEEDS:
             from study import stats
 
@@ -380,8 +389,8 @@ def write_report(
     lines = [
         "# Q-learning vs NEAT: the comparison the study did not write",
         "",
-        f"Generated from {len(results)} runs ({len(maps)} training maps x {preset.seeds} seeds "
-        f"x 2 learners; {trained:.0f} s of training summed over the runs"
+        f"Generated from {len(results)} runs ({training_phrase(maps, results)} x "
+        f"{preset.seeds} seeds x 2 learners; {trained:.0f} s of training summed over the runs"
         + (f", {seconds:.0f} s of wall time for this invocation" if seconds is not None else "")
         + ")"
         + (f" made with `{command}`" if command else "")

@@ -135,3 +135,14 @@ def test_no_lapped_seed_gives_no_first_lap_mean():
     mean, _ = table[("neat", "m2")]["first_lap_steps"]
     assert np.isnan(mean)  # shown as n/a, never as 0
     assert table[("qlearn", "m2")]["first_lap_steps"] == (50.0, 0.0)  # the one seed that lapped
+
+
+def test_runs_on_a_rotating_list_are_described_as_such():
+    """``--train-on rotate`` gives one label, "rotate": the sentences name the list's tracks,
+    not "1 training maps"."""
+    rows = [dict(r, map="rotate", train=["a", "b", "c", "d"]) for r in synthetic(0.6, 0.3)
+            if r["map"] == "m1"]  # fmt: skip
+    table = aggregate(rows, ["rotate"])
+    lines = conclusion(table, ["rotate"], replace(PRESET, seeds=10), results=rows)
+    assert lines[0].startswith("NEAT is better than Q-learning over the rotating list of 4 tra")
+    assert not any("1 training maps" in line for line in lines)

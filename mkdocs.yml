@@ -27,7 +27,10 @@ nav:
       - study: api/study.md
   - From the papers to the code: paper-map.md
   - Contracts: CONTRACTS.md
-  - The comparison report: report/report.md
+  - Reports:
+      - The comparison (progress signals): report/report.md
+      - The study's own signals: report-study/report.md
+      - The challenge set: report-challenge/report.md
 
 exclude_docs: |
   tutorials/run.py

@@ -81,7 +81,7 @@ def run_one(job: dict[str, Any]) -> dict[str, Any]:
         summary, agent = _train_q(train, out, preset, job["seed"])
     from study.evaluate import as_rows, run_episodes, summarize
 
-    rows, own, cross = [], [], {}
+    rows, own, tracks, cross = [], [], {}, {}
     for name in dict.fromkeys(job["train"] + job["test"]):
         episodes = preset.test_episodes if name in job["train"] else preset.cross_episodes
         results = run_episodes(agent, sim.load_track(name), episodes, laps=preset.laps,
@@ -89,6 +89,7 @@ def run_one(job: dict[str, Any]) -> dict[str, Any]:
         rows += [{"track": name, **row} for row in as_rows(results)]
         if name in job["train"]:
             own += results
+            tracks[name] = summarize(results)
         else:
             cross[name] = summarize(results)
     write_csv(out / "test_episodes.csv", rows)
@@ -105,6 +106,7 @@ def run_one(job: dict[str, Any]) -> dict[str, Any]:
         "ceiling_generation": summary.get("ceiling_generation"),
         "final_generation": summary.get("final_generation"),
         "test": summarize(own),
+        "tracks": tracks,  # the test summary per training track (one track: equal to "test")
         "cross": cross,
     }
     write_json(done, result)
@@ -320,7 +322,8 @@ def report_from_folder(out: Path, target: Path | None = None) -> Path:
     labels = list(dict.fromkeys(job["map"] for job in jobs))
     command = " ".join(["study", *info.get("argv", [])])
     report = write_report(target or out, results, preset, labels, None, command,
-                          baseline=baseline, heldout=heldout, planned=len(jobs))  # fmt: skip
+                          baseline=baseline, heldout=heldout, planned=len(jobs),
+                          runs_from=out)  # fmt: skip
     return report
 
 

@@ -79,7 +79,7 @@ def generalisation_matrix(
         runs = [r for r in results if r["learner"] == learner and r["map"] == train_map]
         for j, test_map in enumerate(test_maps):
             if test_map in r_train(runs):
-                vals = [r["test"]["mean_score"] for r in runs]
+                vals = [r.get("tracks", {}).get(test_map, r["test"])["mean_score"] for r in runs]
             else:
                 vals = [r["cross"][test_map]["mean_score"] for r in runs if test_map in r["cross"]]
             if vals:
@@ -87,8 +87,52 @@ def generalisation_matrix(
     return grid
 
 
+def with_track_summaries(out: Path, result: dict) -> dict:
+    """``result`` with its per-training-track test scores (``"tracks"``), read from the run's
+    ``test_episodes.csv`` for results written before ``run_one`` stored them."""
+    train = result.get("train", [result["map"]])
+    if "tracks" in result or len(train) < 2:
+        return result
+    path = job_dir(out, result["learner"], result["map"], result["seed"]) / "test_episodes.csv"
+    if not path.is_file():
+        return result
+    import csv
+
+    with path.open(newline="", encoding="utf-8") as f:
+        rows = [row for row in csv.DictReader(f) if row.get("track") in train]
+    tracks = {}
+    for name in train:
+        scores = [float(row["score"]) for row in rows if row["track"] == name]
+        if scores:
+            tracks[name] = {"mean_score": statistics.fmean(scores)}
+    return {**result, "tracks": tracks}
+
+
 def r_train(runs: list[dict]) -> set[str]:
     return {name for r in runs for name in r.get("train", [r["map"]])}
+
+
+def bar_columns(table, results, maps, heldout, baseline):
+    """The columns of the bar figures: each training label, then each held-out track (its
+    values from the runs' tests there), with the wall follower's value for each; a rotating
+    list's label gets the wall follower's mean over the list's tracks."""
+    table, baseline = dict(table), dict(baseline or {})
+    for m in maps:
+        train = sorted(r_train([r for r in results if r["map"] == m]))
+        if m not in baseline and train and all(t in baseline for t in train):
+            baseline[m] = {key: statistics.fmean(baseline[t][key] for t in train)
+                           for key in ("mean_score", "success_rate", "crash_rate")}  # fmt: skip
+    columns = list(maps)
+    for t in heldout or []:
+        column = f"{t} (held out)"
+        columns.append(column)
+        for learner in LEARNERS:
+            runs = [r for r in results if r["learner"] == learner and t in r["cross"]]
+            table[(learner, column)] = {key: _mean_sd([r["cross"][t][key] for r in runs])
+                                        for key in MEASURES}  # fmt: skip
+        if t in baseline:
+            baseline[column] = baseline[t]
+    return columns, table, baseline
 
 
 def _bars(table, maps, key, path: Path, ylabel: str, title: str, baseline=None,
@@ -173,8 +217,13 @@ def _curve(run_dir: Path, learner: str) -> tuple[list[int], list[float]]:
 
 
 def _heatmaps(results, train_maps, test_maps, path: Path) -> Path:
-    fig, axes = plt.subplots(1, 2, figsize=(2 + 1.1 * len(test_maps) * 2, 1.5 + 0.6 * len(
-        train_maps)), sharey=True, constrained_layout=True)  # fmt: skip
+    # side by side while the panels are about square; stacked when there are few training rows
+    stacked = len(test_maps) > 2 * len(train_maps) + 4
+    width = 2 + 0.8 * len(test_maps) * (1 if stacked else 2)
+    height = (2.2 + 0.6 * len(train_maps)) * (2 if stacked else 1)
+    fig, axes = plt.subplots(2 if stacked else 1, 1 if stacked else 2, figsize=(width, height),
+                             sharey=True, constrained_layout=True, squeeze=False)  # fmt: skip
+    axes = axes.ravel()
     grids = [generalisation_matrix(results, train_maps, test_maps, k) for k in LEARNERS]
     im = None
     for ax, learner, grid in zip(axes, LEARNERS, grids):
@@ -235,12 +284,14 @@ def interval_lines(scores: dict[str, np.ndarray], where: str, budget: str) -> li
     if n < MIN_SEEDS:
         return [f"With {n} seed(s) per learner {where}, no confidence interval is stated (at "
                 f"least {MIN_SEEDS} are needed); the tables give the raw numbers."]  # fmt: skip
+    columns = scores["neat"].shape[1]
+    tracks = f" x {columns} tracks" if columns > 1 else ""
     agg = stats.aggregates(scores)
     diff = stats.mean_difference(scores["neat"], scores["qlearn"])
     p = stats.improvement(scores["neat"], scores["qlearn"])
     return [
         stats.verdict(diff, "NEAT", "Q-learning", where, budget),
-        f"Score {where} ({n} seeds x {scores['neat'].shape[1]} tracks, 95 % stratified-bootstrap "
+        f"Score {where} ({n} seeds{tracks}, 95 % stratified-bootstrap "
         f"CIs): IQM NEAT {agg['neat']['iqm'].fmt(3)}, Q-learning {agg['qlearn']['iqm'].fmt(3)}; "
         f"mean NEAT {agg['neat']['mean'].fmt(3)}, Q-learning {agg['qlearn']['mean'].fmt(3)}; "
         f"P(NEAT > Q-learning) = {p.fmt(2)}.",
@@ -359,30 +410,35 @@ def write_report(
     baseline: dict[str, dict] | None = None,
     heldout: list[str] | None = None,
     planned: int | None = None,
+    runs_from: Path | None = None,
 ) -> Path:
     """Write ``report.md`` and its ``fig_*.png`` figures into ``out``.
 
     ``maps`` are the training maps' labels (``results[i]["map"]``); ``heldout`` the tracks no
     run trained on; ``baseline`` (track -> test summary of the wall follower) the yardstick;
     ``seconds`` the wall time of this invocation (None when re-reported); ``planned`` how many
-    runs the study has in all (a partial study says how many are missing).
+    runs the study has in all (a partial study says how many are missing); ``runs_from`` the
+    comparison's folder, whose ``runs/`` the learning curves are read from (default ``out``).
     """
+    source = Path(runs_from) if runs_from is not None else out
+    results = [with_track_summaries(source, r) for r in results]
     trained = sum(r["train_seconds"] for r in results)
     missing = (planned or len(results)) - len(results)
     heldout = heldout or []
     table = aggregate(results, maps)
-    tested = list(dict.fromkeys(t for r in results for t in r.get("train", [r["map"]])))
-    tested += [t for r in results for t in r["cross"] if t not in tested]
+    tested = list(dict.fromkeys([t for r in results for t in r.get("train", [r["map"]])]
+                                + [t for r in results for t in r["cross"]]))  # fmt: skip
+    columns, bar_table, bar_baseline = bar_columns(table, results, maps, heldout, baseline)
     figs = {
-        "score": _bars(table, maps, "mean_score", out / "fig_score.png",
+        "score": _bars(bar_table, columns, "mean_score", out / "fig_score.png",
                        "score (progress per step / top speed)",
-                       "Test score of the final agents", baseline, ceiling=1.0),
-        "success": _bars(table, maps, "success_rate", out / "fig_success.png",
-                         f"episodes finishing {preset.laps} laps", "Success rate", baseline,
+                       "Test score of the final agents", bar_baseline, ceiling=1.0),
+        "success": _bars(bar_table, columns, "success_rate", out / "fig_success.png",
+                         f"episodes finishing {preset.laps} laps", "Success rate", bar_baseline,
                          ceiling=1.0, unit_range=True),
-        "crash": _bars(table, maps, "crash_rate", out / "fig_crash.png", "crash rate",
-                       "Crash rate over test episodes", baseline, unit_range=True),
-        "curves": _learning_curves(out, results, maps, out / "fig_learning.png"),
+        "crash": _bars(bar_table, columns, "crash_rate", out / "fig_crash.png", "crash rate",
+                       "Crash rate over test episodes", bar_baseline, unit_range=True),
+        "curves": _learning_curves(source, results, maps, out / "fig_learning.png"),
         "general": _heatmaps(results, maps, tested, out / "fig_generalisation.png"),
         "profiles": _profiles(results, maps, out / "fig_profiles.png"),
     }  # fmt: skip

@@ -257,3 +257,11 @@ def test_a_partial_study_is_reported_as_partial(compared, tmp_path):
     text = (tmp_path / "rep" / "report.md").read_text()
     assert "Partial study: 1 of 4 runs have not finished." in text
     assert run_cli(["report", tmp_path]) == 2  # not a run folder: a clear error
+
+
+def test_a_report_written_elsewhere_still_reads_the_runs_learning_curves(compared, tmp_path):
+    """``study report RUN --out DIR`` reads the training curves from RUN's run folders (it
+    drew empty panels when it looked for them under DIR)."""
+    assert run_cli(["report", compared, "--out", tmp_path / "elsewhere"]) == 0
+    made = (tmp_path / "elsewhere" / "fig_learning.png").read_bytes()
+    assert made == (compared / "fig_learning.png").read_bytes()

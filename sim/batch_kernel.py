@@ -19,7 +19,9 @@ from __future__ import annotations
 
 import math
 import os
+from typing import Any
 
+numba: Any
 try:
     import numba
 except ImportError:  # the numpy step is used instead

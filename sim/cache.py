@@ -27,6 +27,7 @@ import sys
 import time
 import zipfile
 import zlib
+from collections.abc import Mapping
 from pathlib import Path
 
 import numpy as np
@@ -43,7 +44,7 @@ COMPRESS_LEVEL = 1
 """zlib level: the tables are smooth and repetitive, so level 1 already shrinks a radar table
 from 100 MB to about 7 MB, at a fraction of the time of the default level 6."""
 
-Expected = dict[str, tuple[tuple[int, ...], np.dtype | type]]
+Expected = Mapping[str, tuple[tuple[int, ...], np.dtype | type]]
 
 
 def cache_dir() -> Path | None:
@@ -154,7 +155,7 @@ def save(name: str, arrays: dict[str, np.ndarray]) -> None:
         members[f"{field}.zlib"] = np.frombuffer(packed, dtype=np.uint8)
     try:
         with atomic_path(folder / f"{name}.npz") as tmp, open(tmp, "wb") as fh:
-            np.savez(fh, **members)
+            np.savez(fh, **members)  # type: ignore[arg-type]  # numpy stubs: kwds are arrays
         prune(folder, max_bytes(), keep=f"{name}.npz")
     except OSError:
         pass

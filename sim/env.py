@@ -11,7 +11,7 @@ import inspect
 import math
 import numbers
 from collections.abc import Callable, Sequence
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -25,6 +25,9 @@ from sim.radar import RadarTable
 from sim.rewards import REWARDS
 from sim.spaces import Discrete
 from sim.track import Track, load_track
+
+if TYPE_CHECKING:
+    from sim.render import Renderer
 
 
 def resolve_reward(reward: str | Callable) -> Callable:
@@ -145,7 +148,7 @@ class RaceEnv:
     Implements: the study, "Simulator", "Car Configuration" and Q-Learning "Reward".
     """
 
-    metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 60}
+    metadata: dict[str, Any] = {"render_modes": ["human", "rgb_array"], "render_fps": 60}
 
     def __init__(
         self,
@@ -181,7 +184,7 @@ class RaceEnv:
         self._size = (self.track.width, self.track.height)
         self._clearance = course.clearance
         self._swept = self.params.crash_test == "swept"
-        self._renderer = None
+        self._renderer: Renderer | None = None
         self.car: Car | None = None
         self.trail: list[tuple[float, float]] = []
 
@@ -283,11 +286,18 @@ class RaceEnv:
 
     # -- the mechanics -----------------------------------------------------------------------
     @property
+    def _car(self) -> Car:
+        """The car, after ``reset()`` (before it there is none to read)."""
+        if self.car is None:
+            raise RuntimeError("call reset() before using the environment")
+        return self.car
+
+    @property
     def crashed(self) -> bool:
-        return not self.car.alive
+        return not self._car.alive
 
     def _k(self) -> int:
-        return self.car.angle // self.params.turn_step
+        return self._car.angle // self.params.turn_step
 
     def _clear_at(self, k: int, center: tuple[float, float]) -> int:
         """The clearance table at heading ``k`` and the pixel holding ``center``."""
@@ -301,12 +311,12 @@ class RaceEnv:
     def is_crashed(self, center: tuple[float, float] | None = None) -> bool:
         """Is the car's body (or a corner, for ``crash_test="corners"``) on a wall at ``center``
         (default: where it is)?"""
-        return not self._clear_at(self._k(), center or self.car.center) > 0
+        return not self._clear_at(self._k(), center or self._car.center) > 0
 
     def read_radars(self, center: tuple[float, float] | None = None) -> None:
-        cx, cy = center or self.car.center
+        cx, cy = center or self._car.center
         dirs = self.kinematics.radar_dirs[self._k()]
-        self.car.radar = self.radar.read_all(cx, cy, dirs)
+        self._car.radar = self.radar.read_all(cx, cy, dirs)
 
     def _arc(self, center: tuple[float, float], fallback: float) -> float:
         value = float(self.course.arc[self._pixel(center)])
@@ -346,14 +356,14 @@ class RaceEnv:
         return self.actions[check_action(action, self.actions)]
 
     def _obs(self) -> np.ndarray:
-        return np.array(self.car.radar, dtype=np.float32)
+        return np.array(self._car.radar, dtype=np.float32)
 
     def _info(self) -> dict[str, Any]:
-        cx, cy = self.car.center
+        cx, cy = self._car.center
         return {
-            "distance": float(self.car.distance),
-            "speed": int(self.car.speed),
-            "angle": int(self.car.angle),
+            "distance": float(self._car.distance),
+            "speed": int(self._car.speed),
+            "angle": int(self._car.angle),
             "x": cx,
             "y": cy,
             "checkpoints": self.checkpoints,
@@ -371,7 +381,7 @@ class RaceEnv:
         }
 
     def hud_text(self) -> str:
-        c = self.car
+        c = self._car
         return (
             f"{self.track.name}  step {self.steps}  speed {c.speed}  dist {c.distance:.0f}  "
             f"cp {self.checkpoints}  laps {self.laps}" + ("  CRASHED" if self.crashed else "")

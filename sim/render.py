@@ -191,6 +191,7 @@ class Renderer:
                 self.close()
                 raise KeyboardInterrupt("window closed")
         frame = pg.transform.smoothscale(self.canvas, self.window_size)
+        assert self.window is not None  # present() is only called with a window
         self.window.blit(frame, (0, 0))
         pg.display.flip()
         if fps:

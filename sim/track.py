@@ -293,27 +293,32 @@ class _Fields:
     def number(self, value: Any, where: str) -> float | None:
         number = isinstance(value, int | float) and not isinstance(value, bool)
         if not number or not math.isfinite(value):
-            return self.fail(where, f"must be a finite number, got {value!r}")
+            self.fail(where, f"must be a finite number, got {value!r}")
+            return None
         return float(value)
 
     def point(self, value: Any, where: str) -> tuple[float, float] | None:
         if not isinstance(value, list | tuple) or len(value) != 2:
-            return self.fail(where, f"must be a point [x, y], got {value!r}")
+            self.fail(where, f"must be a point [x, y], got {value!r}")
+            return None
         x, y = self.number(value[0], where + "[0]"), self.number(value[1], where + "[1]")
         return None if x is None or y is None else (x, y)
 
     def start(self, value: Any) -> Pose | None:
         if not isinstance(value, dict) or set(value) != {"x", "y", "angle"}:
-            return self.fail("start", f'must be {{"x": .., "y": .., "angle": ..}}, got {value!r}')
+            self.fail("start", f'must be {{"x": .., "y": .., "angle": ..}}, got {value!r}')
+            return None
         x, y = self.number(value["x"], "start.x"), self.number(value["y"], "start.y")
         angle = value["angle"]
         if isinstance(angle, bool) or not isinstance(angle, int) or angle % 15 != 0:
-            return self.fail("start.angle", f"must be an integer multiple of 15, got {angle!r}")
+            self.fail("start.angle", f"must be an integer multiple of 15, got {angle!r}")
+            return None
         return None if x is None or y is None else Pose(x, y, angle % 360)
 
     def checkpoints(self, value: Any) -> tuple[Checkpoint, ...] | None:
         if not isinstance(value, list) or not value:
-            return self.fail("checkpoints", "must be a non-empty list of {x, y, radius}")
+            self.fail("checkpoints", "must be a non-empty list of {x, y, radius}")
+            return None
         out = []
         for i, cp in enumerate(value):
             key = f"checkpoints[{i}]"
@@ -323,29 +328,34 @@ class _Fields:
             x, y = self.number(cp["x"], key + ".x"), self.number(cp["y"], key + ".y")
             radius = self.number(cp["radius"], key + ".radius")
             if radius is not None and radius <= 0:
-                radius = self.fail(key + ".radius", f"must be positive, got {radius}")
-            if None not in (x, y, radius):
+                self.fail(key + ".radius", f"must be positive, got {radius}")
+                radius = None
+            if x is not None and y is not None and radius is not None:
                 out.append(Checkpoint(x, y, radius))
         return tuple(out) if len(out) == len(value) else None
 
     def finish_line(self, value: Any) -> tuple[tuple[float, float], tuple[float, float]] | None:
         if not isinstance(value, list | tuple) or len(value) != 2:
-            return self.fail("finish_line", f"must be [[x1, y1], [x2, y2]], got {value!r}")
+            self.fail("finish_line", f"must be [[x1, y1], [x2, y2]], got {value!r}")
+            return None
         a, b = self.point(value[0], "finish_line[0]"), self.point(value[1], "finish_line[1]")
         if a is not None and a == b:
-            return self.fail("finish_line", f"its two ends are the same point {list(a)}")
+            self.fail("finish_line", f"its two ends are the same point {list(a)}")
+            return None
         return None if a is None or b is None else (a, b)
 
     def wall_color(self, value: Any) -> tuple[int, int, int] | None:
         ok = isinstance(value, list | tuple) and len(value) == 3
         ok = ok and all(type(c) is int and 0 <= c <= 255 for c in value)
         if not ok:
-            return self.fail("wall_color", f"must be [r, g, b] with ints 0..255, got {value!r}")
+            self.fail("wall_color", f"must be [r, g, b] with ints 0..255, got {value!r}")
+            return None
         return (int(value[0]), int(value[1]), int(value[2]))
 
     def aspects(self, value: Any) -> dict[str, Any] | None:
         if not isinstance(value, dict):
-            return self.fail("aspects", f"must be an object with keys {list(ASPECT_KEYS)}")
+            self.fail("aspects", f"must be an object with keys {list(ASPECT_KEYS)}")
+            return None
         missing = [k for k in ASPECT_KEYS if k not in value]
         unknown = [k for k in value if k not in ASPECT_KEYS]
         if missing or unknown:
@@ -356,14 +366,17 @@ class _Fields:
 
     def centre_line(self, value: Any) -> tuple[tuple[float, float], ...] | None:
         if not isinstance(value, list) or len(value) < 3:
-            return self.fail("centre_line", "must be a list of at least 3 points [x, y]")
+            self.fail("centre_line", "must be a list of at least 3 points [x, y]")
+            return None
         points = [self.point(p, f"centre_line[{i}]") for i, p in enumerate(value)]
-        return None if None in points else tuple(points)
+        known = [p for p in points if p is not None]
+        return tuple(known) if len(known) == len(points) else None
 
     def text(self, value: Any, where: str, empty_ok: bool = False) -> str | None:
         if not isinstance(value, str) or not (value or empty_ok):
             kind = "a string" if empty_ok else "a non-empty string"
-            return self.fail(where, f"must be {kind}, got {value!r}")
+            self.fail(where, f"must be {kind}, got {value!r}")
+            return None
         return value
 
 

@@ -193,12 +193,13 @@ def cross_section(road: np.ndarray, p: np.ndarray, directions: int = 36) -> np.n
     """The narrowest chord of drivable road through ``p``: its two ends (2, 2), each the last
     road step before a wall. In a stretch of road this runs across it, from wall to wall, even
     where a coarse centre line (one derived from the checkpoints) does not follow the road."""
-    best = None
+    best: tuple[float, np.ndarray, np.ndarray] | None = None
     for angle in np.arange(directions) * math.pi / directions:
         u = np.array([math.cos(angle), math.sin(angle)])
         ahead, back = road_extent(road, p, u), road_extent(road, p, -u)
         if best is None or ahead + back < best[0]:
             best = (ahead + back, p + ahead * u, p - back * u)
+    assert best is not None  # directions >= 1
     return np.array(best[1:])
 
 

@@ -97,7 +97,10 @@ def layout(centre: np.ndarray, widths: np.ndarray, start_angle: int, spec: Track
     ends = (centre[0] - normal * half, centre[0] + normal * half)
     return Layout(
         start=(round(float(start[0]), 1), round(float(start[1]), 1), int(start_angle) % 360),
-        finish_line=tuple((round(float(p[0]), 1), round(float(p[1]), 1)) for p in ends),
+        finish_line=(
+            (round(float(ends[0][0]), 1), round(float(ends[0][1]), 1)),
+            (round(float(ends[1][0]), 1), round(float(ends[1][1]), 1)),
+        ),
         checkpoints=tuple(checkpoints),
         checkpoint_marks=tuple(marks),
     )

@@ -206,7 +206,7 @@ class ChallengeFamily:
                 room[i] = high - low
         plan: list[list[str]] = [[] for _ in corners]
         for kind in features:
-            i = max(room, key=room.get)
+            i = max(room, key=lambda k: room[k])
             if room[i] < self.slot(kind, width):
                 raise TrackSpecError(f"no edge has room for a {kind}")
             plan[i].append(kind)

@@ -171,3 +171,13 @@ def test_pose_off_the_map_is_rejected(oval):
         env.reset(options={"pose": (500, 10, 0)})
     with pytest.raises(ValueError, match="multiple of 15"):
         env.reset(options={"pose": (240, 230, 10)})
+
+
+@pytest.mark.parametrize("use", ["step", "crashed", "read_radars", "hud_text"])
+def test_using_the_env_before_reset_names_the_mistake(oval, use):
+    """Before ``reset()`` there is no car: every use says so instead of an AttributeError."""
+    env = sim.RaceEnv(oval)
+    with pytest.raises(RuntimeError, match=r"call reset\(\) before"):
+        attribute = getattr(env, use)
+        if callable(attribute):
+            attribute(0) if use == "step" else attribute()

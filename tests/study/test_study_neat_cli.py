@@ -201,3 +201,14 @@ def test_reaching_the_fitness_threshold_ends_the_run_like_neat_python(tmp_path):
     assert summary["stop_reason"] == "fitness_threshold"
     assert summary["generations"] == 1
     assert len(read_json(out / "generations.json")) == 1
+
+
+def test_table2_is_one_setting_in_two_forms():
+    """Table II is written twice, as ``neatlite.presets.study_table2`` (for library users) and
+    as ``study/presets/neat_paper.ini`` (the file ``study neat --preset paper`` reads): they
+    must be the same configuration, field for field."""
+    from neatlite import Config
+    from neatlite.presets import study_table2
+    from study.neat_run import preset_config_path
+
+    assert Config.from_file(preset_config_path("paper")) == study_table2()

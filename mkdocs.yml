@@ -51,11 +51,10 @@ plugins:
           options:
             docstring_style: google
             docstring_options:
-              # many docstrings document parameters without types (the signature has them)
-              # and name several at once ("parent1, parent2: ..."), which Google style in
-              # griffe reads as one unknown name; a missing module or object still fails
+              # docstrings document parameters without types (the signature has them), one
+              # parameter per line: a renamed or removed parameter fails the build
               warn_missing_types: false
-              warn_unknown_params: false
+              warn_unknown_params: true
             show_source: false
             show_root_heading: true
             show_root_full_path: true

@@ -36,7 +36,8 @@ def crossover(
     from ``rng`` when it is made (see ``inherit_connection``).
 
     Args:
-        parent1, parent2: evaluated genomes (``fitness`` set). They may be the same genome.
+        parent1: an evaluated genome (``fitness`` set).
+        parent2: the other evaluated genome; it may be ``parent1`` itself.
         key: the child's genome id.
         rng: the run's generator.
         both_if_equal: the paper's option for parents of equal fitness.

@@ -74,7 +74,9 @@ def layered_positions(
     their longest-path depth from the inputs; each column is spread evenly in y.
 
     Args:
-        input_keys, output_keys, hidden_keys: the nodes to place.
+        input_keys: the input nodes (the first column).
+        output_keys: the output nodes (the last column).
+        hidden_keys: the hidden nodes (the columns between, by depth).
         edges: ``(in, out)`` pairs used for the depths (a cycle, impossible in a feed-forward
             genome, is tolerated: its nodes go to the deepest hidden column).
 

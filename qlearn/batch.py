@@ -53,9 +53,12 @@ class BatchQLearner:
         state_shape: Number of values of each state component, e.g. ``(11,) * 5``.
         n_actions: Number of discrete actions.
         seeds: One seed (int, Generator used as is, or None) per learner; K = ``len(seeds)``.
-        alpha, gamma, epsilon: A number in [0, 1] for all learners, or one per learner.
+        alpha: The learning rate, a number in [0, 1] for all learners, or one per learner.
+        gamma: The discount, likewise.
+        epsilon: The exploration rate, likewise.
         initial_value: Initial table value, for all learners or one per learner.
-        action_names, discretizer: Shared by all learners, saved with the tables.
+        action_names: Shared by all learners, saved with the tables.
+        discretizer: Shared by all learners, saved with the tables.
         metadata: A JSON-ready dict for all learners (copied), or one per learner.
 
     Attributes:

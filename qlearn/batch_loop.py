@@ -141,8 +141,9 @@ def train_batch(
         max_steps: Truncate an episode after this many steps (None: leave it to the env).
         state_of: Observations (n, ...) -> states (n, d): default ``as_states``; a
             Discretizer uses its ``transform``.
-        epsilon, alpha: A number or a schedule for all learners, or one per learner; None
-            uses each learner's saved schedule if it has one, else keeps its current value.
+        epsilon: A number or a schedule for all learners, or one per learner; None uses each
+            learner's saved schedule if it has one, else keeps its current value.
+        alpha: The same for the learning rate.
         callback: Called as ``callback(k, record, batch)`` after each episode of learner k;
             returning True stops learner k.
         seed: Passed to the first ``vec_env.reset`` (env k gets ``seed + k``, or ``seed[k]``).

@@ -166,7 +166,9 @@ def run_meta(
 
     Args:
         mode: "train" or "evaluate".
-        episodes, max_steps, seed: The loop's arguments.
+        episodes: The loop's number of episodes.
+        max_steps: The loop's step limit per episode.
+        seed: The loop's seed.
         learner: The learner's ``state_shape``, ``n_actions``, ``gamma``, ``alpha``,
             ``epsilon``, ``initial_value`` and ``episodes_trained`` when the run starts.
         schedules: The epsilon and alpha schedules of a training run.

@@ -305,7 +305,8 @@ class QLearner:
 
         Args:
             path: The .npz file.
-            state_shape, n_actions: When given, the file's table must have them.
+            state_shape: When given, the file's table must have this state shape.
+            n_actions: When given, the file's table must have this many actions.
             seed: When given, replaces the saved random state.
             max_bytes: Largest decompressed size accepted (default ``storage.max_load_bytes()``).
 

@@ -125,8 +125,9 @@ def train(
         episodes: Number of episodes to run.
         max_steps: Truncate an episode after this many steps (None: leave it to the env).
         state_of: Observation -> state (default ``as_state``; e.g. a Discretizer).
-        epsilon, alpha: A number or a schedule; None uses the agent's saved schedule if it has
-            one, else keeps its current value.
+        epsilon: A number or a schedule; None uses the agent's saved schedule if it has one,
+            else keeps its current value.
+        alpha: The same for the learning rate.
         callback: Called as ``callback(record, agent)`` after each episode; returning True
             stops training.
         seed: Passed to the first ``env.reset`` (later resets continue the env's generator).

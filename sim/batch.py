@@ -48,7 +48,12 @@ class BatchRace:
     Args:
         track: a Track or a bundled map's name.
         n_cars: number of cars.
-        actions, params, max_steps, max_laps, reward, radar_table: as for ``RaceEnv``.
+        actions: as for ``RaceEnv``.
+        params: as for ``RaceEnv``.
+        max_steps: as for ``RaceEnv``.
+        max_laps: as for ``RaceEnv``.
+        reward: as for ``RaceEnv``.
+        radar_table: as for ``RaceEnv``.
         compiled: step with the numba-compiled loop (``sim.batch_kernel``) rather than numpy;
             the same motion, bit for bit. Default: when numba is installed.
 

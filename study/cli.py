@@ -396,6 +396,7 @@ def _format_summary(summary: dict) -> str:
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
+    from study import runlock
     from study.agents import AgentFileError
     from study.runs import RunFolderError
 
@@ -407,6 +408,8 @@ def main(argv: list[str] | None = None) -> int:
     except (sim.TrackError, RunFolderError, AgentFileError, ValueError) as exc:
         print(f"study {args.command}: error: {exc}", file=sys.stderr)
         return 2
+    finally:  # the run folders this command locked are free again
+        runlock.release_all()
 
 
 if __name__ == "__main__":

@@ -19,6 +19,7 @@ from pathlib import Path
 from typing import Any
 
 from sim.fileio import write_bytes_atomic
+from study import runlock
 
 
 class RunFolderError(ValueError):
@@ -92,13 +93,20 @@ def default_run_dir(command: str, label: str, seed: int | None) -> Path:
 
 
 def prepare_run_dir(out: Path, resume: bool = False, command: str | None = None) -> Path:
-    """Create a fresh run folder, or accept an existing one only when resuming.
+    """Create a fresh run folder, or accept an existing one only when resuming; either way
+    take its lock (``study.runlock``) for this process.
+
+    A fresh folder is created exclusively (an existing empty folder is accepted), and it must
+    still hold nothing once locked, so two runs started into one ``--out`` never both run.
 
     Raises:
-        RunFolderError: ``out`` exists and is not empty (and we are not resuming), or we are
-            resuming and ``out`` holds no ``run.json``.
+        RunFolderError: ``out`` is a file, or exists and is not empty (and we are not
+            resuming), or we are resuming and ``out`` holds no ``run.json`` or a run of
+            another command, or another process holds the folder's lock.
     """
     out = Path(out)
+    if out.exists() and not out.is_dir():
+        raise RunFolderError(f"output folder {out} is a file, not a folder; choose another --out")
     if resume:
         if not (out / "run.json").is_file():
             raise RunFolderError(f"--resume {out}: not a run folder (no run.json in it)")
@@ -108,14 +116,35 @@ def prepare_run_dir(out: Path, resume: bool = False, command: str | None = None)
                 f"--resume {out}: that folder holds a `study {started_by}` run, "
                 f"not a `study {command}` one"
             )
+        _lock(out, f"--resume {out}")
         return out
-    if out.exists() and any(out.iterdir()):
+    _refuse_non_empty(out)
+    try:
+        out.mkdir(parents=True)
+    except FileExistsError:
+        pass  # an empty folder (checked above) may be used
+    _lock(out, f"--out {out}")
+    try:
+        _refuse_non_empty(out)  # another run may have claimed it between our check and lock
+    except RunFolderError:
+        runlock.release(out)
+        raise
+    return out
+
+
+def _refuse_non_empty(out: Path) -> None:
+    if out.is_dir() and any(p.name != runlock.LOCK_NAME for p in out.iterdir()):
         raise RunFolderError(
             f"output folder {out} already exists and is not empty; choose another --out, "
             f"or continue it with --resume {out}"
         )
-    out.mkdir(parents=True, exist_ok=True)
-    return out
+
+
+def _lock(out: Path, what: str) -> None:
+    try:
+        runlock.acquire(out)
+    except runlock.RunLockedError as exc:
+        raise RunFolderError(f"{what}: {exc}") from None
 
 
 def write_run_info(out: Path, command: str, args: Mapping[str, Any], **extra: Any) -> Path:
@@ -131,11 +160,19 @@ def write_run_info(out: Path, command: str, args: Mapping[str, Any], **extra: An
 
 
 def read_run_info(out: Path) -> dict[str, Any]:
+    """The run's ``run.json`` (a JSON object).
+
+    Raises:
+        RunFolderError: naming the file, when it cannot be read or is not a JSON object.
+    """
     path = Path(out) / "run.json"
     try:
-        return json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, json.JSONDecodeError) as exc:
+        info = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
         raise RunFolderError(f"{path}: cannot read run info: {exc}") from exc
+    if not isinstance(info, dict):
+        raise RunFolderError(f"{path}: run info must be a JSON object, got a {type(info).__name__}")
+    return info
 
 
 class Progress:

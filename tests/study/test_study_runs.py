@@ -81,3 +81,28 @@ def test_progress_prints_every_n_and_the_last():
     lines = buf.getvalue().splitlines()
     assert [line.split()[1] for line in lines] == ["4/10", "8/10", "10/10"]
     assert all("eta" in line for line in lines)
+
+
+def test_out_naming_a_file_is_a_named_error(tmp_path, capsys):
+    taken = tmp_path / "notes.txt"
+    taken.write_text("keep me")
+    assert run_cli(["qlearn", *Q_ARGS, "--out", taken]) == 2
+    err = capsys.readouterr().err
+    assert str(taken) in err and "is a file" in err
+    assert taken.read_text() == "keep me"
+
+
+@pytest.mark.parametrize("content", ["[]", '"text"', "3"])
+def test_run_json_that_is_not_an_object_is_a_named_error(content, tmp_path, capsys):
+    (tmp_path / "run.json").write_text(content)
+    assert run_cli(["qlearn", "--resume", tmp_path]) == 2
+    err = capsys.readouterr().err
+    assert str(tmp_path / "run.json") in err and "JSON object" in err
+
+
+def test_the_run_lock_is_released_when_the_command_ends(tmp_path):
+    from study import runlock
+
+    out = tmp_path / "run"
+    assert run_cli(["qlearn", *Q_ARGS, "--out", out]) == 0
+    assert not runlock.holds(out) and not (out / "run.lock").exists()

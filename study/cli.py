@@ -66,6 +66,10 @@ def build_parser() -> argparse.ArgumentParser:
         help="training reward (study with --preset paper, else progress)",
     )  # fmt: skip
     q.add_argument(
+        "--save-every", type=positive_int, default=None, metavar="N",
+        help="save the table and the training log every N episodes (1000)",
+    )  # fmt: skip
+    q.add_argument(
         "--seeds", type=positive_int, default=None, metavar="N",
         help="train N seeds (--seed .. --seed + N - 1) at once with the fused trainer "
         "(numba); one run folder each, s<seed>/ inside the run folder",
@@ -216,8 +220,9 @@ def cmd_qlearn(args) -> int:
     out = _run_dir(args, "qlearn", track.name)
     print(f"Q-learning on {track.name} -> {out}\n{cfg.table()}")
     summary = run_qlearning(
-        track, out, cfg=cfg, seed=args.seed, resume=args.resume is not None, reward=args.reward
-    )
+        track, out, cfg=cfg, seed=args.seed, resume=args.resume is not None, reward=args.reward,
+        save_every=args.save_every or 1000,
+    )  # fmt: skip
     print(_format_summary(summary))
     print(f"results in {out}")
     return 0
@@ -270,7 +275,15 @@ def _qlearn_seeds(args, track) -> int:
             single = {**vars(args), "seed": seed, "seeds": None, "out": folder, "resume": None}
             write_run_info(folder, "qlearn", single)
     print(f"Q-learning on {track.name}, seeds {seeds[0]}..{seeds[-1]} -> {out}\n{cfgs[0].table()}")
-    summaries = train_q_batch(track, outs, cfgs, seeds, reward=args.reward, resume=resumed)
+    summaries = train_q_batch(
+        track,
+        outs,
+        cfgs,
+        seeds,
+        reward=args.reward,
+        resume=resumed,
+        save_every=args.save_every or 1000,
+    )
     for seed, folder, summary in zip(seeds, outs, summaries):
         print(f"seed {seed} ({folder}):\n{_format_summary(summary)}")
     print(f"results in {out}")
@@ -393,6 +406,16 @@ def _format_summary(summary: dict) -> str:
     )
 
 
+def interrupted_message(command: str, folders: list[Path]) -> str:
+    """What a stopped command says: the exact command that continues its run folder (the
+    first one it locked: the run's own, not one of its sub-runs)."""
+    if not folders:
+        return "interrupted: what was saved is kept"
+    return (
+        f"interrupted: what was saved is kept; continue with: study {command} --resume {folders[0]}"
+    )
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
@@ -403,7 +426,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         return args.func(args)
     except KeyboardInterrupt:
-        print("\ninterrupted: what was saved is kept; continue with --resume DIR", file=sys.stderr)
+        print(f"\n{interrupted_message(args.command, runlock.held())}", file=sys.stderr)
         return 130
     except (sim.TrackError, RunFolderError, AgentFileError, ValueError) as exc:
         print(f"study {args.command}: error: {exc}", file=sys.stderr)

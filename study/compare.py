@@ -265,6 +265,7 @@ def run_compare(args) -> int:
     )
     _warm_radar_tables(maps + heldout)
     progress = Progress(len(jobs), "compare")
+    progress.resumed_at(sum((Path(job["out"]) / "result.json").is_file() for job in jobs))
     results: list[dict[str, Any]] = [{} for _ in jobs]
     started = time.perf_counter()
     for count, (i, result) in enumerate(executor.run(run_one, jobs), start=1):

@@ -117,6 +117,7 @@ class GenerationRecorder(BaseReporter):
 class ProgressReporter(BaseReporter):
     def __init__(self, total: int, recorder: GenerationRecorder):
         self.progress, self.recorder = Progress(total, "neat"), recorder
+        self.progress.resumed_at(len(recorder.records))  # generations of a resumed run
 
     def end_generation(self, config, population, species_set) -> None:
         r = self.recorder.records[-1]

@@ -24,6 +24,7 @@ from qlearn import History, QConfig, QLearner, train
 from sim import RaceEnv, Track
 from sim.actions import STUDY_ACTIONS
 from study.runs import Progress, RunFolderError, write_csv, write_json
+from study.stopping import StopRequest, stop_at_boundary
 
 Q_PRESETS = {"paper": QConfig.paper, "quick": QConfig.quick}
 
@@ -66,19 +67,34 @@ def _trained_episodes(out: Path) -> int:
 
 
 class TrainingLog:
-    """Callback for ``qlearn.train``: progress lines, periodic saves, budget and first lap."""
+    """Callback for ``qlearn.train``: progress lines, periodic saves, budget, first lap, and a
+    requested stop (``study.stopping``), all at episode boundaries.
+
+    Every ``save_every`` episodes the whole training log is saved with the table
+    (``save_training``), so a run killed at any moment resumes from the last save bit for bit.
+    """
 
     def __init__(
-        self, out: Path, total: int, save_every: int, step_budget: int | None, show: bool = True
-    ):
+        self, out: Path, total: int, save_every: int, step_budget: int | None, show: bool = True,
+        previous: list[dict] | None = None,
+    ):  # fmt: skip
         self.out, self.save_every, self.step_budget = out, save_every, step_budget
         self.progress = Progress(total, "qlearn", every=max(1, total // 20)) if show else None
-        self.env_steps = 0
+        self.previous = previous or []  # the rows of the episodes trained before a resume
+        self.env_steps = sum(r["length"] for r in self.previous)
         self.started = time.perf_counter()
         self.window: deque[float] = deque(maxlen=100)  # the last 100 returns, for progress
-        self.done = 0
+        self.done = len(self.previous)
+        if self.progress is not None:
+            self.progress.resumed_at(self.done)
         self.rows: list[dict[str, Any]] = []
-        self.seconds_before = 0.0  # training time of the episodes run before a resume
+        # training time of the episodes run before a resume
+        self.seconds_before = self.previous[-1].get("seconds", 0.0) if self.previous else 0.0
+        self.stop: StopRequest | None = None
+
+    def history(self) -> list[dict[str, Any]]:
+        """Every episode's row so far, those before a resume included."""
+        return self.previous + self.rows
 
     def __call__(self, record, agent: QLearner) -> bool | None:
         row = episode_row(record)
@@ -91,8 +107,10 @@ class TrainingLog:
             mean = sum(self.window) / len(self.window)
             self.progress.update(self.done, f"mean reward(100) {mean:.1f} eps {record.epsilon:.4f}")
         if self.save_every and self.done % self.save_every == 0:
-            agent.save(self.out / "qtable.npz")
+            save_training(self.out, agent, self.history())
         if self.step_budget is not None and self.env_steps >= self.step_budget:
+            return True
+        if self.stop is not None and self.stop.requested:
             return True
         return None
 
@@ -168,17 +186,20 @@ def run_qlearning(
     if isinstance(env, RotatingEnv):  # the next episode drives on the track it would have
         env.index = agent.episodes_trained - 1
     remaining = cfg.train_episodes - agent.episodes_trained
-    log = TrainingLog(out, cfg.train_episodes, save_every, step_budget, show=progress)
-    log.done = agent.episodes_trained
-    log.env_steps = sum(r["length"] for r in previous)
-    log.seconds_before = previous[-1].get("seconds", 0.0) if previous else 0.0
+    log = TrainingLog(out, cfg.train_episodes, save_every, step_budget, progress, previous)
     if remaining > 0:
-        try:
+        # Ctrl-C ends the episode being driven, then the run saves and stops: a table saved
+        # mid-episode would hold updates that a resumed run makes again (a second Ctrl-C
+        # stops at once and keeps the last periodic save)
+        with stop_at_boundary(f"stopping after this episode, then saving to {out} "
+                              "(Ctrl-C again to stop now)") as stop:  # fmt: skip
+            log.stop = stop
             first_seed = None if agent.episodes_trained else seed
             train(env, agent, remaining, state_of=state_of, callback=log, seed=first_seed)
-        finally:  # also on Ctrl-C: the table and the log of the finished episodes are kept
-            save_training(out, agent, previous + log.rows)
-    return finish_qlearning(out, agent, cfg, tracks[0], previous + log.rows, test_jitter, reward)
+        save_training(out, agent, log.history())
+        if stop.requested:
+            raise KeyboardInterrupt
+    return finish_qlearning(out, agent, cfg, tracks[0], log.history(), test_jitter, reward)
 
 
 def start_learner(out: Path, cfg: QConfig, seed: int, resume: bool) -> tuple[QLearner, list]:
@@ -196,9 +217,10 @@ def start_learner(out: Path, cfg: QConfig, seed: int, resume: bool) -> tuple[QLe
 
 
 def save_training(out: Path, agent: QLearner, rows: list[dict]) -> None:
-    """The training log and the table: ``train.json``, ``train.csv``, then ``qtable.npz``,
-    whose episode count says how many rows a resumed run keeps (so a stop between two of these
-    writes leaves a folder that resumes right)."""
+    """The training log and the table, each written atomically: ``train.json``, ``train.csv``,
+    then ``qtable.npz``, whose episode count says how many rows a resumed run keeps (so a kill
+    between two of these writes leaves a folder that resumes right). Called at episode
+    boundaries only."""
     write_json(out / "train.json", rows)
     # the CSV leaves out wall time, so the same seed gives the same file, byte for byte
     write_csv(out / "train.csv", [without(r, "seconds") for r in rows])

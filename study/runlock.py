@@ -85,6 +85,11 @@ def acquire(folder: str | Path) -> Path:
     return path
 
 
+def held() -> list[Path]:
+    """The folders this process holds locks on, in the order it took them."""
+    return list(_HELD)
+
+
 def holds(folder: str | Path) -> bool:
     """Does this process hold ``folder``'s lock?"""
     return Path(folder).resolve() in _HELD

@@ -176,18 +176,29 @@ def read_run_info(out: Path) -> dict[str, Any]:
 
 
 class Progress:
-    """Prints a line every ``every`` units of work with the rate and an ETA."""
+    """Prints a line every ``every`` units of work with the rate and an ETA.
+
+    The ETA is the time per unit of the work done in this process (since the start, or since
+    the resume: ``resumed_at``) times the units left; work done before a resume took no time
+    here and is not counted in the rate.
+    """
 
     def __init__(self, total: int, label: str, every: int = 1, file=None):
         self.total, self.label, self.every = total, label, max(1, every)
         self.start = time.perf_counter()
         self.file = file or sys.stdout
+        self.done_before = 0  # units already done when this process started on the work
+
+    def resumed_at(self, done: int) -> None:
+        """``done`` units were finished before this process started (a resumed run)."""
+        self.done_before = done
 
     def update(self, done: int, message: str = "") -> None:
         if done % self.every and done != self.total:
             return
         elapsed = time.perf_counter() - self.start
-        eta = elapsed / done * (self.total - done) if done else float("nan")
+        here = done - self.done_before
+        eta = elapsed / here * (self.total - done) if here > 0 else float("nan")
         print(
             f"[{self.label}] {done}/{self.total} {message}  elapsed {elapsed:.0f}s  eta {eta:.0f}s",
             file=self.file,

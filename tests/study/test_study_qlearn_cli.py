@@ -1,5 +1,8 @@
 """``study qlearn`` through the real entry point: the run folder, reproducibility, resume."""
 
+import os
+import signal
+
 import numpy as np
 import pytest
 
@@ -88,14 +91,14 @@ def test_bare_resume_of_finished_run_trains_nothing(finished_copy):
 
 
 def _interrupt_after(monkeypatch, episodes: int) -> None:
-    """Make training raise KeyboardInterrupt (a simulated Ctrl-C) after ``episodes`` episodes."""
+    """Send this process a real SIGINT (a Ctrl-C) while episode ``episodes`` ends, before its
+    row is logged: the run must stop after exactly that many episodes."""
     original = study.q_run.TrainingLog.__call__
 
     def call(self, record, agent):
-        result = original(self, record, agent)
-        if self.done >= episodes:
-            raise KeyboardInterrupt
-        return result
+        if self.done + 1 >= episodes:
+            os.kill(os.getpid(), signal.SIGINT)
+        return original(self, record, agent)
 
     monkeypatch.setattr(study.q_run.TrainingLog, "__call__", call)
 
@@ -126,7 +129,7 @@ def interrupted(tmp_path, monkeypatch, capsys):
 def test_ctrl_c_exits_130_and_keeps_the_trained_table(interrupted):
     out, code, err = interrupted
     assert code == 130
-    assert "--resume" in err
+    assert f"continue with: study qlearn --resume {out.resolve()}" in err
     assert QLearner.load(out / "qtable.npz").episodes_trained == 12
 
 

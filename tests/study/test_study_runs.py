@@ -83,6 +83,27 @@ def test_progress_prints_every_n_and_the_last():
     assert all("eta" in line for line in lines)
 
 
+def test_eta_after_a_resume_counts_only_the_work_done_since():
+    import io
+    import time
+
+    buf = io.StringIO()
+    progress = Progress(100, "job", file=buf)
+    progress.resumed_at(90)  # 90 units were done by an earlier process
+    progress.start = time.perf_counter() - 10.0  # 5 units took 10 s here: 2 s a unit
+    progress.update(95)
+    eta = float(buf.getvalue().split("eta ")[1].rstrip("s\n"))
+    assert 9.5 <= eta <= 11  # 5 units left at 2 s each (not 10 / 95 * 5 = 0.5 s)
+
+
+def test_a_resumed_q_run_tells_its_progress_how_much_was_done_before(tmp_path):
+    from study.q_run import TrainingLog
+
+    before = [{"length": 7, "seconds": 1.0}] * 30
+    log = TrainingLog(tmp_path, 100, 10, None, show=True, previous=before)
+    assert log.progress.done_before == 30 and log.done == 30 and log.env_steps == 210
+
+
 def test_out_naming_a_file_is_a_named_error(tmp_path, capsys):
     taken = tmp_path / "notes.txt"
     taken.write_text("keep me")

@@ -1,0 +1,80 @@
+"""``study qlearn`` stopped for real (SIGINT mid-episode, SIGTERM, SIGKILL at seeded random
+moments) and resumed ends with the same files, byte for byte, as a run never stopped
+(issue 11, item 2)."""
+
+import json
+import signal
+import time
+
+import numpy as np
+import pytest
+
+from qlearn import QLearner
+from tests.reliability.children import start_study, wait_for
+from tests.study.study_helpers import run_cli
+
+pytestmark = pytest.mark.slow
+
+ARGS = ["--episodes", "150", "--max-steps", "200", "--test-episodes", "2", "--seed", "4",
+        "--save-every", "10"]  # fmt: skip
+SAME_BYTES = ("qtable.npz", "train.csv", "test.csv")
+
+
+@pytest.fixture(scope="module")
+def straight(tmp_path_factory):
+    """The run never stopped."""
+    out = tmp_path_factory.mktemp("straight") / "run"
+    assert run_cli(["qlearn", *ARGS, "--out", out]) == 0
+    return out
+
+
+def assert_same_run(folder, straight) -> None:
+    for name in SAME_BYTES:
+        assert (folder / name).read_bytes() == (straight / name).read_bytes(), name
+    ours, theirs = (json.loads((f / "summary.json").read_text()) for f in (folder, straight))
+    timed = {k for k in ours if "seconds" in k}
+    assert {k: v for k, v in ours.items() if k not in timed} == {
+        k: v for k, v in theirs.items() if k not in timed
+    }
+
+
+def stop_child(folder, signum, delay: float):
+    """Start the run, wait until it trains (its first periodic save), then signal it."""
+    child = start_study(["qlearn", *ARGS, "--out", folder])
+    wait_for(folder / "qtable.npz", child)
+    time.sleep(delay)
+    child.send_signal(signum)
+    child.wait(timeout=120)
+    return child
+
+
+@pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
+def test_a_signal_mid_episode_ends_the_episode_saves_and_resumes_bit_for_bit(
+    signum, straight, tmp_path
+):
+    folder = tmp_path / "run"
+    child = stop_child(folder, signum, 0.3)
+    assert child.returncode == 130, child.stderr.read()
+    err = child.stderr.read()
+    assert "stopping after this episode" in err and f"--resume {folder}" in err
+    stopped_at = QLearner.load(folder / "qtable.npz").episodes_trained
+    assert 10 <= stopped_at < 150  # it stopped while training, at an episode's end
+    rows = (folder / "train.csv").read_text().splitlines()
+    assert len(rows) == 1 + stopped_at  # the log holds exactly the saved table's episodes
+    assert run_cli(["qlearn", "--resume", folder]) == 0
+    assert_same_run(folder, straight)
+
+
+KILL_DELAYS = np.random.default_rng(11).uniform(0.0, 1.5, size=5).round(3).tolist()
+
+
+@pytest.mark.parametrize("delay", KILL_DELAYS)
+def test_sigkill_at_a_random_moment_resumes_bit_for_bit(delay, straight, tmp_path):
+    folder = tmp_path / "run"
+    child = stop_child(folder, signal.SIGKILL, delay)
+    assert child.returncode == -signal.SIGKILL
+    saved = QLearner.load(folder / "qtable.npz").episodes_trained
+    rows = json.loads((folder / "train.json").read_text())
+    assert len(rows) >= saved  # the history was written with (before) the table
+    assert run_cli(["qlearn", "--resume", folder]) == 0
+    assert_same_run(folder, straight)

@@ -138,6 +138,44 @@ def latest_checkpoint(out: Path) -> Path | None:
     return found[-1] if found else None
 
 
+def config_differences(theirs: Config, ours: Config) -> list[str]:
+    """``[section] key: theirs != ours`` for every INI key in which two configs differ."""
+    from dataclasses import fields
+
+    sections = {
+        "NEAT": "neat",
+        "DefaultGenome": "genome",
+        "DefaultSpeciesSet": "species_set",
+        "DefaultStagnation": "stagnation",
+        "DefaultReproduction": "reproduction",
+    }
+    out = []
+    for section, attribute in sections.items():
+        a, b = getattr(theirs, attribute), getattr(ours, attribute)
+        out += [
+            f"[{section}] {f.name} = {getattr(a, f.name)!r} (config.ini: {getattr(b, f.name)!r})"
+            for f in fields(b)
+            if getattr(a, f.name) != getattr(b, f.name)
+        ]
+    return out
+
+
+def check_belongs(found: Config, run: Config, checkpoint: Path, source: Path) -> None:
+    """Refuse a checkpoint whose NEAT config is not the run's (``config.ini``).
+
+    Raises:
+        RunFolderError: naming the checkpoint and the keys that differ.
+    """
+    from study.runs import RunFolderError
+
+    differences = config_differences(found, run)
+    if differences:
+        raise RunFolderError(
+            f"{checkpoint}: not a checkpoint of this run: its config differs from {source} in "
+            + "; ".join(differences[:5])
+        )
+
+
 class PruningCheckpointer(Checkpointer):
     """A Checkpointer that keeps only the newest ``keep`` files."""
 
@@ -198,6 +236,7 @@ def run_neat(
     checkpoint = latest_checkpoint(out) if resume else None
     if checkpoint is not None:
         population = restore_checkpoint(checkpoint)
+        check_belongs(population.config, config, checkpoint, out / "config.ini")
         records = [r for r in _read_records(out) if r["generation"] < population.generation]
         champions = _read_champions(out)[: len(records)]
         driver.generations = [GenerationDrive(**_drive_fields(r)) for r in records]

@@ -209,11 +209,45 @@ def start_learner(out: Path, cfg: QConfig, seed: int, resume: bool) -> tuple[QLe
     previous: list[dict] = []
     if resume and saved.is_file():
         agent = QLearner.load(saved)
+        check_belongs(agent, cfg, saved)
         previous = _read_rows(out, agent.episodes_trained)
     else:
         agent = cfg.make_learner(len(STUDY_ACTIONS), [a.name for a in STUDY_ACTIONS], seed)
     write_json(out / "qconfig.json", cfg.to_dict())
     return agent, previous
+
+
+RUN_IDENTITY = (
+    "seed", "max_steps", "epsilon_start", "epsilon_end", "alpha_start", "alpha_end", "gamma",
+    "decay", "n_radars", "buckets", "radar_low", "radar_high", "initial_value",
+)  # fmt: skip
+"""The QConfig fields a resumed run keeps (the episode counts, and with them
+``decay_fraction``, may grow on resume; see ``resumed_qconfig``)."""
+
+
+def check_belongs(agent: QLearner, cfg: QConfig, path: Path) -> None:
+    """Refuse a Q-table that was not trained by the run being resumed: its shape, actions and
+    the settings recorded in it must be the run's (``qconfig.json``, as ``cfg``).
+
+    Raises:
+        RunFolderError: naming ``path`` and the first field that differs.
+    """
+    names = [a.name for a in STUDY_ACTIONS]
+    recorded = (agent.metadata or {}).get("qconfig")
+    found = [
+        ("state_shape", tuple(agent.q.shape[:-1]), cfg.state_shape),
+        ("n_actions", agent.q.shape[-1], len(names)),
+        ("action_names", list(agent.action_names or []), names),
+        ("recorded qconfig", "present" if isinstance(recorded, dict) else "absent", "present"),
+    ]
+    if isinstance(recorded, dict):
+        found += [(key, recorded.get(key), getattr(cfg, key)) for key in RUN_IDENTITY]
+    for field, theirs, ours in found:
+        if theirs != ours:
+            raise RunFolderError(
+                f"{path}: not a table of this run: its {field} is {theirs!r}, the run's "
+                f"qconfig.json says {ours!r}"
+            )
 
 
 def save_training(out: Path, agent: QLearner, rows: list[dict]) -> None:

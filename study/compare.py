@@ -24,6 +24,7 @@ from study.runs import (
     Progress,
     prepare_run_dir,
     read_run_info,
+    safe_name,
     write_csv,
     write_json,
     write_run_info,
@@ -163,8 +164,9 @@ def _train_q(tracks, out: Path, preset: ComparePreset, seed: int):
 
 
 def job_dir(out: Path, learner: str, map_name: str, seed: int) -> Path:
-    """The folder of one run of a comparison: ``<out>/runs/<learner>-<map>-s<seed>``."""
-    return out / "runs" / f"{learner}-{map_name}-s{seed}"
+    """The folder of one run of a comparison: ``<out>/runs/<learner>-<map>-s<seed>`` (the map's
+    name made safe: a track's path gives its file's stem, ``study.runs.safe_name``)."""
+    return out / "runs" / f"{learner}-{safe_name(map_name)}-s{seed}"
 
 
 def make_jobs(

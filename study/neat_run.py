@@ -13,6 +13,7 @@ species diversity).
 from __future__ import annotations
 
 import json
+import re
 import statistics
 import time
 from dataclasses import asdict
@@ -129,8 +130,10 @@ class ProgressReporter(BaseReporter):
 
 
 def checkpoints(out: Path) -> list[Path]:
-    """The ``checkpoint-<g>`` files in ``out``, oldest generation first."""
-    return sorted(out.glob("checkpoint-*"), key=lambda p: int(p.name.rsplit("-", 1)[1]))
+    """The ``checkpoint-<g>`` files in ``out`` (``g`` digits only: a stray ``checkpoint-20.bak``
+    is not one), oldest generation first."""
+    found = [p for p in out.glob("checkpoint-*") if re.fullmatch(r"checkpoint-[0-9]+", p.name)]
+    return sorted(found, key=lambda p: int(p.name.split("-", 1)[1]))
 
 
 def latest_checkpoint(out: Path) -> Path | None:
@@ -399,8 +402,23 @@ def first_lap_seconds(records: list[dict]) -> float | None:
 
 
 def _read_records(out: Path) -> list[dict]:
+    """The generation records of ``out/generations.json`` (none if there is no file).
+
+    Raises:
+        RunFolderError: naming the file, when it is not a JSON list of records.
+    """
+    from study.runs import RunFolderError
+
     path = out / "generations.json"
-    return json.loads(path.read_text()) if path.is_file() else []
+    if not path.is_file():
+        return []
+    try:
+        records = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise RunFolderError(f"{path}: cannot read the generation records: {exc}") from None
+    if not isinstance(records, list) or not all(isinstance(r, dict) for r in records):
+        raise RunFolderError(f"{path}: must be a JSON list of generation records")
+    return records
 
 
 def _read_champions(out: Path) -> list[dict]:

@@ -3,6 +3,7 @@ maps preview sheet of ``study maps --preview``."""
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import sim
@@ -14,6 +15,8 @@ def play(agent_path: Path, track_name: str, record: Path | None = None, max_step
     """Drive one episode with a saved agent; with ``record`` write a GIF headless instead."""
     agent = load_agent(agent_path)
     track = sim.load_track(track_name)
+    if not record:
+        check_display()
     mode = "rgb_array" if record else "human"
     env = sim.RaceEnv(track, max_steps=max_steps, render_mode=mode)
     obs, info = env.reset()
@@ -35,6 +38,31 @@ def play(agent_path: Path, track_name: str, record: Path | None = None, max_step
         f"{info['laps']} laps, distance {info['distance']:.0f} px"
     )
     return 0
+
+
+HEADLESS_DRIVERS = ("offscreen", "dummy")
+"""SDL video drivers that show nothing: SDL falls back to them when there is no display."""
+
+
+def check_display() -> None:
+    """Refuse to open a window that nobody can see: when SDL found no display (and the user
+    did not choose a headless driver with ``SDL_VIDEODRIVER``), say so and suggest ``--record``.
+
+    Raises:
+        ValueError: there is no display.
+    """
+    import pygame
+
+    if os.environ.get("SDL_VIDEODRIVER"):
+        return  # chosen on purpose (the tests' "dummy")
+    pygame.display.init()
+    driver = pygame.display.get_driver()
+    if driver in HEADLESS_DRIVERS:
+        pygame.display.quit()
+        raise ValueError(
+            f"there is no display to show a window on (SDL fell back to its {driver!r} video "
+            "driver); record the drive instead: --record drive.gif"
+        )
 
 
 def preview_sheet(names: list[str], path: Path) -> Path:

@@ -11,6 +11,7 @@ import csv
 import io
 import json
 import platform
+import re
 import subprocess
 import sys
 import time
@@ -86,10 +87,20 @@ def versions() -> dict[str, str]:
     return out
 
 
+def safe_name(text: str) -> str:
+    """``text`` as a single folder name: a track's path becomes its file's stem, and every
+    run of characters other than letters, digits, ``.``, ``_`` and ``-`` becomes ``_``, so a
+    track named ``x/../../escaped`` can never place a run folder outside its parent."""
+    if text.lower().endswith(".json"):
+        text = Path(text).stem
+    return re.sub(r"[^A-Za-z0-9._-]+", "_", text).strip("._-") or "track"
+
+
 def default_run_dir(command: str, label: str, seed: int | None) -> Path:
+    """``runs/<command>-<label>[-s<seed>]-<time>``, ``label`` made a safe name."""
     stamp = time.strftime("%Y%m%d-%H%M%S")
     seed_part = f"-s{seed}" if seed is not None else ""
-    return Path("runs") / f"{command}-{label}{seed_part}-{stamp}"
+    return Path("runs") / f"{command}-{safe_name(label)}{seed_part}-{stamp}"
 
 
 def prepare_run_dir(out: Path, resume: bool = False, command: str | None = None) -> Path:

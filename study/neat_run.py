@@ -13,6 +13,7 @@ species diversity).
 from __future__ import annotations
 
 import json
+import re
 import statistics
 import time
 from dataclasses import asdict
@@ -117,6 +118,7 @@ class GenerationRecorder(BaseReporter):
 class ProgressReporter(BaseReporter):
     def __init__(self, total: int, recorder: GenerationRecorder):
         self.progress, self.recorder = Progress(total, "neat"), recorder
+        self.progress.resumed_at(len(recorder.records))  # generations of a resumed run
 
     def end_generation(self, config, population, species_set) -> None:
         r = self.recorder.records[-1]
@@ -128,13 +130,53 @@ class ProgressReporter(BaseReporter):
 
 
 def checkpoints(out: Path) -> list[Path]:
-    """The ``checkpoint-<g>`` files in ``out``, oldest generation first."""
-    return sorted(out.glob("checkpoint-*"), key=lambda p: int(p.name.rsplit("-", 1)[1]))
+    """The ``checkpoint-<g>`` files in ``out`` (``g`` digits only: a stray ``checkpoint-20.bak``
+    is not one), oldest generation first."""
+    found = [p for p in out.glob("checkpoint-*") if re.fullmatch(r"checkpoint-[0-9]+", p.name)]
+    return sorted(found, key=lambda p: int(p.name.split("-", 1)[1]))
 
 
 def latest_checkpoint(out: Path) -> Path | None:
     found = checkpoints(out)
     return found[-1] if found else None
+
+
+def config_differences(theirs: Config, ours: Config) -> list[str]:
+    """``[section] key: theirs != ours`` for every INI key in which two configs differ."""
+    from dataclasses import fields
+
+    sections = {
+        "NEAT": "neat",
+        "DefaultGenome": "genome",
+        "DefaultSpeciesSet": "species_set",
+        "DefaultStagnation": "stagnation",
+        "DefaultReproduction": "reproduction",
+    }
+    out = []
+    for section, attribute in sections.items():
+        a, b = getattr(theirs, attribute), getattr(ours, attribute)
+        out += [
+            f"[{section}] {f.name} = {getattr(a, f.name)!r} (config.ini: {getattr(b, f.name)!r})"
+            for f in fields(b)
+            if getattr(a, f.name) != getattr(b, f.name)
+        ]
+    return out
+
+
+def check_belongs(found: Config, run: Config, checkpoint: Path, source: Path) -> None:
+    """Refuse a checkpoint whose NEAT config is not the run's (``config.ini``).
+
+    Raises:
+        RunFolderError: naming the checkpoint and the keys that differ.
+    """
+    from study.runs import RunFolderError
+
+    differences = config_differences(found, run)
+    if differences:
+        raise RunFolderError(
+            f"{checkpoint}: not a checkpoint of this run: its config differs from {source} in "
+            + "; ".join(differences[:5])
+        )
 
 
 class PruningCheckpointer(Checkpointer):
@@ -197,6 +239,7 @@ def run_neat(
     checkpoint = latest_checkpoint(out) if resume else None
     if checkpoint is not None:
         population = restore_checkpoint(checkpoint)
+        check_belongs(population.config, config, checkpoint, out / "config.ini")
         records = [r for r in _read_records(out) if r["generation"] < population.generation]
         champions = _read_champions(out)[: len(records)]
         driver.generations = [GenerationDrive(**_drive_fields(r)) for r in records]
@@ -359,8 +402,23 @@ def first_lap_seconds(records: list[dict]) -> float | None:
 
 
 def _read_records(out: Path) -> list[dict]:
+    """The generation records of ``out/generations.json`` (none if there is no file).
+
+    Raises:
+        RunFolderError: naming the file, when it is not a JSON list of records.
+    """
+    from study.runs import RunFolderError
+
     path = out / "generations.json"
-    return json.loads(path.read_text()) if path.is_file() else []
+    if not path.is_file():
+        return []
+    try:
+        records = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise RunFolderError(f"{path}: cannot read the generation records: {exc}") from None
+    if not isinstance(records, list) or not all(isinstance(r, dict) for r in records):
+        raise RunFolderError(f"{path}: must be a JSON list of generation records")
+    return records
 
 
 def _read_champions(out: Path) -> list[dict]:

@@ -254,6 +254,7 @@ class BatchRace:
         return self._running
 
     def step(self, actions):
+        self._check_reset()
         a = self._check_actions(actions, self.n_cars)
         moved = self._running
         crashed, got_cp, got_lap = self._advance(a[moved])
@@ -280,9 +281,14 @@ class BatchRace:
         observation, reward or info: read the state arrays (``radars``, ``distance``,
         ``speed``, ``laps``, ``finished``, ...) and ``laps_gained`` (laps completed in this
         step, by all cars) instead. The same motion as ``step``."""
+        self._check_reset()
         self._advance(self._check_actions(actions, len(self._running)))
 
     # -- the mechanics, for the running cars at once ----------------------------------------
+    def _check_reset(self) -> None:
+        if not hasattr(self, "_running"):
+            raise RuntimeError("call reset() before step()")
+
     def _advance(self, a: np.ndarray):
         """Move the running cars (``a``: their actions, in ``running_index`` order), then
         update crashes, radars, progress, checkpoints and laps. Returns, for those cars,

@@ -270,10 +270,66 @@ def load_wall_mask(image_path: Path, wall_color: tuple[int, int, int], source: P
     return np.ascontiguousarray(np.all(rgb == np.asarray(wall_color), axis=2).T)
 
 
+MAX_IMAGE_PIXELS = 3840 * 2160
+"""The largest track image read (4K UHD, 8.3 M pixels: its tables take about 600 MB in memory);
+``NEATQ_MAX_IMAGE_PIXELS`` raises it. Checked from the PNG header, before any decoding."""
+
+PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
+_SIGNATURES = {
+    b"\xff\xd8\xff": "JPEG",
+    b"GIF8": "GIF",
+    b"BM": "BMP",
+    b"RIFF": "WebP",
+    b"<svg": "SVG",
+    b"<?xml": "XML (SVG?)",
+    b"II*\x00": "TIFF",
+    b"MM\x00*": "TIFF",
+}
+"""The first bytes of the formats a renamed file most often is, to name it in the error."""
+
+
+def max_image_pixels() -> int:
+    """``MAX_IMAGE_PIXELS``, or ``NEATQ_MAX_IMAGE_PIXELS`` when that is set."""
+    import os
+
+    raw = os.environ.get("NEATQ_MAX_IMAGE_PIXELS")
+    if raw is None:
+        return MAX_IMAGE_PIXELS
+    try:
+        return int(raw)
+    except ValueError:
+        raise ValueError(f"NEATQ_MAX_IMAGE_PIXELS must be a whole number, got {raw!r}") from None
+
+
+def check_png_header(image_path: Path, source: Path) -> tuple[int, int]:
+    """The (width, height) of a PNG from its header, refusing a file that is not a PNG (a
+    JPEG renamed .png would lose wall pixels to its compression) or one larger than
+    ``max_image_pixels()``, before anything is decoded."""
+    with open(image_path, "rb") as f:
+        head = f.read(33)
+    if not head.startswith(PNG_SIGNATURE) or head[12:16] != b"IHDR":
+        found = next((kind for sig, kind in _SIGNATURES.items()
+                      if head.lstrip().startswith(sig)), "not a PNG")  # fmt: skip
+        raise TrackError(
+            f"{source}: image {image_path} must be a PNG (lossless), but its content is "
+            f"{found if found == 'not a PNG' else 'a ' + found + ' file'}"
+        )
+    width, height = int.from_bytes(head[16:20], "big"), int.from_bytes(head[20:24], "big")
+    limit = max_image_pixels()
+    if width * height > limit:
+        raise TrackError(
+            f"{source}: image {image_path} is {width} x {height} = {width * height:,} pixels, "
+            f"more than the limit of {limit:,} (set NEATQ_MAX_IMAGE_PIXELS to allow it)"
+        )
+    return width, height
+
+
 def read_rgb(image_path: Path, source: Path) -> np.ndarray:
-    """The image's pixels as a (width, height, 3) uint8 array (pygame's axis order)."""
+    """The image's pixels as a (width, height, 3) uint8 array (pygame's axis order), from a
+    PNG within the size limit (``check_png_header``)."""
     import pygame
 
+    check_png_header(image_path, source)
     try:
         surface = pygame.image.load(str(image_path))
     except pygame.error as exc:
@@ -292,8 +348,13 @@ class _Fields:
 
     def number(self, value: Any, where: str) -> float | None:
         number = isinstance(value, int | float) and not isinstance(value, bool)
-        if not number or not math.isfinite(value):
-            self.fail(where, f"must be a finite number, got {value!r}")
+        try:
+            finite = number and math.isfinite(float(value))
+        except OverflowError:  # an int beyond float range, e.g. 10**400
+            finite = False
+        if not finite:
+            shown = repr(value) if len(repr(value)) <= 40 else repr(value)[:37] + "..."
+            self.fail(where, f"must be a finite number, got {shown}")
             return None
         return float(value)
 

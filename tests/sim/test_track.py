@@ -1,6 +1,7 @@
 import dataclasses
 import json
 
+import numpy as np
 import pytest
 
 import sim
@@ -89,7 +90,11 @@ def test_checkpoint_on_a_wall_is_rejected(oval_path):
 
 
 def test_missing_or_unreadable_image(oval_path, tmp_path):
+    png = (tmp_path / "oval.png").read_bytes()
     (tmp_path / "oval.png").write_bytes(b"this is not a png")
+    with pytest.raises(sim.TrackError, match="must be a PNG .*, but its content is not a PNG"):
+        sim.load_track(oval_path)
+    (tmp_path / "oval.png").write_bytes(png[:60])  # a PNG cut short
     with pytest.raises(sim.TrackError, match="cannot read image"):
         sim.load_track(oval_path)
     (tmp_path / "oval.png").unlink()
@@ -115,3 +120,60 @@ def test_start_pose_too_close_to_the_edge_is_rejected_by_envs(oval_path, oval):
         sim.RaceEnv(track)
     with pytest.raises(sim.TrackError, match="touches a wall"):
         sim.BatchRace(track, 2)
+
+
+def test_an_image_that_is_not_really_a_png_is_refused_naming_its_format(tmp_path, oval_path):
+    """A JPEG renamed .png used to load, its compression turning a quarter of the wall
+    pixels into near-white road; an SVG renamed .png was rasterised. Both are refused."""
+    import pygame
+
+    image = oval_path.parent / "oval.png"
+    pygame.image.save(pygame.image.load(str(image)), str(tmp_path / "real.jpg"))
+    image.write_bytes((tmp_path / "real.jpg").read_bytes())
+    with pytest.raises(
+        sim.TrackError, match=r"must be a PNG \(lossless\), but its content is a JP"
+    ):
+        sim.load_track(oval_path)
+    image.write_bytes(b'<svg xmlns="http://www.w3.org/2000/svg" width="20000" height="20000"/>')
+    with pytest.raises(sim.TrackError, match="content is a SVG file"):
+        sim.load_track(oval_path)
+
+
+def test_an_image_above_the_pixel_limit_is_refused_before_decoding(oval_path, monkeypatch):
+    """The size comes from the PNG header: a 20000 x 20000 image is refused at once (it took
+    117 s and 4 GB before a MemoryError); the limit can be raised."""
+    import struct
+    import zlib
+
+    image = oval_path.parent / "oval.png"
+    ihdr = struct.pack(">IIBBBBB", 20000, 20000, 8, 2, 0, 0, 0)
+    chunk = struct.pack(">I", len(ihdr)) + b"IHDR" + ihdr
+    chunk += struct.pack(">I", zlib.crc32(b"IHDR" + ihdr))
+    original = image.read_bytes()
+    image.write_bytes(b"\x89PNG\r\n\x1a\n" + chunk)  # a header, no pixel data
+    with pytest.raises(sim.TrackError, match=r"20000 x 20000 = 400,000,000 pixels, more than"):
+        sim.load_track(oval_path)
+    image.write_bytes(original)
+    monkeypatch.setenv("NEATQ_MAX_IMAGE_PIXELS", "1000")
+    with pytest.raises(sim.TrackError, match="NEATQ_MAX_IMAGE_PIXELS"):
+        sim.load_track(oval_path)
+    monkeypatch.setenv("NEATQ_MAX_IMAGE_PIXELS", str(480 * 320))
+    assert sim.load_track(oval_path).width == 480
+
+
+def test_a_number_beyond_float_range_is_a_named_problem(oval_path):
+    import json
+
+    data = json.loads(oval_path.read_text())
+    data["start"]["x"] = 10**400
+    oval_path.write_text(json.dumps(data))
+    with pytest.raises(sim.TrackError, match=r"start.x.*must be a finite number, got 1000000"):
+        sim.load_track(oval_path)
+
+
+def test_batch_race_step_before_reset_names_the_mistake(oval):
+    env = sim.BatchRace(oval, 3)
+    with pytest.raises(RuntimeError, match=r"call reset\(\) before step"):
+        env.step(np.zeros(3, dtype=int))
+    with pytest.raises(RuntimeError, match=r"call reset\(\) before step"):
+        env.step_running(np.zeros(3, dtype=int))

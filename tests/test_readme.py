@@ -6,10 +6,13 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 ROOT = Path(__file__).resolve().parents[1]
 README = (ROOT / "README.md").read_text(encoding="utf-8")
 
 
+@pytest.mark.slow
 def test_python_snippet_runs_from_the_repository_root(tmp_path):
     block = re.search(r"## Use the pieces on their own\n.*?```python\n(.*?)```", README, re.S)
     assert block, "README lost its Python snippet"

@@ -22,6 +22,8 @@ import pytest
 
 from tests import test_paper_map as paper_map
 
+pytestmark = pytest.mark.slow  # end-to-end: seconds per test (-m 'not slow' skips)
+
 ROOT = Path(__file__).resolve().parents[1]
 TUTORIALS = ROOT / "docs" / "tutorials"
 PICTURE = re.compile(r"!\[[^\]]*\]\(img/([^)]+\.png)\)")

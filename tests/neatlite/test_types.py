@@ -9,6 +9,7 @@ import pytest
 ROOT = Path(__file__).resolve().parents[2]
 
 
+@pytest.mark.slow
 def test_mypy_finds_no_error_in_neatlite():
     pytest.importorskip("mypy", reason="mypy comes with the dev extra")
     done = subprocess.run(

@@ -60,6 +60,7 @@ def test_cliff_gridworld_converges_and_the_greedy_walk_is_optimal():
     assert walk.returns == [-13.0] and walk.terminated == [True]
 
 
+@pytest.mark.slow
 def test_random_stochastic_mdp_converges_within_tolerance():
     mdp, gamma = random_mdp(n_states=6, n_actions=3, branching=3, seed=0), 0.9
     q_star = value_iteration(mdp, gamma)

@@ -6,6 +6,7 @@ import sys
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 from qlearn import QLearner
 
@@ -31,6 +32,7 @@ def test_gridworld_example_learns_the_optimal_walk(tmp_path):
     assert np.isfinite(agent.q).all()
 
 
+@pytest.mark.slow
 def test_gridworld_many_seeds_at_once_match_the_single_seed_runs(tmp_path):
     env = {**os.environ, "PYTHONPATH": str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", "")}
 

@@ -43,6 +43,7 @@ def test_public_names_of_the_contract_exist():
         assert hasattr(qlearn, name), name
 
 
+@pytest.mark.slow
 def test_train_and_evaluate_on_gymnasiums_cliff_walking():
     gym = pytest.importorskip("gymnasium")
     env = gym.make("CliffWalking-v1")

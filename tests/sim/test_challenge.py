@@ -19,6 +19,8 @@ from sim.trackcheck import mask_array, pixel_mask, wall_thickness
 from sim.trackgen import FAMILY, TEST_SEEDS, TRAIN_SEEDS, challenge_specs, main
 from sim.trackgen.build import generate_track, write_track
 
+pytestmark = pytest.mark.slow  # end-to-end: seconds per test (-m 'not slow' skips)
+
 TRAIN = [f"ch_train_{k:02d}" for k in range(6)]
 TEST = [f"ch_test_{k:02d}" for k in range(6)]
 TOP_SPEED_RADIUS = 20 / (2 * math.sin(math.radians(7.5)))  # 76.6 px

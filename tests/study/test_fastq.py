@@ -102,6 +102,7 @@ def assert_same_runs(ref, got) -> None:
 # --- the bundled map ---------------------------------------------------------------------------
 
 
+@pytest.mark.slow
 def test_three_seeds_on_map1_loop_equal_the_reference_bit_for_bit():
     cfg = QConfig(train_episodes=200, max_steps=300)
     ref = reference("map1_loop", [cfg] * 3, [0, 1, 2], "study", 200)

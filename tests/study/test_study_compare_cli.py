@@ -8,6 +8,8 @@ import pytest
 
 from tests.study.study_helpers import folder_state, read_json, run_cli
 
+pytestmark = pytest.mark.slow  # end-to-end: seconds per test (-m 'not slow' skips)
+
 MAPS = ["map1_loop", "map2_curves"]
 BUDGET = 5000
 ARGS = ["--maps", ",".join(MAPS), "--seeds", "1", "--budget", BUDGET, "--test-episodes", 2]

@@ -164,6 +164,7 @@ def test_best_genome_drives_the_test_episodes(neat_run):
     assert summary["test_crash_rate"] == pytest.approx(crashes)
 
 
+@pytest.mark.slow
 def test_reaching_the_fitness_threshold_ends_the_run_like_neat_python(tmp_path):
     """neat-python's usual setting (no_fitness_termination = False) with a threshold the first
     generation reaches: the run ends after that generation, saying why, instead of evaluating

@@ -83,6 +83,7 @@ def _subprocess(argv: list, cwd) -> subprocess.CompletedProcess:
     return subprocess.run(argv, cwd=cwd, env=env, capture_output=True, text=True, timeout=120)
 
 
+@pytest.mark.slow
 def test_python_m_study_cli_runs_qlearn_in_a_subprocess(tmp_path):
     argv = [sys.executable, "-m", "study.cli", "qlearn", "--episodes", "5", "--max-steps", "50",
             "--test-episodes", "1", "--out", "q"]  # fmt: skip

@@ -66,6 +66,7 @@ def synthetic(neat_mean: float, q_mean: float, seeds: int = 10) -> list[dict]:
     return out
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     ("neat", "q", "overall"),
     [
@@ -117,6 +118,7 @@ def test_saturation_says_when_and_how_often_the_fitness_ceiling_was_reached():
     assert "it came from generation 7 to 7" in lines[1]
 
 
+@pytest.mark.slow
 def test_write_report_writes_markdown_and_figures(tmp_path):
     baseline = {m: summary(0.9, 1.0, 0.0) for m in MAPS}
     report = write_report(tmp_path, results(), PRESET, MAPS, 12.0, baseline=baseline)

@@ -20,6 +20,7 @@ def test_intervals_contain_the_point_and_shrink_with_more_runs():
     assert (many.high - many.low) < (few.high - few.low)
 
 
+@pytest.mark.slow
 def test_probability_of_improvement_is_near_one_half_for_equal_learners():
     p = improvement(runs(0.5, seed=1), runs(0.5, seed=2))
     assert p.low < 0.5 < p.high

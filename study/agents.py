@@ -104,7 +104,7 @@ def _load_q(path: Path) -> Agent:
 def _load_genome(path: Path) -> Agent:
     from neatlite.config import Config
     from neatlite.genome import Genome
-    from study.neat_run import preset_config_path
+    from study.presets import preset_config_path
 
     config_path = path.with_name("config.ini")
     config = Config.from_file(config_path if config_path.is_file() else preset_config_path("paper"))

@@ -13,14 +13,7 @@ from pathlib import Path
 
 import sim
 from sim.rewards import REWARDS as REWARD_NAMES
-
-DEFAULTS = {"seed": 0, "preset": "quick", "map": "map1_loop", "maps": "all", "tracks": "bundled"}
-"""Defaults applied after a ``--resume`` has filled in the run's own settings (options left
-out on the command line are None until then, so a resumed run keeps what it was started with)."""
-
-LEARNING_SIGNALS = {"paper": ("study", "study"), "quick": ("progress", "progress")}
-"""(NEAT fitness, Q reward) by preset when none is given: the study's own with ``paper``, the
-signed centre-line progress otherwise (``study.neat_driver``, ``sim.rewards``)."""
+from study.runs import DEFAULTS, LEARNING_SIGNALS, apply_resume  # noqa: F401  (public here too)
 
 
 def positive_int(text: str) -> int:
@@ -168,34 +161,6 @@ def build_parser() -> argparse.ArgumentParser:
     m.add_argument("--preview", type=Path, default=None, help="render a preview sheet PNG here")
     m.set_defaults(func=cmd_maps)
     return parser
-
-
-def apply_resume(args) -> argparse.Namespace:
-    """Fill options left out on the command line from the resumed run's ``run.json``, then
-    apply the defaults. Options given again on the command line win (e.g. more episodes).
-
-    Raises:
-        RunFolderError: ``--resume`` names no run folder, or one of another command.
-    """
-    from study.runs import prepare_run_dir, read_run_info
-
-    if getattr(args, "resume", None) is not None:
-        prepare_run_dir(args.resume, resume=True, command=args.command)
-        saved = read_run_info(args.resume).get("args", {})
-        for key, value in saved.items():
-            if key in ("resume", "out", "command") or not hasattr(args, key):
-                continue
-            if getattr(args, key) is None:
-                setattr(args, key, Path(value) if key == "config" and value else value)
-    for key, value in DEFAULTS.items():
-        if hasattr(args, key) and getattr(args, key) is None:
-            setattr(args, key, value)
-    fitness, reward = LEARNING_SIGNALS[getattr(args, "preset", None) or "quick"]
-    if hasattr(args, "fitness") and args.fitness is None:
-        args.fitness = fitness
-    if hasattr(args, "reward") and args.reward is None:
-        args.reward = reward
-    return args
 
 
 def _run_dir(args, command: str, label: str):

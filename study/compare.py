@@ -15,54 +15,22 @@ import json
 import os
 import sys
 import time
-from dataclasses import asdict, dataclass
+from dataclasses import asdict
 from pathlib import Path
 from typing import Any
 
 import sim
-from study.runs import (
+from study.presets import COMPARE_PRESETS, ComparePreset  # noqa: F401  (public here too)
+from study.runs import (  # noqa: F401  (job_dir: public here too)
     Progress,
+    apply_resume,
+    job_dir,
     prepare_run_dir,
     read_run_info,
-    safe_name,
     write_csv,
     write_json,
     write_run_info,
 )
-
-
-@dataclass(frozen=True)
-class ComparePreset:
-    """The budgets of one comparison (a CleanRL-style table of visible settings)."""
-
-    seeds: int  #: seeds per learner and map
-    step_budget: int  #: environment steps per run, both learners
-    test_episodes: int  #: test episodes on the training map
-    cross_episodes: int  #: test episodes on each other map
-    jitter: float  #: start-pose jitter of test episodes, px
-    max_steps: int  #: steps per episode / per generation
-    neat_pop: int  #: NEAT population size
-    neat_max_generations: int  #: NEAT generation cap (the budget usually stops it first)
-    q_episodes: int  #: Q-learning episode cap (the budget usually stops it first)
-    q_decay_fraction: float  #: Q schedules reach their floors at this fraction of q_episodes
-    neat_fitness: str = "progress"  #: NEAT fitness (``study.neat_driver``)
-    q_reward: str = "progress"  #: Q-learning reward (``sim.rewards``)
-    laps: int = 3  #: laps of a test episode (``study.measures``) and of the progress fitness
-    validation_episodes: int = 5  #: held-out start poses that choose NEAT's final agent
-
-
-COMPARE_PRESETS = {
-    "quick": ComparePreset(
-        seeds=3, step_budget=300_000, test_episodes=10, cross_episodes=3, jitter=10.0,
-        max_steps=2000, neat_pop=50, neat_max_generations=200, q_episodes=3000,
-        q_decay_fraction=0.1,
-    ),
-    "paper": ComparePreset(
-        seeds=5, step_budget=20_000_000, test_episodes=100, cross_episodes=10, jitter=10.0,
-        max_steps=2000, neat_pop=200, neat_max_generations=100, q_episodes=30_000,
-        q_decay_fraction=0.5, neat_fitness="study", q_reward="study",
-    ),
-}  # fmt: skip
 
 
 def run_one(job: dict[str, Any]) -> dict[str, Any]:
@@ -163,12 +131,6 @@ def _train_q(tracks, out: Path, preset: ComparePreset, seed: int):
     return summary, q_agent(QLearner.load(out / "qtable.npz"), cfg)
 
 
-def job_dir(out: Path, learner: str, map_name: str, seed: int) -> Path:
-    """The folder of one run of a comparison: ``<out>/runs/<learner>-<map>-s<seed>`` (the map's
-    name made safe: a track's path gives its file's stem, ``study.runs.safe_name``)."""
-    return out / "runs" / f"{learner}-{safe_name(map_name)}-s{seed}"
-
-
 def make_jobs(
     out: Path, maps: list[str], preset: ComparePreset, first_seed: int = 0,
     heldout: list[str] | None = None, rotate: bool = False,
@@ -214,7 +176,6 @@ def run_compare(args) -> int:
     """The ``study compare`` command."""
     from dataclasses import replace
 
-    from study.cli import apply_resume
     from study.report import write_report
     from study.runs import default_run_dir
 

@@ -31,17 +31,13 @@ from sim import Track
 from study import figures
 from study.measures import DEFAULT_LAPS
 from study.neat_driver import GenerationDrive, NeatDriver, fitness_ceiling
+from study.presets import (  # noqa: F401  (public here too)
+    NEAT_GENERATIONS,
+    NEAT_PRESETS,
+    PRESETS_DIR,
+    preset_config_path,
+)
 from study.runs import Progress, write_atomic, write_csv, write_json
-
-PRESETS_DIR = Path(__file__).resolve().parent / "presets"
-NEAT_PRESETS = {"paper": "neat_paper.ini", "quick": "neat_quick.ini"}
-NEAT_GENERATIONS = {"paper": 100, "quick": 20}
-
-
-def preset_config_path(preset: str) -> Path:
-    if preset not in NEAT_PRESETS:
-        raise ValueError(f"unknown NEAT preset {preset!r}; known: {', '.join(NEAT_PRESETS)}")
-    return PRESETS_DIR / NEAT_PRESETS[preset]
 
 
 class GenerationRecorder(BaseReporter):

@@ -23,18 +23,9 @@ from typing import Any
 from qlearn import History, QConfig, QLearner, train
 from sim import RaceEnv, Track
 from sim.actions import STUDY_ACTIONS
+from study.presets import Q_PRESETS, preset_qconfig  # noqa: F401  (public here too)
 from study.runs import Progress, RunFolderError, write_csv, write_json
 from study.stopping import StopRequest, stop_at_boundary
-
-Q_PRESETS = {"paper": QConfig.paper, "quick": QConfig.quick}
-
-
-def preset_qconfig(preset: str, **overrides) -> QConfig:
-    if preset not in Q_PRESETS:
-        raise ValueError(f"unknown Q-learning preset {preset!r}; known: {', '.join(Q_PRESETS)}")
-    base = Q_PRESETS[preset]().to_dict()
-    base.update({k: v for k, v in overrides.items() if v is not None})
-    return QConfig.from_dict(base)
 
 
 def resumed_qconfig(path: Path, **overrides) -> QConfig:

@@ -18,9 +18,8 @@ from typing import Any
 import numpy as np
 
 from sim.car import CarParams
-from study.compare import job_dir
 from study.figures import plt, save_figure
-from study.runs import write_atomic
+from study.runs import job_dir, write_atomic
 
 TOP_SPEED = CarParams().max_speed
 LEARNERS = ("neat", "qlearn")

@@ -7,6 +7,7 @@ written atomically (temp file + ``os.replace``) so an interrupted run never leav
 
 from __future__ import annotations
 
+import argparse
 import csv
 import io
 import json
@@ -21,6 +22,7 @@ from typing import Any
 
 from sim.fileio import write_bytes_atomic
 from study import runlock
+from study.presets import LEARNING_SIGNALS
 
 
 class RunFolderError(ValueError):
@@ -156,6 +158,43 @@ def _lock(out: Path, what: str) -> None:
         runlock.acquire(out)
     except runlock.RunLockedError as exc:
         raise RunFolderError(f"{what}: {exc}") from None
+
+
+def job_dir(out: Path, learner: str, map_name: str, seed: int) -> Path:
+    """The folder of one run of a comparison: ``<out>/runs/<learner>-<map>-s<seed>`` (the map's
+    name made safe: a track's path gives its file's stem, ``study.runs.safe_name``)."""
+    return out / "runs" / f"{learner}-{safe_name(map_name)}-s{seed}"
+
+
+DEFAULTS = {"seed": 0, "preset": "quick", "map": "map1_loop", "maps": "all", "tracks": "bundled"}
+"""Defaults applied after a ``--resume`` has filled in the run's own settings (options left
+out on the command line are None until then, so a resumed run keeps what it was started with)."""
+
+
+def apply_resume(args) -> argparse.Namespace:
+    """Fill options left out on the command line from the resumed run's ``run.json``, then
+    apply the defaults. Options given again on the command line win (e.g. more episodes).
+
+    Raises:
+        RunFolderError: ``--resume`` names no run folder, or one of another command.
+    """
+    if getattr(args, "resume", None) is not None:
+        prepare_run_dir(args.resume, resume=True, command=args.command)
+        saved = read_run_info(args.resume).get("args", {})
+        for key, value in saved.items():
+            if key in ("resume", "out", "command") or not hasattr(args, key):
+                continue
+            if getattr(args, key) is None:
+                setattr(args, key, Path(value) if key == "config" and value else value)
+    for key, value in DEFAULTS.items():
+        if hasattr(args, key) and getattr(args, key) is None:
+            setattr(args, key, value)
+    fitness, reward = LEARNING_SIGNALS[getattr(args, "preset", None) or "quick"]
+    if hasattr(args, "fitness") and args.fitness is None:
+        args.fitness = fitness
+    if hasattr(args, "reward") and args.reward is None:
+        args.reward = reward
+    return args
 
 
 def write_run_info(out: Path, command: str, args: Mapping[str, Any], **extra: Any) -> Path:

@@ -1,0 +1,64 @@
+"""The application layer has no import cycles, lazy imports inside functions included: each
+concept has one owner (presets in ``study.presets``, run folders and resume in ``study.runs``),
+and modules import what they build on, never the other way round."""
+
+import ast
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def module_name(path: Path) -> str:
+    parts = path.relative_to(ROOT).with_suffix("").parts
+    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+
+
+def study_imports() -> dict[str, set[str]]:
+    """Module -> the study modules it imports anywhere in its body. ``from pkg import sub``
+    depends on the submodule ``pkg.sub`` when there is one, not on the package."""
+    files = {module_name(p): p for p in (ROOT / "study").rglob("*.py")}
+    graph = {}
+    for name, path in files.items():
+        deps = set()
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            if isinstance(node, ast.ImportFrom) and (node.module or "").startswith("study"):
+                subs = {f"{node.module}.{a.name}" for a in node.names} & files.keys()
+                deps |= subs if len(subs) == len(node.names) else subs | {node.module}
+            elif isinstance(node, ast.Import):
+                deps |= {a.name for a in node.names if a.name.startswith("study")}
+        graph[name] = (deps & files.keys()) - {name}
+    return graph
+
+
+def find_cycle(graph: dict[str, set[str]]) -> list[str] | None:
+    state: dict[str, int] = {}  # 1: on the current path, 2: done
+
+    def visit(node, path):
+        state[node] = 1
+        for dep in sorted(graph[node]):
+            if state.get(dep) == 1:
+                return path[path.index(dep) :] + [dep]
+            if dep not in state and (cycle := visit(dep, path + [dep])):
+                return cycle
+        state[node] = 2
+        return None
+
+    for node in sorted(graph):
+        if node not in state and (cycle := visit(node, [node])):
+            return cycle
+    return None
+
+
+def test_the_checker_finds_a_cycle():
+    assert find_cycle({"a": {"b"}, "b": {"c"}, "c": {"a"}}) == ["a", "b", "c", "a"]
+    assert find_cycle({"a": {"b"}, "b": set()}) is None
+
+
+def test_study_has_no_import_cycle():
+    graph = study_imports()
+    assert {"study.cli", "study.compare", "study.presets", "study.runs"} <= graph.keys()
+    assert find_cycle(graph) is None
+
+
+def test_presets_are_a_leaf():
+    assert study_imports()["study.presets"] == set()

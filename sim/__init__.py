@@ -13,7 +13,7 @@ os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")  # no banner on stdout
 
 from sim.actions import ACTIONS, STUDY_ACTIONS, THREE_ACTIONS, Action
 from sim.batch import BatchRace
-from sim.car import RADAR_ANGLES, Car, CarParams
+from sim.car import MAX_STEPS, RADAR_ANGLES, Car, CarParams
 from sim.course import Course
 from sim.env import RaceEnv
 from sim.errors import ActionError, TrackError, TrackProblem
@@ -41,6 +41,7 @@ __all__ = [
     "Checkpoint",
     "Course",
     "Pose",
+    "MAX_STEPS",
     "RaceEnv",
     "RadarTable",
     "Track",

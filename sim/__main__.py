@@ -12,7 +12,7 @@ import sys
 from pathlib import Path
 
 import sim
-from sim.car import CRASH_TESTS, CarParams
+from sim.car import CRASH_TESTS, MAX_STEPS, CarParams
 from sim.centreline import centre_line, lap_length
 from sim.drivers import follow_walls
 from sim.render import save_gif, save_png
@@ -60,7 +60,9 @@ def main(argv: list[str] | None = None) -> int:
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     parser.add_argument("--map", default=None, help="bundled map name or track .json path")
-    parser.add_argument("--steps", type=int, default=2000, help="maximum steps (default 2000)")
+    parser.add_argument(
+        "--steps", type=int, default=MAX_STEPS, help=f"maximum steps (default {MAX_STEPS})"
+    )
     parser.add_argument("--out", type=Path, default=Path("drive.png"), help="PNG to write")
     parser.add_argument("--gif", type=Path, default=None, help="also write an animated GIF")
     parser.add_argument("--list", action="store_true", help="list the bundled maps and exit")

@@ -31,7 +31,7 @@ import numpy as np
 
 from sim import batch_kernel
 from sim.actions import STUDY_ACTIONS, Action
-from sim.car import CarParams
+from sim.car import MAX_STEPS, CarParams
 from sim.centreline import wrapped_delta
 from sim.course import Course
 from sim.env import as_track, check_max_laps, check_seed, check_start_pose, resolve_reward
@@ -73,7 +73,7 @@ class BatchRace:
         *,
         actions: Sequence[Action] = STUDY_ACTIONS,
         params: CarParams | None = None,
-        max_steps: int = 2000,
+        max_steps: int = MAX_STEPS,
         max_laps: int | None = None,
         reward: str | Callable = "study",
         radar_table: RadarTable | None = None,

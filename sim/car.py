@@ -27,6 +27,11 @@ CORNER_ANGLES = (30, 150, 210, 330)
 """The four corner points of the car's footprint, relative to its heading (tutorial)."""
 
 
+MAX_STEPS = 2000
+"""The study's episode length: at most this many steps per episode (Table I: 2000 steps), and
+the default of every ``max_steps`` in ``sim`` and ``study``."""
+
+
 @dataclass(frozen=True)
 class CarParams:
     """Car constants, each a documented parameter.

@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from sim.actions import STUDY_ACTIONS, Action, check_action
-from sim.car import Car, CarParams, apply_action, move
+from sim.car import MAX_STEPS, Car, CarParams, apply_action, move
 from sim.centreline import wrapped_delta
 from sim.course import Course
 from sim.errors import TrackError
@@ -156,7 +156,7 @@ class RaceEnv:
         *,
         actions: Sequence[Action] = STUDY_ACTIONS,
         params: CarParams | None = None,
-        max_steps: int = 2000,
+        max_steps: int = MAX_STEPS,
         max_laps: int | None = None,
         reward: str | Callable = "study",
         render_mode: str | None = None,

@@ -12,6 +12,7 @@ import sys
 from pathlib import Path
 
 import sim
+from sim import MAX_STEPS
 from sim.rewards import REWARDS as REWARD_NAMES
 from study.runs import DEFAULTS, LEARNING_SIGNALS, apply_resume  # noqa: F401  (public here too)
 
@@ -143,7 +144,7 @@ def build_parser() -> argparse.ArgumentParser:
         "--agent", type=Path, required=True, help="genome .json, Q-table .npz or run dir"
     )
     p.add_argument("--record", type=Path, default=None, help="write a GIF instead of a window")
-    p.add_argument("--max-steps", type=positive_int, default=2000, help="steps to drive")
+    p.add_argument("--max-steps", type=positive_int, default=MAX_STEPS, help="steps to drive")
     p.set_defaults(func=cmd_play)
 
     r = sub.add_parser("race", help="race several saved agents on one track, one car each")
@@ -153,7 +154,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="genome .json, Q-table .npz, run dir, or 'wall' / 'baseline' (the wall follower)",
     )  # fmt: skip
     r.add_argument("--record", type=Path, default=None, help="write a GIF instead of a window")
-    r.add_argument("--max-steps", type=positive_int, default=2000, help="steps to race")
+    r.add_argument("--max-steps", type=positive_int, default=MAX_STEPS, help="steps to race")
     r.add_argument("--laps", type=positive_int, default=3, help="a car stops after this many")
     r.set_defaults(func=cmd_race)
 
@@ -286,7 +287,7 @@ def cmd_neat(args) -> int:
         config=config,
         generations=generations,
         seed=args.seed,
-        max_steps=args.max_steps or 2000,  # per generation
+        max_steps=args.max_steps or MAX_STEPS,  # per generation
         fitness=args.fitness,
         resume=args.resume is not None,
         test_episodes=10 if args.test_episodes is None else args.test_episodes,

@@ -34,7 +34,7 @@ import numpy as np
 
 from neatlite.nn import BatchNetwork
 from neatlite.nn.decode import decode_genome
-from sim import BatchRace
+from sim import MAX_STEPS, BatchRace
 
 INPUT_SCALE = 30.0
 
@@ -135,7 +135,7 @@ class NeatDriver:
     """
 
     track: object
-    max_steps: int = 2000
+    max_steps: int = MAX_STEPS
     fitness: str = "study"
     step_allowance: int | None = None
     laps: int = 3

@@ -27,7 +27,7 @@ from neatlite.config import Config
 from neatlite.nn import BatchNetwork
 from neatlite.population import Population
 from neatlite.reporting import BaseReporter
-from sim import Track
+from sim import MAX_STEPS, Track
 from study import figures
 from study.measures import DEFAULT_LAPS
 from study.neat_driver import GenerationDrive, NeatDriver, fitness_ceiling
@@ -195,7 +195,7 @@ def run_neat(
     config: Config,
     generations: int,
     seed: int,
-    max_steps: int = 2000,
+    max_steps: int = MAX_STEPS,
     fitness: str = "study",
     laps: int = DEFAULT_LAPS,
     resume: bool = False,

@@ -7,11 +7,12 @@ import os
 from pathlib import Path
 
 import sim
+from sim import MAX_STEPS
 from sim.render import save_gif
 from study.agents import load_agent
 
 
-def play(agent_path: Path, track_name: str, record: Path | None = None, max_steps=2000) -> int:
+def play(agent_path: Path, track_name: str, record: Path | None = None, max_steps=MAX_STEPS) -> int:
     """Drive one episode with a saved agent; with ``record`` write a GIF headless instead."""
     agent = load_agent(agent_path)
     track = sim.load_track(track_name)

@@ -22,6 +22,7 @@ from pathlib import Path
 import numpy as np
 
 import sim
+from sim import MAX_STEPS
 from sim.render import CAR_COLORS, Renderer, batch_views, save_gif
 from study.agents import Agent, AgentFileError, load_agent, wall_follower_agent
 from study.measures import DEFAULT_LAPS
@@ -117,7 +118,7 @@ def run_race(
     track: sim.Track,
     *,
     laps: int = DEFAULT_LAPS,
-    max_steps: int = 2000,
+    max_steps: int = MAX_STEPS,
     record: bool = True,
     window: bool = False,
     every: int = FRAME_EVERY,
@@ -170,7 +171,7 @@ def race(
     track_name: str,
     *,
     record: Path | None = None,
-    max_steps: int = 2000,
+    max_steps: int = MAX_STEPS,
     laps: int = DEFAULT_LAPS,
 ) -> int:
     """``study race``: load the agents, race them, write the GIF or show the window."""

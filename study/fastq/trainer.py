@@ -31,7 +31,7 @@ from qlearn.rng import BufferedUniform, generator_from_state
 from qlearn.schedules import Schedule, resolve_schedule
 from sim import RaceEnv, Track
 from sim.actions import STUDY_ACTIONS, Action
-from sim.car import CarParams
+from sim.car import MAX_STEPS, CarParams
 from sim.rewards import CHECKPOINT_REWARD, CRASH_PENALTY, FINISH_REWARD, REWARDS
 from study.fastq import kernel
 from study.fastq.jit import HAVE_NUMBA
@@ -219,7 +219,7 @@ class FusedQTrainer:
         track: Track | str,
         agents: Sequence[QLearner],
         *,
-        max_steps: int | Sequence[int] = 2000,
+        max_steps: int | Sequence[int] = MAX_STEPS,
         reward: str = "study",
         params: CarParams | None = None,
         actions: Sequence[Action] = STUDY_ACTIONS,

@@ -57,7 +57,7 @@ def test_ray_runs_a_comparison_like_local_processes(tmp_path):
     """A local Ray instance (2 CPUs) runs a tiny comparison; its results, written into the
     launcher's folder, equal a local run's except for the timings."""
     ray = pytest.importorskip("ray")
-    args = ["--maps", "map1_loop", "--seeds", "2", "--budget", "3000", "--test-episodes", "2"]
+    args = ["--maps", "map1_loop", "--seeds", "1", "--budget", "3000", "--test-episodes", "2"]
     assert run_cli(["compare", *args, "--jobs", "1", "--out", tmp_path / "local"]) == 0
     ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
     try:

@@ -64,12 +64,28 @@ class LocalExecutor:
             for i, job in enumerate(jobs):
                 yield i, fn(job)
             return
-        with ProcessPoolExecutor(max_workers=self.workers) as pool:
+        pool = ProcessPoolExecutor(max_workers=self.workers)
+        try:
             pending = {pool.submit(fn, job): i for i, job in enumerate(jobs)}
             while pending:
                 done, _ = wait(pending, return_when=FIRST_COMPLETED)
                 for future in done:
                     yield pending.pop(future), future.result()
+        except BaseException:  # Ctrl-C or a failed job: stop now, not after the queued jobs
+            stop_pool(pool)
+            raise
+        pool.shutdown()
+
+
+def stop_pool(pool: ProcessPoolExecutor) -> None:
+    """Cancel a pool's queued jobs and end the running ones at once. Their run folders hold no
+    ``result.json`` yet, so a ``--resume`` runs those jobs again from the start."""
+    workers = list(getattr(pool, "_processes", {}).values())  # no public handle on them
+    pool.shutdown(wait=False, cancel_futures=True)
+    for process in workers:
+        process.terminate()
+    for process in workers:
+        process.join(timeout=5)
 
 
 def run_in_scratch(fn: RunFn, job: Job) -> tuple[dict[str, Any], dict[str, bytes]]:

@@ -1,0 +1,57 @@
+"""Ctrl-C to ``study compare`` stops it at once: queued runs are cancelled and running ones
+ended, instead of the parent waiting for every worker to finish its jobs (issue 11, item 11);
+``--resume`` then runs the unfinished runs again."""
+
+import os
+import signal
+import time
+from pathlib import Path
+
+import pytest
+
+from tests.reliability.children import start_study
+
+
+def children_of(pid: int) -> set[int]:
+    """The child processes of ``pid`` (Linux /proc)."""
+    found = set()
+    for task in Path(f"/proc/{pid}/task").glob("*"):
+        text = (task / "children").read_text() if (task / "children").exists() else ""
+        found |= {int(p) for p in text.split()}
+    return found
+
+
+def alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    stat = Path(f"/proc/{pid}/stat")
+    return stat.exists() and stat.read_text().split()[2] != "Z"  # a zombie has ended
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(not Path("/proc/self/task").exists(), reason="needs Linux /proc")
+def test_ctrl_c_stops_a_comparison_and_its_workers_at_once(tmp_path):
+    out = tmp_path / "cmp"
+    # four runs of 3 M steps each: minutes of work per worker, so none can finish in time
+    child = start_study(["compare", "--maps", "map1_loop", "--seeds", 2, "--budget", 3_000_000,
+                         "--test-episodes", 2, "--jobs", 2, "--out", out])  # fmt: skip
+    workers: set[int] = set()
+    end = time.monotonic() + 120
+    while len(workers) < 2 and time.monotonic() < end and child.poll() is None:
+        workers = children_of(child.pid)
+        time.sleep(0.2)
+    assert len(workers) >= 2, "the workers did not start"
+    time.sleep(2)  # the workers are inside their first runs
+    child.send_signal(signal.SIGINT)  # to the parent only, as `kill -INT` does
+    started = time.monotonic()
+    code = child.wait(timeout=60)
+    waited = time.monotonic() - started
+    err = child.stderr.read()
+    assert code == 130, err
+    assert f"--resume {out}" in err
+    assert waited < 30, f"the parent took {waited:.0f} s to stop"  # a run takes minutes
+    time.sleep(0.5)
+    assert not [p for p in workers if alive(p)], "workers outlived the comparison"
+    assert not list((out / "runs").glob("*/result.json"))  # nothing finished, nothing faked

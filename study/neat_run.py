@@ -93,12 +93,13 @@ class GenerationRecorder(BaseReporter):
         every generation would cost the square of the run's length). On resume, lines past the
         checkpoint's generation, or a torn last line, are dropped (``_read_champions``)."""
         path = self.out / "champions.jsonl"
-        written = len(_read_champions(self.out)) if self._written is None else self._written
-        if written > len(self.champions):  # a resumed run: start the file again, atomically
+        if self._written is None:  # this process's first write (a new or resumed run): the
+            # file becomes exactly its list, atomically, dropping lines past the checkpoint's
+            # generation and any line a kill tore in half (appending after it would corrupt)
             write_atomic(path, "".join(json.dumps(c) + "\n" for c in self.champions))
         else:
             with open(path, "a", encoding="utf-8") as f:
-                f.writelines(json.dumps(c) + "\n" for c in self.champions[written:])
+                f.writelines(json.dumps(c) + "\n" for c in self.champions[self._written :])
         self._written = len(self.champions)
 
     def write(self) -> None:

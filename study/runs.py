@@ -130,6 +130,7 @@ def prepare_run_dir(out: Path, resume: bool = False, command: str | None = None)
                 f"not a `study {command}` one"
             )
         _lock(out, f"--resume {out}")
+        remove_stale_temps(out)
         return out
     _refuse_non_empty(out)
     try:
@@ -143,6 +144,19 @@ def prepare_run_dir(out: Path, resume: bool = False, command: str | None = None)
         runlock.release(out)
         raise
     return out
+
+
+_TEMP_NAME = re.compile(r"^\..+\.[a-z0-9_]{8}\.[A-Za-z0-9]+$")
+"""The temporary files of the atomic writers (``tempfile.mkstemp(prefix=".NAME.")``)."""
+
+
+def remove_stale_temps(out: Path) -> list[Path]:
+    """Delete the temporary files a killed run left in its folder (a write interrupted before
+    its ``os.replace``); called on resume, under the folder's lock, so no writer is running."""
+    stale = [p for p in out.rglob(".*") if p.is_file() and _TEMP_NAME.match(p.name)]
+    for path in stale:
+        path.unlink(missing_ok=True)
+    return stale
 
 
 def _refuse_non_empty(out: Path) -> None:

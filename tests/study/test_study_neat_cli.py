@@ -213,3 +213,21 @@ def test_table2_is_one_setting_in_two_forms():
     from study.neat_run import preset_config_path
 
     assert Config.from_file(preset_config_path("paper")) == study_table2()
+
+
+def test_a_resumed_run_rewrites_a_champions_file_torn_by_a_kill(tmp_path):
+    """A kill inside the append leaves half a line; the resumed run (its champions restored
+    from the checkpoint) must not append after it, which would glue two records together."""
+    import json
+
+    from study.neat_run import GenerationRecorder, _read_champions
+
+    first, second, third = ({"key": k, "nodes": [], "connections": []} for k in (1, 2, 3))
+    path = tmp_path / "champions.jsonl"
+    path.write_text(json.dumps(first) + "\n" + json.dumps(second)[:10])  # torn second line
+    recorder = GenerationRecorder(tmp_path, driver=None, records=[], champions=[first, second])
+    recorder._append_champions()
+    recorder.champions.append(third)
+    recorder._append_champions()
+    assert _read_champions(tmp_path) == [first, second, third]
+    assert len(path.read_text().splitlines()) == 3

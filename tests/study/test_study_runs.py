@@ -127,3 +127,23 @@ def test_the_run_lock_is_released_when_the_command_ends(tmp_path):
     out = tmp_path / "run"
     assert run_cli(["qlearn", *Q_ARGS, "--out", out]) == 0
     assert not runlock.holds(out) and not (out / "run.lock").exists()
+
+
+def test_resume_removes_the_temporary_files_a_kill_left(tmp_path):
+    """A SIGKILL between an atomic writer's temp file and its rename leaves ``.NAME.xxxxxxxx
+    .tmp`` behind; the resumed run deletes such files and nothing else."""
+    from study.runs import prepare_run_dir, write_run_info
+
+    out = prepare_run_dir(tmp_path / "run")
+    write_run_info(out, "qlearn", {})
+    (out / "sub").mkdir()
+    stale = [out / ".qtable.npz.j4ssxezq.tmp", out / "sub" / ".fig.png.a1b2c3d4.png"]
+    kept = [out / "qtable.npz", out / ".hidden", out / "sub" / "notes.tmp"]
+    for path in stale + kept:
+        path.write_bytes(b"x")
+    from study import runlock
+
+    runlock.release(out)
+    prepare_run_dir(out, resume=True, command="qlearn")
+    assert [p.exists() for p in stale] == [False, False]
+    assert all(p.exists() for p in kept)

@@ -1,0 +1,92 @@
+"""``study neat`` and ``study compare`` killed with SIGKILL at seeded random moments, then
+resumed, end with the same files as a run never stopped: byte for byte, except the wall times
+they record and ``run.json`` (which records the resume) (issue 11, done-when 2)."""
+
+import csv
+import io
+import json
+import signal
+import time
+
+import numpy as np
+import pytest
+
+from tests.reliability.children import start_study, wait_for
+from tests.study.study_helpers import run_cli
+
+pytestmark = pytest.mark.slow
+
+NEAT_ARGS = ["--generations", 8, "--pop", 10, "--max-steps", 150, "--seed", 3]
+COMPARE_ARGS = ["--maps", "map1_loop", "--seeds", 1, "--budget", 2000, "--test-episodes", 1,
+                "--jobs", 1]  # fmt: skip
+NEAT_DELAYS = np.random.default_rng(21).uniform(0.0, 4.0, size=5).round(3).tolist()
+COMPARE_DELAYS = np.random.default_rng(22).uniform(0.0, 8.0, size=5).round(3).tolist()
+
+
+def untimed(path):
+    """A file's content with its wall-time fields dropped (JSON keys or CSV columns that
+    name seconds); other files as bytes."""
+    if path.suffix == ".json":
+        return _drop_seconds(json.loads(path.read_text()))
+    if path.suffix == ".csv":
+        rows = list(csv.DictReader(io.StringIO(path.read_text())))
+        return [{k: v for k, v in r.items() if "seconds" not in k} for r in rows]
+    return path.read_bytes()
+
+
+def _drop_seconds(value):
+    if isinstance(value, dict):
+        return {k: _drop_seconds(v) for k, v in value.items() if "seconds" not in k}
+    if isinstance(value, list):
+        return [_drop_seconds(v) for v in value]
+    return value
+
+
+def assert_same_files(folder, straight):
+    names = sorted(p.relative_to(straight) for p in straight.rglob("*") if p.is_file())
+    ours = sorted(p.relative_to(folder) for p in folder.rglob("*") if p.is_file())
+    assert [n for n in ours if n.name != "run.lock"] == [n for n in names if n.name != "run.lock"]
+    for name in names:
+        if name.name in ("run.json", "run.lock") or name.suffix == ".md":
+            continue  # run.json records the resume; the report states its own wall time
+        assert untimed(folder / name) == untimed(straight / name), name
+
+
+def kill_and_resume(command, args, folder, first_file, delay):
+    child = start_study([command, *args, "--out", folder])
+    wait_for(folder / first_file, child)
+    time.sleep(delay)
+    child.send_signal(signal.SIGKILL)
+    child.wait(timeout=60)
+    assert child.returncode in (-signal.SIGKILL, 0)  # 0: it finished before the kill
+    assert run_cli([command, "--resume", folder]) == 0
+
+
+@pytest.fixture(scope="module")
+def straight_neat(tmp_path_factory):
+    out = tmp_path_factory.mktemp("neat") / "run"
+    assert run_cli(["neat", *NEAT_ARGS, "--out", out]) == 0
+    return out
+
+
+@pytest.fixture(scope="module")
+def straight_compare(tmp_path_factory):
+    out = tmp_path_factory.mktemp("compare") / "run"
+    assert run_cli(["compare", *COMPARE_ARGS, "--out", out]) == 0
+    return out
+
+
+@pytest.mark.parametrize("delay", NEAT_DELAYS)
+def test_neat_killed_at_a_random_moment_resumes_to_the_same_files(delay, straight_neat, tmp_path):
+    folder = tmp_path / "run"
+    kill_and_resume("neat", NEAT_ARGS, folder, "run.json", delay)
+    assert_same_files(folder, straight_neat)
+
+
+@pytest.mark.parametrize("delay", COMPARE_DELAYS)
+def test_compare_killed_at_a_random_moment_resumes_to_the_same_files(
+    delay, straight_compare, tmp_path
+):
+    folder = tmp_path / "run"
+    kill_and_resume("compare", COMPARE_ARGS, folder, "run.json", delay)
+    assert_same_files(folder, straight_compare)

@@ -30,6 +30,7 @@ nav:
   - Reports:
       - The comparison (progress signals): report/report.md
       - The study's own signals: report-study/report.md
+      - The paper's budget, 10 seeds: report-paper/report.md
       - The challenge set: report-challenge/report.md
 
 exclude_docs: |

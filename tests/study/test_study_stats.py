@@ -22,9 +22,9 @@ def test_intervals_contain_the_point_and_shrink_with_more_runs():
 
 @pytest.mark.slow
 def test_probability_of_improvement_is_near_one_half_for_equal_learners():
-    p = improvement(runs(0.5, seed=1), runs(0.5, seed=2))
+    p = improvement(runs(0.5, seed=1), runs(0.5, seed=2), reps=500)  # rliable's P is O(n^2)
     assert p.low < 0.5 < p.high
-    assert improvement(runs(0.8, seed=1), runs(0.3, seed=2)).low > 0.9
+    assert improvement(runs(0.8, seed=1), runs(0.3, seed=2), reps=500).low > 0.9
 
 
 @pytest.mark.parametrize(

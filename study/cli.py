@@ -217,6 +217,7 @@ def _qlearn_seeds(args, track) -> int:
     from study.fastq.runs import train_q_batch
     from study.runs import (
         RunFolderError,
+        _lock,
         default_run_dir,
         prepare_run_dir,
         read_run_info,
@@ -236,8 +237,9 @@ def _qlearn_seeds(args, track) -> int:
     outs = [out / f"s{seed}" for seed in seeds]
     cfgs = [_qconfig(args, seed, o if resumed else None) for seed, o in zip(seeds, outs)]
     for seed, folder in zip(seeds, outs):
+        folder.mkdir(parents=True, exist_ok=True)
+        _lock(folder, f"seed {seed}")  # so `study qlearn --resume <out>/s<seed>` waits its turn
         if not (folder / "run.json").is_file():  # what a single `study qlearn --seed` records
-            folder.mkdir(parents=True, exist_ok=True)
             single = {**vars(args), "seed": seed, "seeds": None, "out": folder, "resume": None}
             write_run_info(folder, "qlearn", single)
     print(f"Q-learning on {track.name}, seeds {seeds[0]}..{seeds[-1]} -> {out}\n{cfgs[0].table()}")

@@ -71,12 +71,12 @@ class ComparePreset:
 
 COMPARE_PRESETS = {
     "quick": ComparePreset(
-        seeds=3, step_budget=300_000, test_episodes=10, cross_episodes=3, jitter=10.0,
+        seeds=10, step_budget=300_000, test_episodes=10, cross_episodes=3, jitter=10.0,
         max_steps=MAX_STEPS, neat_pop=50, neat_max_generations=200, q_episodes=3000,
         q_decay_fraction=0.1,
     ),
     "paper": ComparePreset(
-        seeds=5, step_budget=20_000_000, test_episodes=100, cross_episodes=10, jitter=10.0,
+        seeds=10, step_budget=20_000_000, test_episodes=100, cross_episodes=10, jitter=10.0,
         max_steps=MAX_STEPS, neat_pop=200, neat_max_generations=100, q_episodes=30_000,
         q_decay_fraction=0.5, neat_fitness="study", q_reward="study",
     ),

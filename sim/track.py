@@ -308,11 +308,10 @@ def check_png_header(image_path: Path, source: Path) -> tuple[int, int]:
     with open(image_path, "rb") as f:
         head = f.read(33)
     if not head.startswith(PNG_SIGNATURE) or head[12:16] != b"IHDR":
-        found = next((kind for sig, kind in _SIGNATURES.items()
-                      if head.lstrip().startswith(sig)), "not a PNG")  # fmt: skip
+        kind = next((k for sig, k in _SIGNATURES.items() if head.lstrip().startswith(sig)), None)
+        found = "not a PNG" if kind is None else f"a {kind} file"
         raise TrackError(
-            f"{source}: image {image_path} must be a PNG (lossless), but its content is "
-            f"{found if found == 'not a PNG' else 'a ' + found + ' file'}"
+            f"{source}: image {image_path} must be a PNG (lossless), but its content is {found}"
         )
     width, height = int.from_bytes(head[16:20], "big"), int.from_bytes(head[20:24], "big")
     limit = max_image_pixels()

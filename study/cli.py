@@ -217,8 +217,8 @@ def _qlearn_seeds(args, track) -> int:
     from study.fastq.runs import train_q_batch
     from study.runs import (
         RunFolderError,
-        _lock,
         default_run_dir,
+        lock_folder,
         prepare_run_dir,
         read_run_info,
         write_run_info,
@@ -238,7 +238,7 @@ def _qlearn_seeds(args, track) -> int:
     cfgs = [_qconfig(args, seed, o if resumed else None) for seed, o in zip(seeds, outs)]
     for seed, folder in zip(seeds, outs):
         folder.mkdir(parents=True, exist_ok=True)
-        _lock(folder, f"seed {seed}")  # so `study qlearn --resume <out>/s<seed>` waits its turn
+        lock_folder(folder, f"seed {seed}")  # a seed resumed alone waits
         if not (folder / "run.json").is_file():  # what a single `study qlearn --seed` records
             single = {**vars(args), "seed": seed, "seeds": None, "out": folder, "resume": None}
             write_run_info(folder, "qlearn", single)

@@ -129,7 +129,7 @@ def prepare_run_dir(out: Path, resume: bool = False, command: str | None = None)
                 f"--resume {out}: that folder holds a `study {started_by}` run, "
                 f"not a `study {command}` one"
             )
-        _lock(out, f"--resume {out}")
+        lock_folder(out, f"--resume {out}")
         remove_stale_temps(out)
         return out
     _refuse_non_empty(out)
@@ -137,7 +137,7 @@ def prepare_run_dir(out: Path, resume: bool = False, command: str | None = None)
         out.mkdir(parents=True)
     except FileExistsError:
         pass  # an empty folder (checked above) may be used
-    _lock(out, f"--out {out}")
+    lock_folder(out, f"--out {out}")
     try:
         _refuse_non_empty(out)  # another run may have claimed it between our check and lock
     except RunFolderError:
@@ -167,7 +167,8 @@ def _refuse_non_empty(out: Path) -> None:
         )
 
 
-def _lock(out: Path, what: str) -> None:
+def lock_folder(out: Path, what: str) -> None:
+    """Take ``out``'s run lock for this process, or raise ``RunFolderError`` naming ``what``."""
     try:
         runlock.acquire(out)
     except runlock.RunLockedError as exc:

@@ -2,11 +2,11 @@
 file, each library with its natural evaluator, side by side in one run.
 
 Both libraries read ``study/presets/neat_paper.ini`` unchanged (Table II: population 200) and
-evolve drivers for ``map1_loop`` with the study's fitness (eq. 2, ``study.neat_driver``), the
+evolve drivers for ``map1_loop`` with the study's fitness (eq. 2, ``study.neat_fitness``), the
 radars encoded as ``int(d / 30)``, the argmax output as the action, at most 2000 steps. Both
 step the same ``sim.BatchRace``, running cars only (``step_running``):
 
-* neatlite: ``study.neat_driver.NeatDriver``, the population's networks in one
+* neatlite: ``study.neat_fitness.NeatDriver``, the population's networks in one
   ``BatchNetwork`` (``LiveNetworks``);
 * neat-python: one ``neat.nn.FeedForwardNetwork`` per genome, activated car by car each step,
   as its users write it (the pygame tutorial's loop).
@@ -37,7 +37,7 @@ import numpy as np  # noqa: E402
 
 import sim  # noqa: E402
 from neatlite import Config, Population  # noqa: E402
-from study.neat_driver import NeatDriver, network_inputs, study_fitness  # noqa: E402
+from study.neat_fitness import NeatDriver, network_inputs, study_fitness  # noqa: E402
 
 INI = Path(__file__).resolve().parent.parent / "study" / "presets" / "neat_paper.ini"
 MAX_STEPS = 2000

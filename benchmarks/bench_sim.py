@@ -33,7 +33,7 @@ from tutorial_sim import TutorialStyleCars  # noqa: E402
 
 import sim  # noqa: E402
 from sim import batch_kernel  # noqa: E402
-from sim.drivers import follow_walls  # noqa: E402
+from sim.baselines import follow_walls  # noqa: E402
 from sim.radar import RadarTable  # noqa: E402
 
 

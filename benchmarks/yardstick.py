@@ -4,7 +4,7 @@ Usage:
     python benchmarks/yardstick.py [--set challenge] [--laps 3] [--poses 4] [--seed 0]
 
 The ceiling is the centre line driven at top speed: ``lap_length / max_speed`` steps per lap,
-progress ``max_speed`` px per step. The hand-written wall follower ``sim.drivers.follow_walls``
+progress ``max_speed`` px per step. The hand-written wall follower ``sim.baselines.follow_walls``
 drives from the track's start pose and from ``--poses - 1`` jittered poses (up to 15 px and one
 turn step off, each checked by ``sim.trackcheck.start_problems``) until it has driven ``--laps``
 laps of centre line, crashes, or runs out of steps (enough for the laps at the minimum speed).
@@ -33,7 +33,7 @@ import numpy as np  # noqa: E402
 
 import sim  # noqa: E402
 from sim.centreline import arc_length_map, centre_line, lap_length, wrapped_delta  # noqa: E402
-from sim.drivers import follow_walls  # noqa: E402
+from sim.baselines import follow_walls  # noqa: E402
 from sim.trackcheck import start_problems  # noqa: E402
 
 

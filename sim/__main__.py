@@ -1,7 +1,7 @@
 """``python -m sim``: a headless drive on a bundled map that writes a PNG (and optionally a GIF);
 ``python -m sim check TRACK.json [MORE.json ...]``: every problem of each track file.
 
-The hand-written wall follower (``sim.drivers.follow_walls``) drives; the picture shows the track,
+The hand-written wall follower (``sim.baselines.follow_walls``) drives; the picture shows the track,
 the car's path, its final radars, the checkpoints and the finish line.
 """
 
@@ -14,7 +14,7 @@ from pathlib import Path
 import sim
 from sim.car import CRASH_TESTS, MAX_STEPS, CarParams
 from sim.centreline import centre_line, lap_length
-from sim.drivers import follow_walls
+from sim.baselines import follow_walls
 from sim.render import save_gif, save_png
 
 

@@ -37,7 +37,7 @@ class Agent:
 
 
 def neat_agent(genome, config, path: Path = Path("<memory>")) -> Agent:
-    from study.neat_driver import genome_batch_policy
+    from study.neat_fitness import genome_batch_policy
 
     return Agent("neat", path, genome_batch_policy(genome, config))
 
@@ -55,10 +55,10 @@ def q_agent(learner, cfg, path: Path = Path("<memory>")) -> Agent:
 
 
 def wall_follower_agent() -> Agent:
-    """The hand-written yardstick ``sim.drivers.follow_walls`` as an agent."""
-    from sim.drivers import follow_walls
+    """The hand-written yardstick ``sim.baselines.follow_walls`` as an agent."""
+    from sim.baselines import follow_walls
 
-    return Agent("baseline", Path("sim/drivers.py"), follow_walls)
+    return Agent("baseline", Path("sim/baselines.py"), follow_walls)
 
 
 def load_agent(path: str | Path) -> Agent:

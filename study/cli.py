@@ -260,7 +260,7 @@ def _qlearn_seeds(args, track) -> int:
 
 def cmd_neat(args) -> int:
     from neatlite.config import Config
-    from study.neat_driver import fitness_function
+    from study.neat_fitness import fitness_function
     from study.neat_run import NEAT_GENERATIONS, preset_config_path, run_neat
 
     args = apply_resume(args)

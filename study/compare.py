@@ -189,7 +189,7 @@ def run_compare(args) -> int:
         "q_reward": getattr(args, "q_reward", None),
     }
     if overrides["neat_fitness"] is not None:
-        from study.neat_driver import fitness_function
+        from study.neat_fitness import fitness_function
 
         fitness_function(overrides["neat_fitness"])  # a typo is refused before any work
     preset = replace(preset, **{k: v for k, v in overrides.items() if v is not None})
@@ -292,7 +292,7 @@ def report_from_folder(out: Path, target: Path | None = None) -> Path:
 
 
 def baseline_results(maps: list[str], preset: ComparePreset, seed: int) -> dict[str, dict]:
-    """The hand-written wall follower (``sim.drivers.follow_walls``, no learning) tested on every
+    """The hand-written wall follower (``sim.baselines.follow_walls``, no learning) tested on every
     map exactly as the trained agents are: a yardstick for both learners."""
     from study.agents import wall_follower_agent
     from study.evaluate import run_episodes, summarize

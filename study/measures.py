@@ -15,7 +15,7 @@ minimum speed, half the top speed, still has time to finish). Per episode:
   ``score = progress / (top speed x steps charged)``. Only a perfect drive reaches 1 (a racing
   line that cuts corners can edge past it: progress is measured along the centre line).
 
-The yardstick is the hand-written wall follower (``sim.drivers.follow_walls``) driven the same
+The yardstick is the hand-written wall follower (``sim.baselines.follow_walls``) driven the same
 way: any learner should beat a rule of four lines.
 
 Implements: our task and measures (the study counts laps and checkpoints in a fixed 2000 steps).

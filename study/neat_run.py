@@ -30,7 +30,7 @@ from neatlite.reporting import BaseReporter
 from sim import MAX_STEPS, Track
 from study import figures
 from study.measures import DEFAULT_LAPS
-from study.neat_driver import GenerationDrive, NeatDriver, fitness_ceiling
+from study.neat_fitness import GenerationDrive, NeatDriver, fitness_ceiling
 from study.presets import (  # noqa: F401  (public here too)
     NEAT_GENERATIONS,
     NEAT_PRESETS,
@@ -309,7 +309,7 @@ def select_final(champions: list[dict], config, tracks, episodes: int, seed: int
     from neatlite.genome import Genome
     from sim.course import Course
     from study.evaluate import drive, jittered_poses
-    from study.neat_driver import network_inputs
+    from study.neat_fitness import network_inputs
 
     every = [Genome.from_dict(c, source="champions.jsonl") for c in champions]
     if not every:
@@ -341,7 +341,7 @@ def select_final(champions: list[dict], config, tracks, episodes: int, seed: int
 def validation_yardstick(tracks, episodes: int, seed: int) -> float | None:
     """The wall follower's mean score on the validation poses ``select_final`` uses."""
     from sim.course import Course
-    from sim.drivers import follow_walls
+    from sim.baselines import follow_walls
     from study.evaluate import drive, jittered_poses
 
     if episodes <= 0:

@@ -28,7 +28,7 @@ from study.agents import Agent, AgentFileError, load_agent, wall_follower_agent
 from study.measures import DEFAULT_LAPS
 
 WALL_FOLLOWER = ("wall", "baseline")
-"""Agent names that mean the wall follower ``sim.drivers.follow_walls`` instead of a file."""
+"""Agent names that mean the wall follower ``sim.baselines.follow_walls`` instead of a file."""
 
 GENERIC_STEMS = ("best_genome", "qtable")
 """File names that say nothing about the run: such an agent is named after its folder."""

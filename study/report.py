@@ -329,7 +329,7 @@ def conclusion(table, maps, preset, baseline=None, results=None, heldout=None) -
         score = statistics.fmean(b["mean_score"] for b in own)
         success = statistics.fmean(b["success_rate"] for b in own)
         lines.append(
-            f"Yardstick: the hand-written wall follower (`sim.drivers.follow_walls`) scored "
+            f"Yardstick: the hand-written wall follower (`sim.baselines.follow_walls`) scored "
             f"{score:.3f} with success rate {success:.2f} on the training tracks' test episodes."
         )
     far = [baseline[m] for m in heldout or [] if m in (baseline or {})]

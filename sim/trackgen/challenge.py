@@ -1,6 +1,6 @@
 """The ``challenge`` track set: random tracks with hairpins, chicanes and narrowing sections.
 
-The bundled six can be driven flat out: the wall follower ``sim.drivers.follow_walls`` laps them
+The bundled six can be driven flat out: the wall follower ``sim.baselines.follow_walls`` laps them
 at top speed. A challenge track cannot. Each is drawn from one seed by ``ChallengeFamily.spec``:
 
 1. a random star-shaped control polygon (``TrackSpec(seed=...)``: short, medium or long, by

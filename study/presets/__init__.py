@@ -31,7 +31,7 @@ def preset_config_path(preset: str) -> Path:
 # -- the learning signals of each preset -------------------------------------------------------
 LEARNING_SIGNALS = {"paper": ("study", "study"), "quick": ("progress", "progress")}
 """(NEAT fitness, Q reward) by preset when none is given: the study's own with ``paper``, the
-signed centre-line progress otherwise (``study.neat_driver``, ``sim.rewards``)."""
+signed centre-line progress otherwise (``study.neat_fitness``, ``sim.rewards``)."""
 
 
 # -- Q-learning (Table I) ----------------------------------------------------------------------
@@ -63,7 +63,7 @@ class ComparePreset:
     neat_max_generations: int  #: NEAT generation cap (the budget usually stops it first)
     q_episodes: int  #: Q-learning episode cap (the budget usually stops it first)
     q_decay_fraction: float  #: Q schedules reach their floors at this fraction of q_episodes
-    neat_fitness: str = "progress"  #: NEAT fitness (``study.neat_driver``)
+    neat_fitness: str = "progress"  #: NEAT fitness (``study.neat_fitness``)
     q_reward: str = "progress"  #: Q-learning reward (``sim.rewards``)
     laps: int = 3  #: laps of a test episode (``study.measures``) and of the progress fitness
     validation_episodes: int = 5  #: held-out start poses that choose NEAT's final agent

@@ -3,7 +3,7 @@ import pytest
 
 import sim
 from sim import batch_kernel
-from sim.drivers import follow_walls
+from sim.baselines import follow_walls
 
 STEPS = [
     False,

@@ -3,7 +3,7 @@ import pytest
 
 import sim
 from sim.actions import THREE_ACTIONS
-from sim.drivers import follow_walls
+from sim.baselines import follow_walls
 from sim.rewards import study_reward, tutorial_copy_reward
 
 

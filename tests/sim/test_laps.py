@@ -8,7 +8,7 @@ import pytest
 import sim
 from sim.centreline import arc_length_map, centre_line, lap_length, wrapped_delta
 from sim.course import Course
-from sim.drivers import follow_walls
+from sim.baselines import follow_walls
 from sim.track import Checkpoint, Pose, Track
 
 

@@ -1,5 +1,5 @@
 """The NEAT drive that steps only running cars (``BatchRace.step_running``) and evaluates only
-their networks (``study.neat_driver.LiveNetworks``) equals the plain drive: the whole
+their networks (``study.neat_fitness.LiveNetworks``) equals the plain drive: the whole
 population's networks and ``BatchRace.step`` at every step, fitness accumulated from ``info``.
 """
 
@@ -8,7 +8,7 @@ import pytest
 
 from neatlite import Config, Population
 from neatlite.nn import BatchNetwork
-from study.neat_driver import NeatDriver, fitness_function, network_inputs
+from study.neat_fitness import NeatDriver, fitness_function, network_inputs
 from study.neat_run import preset_config_path
 
 
@@ -69,7 +69,7 @@ def test_the_live_drive_equals_the_plain_drive(oval, fitness, allowance):
 def test_kept_actions_follow_a_longer_radar():
     """With a 500 px radar the inputs reach 16: the memo must size itself to 17 levels, or
     different inputs would share an entry and a network would reuse a wrong action."""
-    from study.neat_driver import LiveNetworks, input_levels
+    from study.neat_fitness import LiveNetworks, input_levels
 
     config = Config.from_file(preset_config_path("paper"))
     population = Population(config, seed=3)

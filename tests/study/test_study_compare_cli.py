@@ -212,7 +212,7 @@ def test_hand_written_baseline_is_tested_on_every_map_and_reported(compared):
         assert 0.0 <= summary["crash_rate"] <= 1.0
     report = (compared / "report.md").read_text()
     score = sum(b["mean_score"] for b in baseline.values()) / len(baseline)
-    assert f"`sim.drivers.follow_walls`) scored {score:.3f}" in report
+    assert f"`sim.baselines.follow_walls`) scored {score:.3f}" in report
     for m in maps:
         assert f"| {m} | {baseline[m]['mean_score']:.3f} |" in report
 

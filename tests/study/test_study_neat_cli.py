@@ -94,16 +94,16 @@ def test_zero_generations_is_rejected(tmp_path):
 
 
 def test_ctrl_c_mid_run_then_resume_ends_like_the_straight_run(straight4, tmp_path, monkeypatch):
-    import study.neat_driver
+    import study.neat_fitness
 
-    original = study.neat_driver.NeatDriver.__call__
+    original = study.neat_fitness.NeatDriver.__call__
 
     def stop_in_third_generation(self, genomes, config):
         if len(self.generations) == 2:
             raise KeyboardInterrupt
         return original(self, genomes, config)
 
-    monkeypatch.setattr(study.neat_driver.NeatDriver, "__call__", stop_in_third_generation)
+    monkeypatch.setattr(study.neat_fitness.NeatDriver, "__call__", stop_in_third_generation)
     out = tmp_path / "cut"
     assert run_cli(["neat", *NEAT_ARGS, "--generations", "4", "--seed", "3", "--out", out]) == 130
     assert [r["generation"] for r in read_json(out / "generations.json")] == [0, 1]
@@ -119,17 +119,17 @@ def test_resumed_summary_counts_all_training_time(tmp_path, monkeypatch):
     three generations take three seconds, however many of them came before the resume."""
     import time
 
-    import study.neat_driver
+    import study.neat_fitness
 
     clock = [0.0]
-    drive = study.neat_driver.NeatDriver.drive
+    drive = study.neat_fitness.NeatDriver.drive
 
     def timed_drive(self, genomes, config):
         clock[0] += 1.0
         return drive(self, genomes, config)
 
     monkeypatch.setattr(time, "perf_counter", lambda: clock[0])
-    monkeypatch.setattr(study.neat_driver.NeatDriver, "drive", timed_drive)
+    monkeypatch.setattr(study.neat_fitness.NeatDriver, "drive", timed_drive)
     out = tmp_path / "cut"
     assert run_cli(["neat", *NEAT_ARGS, "--generations", "2", "--seed", "3", "--out", out]) == 0
     assert read_json(out / "summary.json")["train_seconds"] == 2.0
@@ -139,12 +139,12 @@ def test_resumed_summary_counts_all_training_time(tmp_path, monkeypatch):
 
 
 def test_ctrl_c_in_the_first_generation_then_resume_starts_over(neat_run, tmp_path, monkeypatch):
-    import study.neat_driver
+    import study.neat_fitness
 
     def stop(self, genomes, config):
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(study.neat_driver.NeatDriver, "__call__", stop)
+    monkeypatch.setattr(study.neat_fitness.NeatDriver, "__call__", stop)
     out = tmp_path / "cut"
     assert run_cli(["neat", *NEAT_ARGS, "--generations", "2", "--seed", "3", "--out", out]) == 130
     assert not list(out.glob("checkpoint-*"))

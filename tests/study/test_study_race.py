@@ -9,7 +9,7 @@ from PIL import Image
 
 import sim
 from qlearn import QConfig
-from sim.drivers import follow_walls
+from sim.baselines import follow_walls
 from sim.render import CAR_COLORS
 from study.agents import q_agent, wall_follower_agent
 from study.race import Racer, agent_name, frame_count, legend_lines, load_racers, run_race

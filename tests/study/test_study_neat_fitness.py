@@ -1,4 +1,4 @@
-"""``study.neat_driver.NeatDriver``: the population's fitness equals one car's drive per genome,
+"""``study.neat_fitness.NeatDriver``: the population's fitness equals one car's drive per genome,
 accumulated by hand on ``RaceEnv`` with ``genome_policy``."""
 
 import numpy as np
@@ -8,7 +8,7 @@ import sim
 from neatlite.config import Config
 from neatlite.genome import Genome
 from neatlite.population import Population
-from study.neat_driver import NeatDriver, genome_policy, network_inputs
+from study.neat_fitness import NeatDriver, genome_policy, network_inputs
 from study.neat_run import preset_config_path
 
 MAX_STEPS = 200

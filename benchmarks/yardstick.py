@@ -32,8 +32,8 @@ import math  # noqa: E402
 import numpy as np  # noqa: E402
 
 import sim  # noqa: E402
-from sim.centreline import arc_length_map, centre_line, lap_length, wrapped_delta  # noqa: E402
 from sim.baselines import follow_walls  # noqa: E402
+from sim.centreline import arc_length_map, centre_line, lap_length, wrapped_delta  # noqa: E402
 from sim.trackcheck import start_problems  # noqa: E402
 
 

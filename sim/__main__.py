@@ -12,9 +12,9 @@ import sys
 from pathlib import Path
 
 import sim
+from sim.baselines import follow_walls
 from sim.car import CRASH_TESTS, MAX_STEPS, CarParams
 from sim.centreline import centre_line, lap_length
-from sim.baselines import follow_walls
 from sim.render import save_gif, save_png
 
 

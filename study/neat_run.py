@@ -340,8 +340,8 @@ def select_final(champions: list[dict], config, tracks, episodes: int, seed: int
 
 def validation_yardstick(tracks, episodes: int, seed: int) -> float | None:
     """The wall follower's mean score on the validation poses ``select_final`` uses."""
-    from sim.course import Course
     from sim.baselines import follow_walls
+    from sim.course import Course
     from study.evaluate import drive, jittered_poses
 
     if episodes <= 0:

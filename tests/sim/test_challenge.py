@@ -10,9 +10,9 @@ import pytest
 
 import sim
 from sim.actions import STUDY_ACTIONS
+from sim.baselines import follow_walls
 from sim.car import Car, CarParams, Kinematics, apply_action, move
 from sim.centreline import centre_line, lap_length
-from sim.baselines import follow_walls
 from sim.footprint import corner_pixel_offsets
 from sim.track import resolve_track_json
 from sim.trackcheck import mask_array, pixel_mask, wall_thickness

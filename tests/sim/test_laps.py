@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 
 import sim
+from sim.baselines import follow_walls
 from sim.centreline import arc_length_map, centre_line, lap_length, wrapped_delta
 from sim.course import Course
-from sim.baselines import follow_walls
 from sim.track import Checkpoint, Pose, Track
 
 

@@ -14,7 +14,6 @@ from __future__ import annotations
 import json
 import os
 import sys
-import time
 from dataclasses import asdict
 from pathlib import Path
 from typing import Any
@@ -23,10 +22,12 @@ import sim
 from study.presets import COMPARE_PRESETS, ComparePreset  # noqa: F401  (public here too)
 from study.runs import (  # noqa: F401  (job_dir: public here too)
     Progress,
+    StudyClock,
     apply_resume,
     job_dir,
     prepare_run_dir,
     read_run_info,
+    read_wall_times,
     write_csv,
     write_json,
     write_run_info,
@@ -230,18 +231,20 @@ def run_compare(args) -> int:
     progress = Progress(len(jobs), "compare")
     progress.resumed_at(sum((Path(job["out"]) / "result.json").is_file() for job in jobs))
     results: list[dict[str, Any]] = [{} for _ in jobs]
-    started = time.perf_counter()
+    clock = StudyClock(out)
     for count, (i, result) in enumerate(executor.run(run_one, jobs), start=1):
         results[i] = result
+        clock.save()
         progress.update(count, _line(result))
     write_json(out / "results.json", results)
     baseline = baseline_results(maps + heldout, preset, args.seed)
     write_json(out / "baseline.json", baseline)
     command = " ".join(["study", *sys.argv[1:]]) if sys.argv[1:2] == ["compare"] else ""
-    seconds = time.perf_counter() - started
+    clock.save()
     labels = list(dict.fromkeys(job["map"] for job in jobs))
-    report = write_report(out, results, preset, labels, seconds, command, baseline=baseline,
-                          heldout=heldout, planned=len(jobs))  # fmt: skip
+    report = write_report(out, results, preset, labels, clock.total, command,
+                          baseline=baseline, heldout=heldout, planned=len(jobs),
+                          invocations=clock.invocations)  # fmt: skip
     print(f"report: {report}")
     if args.report_dir is not None:
         import shutil
@@ -285,9 +288,10 @@ def report_from_folder(out: Path, target: Path | None = None) -> Path:
         write_json(baseline_path, baseline)
     labels = list(dict.fromkeys(job["map"] for job in jobs))
     command = " ".join(["study", *info.get("argv", [])])
-    report = write_report(target or out, results, preset, labels, None, command,
-                          baseline=baseline, heldout=heldout, planned=len(jobs),
-                          runs_from=out)  # fmt: skip
+    times = read_wall_times(out)
+    report = write_report(target or out, results, preset, labels, sum(times) if times else None,
+                          command, baseline=baseline, heldout=heldout, planned=len(jobs),
+                          runs_from=out, invocations=len(times))  # fmt: skip
     return report
 
 

@@ -399,6 +399,13 @@ def saturation_lines(results: list[dict], preset) -> list[str]:
     return lines
 
 
+def wall_time_phrase(seconds: float, invocations: int) -> str:
+    """The report's statement of the study's wall time (every invocation of a resumed one)."""
+    if invocations > 1:
+        return f", {seconds:.0f} s of wall time over {invocations} invocations (resumed)"
+    return f", {seconds:.0f} s of wall time"
+
+
 def write_report(
     out: Path,
     results: list[dict],
@@ -410,12 +417,14 @@ def write_report(
     heldout: list[str] | None = None,
     planned: int | None = None,
     runs_from: Path | None = None,
+    invocations: int = 1,
 ) -> Path:
     """Write ``report.md`` and its ``fig_*.png`` figures into ``out``.
 
     ``maps`` are the training maps' labels (``results[i]["map"]``); ``heldout`` the tracks no
     run trained on; ``baseline`` (track -> test summary of the wall follower) the yardstick;
-    ``seconds`` the wall time of this invocation (None when re-reported); ``planned`` how many
+    ``seconds`` the study's wall time over its ``invocations`` (a resumed study counts every
+    invocation: ``study.runs.StudyClock``; None when unknown); ``planned`` how many
     runs the study has in all (a partial study says how many are missing); ``runs_from`` the
     comparison's folder, whose ``runs/`` the learning curves are read from (default ``out``).
     """
@@ -446,7 +455,7 @@ def write_report(
         "",
         f"Generated from {len(results)} runs ({training_phrase(maps, results)} x "
         f"{preset.seeds} seeds x 2 learners; {trained:.0f} s of training summed over the runs"
-        + (f", {seconds:.0f} s of wall time for this invocation" if seconds is not None else "")
+        + (wall_time_phrase(seconds, invocations) if seconds is not None else "")
         + ")"
         + (f" made with `{command}`" if command else "")
         + "."

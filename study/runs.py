@@ -240,6 +240,65 @@ def read_run_info(out: Path) -> dict[str, Any]:
     return info
 
 
+WALL_TIME_FILE = "wall_time.json"
+"""A study folder's wall time: one entry (seconds) per invocation that worked on it."""
+
+
+def read_wall_times(out: Path) -> list[float]:
+    """The wall time of every earlier invocation on the folder ``out`` (``wall_time.json``;
+    an empty list when there is none).
+
+    Raises:
+        RunFolderError: naming the file, when it is not a JSON list of non-negative numbers.
+    """
+    path = Path(out) / WALL_TIME_FILE
+    if not path.is_file():
+        return []
+    try:
+        times = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise RunFolderError(f"{path}: cannot read the recorded wall times: {exc}") from exc
+    valid = isinstance(times, list) and all(
+        isinstance(t, (int, float)) and not isinstance(t, bool) and t >= 0 for t in times
+    )
+    if not valid:
+        raise RunFolderError(f"{path}: must be a list of seconds (numbers >= 0), got {times!r}")
+    return [float(t) for t in times]
+
+
+class StudyClock:
+    """The wall time a study folder has cost, summed over every invocation that worked on it.
+
+    ``save`` records this invocation's seconds so far next to the earlier invocations' in
+    ``wall_time.json`` (atomically); call it whenever a unit of work finishes. A resumed study's
+    ``total`` then counts the time of every invocation before it, each up to its last save (an
+    invocation that was killed loses only the time since its last finished unit).
+    """
+
+    def __init__(self, out: Path):
+        self.out = Path(out)
+        self.before = read_wall_times(self.out)
+        self.start = time.perf_counter()
+
+    @property
+    def elapsed(self) -> float:
+        """Seconds of this invocation so far."""
+        return time.perf_counter() - self.start
+
+    @property
+    def total(self) -> float:
+        """Seconds of every invocation, this one included."""
+        return sum(self.before) + self.elapsed
+
+    @property
+    def invocations(self) -> int:
+        """How many invocations worked on the folder, this one included."""
+        return len(self.before) + 1
+
+    def save(self) -> None:
+        write_json(self.out / WALL_TIME_FILE, [*self.before, round(self.elapsed, 3)])
+
+
 class Progress:
     """Prints a line every ``every`` units of work with the rate and an ETA.
 

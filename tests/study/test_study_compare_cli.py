@@ -3,6 +3,7 @@ report and its numbers, equal budgets, and ``--resume``."""
 
 import re
 import statistics
+from pathlib import Path
 
 import pytest
 
@@ -267,3 +268,27 @@ def test_a_report_written_elsewhere_still_reads_the_runs_learning_curves(compare
     assert run_cli(["report", compared, "--out", tmp_path / "elsewhere"]) == 0
     made = (tmp_path / "elsewhere" / "fig_learning.png").read_bytes()
     assert made == (compared / "fig_learning.png").read_bytes()
+
+
+def test_a_resumed_report_counts_the_wall_time_of_every_invocation(compared, tmp_path):
+    import shutil
+
+    copy = tmp_path / "resumed"
+    shutil.copytree(compared, copy)
+    first = read_json(copy / "wall_time.json")  # other tests may have resumed it already
+    assert first and all(t > 0 for t in first)
+    (copy / "runs" / "qlearn-map1_loop-s0" / "result.json").unlink()
+    assert run_cli(["compare", *ARGS, "--jobs", "1", "--resume", copy]) == 0
+    times = read_json(copy / "wall_time.json")
+    assert times[:-1] == first and times[-1] > 0
+
+    def stated(report: Path) -> int:
+        header = report.read_text(encoding="utf-8").split("## Conclusion", 1)[0]
+        found = re.search(rf"(\d+) s of wall time over {len(times)} invocations \(resumed\)",
+                          header)  # fmt: skip
+        assert found, header
+        return int(found.group(1))
+
+    assert abs(stated(copy / "report.md") - sum(times)) <= 1
+    assert run_cli(["report", copy, "--out", tmp_path / "again"]) == 0
+    assert abs(stated(tmp_path / "again" / "report.md") - sum(times)) <= 1

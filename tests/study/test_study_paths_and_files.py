@@ -56,3 +56,24 @@ def test_play_without_a_display_says_so_and_suggests_record(q_run, monkeypatch, 
     assert run_cli(["play", "--agent", q_run, "--max-steps", "5"]) == 2
     err = capsys.readouterr().err
     assert "no display" in err and "--record" in err
+
+
+@pytest.mark.parametrize("content", ["{", '{"seconds": 3}', "[1, -2]", '["3"]', "[true]"])
+def test_a_malformed_wall_time_file_is_named(content, tmp_path):
+    from study.runs import RunFolderError, read_wall_times
+
+    (tmp_path / "wall_time.json").write_text(content)
+    with pytest.raises(RunFolderError, match="wall_time.json"):
+        read_wall_times(tmp_path)
+
+
+def test_the_study_clock_adds_this_invocation_to_the_recorded_ones(tmp_path):
+    from study.runs import StudyClock, read_wall_times
+
+    assert read_wall_times(tmp_path) == []
+    (tmp_path / "wall_time.json").write_text("[12.5, 30]")
+    clock = StudyClock(tmp_path)
+    clock.save()
+    times = read_wall_times(tmp_path)
+    assert times[:2] == [12.5, 30.0] and len(times) == 3 and clock.invocations == 3
+    assert clock.total >= 42.5 + times[2]

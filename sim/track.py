@@ -156,6 +156,11 @@ def resolve_track_json(name_or_path: str | Path) -> Path:
     """Find a track's JSON: a shipped track's name (any set), or a path to a JSON file."""
     candidate = Path(name_or_path)
     if candidate.suffix.lower() == ".json" or candidate.exists():
+        if candidate.is_symlink() and not candidate.exists():
+            raise TrackError(
+                f"track file {candidate} is a symbolic link that leads nowhere (a loop or a "
+                "missing target)"
+            )
         if not candidate.is_file():
             raise TrackError(f"track file {candidate} does not exist")
         return candidate

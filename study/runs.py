@@ -113,11 +113,16 @@ def prepare_run_dir(out: Path, resume: bool = False, command: str | None = None)
     still hold nothing once locked, so two runs started into one ``--out`` never both run.
 
     Raises:
-        RunFolderError: ``out`` is a file, or exists and is not empty (and we are not
-            resuming), or we are resuming and ``out`` holds no ``run.json`` or a run of
-            another command, or another process holds the folder's lock.
+        RunFolderError: ``out`` is a file or a dangling symbolic link, or exists and is not
+            empty (and we are not resuming), or we are resuming and ``out`` holds no
+            ``run.json`` or a run of another command, or another process holds the lock.
     """
     out = Path(out)
+    if out.is_symlink() and not out.exists():  # exists() follows the link: False for a loop
+        raise RunFolderError(
+            f"output folder {out} is a symbolic link that leads nowhere (a loop or a missing "
+            "target); choose another --out"
+        )
     if out.exists() and not out.is_dir():
         raise RunFolderError(f"output folder {out} is a file, not a folder; choose another --out")
     if resume:

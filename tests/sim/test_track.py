@@ -39,6 +39,13 @@ def test_missing_json_file_is_named(tmp_path):
         sim.load_track(tmp_path / "absent.json")
 
 
+def test_a_symlink_loop_is_named_as_one(tmp_path):
+    (tmp_path / "a.json").symlink_to(tmp_path / "b.json")
+    (tmp_path / "b.json").symlink_to(tmp_path / "a.json")
+    with pytest.raises(sim.TrackError, match=r"a\.json is a symbolic link that leads nowhere"):
+        sim.load_track(tmp_path / "a.json")
+
+
 def test_invalid_json_names_the_file(tmp_path):
     bad = tmp_path / "bad.json"
     bad.write_text("{not json")

@@ -77,3 +77,11 @@ def test_the_study_clock_adds_this_invocation_to_the_recorded_ones(tmp_path):
     times = read_wall_times(tmp_path)
     assert times[:2] == [12.5, 30.0] and len(times) == 3 and clock.invocations == 3
     assert clock.total >= 42.5 + times[2]
+
+
+def test_an_out_folder_that_is_a_symlink_loop_is_refused_by_name(tmp_path, capsys):
+    loop = tmp_path / "loop"
+    loop.symlink_to(loop)
+    argv = ["qlearn", "--map", "map1_loop", "--episodes", "1", "--out", loop]
+    assert run_cli(argv) == 2
+    assert f"output folder {loop} is a symbolic link that leads nowhere" in capsys.readouterr().err

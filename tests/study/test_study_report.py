@@ -148,3 +148,20 @@ def test_runs_on_a_rotating_list_are_described_as_such():
     lines = conclusion(table, ["rotate"], replace(PRESET, seeds=10), results=rows)
     assert lines[0].startswith("NEAT is better than Q-learning over the rotating list of 4 tra")
     assert not any("1 training maps" in line for line in lines)
+
+
+def test_a_study_in_which_nothing_laps_is_still_reported(tmp_path):
+    """Issue 11: "a study in which nothing laps is a result": no lap, no success, every test
+    episode a crash, and the report with all its figures is written all the same."""
+    rows = []
+    for r in results():
+        rows.append(dict(r, first_lap_env_steps=None, first_lap_seconds=None,
+                         test=summary(0.0, 0.0, 1.0),
+                         cross={m: summary(0.0, 0.0, 1.0) for m in r["cross"]}))  # fmt: skip
+    report = write_report(tmp_path, rows, PRESET, MAPS, 1.0)
+    text = report.read_text(encoding="utf-8")
+    lines = text.split("## Conclusion", 1)[1]
+    assert "NEAT: score 0.000 of the ceiling" in lines and "0.00 of test episodes" in lines
+    for name in ("fig_score.png", "fig_success.png", "fig_crash.png", "fig_learning.png",
+                 "fig_generalisation.png", "fig_profiles.png"):  # fmt: skip
+        assert (tmp_path / name).is_file() and f"({name})" in text

@@ -1,6 +1,7 @@
 """``study neat`` and ``study compare`` killed with SIGKILL at seeded random moments, then
 resumed, end with the same files as a run never stopped: byte for byte, except the wall times
-they record and ``run.json`` (which records the resume) (issue 11, done-when 2)."""
+they record (fields naming seconds, ``wall_time.json``, the report) and ``run.json`` (which
+records the resume) (issue 11, done-when 2)."""
 
 import csv
 import io
@@ -47,8 +48,8 @@ def assert_same_files(folder, straight):
     ours = sorted(p.relative_to(folder) for p in folder.rglob("*") if p.is_file())
     assert [n for n in ours if n.name != "run.lock"] == [n for n in names if n.name != "run.lock"]
     for name in names:
-        if name.name in ("run.json", "run.lock") or name.suffix == ".md":
-            continue  # run.json records the resume; the report states its own wall time
+        if name.name in ("run.json", "run.lock", "wall_time.json") or name.suffix == ".md":
+            continue  # run.json records the resume; wall_time.json and the report wall times
         assert untimed(folder / name) == untimed(straight / name), name
 
 

@@ -85,9 +85,19 @@ class CarParams:
     def n_headings(self) -> int:
         return 360 // self.turn_step
 
+    def heading_index(self, angle):
+        """The index of heading ``angle`` in the per-heading tables (``heading_index``)."""
+        return heading_index(angle, self.turn_step)
+
     @property
     def corner_radius(self) -> float:
         return 0.5 * self.size
+
+
+def heading_index(angle, turn_step: int):
+    """The index ``k`` of heading ``angle`` (degrees, a multiple of ``turn_step``; an int or an
+    integer array) in every per-heading table: radar rays, footprint corners, clearance."""
+    return (angle % 360) // turn_step
 
 
 def unit_vector(angle_deg: float) -> tuple[float, float]:
@@ -186,4 +196,6 @@ def move(car: Car, direction: tuple[float, float], width: int, height: int) -> N
 def corners(car: Car, kin: Kinematics, turn_step: int) -> list[tuple[float, float]]:
     """The four footprint corners: ``size / 2`` from the centre at heading + 30/150/210/330."""
     cx, cy = car.center
-    return [(cx + ox, cy + oy) for ox, oy in kin.corner_offsets[car.angle // turn_step]]
+    return [
+        (cx + ox, cy + oy) for ox, oy in kin.corner_offsets[heading_index(car.angle, turn_step)]
+    ]

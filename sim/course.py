@@ -109,7 +109,7 @@ class Course:
 
     def heading_index(self, angle: int) -> int:
         """The index ``k`` of heading ``angle`` (degrees, a multiple of ``turn_step``)."""
-        return (angle % 360) // self.params.turn_step
+        return self.params.heading_index(angle)
 
     def start_arc(self, x: float, y: float) -> float:
         """The lap coordinate of a start at (x, y): its arc length wrapped into [-L/2, L/2)."""

@@ -297,7 +297,7 @@ class RaceEnv:
         return not self._car.alive
 
     def _k(self) -> int:
-        return self._car.angle // self.params.turn_step
+        return self.params.heading_index(self._car.angle)
 
     def _clear_at(self, k: int, center: tuple[float, float]) -> int:
         """The clearance table at heading ``k`` and the pixel holding ``center``."""

@@ -144,7 +144,7 @@ def start_problems(track: Track, params: CarParams) -> list[TrackProblem]:
         step = params.turn_step
         return [TrackProblem("start.angle", f"{s.angle} is not a multiple of the turn step {step}")]
     kin = Kinematics.of(params)
-    k = s.angle // params.turn_step
+    k = params.heading_index(s.angle)
     offsets = corner_pixel_offsets(kin)[k]
     dx, dy = kin.dirs[k]
     for n in range(ROOM_STEPS + 1):

@@ -4,7 +4,16 @@ import pytest
 
 import sim
 from sim.actions import STUDY_ACTIONS, check_action
-from sim.car import Car, CarParams, Kinematics, apply_action, corners, move, unit_vector
+from sim.car import (
+    Car,
+    CarParams,
+    Kinematics,
+    apply_action,
+    corners,
+    heading_index,
+    move,
+    unit_vector,
+)
 
 
 def test_study_action_list_is_the_six_of_the_study():
@@ -93,3 +102,17 @@ def test_car_params_are_validated():
         CarParams(min_speed=12, start_speed=10)
     with pytest.raises(ValueError, match="turn_step"):
         CarParams(turn_step=7)
+
+
+def test_heading_index_is_the_row_of_every_per_heading_table():
+    import numpy as np
+
+    params = CarParams()
+    assert [params.heading_index(a) for a in (0, 15, 90, 345)] == [0, 1, 6, 23]
+    assert params.heading_index(-15) == 23 and params.heading_index(360) == 0  # wraps
+    assert heading_index(np.array([0, 30, 375]), 15).tolist() == [0, 2, 1]
+    kin = Kinematics.of(params)
+    car = Car(position=[100.0, 100.0], angle=90, speed=10)
+    cx, cy = car.center
+    row = kin.corner_offsets[6]  # row 6 is heading 90
+    assert corners(car, kin, params.turn_step) == [(cx + ox, cy + oy) for ox, oy in row]

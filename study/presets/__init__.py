@@ -1,19 +1,30 @@
 """The study's presets, in one place: NEAT's INI files (beside this module), Q-learning's
 ``QConfig`` presets and the comparison's budgets, each as ``paper`` (the study's Tables I and
-II, exactly) and ``quick`` (a small budget for a first look).
+II, exactly) and ``quick`` (a small budget for a first look). The comparison's presets are
+TOML files beside this module (``quick.toml``, ``paper.toml``), one key per ``ComparePreset``
+field, read with ``study.presets.config_files``.
 
-A leaf module: it imports the libraries' config classes and nothing else of ``study``.
+A leaf module: it imports the libraries' config classes and nothing else of ``study`` (but
+its own ``config_files``).
 
 Implements: the study, Table I (Q-learning) and Table II (NEAT).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from collections.abc import Mapping
+from dataclasses import MISSING, dataclass, fields, replace
 from pathlib import Path
+from typing import Any
 
 from qlearn import QConfig
-from sim import MAX_STEPS
+from study.presets.config_files import (
+    Bounds,
+    ConfigFileError,
+    convert_table,
+    field_hints,
+    read_toml,
+)
 
 # -- NEAT (Table II): the INI files next to this module ----------------------------------------
 PRESETS_DIR = Path(__file__).resolve().parent
@@ -51,7 +62,11 @@ def preset_qconfig(preset: str, **overrides) -> QConfig:
 # -- the comparison's budgets ------------------------------------------------------------------
 @dataclass(frozen=True)
 class ComparePreset:
-    """The budgets of one comparison (a CleanRL-style table of visible settings)."""
+    """The budgets of one comparison (a CleanRL-style table of visible settings).
+
+    Every field is a key of the preset files and of a ``study compare --config`` file, with
+    the field's name: a field added here (with a default) is settable from them at once.
+    """
 
     seeds: int  #: seeds per learner and map
     step_budget: int  #: environment steps per run, both learners
@@ -69,15 +84,53 @@ class ComparePreset:
     validation_episodes: int = 5  #: held-out start poses that choose NEAT's final agent
 
 
+COMPARE_BOUNDS = {
+    "seeds": Bounds(1),
+    "step_budget": Bounds(1),
+    "test_episodes": Bounds(1),
+    "cross_episodes": Bounds(1),
+    "jitter": Bounds(0),
+    "max_steps": Bounds(1),
+    "neat_pop": Bounds(2),  # the INI's elitism 2 and min_species_size 2 need at least 2
+    "neat_max_generations": Bounds(1),
+    "q_episodes": Bounds(1),
+    "q_decay_fraction": Bounds(0, 1, low_open=True),
+    "laps": Bounds(1),
+    "validation_episodes": Bounds(1),
+}
+"""The allowed range of each numeric ``ComparePreset`` field a file may set (a field not
+named here is checked for its type only)."""
+
+
+def compare_preset_from_table(
+    table: Mapping[str, Any], source: str, base: ComparePreset | None = None
+) -> ComparePreset:
+    """A ``ComparePreset`` from a flat table of its fields (a parsed TOML file), each key
+    checked against the field's type and ``COMPARE_BOUNDS``; keys left out keep ``base``'s
+    value, or the field's default.
+
+    Raises:
+        ConfigFileError: naming ``source`` and the key (unknown, wrong type, out of range), or
+            the fields that have no value at all.
+    """
+    values = convert_table(table, field_hints(ComparePreset), source, COMPARE_BOUNDS)
+    if base is not None:
+        return replace(base, **values)
+    missing = [f.name for f in fields(ComparePreset) if f.name not in values
+               and f.default is MISSING and f.default_factory is MISSING]  # fmt: skip
+    if missing:
+        raise ConfigFileError(f"{source}: missing key(s) {', '.join(missing)}")
+    return ComparePreset(**values)
+
+
+def load_compare_preset(path: str | Path) -> ComparePreset:
+    """The ``ComparePreset`` a TOML preset file defines (``study/presets/<name>.toml``)."""
+    return compare_preset_from_table(read_toml(path), str(path))
+
+
+COMPARE_PRESET_NAMES = ("quick", "paper")
 COMPARE_PRESETS = {
-    "quick": ComparePreset(
-        seeds=10, step_budget=300_000, test_episodes=10, cross_episodes=3, jitter=10.0,
-        max_steps=MAX_STEPS, neat_pop=50, neat_max_generations=200, q_episodes=3000,
-        q_decay_fraction=0.1,
-    ),
-    "paper": ComparePreset(
-        seeds=10, step_budget=20_000_000, test_episodes=100, cross_episodes=10, jitter=10.0,
-        max_steps=MAX_STEPS, neat_pop=200, neat_max_generations=100, q_episodes=30_000,
-        q_decay_fraction=0.5, neat_fitness="study", q_reward="study",
-    ),
-}  # fmt: skip
+    name: load_compare_preset(PRESETS_DIR / f"{name}.toml") for name in COMPARE_PRESET_NAMES
+}
+"""The comparison's presets by name, read from ``quick.toml`` and ``paper.toml`` beside this
+module (their one definition)."""

@@ -48,3 +48,22 @@ def test_each_committed_report_is_remade_by_its_command(report):
         **{k: v for k, v in given.items() if v is not None},
     )
     assert {k: str(v) for k, v in asdict(preset).items()} == table
+
+
+@pytest.mark.parametrize("name", sorted(COMPARE_PRESETS))
+def test_each_preset_is_read_from_its_shipped_toml_file_which_sets_every_field(name):
+    from dataclasses import fields
+
+    from study.presets import PRESETS_DIR, load_compare_preset
+    from study.presets.config_files import read_toml
+
+    path = PRESETS_DIR / f"{name}.toml"
+    assert load_compare_preset(path) == COMPARE_PRESETS[name]
+    assert list(read_toml(path)) == [f.name for f in fields(COMPARE_PRESETS[name])]
+
+
+def test_the_package_data_ships_the_toml_presets():
+    from study.presets.config_files import read_toml
+
+    data = read_toml(ROOT / "pyproject.toml")["tool"]["setuptools"]["package-data"]
+    assert "*.toml" in data["study.presets"]

@@ -61,4 +61,7 @@ def test_study_has_no_import_cycle():
 
 
 def test_presets_are_a_leaf():
-    assert study_imports()["study.presets"] == set()
+    """``study.presets`` imports nothing of ``study`` but its own TOML reader, a leaf too."""
+    graph = study_imports()
+    assert graph["study.presets"] == {"study.presets.config_files"}
+    assert graph["study.presets.config_files"] == set()

@@ -14,6 +14,7 @@ from pathlib import Path
 import sim
 from sim import MAX_STEPS
 from sim.rewards import REWARDS as REWARD_NAMES
+from study.compare_config import TRACK_SETS
 from study.runs import DEFAULTS, LEARNING_SIGNALS, apply_resume  # noqa: F401  (public here too)
 
 
@@ -89,10 +90,19 @@ def build_parser() -> argparse.ArgumentParser:
     _add_common(n)
     n.set_defaults(func=cmd_neat)
 
-    c = sub.add_parser("compare", help="both learners on every map, equal budgets, report")
+    c = sub.add_parser(
+        "compare", help="both learners on every map, equal budgets, report",
+        description="Every setting is a key of a TOML config file (--config; the README's "
+        "'study compare' section lists them); options given here win over the file, which wins "
+        "over the preset. The study folder records the result in compare.toml.",
+    )  # fmt: skip
+    c.add_argument(
+        "--config", type=Path, default=None, metavar="FILE",
+        help="a TOML file of the comparison's settings (e.g. examples/compare_small.toml)",
+    )  # fmt: skip
     c.add_argument("--maps", default=None, help="'all' (default) or comma-separated map names")
     c.add_argument(
-        "--tracks", default=None, choices=["bundled", "challenge"],
+        "--tracks", default=None, choices=list(TRACK_SETS),
         help="bundled: the six maps (--maps picks some); challenge: train on the challenge "
         "training tracks, test on its held-out tracks",
     )  # fmt: skip
@@ -387,6 +397,7 @@ def interrupted_message(command: str, folders: list[Path]) -> str:
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
+    args.argv = [str(a) for a in (sys.argv[1:] if argv is None else argv)]  # run.json keeps it
     from study import runlock
     from study.agents import AgentFileError
     from study.runs import RunFolderError

@@ -28,6 +28,7 @@ from study.runs import (  # noqa: F401  (job_dir: public here too)
     prepare_run_dir,
     read_run_info,
     read_wall_times,
+    write_atomic,
     write_csv,
     write_json,
     write_run_info,
@@ -174,37 +175,39 @@ def resolve_maps(spec: str) -> list[str]:
 
 
 def run_compare(args) -> int:
-    """The ``study compare`` command."""
-    from dataclasses import replace
-
+    """The ``study compare`` command: its config resolved (``study.compare_config``), the runs
+    executed, the report written."""
+    from study.compare_config import CONFIG_NAME, cli_values, resolve_config, with_tracks
     from study.report import write_report
     from study.runs import default_run_dir
 
+    given = cli_values(args)  # before a resumed run's recorded options fill in the rest
+    config_file = getattr(args, "config", None)
     args = apply_resume(args)
-    preset = COMPARE_PRESETS[args.preset]
-    overrides = {
-        "seeds": args.seeds,
-        "step_budget": args.budget,
-        "test_episodes": args.test_episodes,
-        "neat_fitness": getattr(args, "neat_fitness", None),
-        "q_reward": getattr(args, "q_reward", None),
-    }
-    if overrides["neat_fitness"] is not None:
-        from study.neat_fitness import fitness_function
-
-        fitness_function(overrides["neat_fitness"])  # a typo is refused before any work
-    preset = replace(preset, **{k: v for k, v in overrides.items() if v is not None})
+    saved = args.resume / CONFIG_NAME if args.resume is not None else None
+    if saved is not None and not saved.is_file():  # a study folder made before compare.toml
+        saved, given = None, cli_values(args)  # its run.json's options, as they always were
+        config_file = config_file or getattr(args, "config", None)
+    config = resolve_config(given, config_file, saved)
+    preset, settings = config.preset, config.settings
+    args.preset, args.seed, args.tracks, args.train_on = (
+        settings.preset, settings.seed, settings.tracks, settings.train_on,
+    )  # fmt: skip
+    args.maps = settings.maps if isinstance(settings.maps, str) else ",".join(settings.maps)
     if args.tracks == "challenge":
         maps = sim.list_tracks("challenge-train")
         heldout = sim.list_tracks("challenge-test")
         rotate = (args.train_on or "rotate") == "rotate"
     else:
         maps, heldout, rotate = resolve_maps(args.maps), [], args.train_on == "rotate"
+    config = with_tracks(config, maps, rotate)
     if args.resume is not None:
         out = args.resume  # apply_resume has checked that it holds a compare run
-        saved = read_run_info(out).get("preset")
-        if saved is not None and saved != asdict(preset):
-            changed = sorted(k for k, v in asdict(preset).items() if saved.get(k) != v)
+        if saved is not None:
+            refuse_changed_config(out, resolve_config({}, saved=saved), config)
+        recorded = read_run_info(out).get("preset")
+        if saved is None and recorded is not None and recorded != asdict(preset):
+            changed = sorted(k for k, v in asdict(preset).items() if recorded.get(k) != v)
             raise ValueError(
                 f"--resume {out}: a resumed comparison keeps its settings ({', '.join(changed)} "
                 "would change); start a new comparison with --out instead"
@@ -213,6 +216,7 @@ def run_compare(args) -> int:
         out = prepare_run_dir(args.out or default_run_dir("compare", args.preset, None))
         write_run_info(out, "compare", vars(args), preset=asdict(preset), maps=maps,
                        heldout=heldout, rotate=rotate)  # fmt: skip
+        write_atomic(out / CONFIG_NAME, config.to_toml(started_with(out)))
     jobs = make_jobs(out, maps, preset, first_seed=args.seed, heldout=heldout, rotate=rotate)
     from study.executors import make_executor
 
@@ -239,12 +243,13 @@ def run_compare(args) -> int:
     write_json(out / "results.json", results)
     baseline = baseline_results(maps + heldout, preset, args.seed)
     write_json(out / "baseline.json", baseline)
-    command = " ".join(["study", *sys.argv[1:]]) if sys.argv[1:2] == ["compare"] else ""
+    command = this_command(args)
     clock.save()
     labels = list(dict.fromkeys(job["map"] for job in jobs))
     report = write_report(out, results, preset, labels, clock.total, command,
                           baseline=baseline, heldout=heldout, planned=len(jobs),
-                          invocations=clock.invocations)  # fmt: skip
+                          invocations=clock.invocations,
+                          config_toml=read_config_text(out))  # fmt: skip
     print(f"report: {report}")
     if args.report_dir is not None:
         import shutil
@@ -291,8 +296,49 @@ def report_from_folder(out: Path, target: Path | None = None) -> Path:
     times = read_wall_times(out)
     report = write_report(target or out, results, preset, labels, sum(times) if times else None,
                           command, baseline=baseline, heldout=heldout, planned=len(jobs),
-                          runs_from=out, invocations=len(times))  # fmt: skip
+                          runs_from=out, invocations=len(times),
+                          config_toml=read_config_text(out))  # fmt: skip
     return report
+
+
+def refuse_changed_config(out: Path, saved, config) -> None:
+    """Refuse to resume ``out`` with a config other than its ``compare.toml``, naming the
+    first key that would change."""
+    from study.compare_config import CONFIG_NAME, first_difference
+
+    difference = first_difference(saved, config)
+    if difference is not None:
+        key, old, new = difference
+        raise ValueError(
+            f"--resume {out}: a resumed comparison keeps its settings ({out / CONFIG_NAME}): "
+            f"{key} would change from {old!r} to {new!r}; start a new comparison with --out "
+            "instead"
+        )
+
+
+def started_with(out: Path) -> str:
+    """The command line that started the study in ``out`` (from its ``run.json``)."""
+    from study.compare_config import command_line
+
+    return command_line(read_run_info(out).get("argv", []))
+
+
+def this_command(args) -> str:
+    """The command line of this invocation (``study.cli.main`` records it in ``args.argv``)."""
+    from study.compare_config import command_line
+
+    argv = getattr(args, "argv", None)
+    if argv is None:  # run_compare called without study.cli.main
+        return " ".join(["study", *sys.argv[1:]]) if sys.argv[1:2] == ["compare"] else ""
+    return command_line(argv)
+
+
+def read_config_text(out: Path) -> str | None:
+    """The study's resolved ``compare.toml`` as written, or None (a study made before it)."""
+    from study.compare_config import CONFIG_NAME
+
+    path = Path(out) / CONFIG_NAME
+    return path.read_text(encoding="utf-8") if path.is_file() else None
 
 
 def baseline_results(maps: list[str], preset: ComparePreset, seed: int) -> dict[str, dict]:

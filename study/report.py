@@ -406,6 +406,24 @@ def wall_time_phrase(seconds: float, invocations: int) -> str:
     return f", {seconds:.0f} s of wall time"
 
 
+def how_it_was_made(config_toml: str) -> list[str]:
+    """The report's last section: the study's ``compare.toml`` (the command that started it,
+    in its first lines, and every setting, resolved), quoted whole."""
+    return [
+        "## How this report was made",
+        "",
+        "The study's folder holds `compare.toml`: the command that started the study and every "
+        "setting it ran with, resolved (command-line options over the `--config` file over the "
+        "preset). `study compare --config compare.toml --out NEW` runs the same comparison "
+        "again; `study report RUN_DIR` rebuilds this report without training.",
+        "",
+        "```toml",
+        config_toml.rstrip("\n"),
+        "```",
+        "",
+    ]
+
+
 def write_report(
     out: Path,
     results: list[dict],
@@ -418,6 +436,7 @@ def write_report(
     planned: int | None = None,
     runs_from: Path | None = None,
     invocations: int = 1,
+    config_toml: str | None = None,
 ) -> Path:
     """Write ``report.md`` and its ``fig_*.png`` figures into ``out``.
 
@@ -426,7 +445,8 @@ def write_report(
     ``seconds`` the study's wall time over its ``invocations`` (a resumed study counts every
     invocation: ``study.runs.StudyClock``; None when unknown); ``planned`` how many
     runs the study has in all (a partial study says how many are missing); ``runs_from`` the
-    comparison's folder, whose ``runs/`` the learning curves are read from (default ``out``).
+    comparison's folder, whose ``runs/`` the learning curves are read from (default ``out``);
+    ``config_toml`` the study's resolved ``compare.toml``, quoted in "How this report was made".
     """
     source = Path(runs_from) if runs_from is not None else out
     results = [with_track_summaries(source, r) for r in results]
@@ -459,8 +479,12 @@ def write_report(
         + ")"
         + (f" made with `{command}`" if command else "")
         + "."
+        + (f" **Partial study: {missing} of {planned} runs have not finished.**" if missing else "")
         + (
-            f" **Partial study: {missing} of {planned} runs have not finished.**" if missing else ""
+            " The command that started it and every setting it ran with are quoted at the end, "
+            "in *How this report was made*."
+            if config_toml
+            else ""
         ),
         "",
         "## Conclusion",
@@ -542,4 +566,6 @@ def write_report(
         f"![generalisation]({figs['general'].name})",
         "",
     ]
+    if config_toml:
+        lines += how_it_was_made(config_toml)
     return write_atomic(out / "report.md", "\n".join(lines) + "\n")

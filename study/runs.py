@@ -220,8 +220,8 @@ def apply_resume(args) -> argparse.Namespace:
 def write_run_info(out: Path, command: str, args: Mapping[str, Any], **extra: Any) -> Path:
     info = {
         "command": command,
-        "argv": sys.argv[1:],
-        "args": {k: v for k, v in args.items() if k != "func"},
+        "argv": list(args.get("argv", sys.argv[1:])),  # study.cli.main's, or the process's
+        "args": {k: v for k, v in args.items() if k not in ("func", "argv")},
         "versions": versions(),
         "started": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
         **extra,

@@ -75,14 +75,23 @@ def read_toml(path: str | Path) -> dict[str, Any]:
     try:
         return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
-        message = str(exc)
-        where = re.search(r"\s*\(at line (\d+), column (\d+)\)", message)
-        if where:
-            message = message[: where.start()] + message[where.end() :]
-            raise ConfigFileError(
-                f"{path}: line {where.group(1)}, column {where.group(2)}: not valid TOML: {message}"
-            ) from None
-        raise ConfigFileError(f"{path}: not valid TOML: {message}") from None
+        raise ConfigFileError(
+            f"{path}: {_where(exc, text)}not valid TOML: {_reason(exc)}"
+        ) from None
+
+
+def _where(exc: Exception, text: str) -> str:
+    """``line L, column C: `` of a TOML error (``tomllib`` puts it in its message)."""
+    found = re.search(r"\(at line (\d+), column (\d+)\)", str(exc))
+    if found:
+        return f"line {found.group(1)}, column {found.group(2)}: "
+    if "(at end of document)" in str(exc):
+        return f"line {max(1, len(text.splitlines()))} (the end of the file): "
+    return ""
+
+
+def _reason(exc: Exception) -> str:
+    return re.sub(r"\s*\(at (line \d+, column \d+|end of document)\)", "", str(exc))
 
 
 def field_hints(cls: type) -> dict[str, Any]:
@@ -108,7 +117,10 @@ def convert_table(
     """
     unknown = [key for key in table if key not in hints]
     if unknown:
-        raise ConfigFileError(unknown_key_message(unknown[0], hints, source))
+        message = unknown_key_message(unknown[0], hints, source)
+        if isinstance(table[unknown[0]], dict):
+            message += f" ([{unknown[0]}] is a table: the file takes flat keys, no tables)"
+        raise ConfigFileError(message)
     return {
         key: check_value(key, value, hints[key], source, bounds, choices)
         for key, value in table.items()

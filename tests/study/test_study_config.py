@@ -67,3 +67,243 @@ def test_the_package_data_ships_the_toml_presets():
 
     data = read_toml(ROOT / "pyproject.toml")["tool"]["setuptools"]["package-data"]
     assert "*.toml" in data["study.presets"]
+
+
+# -- config files: reading, writing, precedence ------------------------------------------------
+
+
+def write(path: Path, text: str) -> Path:
+    path.write_text(text, encoding="utf-8")
+    return path
+
+
+def compare_args(*argv):
+    """The parsed options of ``study compare ARGV``."""
+    return build_parser().parse_args(["compare", *map(str, argv)])
+
+
+@pytest.mark.parametrize("report", COMMITTED_REPORTS, ids=lambda p: p.parent.name)
+def test_the_config_resolver_remakes_each_committed_reports_settings(report):
+    from study.compare_config import cli_values, resolve_config
+
+    argv, table = stated_command_and_settings(report)
+    config = resolve_config(cli_values(build_parser().parse_args(argv)))
+    assert {k: str(v) for k, v in asdict(config.preset).items()} == table
+
+
+def test_a_resolved_config_round_trips_through_its_toml_file(tmp_path):
+    """Every value changed from its default, written, read back: the same config."""
+    from study.compare_config import CompareConfig, CompareSettings, resolve_config
+
+    preset = replace(
+        COMPARE_PRESETS["paper"], seeds=3, step_budget=12_345, test_episodes=4, cross_episodes=2,
+        jitter=2.5, max_steps=321, neat_pop=17, neat_max_generations=9, q_episodes=77,
+        q_decay_fraction=0.25, neat_fitness="distance", q_reward="flat_crash", laps=2,
+        validation_episodes=3,
+    )  # fmt: skip
+    settings = CompareSettings(preset="paper", seed=4, tracks="bundled",
+                               maps=("map2_curves", "map1_loop"), train_on="rotate")  # fmt: skip
+    config = CompareConfig(settings, preset)
+    assert all(v != getattr(COMPARE_PRESETS["paper"], k) for k, v in asdict(preset).items())
+    path = write(tmp_path / "c.toml", config.to_toml("study compare --out 'a b'"))
+    assert resolve_config({}, path) == config
+    assert resolve_config({}, saved=path) == config
+
+
+def test_command_line_beats_the_file_which_beats_the_preset(tmp_path):
+    from study.compare_config import cli_values, resolve_config
+
+    path = write(tmp_path / "c.toml", 'preset = "paper"\nstep_budget = 111\ntest_episodes = 7\n')
+    config = resolve_config(cli_values(compare_args("--budget", 222)), path)
+    paper = COMPARE_PRESETS["paper"]
+    assert config.preset.step_budget == 222  # the command line
+    assert config.preset.test_episodes == 7  # the file
+    assert (config.preset.neat_pop, config.preset.q_reward) == (paper.neat_pop, paper.q_reward)
+    assert config.settings.preset == "paper"
+    quick = resolve_config(cli_values(compare_args("--preset", "quick")), path)
+    assert quick.settings.preset == "quick"
+    assert quick.preset == replace(COMPARE_PRESETS["quick"], step_budget=111, test_episodes=7)
+
+
+def test_a_shipped_preset_file_is_a_config_file_that_gives_that_preset():
+    from study.compare_config import resolve_config
+    from study.presets import PRESETS_DIR
+
+    assert resolve_config({}, PRESETS_DIR / "paper.toml").preset == COMPARE_PRESETS["paper"]
+
+
+def test_the_example_config_loads_and_says_what_it_changes():
+    from study.compare_config import read_config_file, resolve_config
+
+    path = ROOT / "examples" / "compare_small.toml"
+    table = read_config_file(path)
+    config = resolve_config({}, path)
+    assert table["step_budget"] == config.preset.step_budget < COMPARE_PRESETS["quick"].step_budget
+    assert config.settings.maps == tuple(table["maps"])
+    for key, value in table.items():
+        assert config.values()[key] == value
+
+
+def test_a_field_added_to_compare_preset_is_settable_from_a_file(tmp_path, monkeypatch):
+    """The loader knows no field by name: a new field (with a default) is a key at once."""
+    from dataclasses import field, make_dataclass
+
+    import study.compare_config as compare_config
+    from study.presets import ComparePreset
+
+    extended = make_dataclass(
+        "ExtendedPreset",
+        [("eval_points", tuple[int, ...], field(default=())), ("final_agent", str, "last")],
+        bases=(ComparePreset,),
+        frozen=True,
+    )
+    monkeypatch.setattr(compare_config, "ComparePreset", extended)
+    monkeypatch.setattr(compare_config, "COMPARE_PRESETS",
+                        {k: extended(**asdict(v)) for k, v in COMPARE_PRESETS.items()})  # fmt: skip
+    path = write(tmp_path / "c.toml", 'eval_points = [1000, 5000]\nfinal_agent = "best"\n')
+    config = compare_config.resolve_config({}, path)
+    assert (config.preset.eval_points, config.preset.final_agent) == ((1000, 5000), "best")
+    again = write(tmp_path / "again.toml", config.to_toml())
+    assert compare_config.resolve_config({}, again) == config
+    bad = write(tmp_path / "bad.toml", "eval_points = [1000, 'x']\n")
+    with pytest.raises(ValueError, match="eval_points must be an array of integers"):
+        compare_config.resolve_config({}, bad)
+
+
+BAD_FILES = [  # file text, what the message must say besides the file's name
+    ("neat_popp = 12\n", ["unknown key 'neat_popp'", "did you mean 'neat_pop'", "known keys: "]),
+    ("[budget]\nseeds = 2\n", ["unknown key 'budget'", "flat keys"]),
+    ('neat_pop = "fifty"\n', ["neat_pop must be an integer", "got 'fifty' (a string)"]),
+    ("jitter = true\n", ["jitter must be a finite number", "got True (a boolean)"]),
+    ('maps = [1, 2]\n', ["maps must be a string or an array of strings", "got [1, 2]"]),
+    ("neat_pop = 1\n", ["neat_pop must be at least 2", "got 1"]),
+    ("q_decay_fraction = 1.5\n", ["q_decay_fraction must be in (0, 1]", "got 1.5"]),
+    ("seed = -1\n", ["seed must be at least 0", "got -1"]),
+    ('q_reward = "speed"\n', ["q_reward must be one of", "'progress'", "got 'speed'"]),
+    ('tracks = "moon"\n', ["tracks must be one of 'bundled', 'challenge'", "got 'moon'"]),
+    ('maps = ["map1_loop", "nomap"]\n', ["maps: unknown track 'nomap'"]),
+    ("seeds = 2\nneat_pop = \n", ["line 2, column 12", "not valid TOML"]),
+    ('seeds = 2\n\nmaps = ["a",\n', ["line 3 (the end of the file)", "not valid TOML"]),
+]  # fmt: skip
+
+
+@pytest.mark.parametrize("text, needles", BAD_FILES, ids=[t.split()[0] for t, _ in BAD_FILES])
+def test_a_bad_config_file_is_refused_naming_file_key_and_value(text, needles, tmp_path, capsys):
+    from tests.study.study_helpers import run_cli
+
+    path = write(tmp_path / "bad.toml", text)
+    out = tmp_path / "out"
+    assert run_cli(["compare", "--config", path, "--jobs", 1, "--out", out]) == 2
+    err = capsys.readouterr().err
+    assert f"{path}: " in err
+    for needle in needles:
+        assert needle in err
+    assert not out.exists()
+
+
+def test_a_missing_config_file_is_named(tmp_path, capsys):
+    from tests.study.study_helpers import run_cli
+
+    missing = tmp_path / "nothere.toml"
+    assert run_cli(["compare", "--config", missing, "--out", tmp_path / "o"]) == 2
+    assert f"{missing}: no such file" in capsys.readouterr().err
+
+
+# -- end to end: `study compare --config`, its record, its report and --resume -----------------
+
+TINY = """\
+# one map, one seed, a tiny budget
+maps = ["map1_loop"]
+seeds = 1
+step_budget = 3000
+test_episodes = 2
+cross_episodes = 1
+neat_pop = 10
+max_steps = 300
+"""
+
+
+@pytest.fixture(scope="module")
+def configured(tmp_path_factory):
+    """A finished ``study compare --config tiny.toml --budget 2500`` (the option wins)."""
+    from tests.study.study_helpers import run_cli
+
+    folder = tmp_path_factory.mktemp("configured")
+    path = write(folder / "tiny.toml", TINY)
+    out = folder / "cmp"
+    argv = ["compare", "--config", path, "--budget", 2500, "--jobs", 1, "--out", out]
+    assert run_cli(argv) == 0
+    return out, path, [str(a) for a in argv]
+
+
+@pytest.mark.slow
+def test_the_study_records_its_resolved_config_and_command(configured):
+    from study.compare_config import cli_values, read_config_file, resolve_config, with_tracks
+    from tests.study.study_helpers import read_json
+
+    out, path, argv = configured
+    recorded = resolve_config({}, out / "compare.toml")
+    given = resolve_config(cli_values(compare_args("--budget", 2500)), path)
+    assert recorded == with_tracks(given, ["map1_loop"], rotate=False)
+    assert recorded.preset.step_budget == 2500 and recorded.preset.neat_pop == 10
+    assert set(read_config_file(out / "compare.toml")) == set(recorded.values())  # every key
+    info = read_json(out / "run.json")
+    assert info["argv"] == argv
+    assert f"# made with: {shlex.join(['study', *argv])}" in (out / "compare.toml").read_text()
+    for r in read_json(out / "results.json"):
+        assert 2500 <= r["env_steps"] < 2500 + 300
+
+
+@pytest.mark.slow
+def test_the_report_and_a_rebuilt_report_quote_the_resolved_config(configured, tmp_path):
+    from tests.study.study_helpers import run_cli
+
+    out, _, _ = configured
+    quoted = "```toml\n" + (out / "compare.toml").read_text(encoding="utf-8") + "```"
+    assert quoted in (out / "report.md").read_text(encoding="utf-8")
+    assert run_cli(["report", out, "--out", tmp_path / "again"]) == 0
+    assert quoted in (tmp_path / "again" / "report.md").read_text(encoding="utf-8")
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(
+    "change, key",
+    [(["--budget", 9999], "step_budget"), (["--config", "OTHER"], "neat_pop"),
+     (["--preset", "paper"], "preset"), (["--maps", "map2_curves"], "maps")],
+)  # fmt: skip
+def test_resume_with_another_config_is_refused_naming_the_key(
+    configured, change, key, tmp_path, capsys
+):
+    import shutil
+
+    from tests.study.study_helpers import folder_state, run_cli
+
+    copy = tmp_path / "copy"
+    shutil.copytree(configured[0], copy)
+    other = write(tmp_path / "other.toml", "neat_pop = 12\n")
+    change = [other if a == "OTHER" else a for a in change]
+    before = folder_state(copy)
+    assert run_cli(["compare", *change, "--jobs", 1, "--resume", copy]) == 2
+    assert f"{key} would change from " in capsys.readouterr().err
+    assert folder_state(copy) == before
+
+
+@pytest.mark.slow
+def test_bare_resume_keeps_the_config_and_an_old_folder_resumes_as_before(configured, tmp_path):
+    import shutil
+
+    from tests.study.study_helpers import read_json, run_cli
+
+    copy = tmp_path / "copy"
+    shutil.copytree(configured[0], copy)
+    config = (copy / "compare.toml").read_text()
+    results = read_json(copy / "results.json")
+    assert run_cli(["compare", "--jobs", 1, "--resume", copy]) == 0
+    assert (copy / "compare.toml").read_text() == config
+    assert read_json(copy / "results.json") == results
+    (copy / "compare.toml").unlink()  # a study folder made before compare.toml existed
+    assert run_cli(["compare", "--jobs", 1, "--resume", copy]) == 0
+    assert read_json(copy / "results.json") == results
+    assert not (copy / "compare.toml").exists()
+    assert "How this report was made" not in (copy / "report.md").read_text()
+    assert run_cli(["compare", "--budget", 9999, "--jobs", 1, "--resume", copy]) == 2

@@ -51,15 +51,30 @@ def test_each_committed_report_is_remade_by_its_command(report):
 
 
 @pytest.mark.parametrize("name", sorted(COMPARE_PRESETS))
-def test_each_preset_is_read_from_its_shipped_toml_file_which_sets_every_field(name):
-    from dataclasses import fields
+def test_each_preset_is_read_from_its_shipped_toml_file_in_field_order(name):
+    """The file sets every field without a default, in the dataclass's order (a field added
+    with a default may be left out: the preset then takes the default)."""
+    from dataclasses import MISSING, fields
 
     from study.presets import PRESETS_DIR, load_compare_preset
     from study.presets.config_files import read_toml
 
     path = PRESETS_DIR / f"{name}.toml"
     assert load_compare_preset(path) == COMPARE_PRESETS[name]
-    assert list(read_toml(path)) == [f.name for f in fields(COMPARE_PRESETS[name])]
+    order = [f.name for f in fields(COMPARE_PRESETS[name])]
+    keys = list(read_toml(path))
+    assert keys == [k for k in order if k in keys]
+    assert {f.name for f in fields(COMPARE_PRESETS[name]) if f.default is MISSING} <= set(keys)
+
+
+def test_a_preset_file_missing_a_required_field_is_refused(tmp_path):
+    from study.presets import PRESETS_DIR, load_compare_preset
+
+    text = (PRESETS_DIR / "quick.toml").read_text(encoding="utf-8")
+    path = write(tmp_path / "p.toml", "\n".join(line for line in text.splitlines()
+                                               if not line.startswith("neat_pop ")))  # fmt: skip
+    with pytest.raises(ValueError, match=f"{re.escape(str(path))}: missing key\\(s\\) neat_pop"):
+        load_compare_preset(path)
 
 
 def test_the_package_data_ships_the_toml_presets():
@@ -108,6 +123,25 @@ def test_a_resolved_config_round_trips_through_its_toml_file(tmp_path):
     path = write(tmp_path / "c.toml", config.to_toml("study compare --out 'a b'"))
     assert resolve_config({}, path) == config
     assert resolve_config({}, saved=path) == config
+
+
+def test_the_default_config_round_trips_with_its_unset_train_on(tmp_path):
+    """TOML has no null: an unset value is written as a comment and read back unset."""
+    from study.compare_config import CompareConfig, CompareSettings, resolve_config
+
+    config = CompareConfig(CompareSettings(), COMPARE_PRESETS["quick"])
+    text = config.to_toml()
+    assert "# train_on: not set" in text
+    assert resolve_config({}, write(tmp_path / "c.toml", text)) == config == resolve_config({})
+
+
+def test_a_bad_word_on_the_command_line_names_the_option(tmp_path, capsys):
+    from tests.study.study_helpers import run_cli
+
+    out = tmp_path / "o"
+    assert run_cli(["compare", "--neat-fitness", "speed", "--out", out]) == 2
+    assert "--neat-fitness: neat_fitness must be one of" in capsys.readouterr().err
+    assert not out.exists()
 
 
 def test_command_line_beats_the_file_which_beats_the_preset(tmp_path):

@@ -7,6 +7,10 @@ other map (``cross_episodes`` each), which measures what the study claims and ne
 whether the agents generalise to tracks they were not trained on. Runs go to
 ``<out>/runs/<learner>-<map>-s<seed>/`` and are skipped on ``--resume`` when complete. The
 report (``report.md`` and its figures) is written from the results by ``study.report``.
+
+The settings come from the preset, a ``--config`` TOML file and the command line's options, in
+rising precedence (``study.compare_config``); the study records them, resolved, in
+``<out>/compare.toml``, which ``--resume`` keeps and the report quotes.
 """
 
 from __future__ import annotations

@@ -73,7 +73,11 @@ SETTINGS_BOUNDS = {"seed": Bounds(0)}
 
 def config_hints() -> dict[str, Any]:
     """Every key a config file may hold, with its type, in the file's order."""
-    return {**field_hints(CompareSettings), **field_hints(ComparePreset)}
+    settings, preset = field_hints(CompareSettings), field_hints(ComparePreset)
+    shared = settings.keys() & preset.keys()
+    if shared:  # one flat table: a name may mean one thing only
+        raise TypeError(f"CompareSettings and ComparePreset both have {sorted(shared)}")
+    return {**settings, **preset}
 
 
 def key_choices() -> dict[str, tuple[str, ...]]:
@@ -163,7 +167,7 @@ def cli_values(args) -> dict[str, Any]:
     hints, choices = config_hints(), key_choices()
     for key, value in values.items():  # argparse checked the types; the words are ours
         option = "--" + CLI_OPTIONS[key].replace("_", "-")
-        values[key] = check_value(key, value, hints[key], f"{option}", choices=choices)
+        values[key] = check_value(key, value, hints[key], option, choices=choices)
     if "maps" in values:
         values["maps"] = normalize_maps(values["maps"], "--maps")
     return values

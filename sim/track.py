@@ -119,16 +119,21 @@ def maps_dir() -> Path:
     return Path(maps.MAPS_DIR)
 
 
-TRACK_SETS = ("bundled", "challenge", "challenge-train", "challenge-test")
-"""The named sets of tracks shipped in ``maps/``: the six bundled maps, and the ``challenge``
+TRACK_SETS = ("bundled", "challenge", "challenge-train", "challenge-test", "aspects")
+"""The named sets of tracks shipped in ``maps/``: the six bundled maps, the ``challenge``
 set (``maps/challenge/``, made by ``sim.trackgen.challenge``) with its training and held-out
-test tracks."""
+test tracks, and the ``aspects`` set (``maps/aspects/``, made by ``sim.trackgen.aspects``):
+a base track and, for each of the five aspects, a low and a high track with the other four
+held at the base's values."""
 
 _SET_FILES = {
     "bundled": ("", "*.json"),
     "challenge-train": ("challenge", "ch_train_*.json"),
     "challenge-test": ("challenge", "ch_test_*.json"),
+    "aspects": ("aspects", "asp_*.json"),
 }
+ASPECT_SET_ORDER = ("base", *ASPECT_KEYS)
+"""The ``aspects`` set's documented order: the base, then each aspect's low and high track."""
 
 
 def track_sets() -> list[str]:
@@ -139,7 +144,8 @@ def track_sets() -> list[str]:
 def list_tracks(track_set: str = "bundled") -> list[str]:
     """Names of the tracks of a set (``TRACK_SETS``), in their documented order: the bundled
     maps (``maps/*.json``, sorted) by default; ``"challenge"`` is its training tracks, then its
-    test tracks.
+    test tracks; ``"aspects"`` is ``asp_base``, then each aspect's low and high track, in the
+    order of ``ASPECT_KEYS``.
 
     Raises:
         ValueError: for an unknown set name, listing the known ones.
@@ -149,7 +155,19 @@ def list_tracks(track_set: str = "bundled") -> list[str]:
     if track_set not in _SET_FILES:
         raise ValueError(f"unknown track set {track_set!r}; known: {', '.join(TRACK_SETS)}")
     folder, pattern = _SET_FILES[track_set]
-    return sorted(p.stem for p in (maps_dir() / folder).glob(pattern))
+    names = sorted(p.stem for p in (maps_dir() / folder).glob(pattern))
+    if track_set == "aspects":
+        names.sort(key=_aspect_order)
+    return names
+
+
+def _aspect_order(name: str) -> tuple[int, int, str]:
+    """Sort key of an ``aspects`` track name: base first, then by aspect, low before high."""
+    rest = name.removeprefix("asp_")
+    for rank, aspect in enumerate(ASPECT_SET_ORDER):
+        if rest == aspect or rest.startswith(aspect + "_"):
+            return rank, 0 if rest.endswith("_low") else 1, name
+    return len(ASPECT_SET_ORDER), 0, name
 
 
 def resolve_track_json(name_or_path: str | Path) -> Path:

@@ -10,16 +10,18 @@ One module per step, in the order a track is made:
 * ``width``: the road width along the lap (narrowing sections);
 * ``specs``: the specs of the six bundled maps;
 * ``challenge``: the challenge set, a family of random tracks with hairpins and chicanes;
-* ``cli``: ``python -m sim.trackgen --all | --challenge | --spec FILE --out DIR``.
+* ``aspects``: the aspects set, tracks that vary one of the five aspects at a time;
+* ``cli``: ``python -m sim.trackgen --all | --challenge | --aspects | --spec FILE --out DIR``.
 
 Implements: the study, "Maps" (tracks varied by total distance, straight sections, turn
 sections, turn sharpness and track width) and "Simulator" (image tracks with a start and
 checkpoints).
 """
 
+from sim.trackgen.aspects import aspect_specs, aspect_tracks
 from sim.trackgen.build import GeneratedTrack, generate_track, write_preview, write_track
 from sim.trackgen.challenge import FAMILY, TEST_SEEDS, TRAIN_SEEDS, ChallengeFamily, challenge_specs
-from sim.trackgen.cli import main, regenerate_bundled, regenerate_challenge
+from sim.trackgen.cli import main, regenerate_aspects, regenerate_bundled, regenerate_challenge
 from sim.trackgen.spec import TrackSpec, TrackSpecError, load_spec, spec_from_dict
 from sim.trackgen.specs import BUNDLED_SPECS
 
@@ -32,10 +34,13 @@ __all__ = [
     "GeneratedTrack",
     "TrackSpec",
     "TrackSpecError",
+    "aspect_specs",
+    "aspect_tracks",
     "challenge_specs",
     "generate_track",
     "load_spec",
     "main",
+    "regenerate_aspects",
     "regenerate_bundled",
     "regenerate_challenge",
     "spec_from_dict",

@@ -224,7 +224,12 @@ def format_document(document: dict[str, Any]) -> str:
             text = "[" + block(items, "    ") + "]"
         elif key == "generator":
             spec = block([f'"{k}": {json.dumps(v)}' for k, v in value["spec"].items()], "      ")
-            text = f'{{"module": {json.dumps(value["module"])}, "spec": {{{spec}}}}}'
+            rest = "".join(
+                f", {json.dumps(k)}: {json.dumps(v)}"
+                for k, v in value.items()
+                if k not in ("module", "spec")
+            )  # e.g. a family's record (``sim.trackgen.aspects``), after the spec
+            text = f'{{"module": {json.dumps(value["module"])}, "spec": {{{spec}}}{rest}}}'
         else:
             text = json.dumps(value)
         lines.append(f"  {json.dumps(key)}: {text}")

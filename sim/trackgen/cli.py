@@ -1,6 +1,8 @@
 """The generator's command line: regenerate the bundled maps, or build a user's spec.
 
 python -m sim.trackgen --all                    # regenerate maps/ and maps/preview.png
+python -m sim.trackgen --challenge              # regenerate maps/challenge/
+python -m sim.trackgen --aspects                # regenerate maps/aspects/
 python -m sim.trackgen --spec my.json --out DIR # your own track
 """
 
@@ -10,6 +12,7 @@ import argparse
 from pathlib import Path
 
 from sim.track import maps_dir
+from sim.trackgen.aspects import aspect_tracks
 from sim.trackgen.build import generate_track, write_preview, write_track
 from sim.trackgen.challenge import challenge_specs
 from sim.trackgen.spec import TrackSpecError, load_spec
@@ -33,6 +36,15 @@ def regenerate_challenge(out_dir: str | Path | None = None) -> list[Path]:
     return written + [write_preview(tracks, out / "preview.png", columns=4, thumb=(360, 203))]
 
 
+def regenerate_aspects(out_dir: str | Path | None = None) -> list[Path]:
+    """Regenerate the aspects set (``sim.trackgen.aspects``: the base, then each aspect's low
+    and high track) and its ``preview.png`` (into ``maps/aspects/`` by default)."""
+    out = Path(out_dir) if out_dir is not None else maps_dir() / "aspects"
+    tracks = aspect_tracks()
+    written = [p for t in tracks for p in write_track(t, out)]
+    return written + [write_preview(tracks, out / "preview.png", columns=3, thumb=(360, 240))]
+
+
 def main(argv: list[str] | None = None) -> int:
     """Command line: ``--all`` for the bundled maps, or ``--spec FILE.json --out DIR``."""
     parser = argparse.ArgumentParser(
@@ -44,9 +56,12 @@ def main(argv: list[str] | None = None) -> int:
     what.add_argument(
         "--challenge", action="store_true", help="regenerate the challenge set + its preview"
     )
+    what.add_argument(
+        "--aspects", action="store_true", help="regenerate the aspects set + its preview"
+    )
     what.add_argument("--spec", type=Path, help="a track spec JSON file (TrackSpec fields)")
     parser.add_argument(
-        "--out", type=Path, help="output folder (default: maps/, or maps/challenge/)"
+        "--out", type=Path, help="output folder (default: maps/, maps/challenge/ or maps/aspects/)"
     )
     args = parser.parse_args(argv)
     if args.spec is not None and args.out is None:
@@ -56,6 +71,8 @@ def main(argv: list[str] | None = None) -> int:
             written = regenerate_bundled(args.out)
         elif args.challenge:
             written = regenerate_challenge(args.out)
+        elif args.aspects:
+            written = regenerate_aspects(args.out)
         else:
             spec = load_spec(args.spec)
             try:

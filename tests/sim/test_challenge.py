@@ -38,7 +38,7 @@ def sidecar(name):
 
 
 def test_track_sets_are_named_and_the_bundled_six_stay_the_default():
-    assert sim.TRACK_SETS == ("bundled", "challenge", "challenge-train", "challenge-test")
+    assert sim.TRACK_SETS[:4] == ("bundled", "challenge", "challenge-train", "challenge-test")
     assert sim.track_sets() == list(sim.TRACK_SETS)
     assert len(sim.list_tracks()) == 6 and sim.list_tracks("bundled") == sim.list_tracks()
     assert sim.list_tracks("challenge-train") == TRAIN

@@ -92,9 +92,10 @@ def build_parser() -> argparse.ArgumentParser:
     c = sub.add_parser("compare", help="both learners on every map, equal budgets, report")
     c.add_argument("--maps", default=None, help="'all' (default) or comma-separated map names")
     c.add_argument(
-        "--tracks", default=None, choices=["bundled", "challenge"],
+        "--tracks", default=None, choices=["bundled", "challenge", "aspects"],
         help="bundled: the six maps (--maps picks some); challenge: train on the challenge "
-        "training tracks, test on its held-out tracks",
+        "training tracks, test on its held-out tracks; aspects: the tracks that vary one map "
+        "aspect at a time (a run per track)",
     )  # fmt: skip
     c.add_argument(
         "--train-on", default=None, choices=["each", "rotate"],

@@ -197,6 +197,8 @@ def run_compare(args) -> int:
         maps = sim.list_tracks("challenge-train")
         heldout = sim.list_tracks("challenge-test")
         rotate = (args.train_on or "rotate") == "rotate"
+    elif args.tracks == "aspects":  # one aspect varied at a time: a run per track, by default
+        maps, heldout, rotate = sim.list_tracks("aspects"), [], args.train_on == "rotate"
     else:
         maps, heldout, rotate = resolve_maps(args.maps), [], args.train_on == "rotate"
     if args.resume is not None:

@@ -111,3 +111,65 @@ def draw_network(config, genome, path: Path) -> Path:
     names.update({i: n for i, n in enumerate(["up", "left", "right", "down", "L+up", "R+up"])})
     visualize.draw_net(config, genome, str(path), node_names=names)
     return path
+
+
+ASPECT_COLORS = {"neat": "tab:green", "qlearn": "tab:blue"}
+"""The learners' colours, as in the report's other figures."""
+
+
+def aspect_trends(comparisons, path: Path, title: str = "") -> Path:
+    """One panel per aspect (``study.aspects.AspectComparison``): each learner's per-run
+    scores as a light scatter, the per-track mean as markers, the least-squares trend with its
+    95 % bootstrap band, and the ceiling (score 1) as a dashed line.
+
+    Implements: the statistics-and-report issue, "each learner's score against each aspect: a
+    scatter plus a fitted trend, with CIs".
+    """
+    from study.aspects import LABEL, UNITS, aspect_name
+
+    count = max(1, len(comparisons))
+    fig, axes = plt.subplots(1, count, figsize=(3.6 * count, 3.6), squeeze=False, sharey=True)
+    lowest = 0.0
+    for ax, comp in zip(axes[0], comparisons):
+        xs = np.linspace(min(comp.values.values()), max(comp.values.values()), 50)
+        nudge = 0.012 * comp.span  # the two learners' points side by side, not on top
+        for k, (learner, trend) in enumerate(comp.trends.items()):
+            color = ASPECT_COLORS[learner]
+            shift = (k - 0.5) * nudge
+            ax.scatter(trend.x + shift, trend.y, s=10, color=color, alpha=0.25, linewidths=0)
+            means = np.array(list(trend.track_means().values()))
+            ax.scatter(means[:, 0] + shift, means[:, 1], s=36, color=color, marker="D",
+                       edgecolors="black", linewidths=0.5, zorder=3)  # fmt: skip
+            line, low, high = trend.band(xs)
+            change = trend.slope.value * comp.span
+            ax.plot(xs, line, color=color, linewidth=1.5,
+                    label=f"{LABEL[learner]}: {change:+.2f} from lowest to highest")  # fmt: skip
+            ax.fill_between(xs, low, high, color=color, alpha=0.18, linewidth=0)
+            lowest = min(lowest, float(trend.y.min()) - 0.05)
+        ax.axhline(1.0, color="tab:red", linestyle="--", linewidth=1)
+        ax.set_xlabel(f"{aspect_name(comp.aspect)} ({UNITS[comp.aspect]})")
+        ax.set_title(aspect_name(comp.aspect) + ("" if comp.held else " (measured)"), fontsize=10)
+        ax.legend(fontsize=7, loc="lower left")
+        ax.grid(alpha=0.3)
+    axes[0][0].set_ylabel("test score (1 = the ceiling)")
+    axes[0][0].set_ylim(lowest, 1.1)
+    handles = [
+        plt.Line2D([], [], color="gray", marker="o", linestyle="", alpha=0.4, label="one run"),
+        plt.Line2D(
+            [],
+            [],
+            color="gray",
+            marker="D",
+            linestyle="",
+            markeredgecolor="black",
+            label="mean over a track's runs",
+        ),  # fmt: skip
+        plt.Line2D([], [], color="gray", label="least-squares trend, 95 % bootstrap band"),
+        plt.Line2D([], [], color="tab:red", linestyle="--", label="ceiling"),
+    ]
+    fig.legend(handles=handles, loc="lower center", ncol=4, fontsize=8,
+               bbox_to_anchor=(0.5, -0.06))  # fmt: skip
+    if title:
+        fig.suptitle(title, fontsize=11)
+    fig.tight_layout(rect=(0, 0.04, 1, 1))
+    return save_figure(fig, path)

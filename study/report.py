@@ -18,6 +18,7 @@ from typing import Any
 import numpy as np
 
 from sim.car import CarParams
+from study.aspects import compare_aspects, separation_summary
 from study.figures import plt, save_figure
 from study.runs import job_dir, write_atomic
 
@@ -399,6 +400,41 @@ def saturation_lines(results: list[dict], preset) -> list[str]:
     return lines
 
 
+def aspects_section(out: Path, comparisons: list) -> list[str]:
+    """The report's "Aspects" section (``study.aspects``): each learner's score against each
+    aspect of the training tracks (``fig_aspects.png``) and one sentence per aspect on whether
+    it separates the learners; nothing when no aspect takes two values."""
+    if not comparisons:
+        return []
+    from study.aspects import aspect_lines
+    from study.figures import aspect_trends
+
+    figure = aspect_trends(comparisons, out / "fig_aspects.png")
+    held = all(c.held for c in comparisons)
+    intro = (
+        "The training tracks vary one aspect at a time (`sim.trackgen.aspects`): each aspect's "
+        "trend uses the base track and the two tracks that move it, the other four held."
+        if held
+        else "The training tracks' aspects (as measured, `sim.trackgen.measure`) vary together, "
+        "so a trend against one aspect also carries the others' effects: read it as a "
+        "description of these tracks, not as the effect of the aspect alone (the `aspects` "
+        "track set, `study compare --tracks aspects`, holds the other four)."
+    )
+    return [
+        "## Aspects",
+        "",
+        intro + " Each run is a point (its test score on its training track); the line is the "
+        "least-squares fit to the runs, its band and the slopes' intervals a 95 % bootstrap "
+        "that resamples seeds within each track. An aspect separates the learners when the "
+        "interval of the difference of their slopes excludes 0.",
+        "",
+        *[f"- {s}" for s in aspect_lines(comparisons)],
+        "",
+        f"![score against each aspect]({figure.name})",
+        "",
+    ]
+
+
 def write_report(
     out: Path,
     results: list[dict],
@@ -425,6 +461,7 @@ def write_report(
     missing = (planned or len(results)) - len(results)
     heldout = heldout or []
     table = aggregate(results, maps)
+    aspects = compare_aspects(results)
     tested = list(dict.fromkeys([t for r in results for t in r.get("train", [r["map"]])]
                                 + [t for r in results for t in r["cross"]]))  # fmt: skip
     columns, bar_table, bar_baseline = bar_columns(table, results, maps, heldout, baseline)
@@ -458,6 +495,7 @@ def write_report(
         "",
         *[f"- {s}" for s in conclusion(table, maps, preset, baseline, results, heldout)],
         *[f"- {s}" for s in saturation_lines(results, preset)],
+        *[f"- {s}" for s in separation_summary(aspects)],
         "",
         "## The task and its measures",
         "",
@@ -533,4 +571,5 @@ def write_report(
         f"![generalisation]({figs['general'].name})",
         "",
     ]
+    lines += aspects_section(out, aspects)
     return write_atomic(out / "report.md", "\n".join(lines) + "\n")

@@ -264,15 +264,30 @@ def aspect_name(aspect: str) -> str:
     return aspect.replace("_", " ")
 
 
+SUBJECT = {
+    "total_distance": "total distance",
+    "straight_sections": "the number of straight sections",
+    "turn_sections": "the number of turn sections",
+    "turn_sharpness": "turn sharpness",
+    "track_width": "track width",
+}
+"""Each aspect as the subject of a sentence."""
+
+
+def value_range(comp: AspectComparison) -> str:
+    """``"from 80 to 160 px"`` (counts without a unit)."""
+    low, high = min(comp.values.values()), max(comp.values.values())
+    unit = "" if UNITS[comp.aspect] == "count" else f" {UNITS[comp.aspect]}"
+    return f"from {low:g} to {high:g}{unit}"
+
+
 def separation_sentence(comp: AspectComparison, min_seeds: int = MIN_SEEDS) -> str:
     """One sentence: whether ``comp.aspect`` separates the learners, i.e. whether the 95 % CI
     of the difference of their slopes excludes 0. The slopes are stated as the change of score
     across the aspect's tested range."""
-    name = aspect_name(comp.aspect).capitalize()
-    low, high = min(comp.values.values()), max(comp.values.values())
+    name = SUBJECT[comp.aspect][0].upper() + SUBJECT[comp.aspect][1:]
     span = comp.span
-    unit = UNITS[comp.aspect]
-    across = f"from {low:g} to {high:g} {unit}"
+    across = value_range(comp)
     where = (
         "with the other four aspects held"
         if comp.held

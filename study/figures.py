@@ -129,7 +129,7 @@ def aspect_trends(comparisons, path: Path, title: str = "") -> Path:
 
     count = max(1, len(comparisons))
     fig, axes = plt.subplots(1, count, figsize=(3.6 * count, 3.6), squeeze=False, sharey=True)
-    lowest = 0.0
+    lowest, highest = 0.0, 1.1
     for ax, comp in zip(axes[0], comparisons):
         xs = np.linspace(min(comp.values.values()), max(comp.values.values()), 50)
         nudge = 0.012 * comp.span  # the two learners' points side by side, not on top
@@ -146,13 +146,14 @@ def aspect_trends(comparisons, path: Path, title: str = "") -> Path:
                     label=f"{LABEL[learner]}: {change:+.2f} from lowest to highest")  # fmt: skip
             ax.fill_between(xs, low, high, color=color, alpha=0.18, linewidth=0)
             lowest = min(lowest, float(trend.y.min()) - 0.05)
+            highest = max(highest, float(trend.y.max()) + 0.05)
         ax.axhline(1.0, color="tab:red", linestyle="--", linewidth=1)
         ax.set_xlabel(f"{aspect_name(comp.aspect)} ({UNITS[comp.aspect]})")
         ax.set_title(aspect_name(comp.aspect) + ("" if comp.held else " (measured)"), fontsize=10)
-        ax.legend(fontsize=7, loc="lower left")
+        ax.legend(fontsize=7, loc="best")
         ax.grid(alpha=0.3)
     axes[0][0].set_ylabel("test score (1 = the ceiling)")
-    axes[0][0].set_ylim(lowest, 1.1)
+    axes[0][0].set_ylim(lowest, highest)
     handles = [
         plt.Line2D([], [], color="gray", marker="o", linestyle="", alpha=0.4, label="one run"),
         plt.Line2D(

@@ -426,7 +426,9 @@ def aspects_section(out: Path, comparisons: list) -> list[str]:
         intro + " Each run is a point (its test score on its training track); the line is the "
         "least-squares fit to the runs, its band and the slopes' intervals a 95 % bootstrap "
         "that resamples seeds within each track. An aspect separates the learners when the "
-        "interval of the difference of their slopes excludes 0.",
+        "interval of the difference of their slopes excludes 0. The intervals count the "
+        "seeds' variation only: with one track per value, whatever else makes a track easy "
+        "or hard is read as the aspect's effect.",
         "",
         *[f"- {s}" for s in aspect_lines(comparisons)],
         "",

@@ -185,3 +185,18 @@ def test_compare_tracks_aspects_trains_on_each_aspects_track(tmp_path, monkeypat
     names = sim.list_tracks("aspects")
     assert len(names) == 11 and all(f'"{n}"' in info for n in names)
     assert jobs and jobs[0]["train"] == [names[0]] and jobs[0]["map"] == names[0]
+
+
+def test_a_count_aspect_reads_as_a_number_of_sections_without_a_unit():
+    infos = {name: TrackInfo({**BASE, "straight_sections": s}, "aspects", "straight_sections")
+             for name, s in (("s_low", 4.0), ("s_high", 12.0))}  # fmt: skip
+    infos["base"] = TrackInfo(BASE, "aspects", None)
+    results = [
+        result(learner, name, seed, 0.5 + 0.01 * seed)
+        for learner in ("neat", "qlearn")
+        for name in infos
+        for seed in range(3)
+    ]
+    line = separation_sentence(only(compare_aspects(results, infos), "straight_sections"))
+    assert line.startswith("The number of straight sections does not separate the learners")
+    assert "from 4 to 12: NEAT 0.000 [" in line

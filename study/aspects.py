@@ -30,23 +30,14 @@ from typing import Any
 
 import numpy as np
 
+from sim.track import ASPECT_KEYS
+from sim.trackgen.aspects import ASPECT_UNITS
 from study.stats import CONFIDENCE, DEFAULT_REPS, Interval
 
-ASPECTS = (
-    "total_distance",
-    "straight_sections",
-    "turn_sections",
-    "turn_sharpness",
-    "track_width",
-)
-"""The study's five map aspects (``sim.track.ASPECT_KEYS``)."""
-UNITS = {
-    "total_distance": "px",
-    "straight_sections": "count",
-    "turn_sections": "count",
-    "turn_sharpness": "deg per 100 px",
-    "track_width": "px",
-}
+ASPECTS = ASPECT_KEYS
+"""The study's five map aspects."""
+UNITS = ASPECT_UNITS
+"""Each aspect's unit (px, count, deg per 100 px)."""
 LEARNERS = ("neat", "qlearn")
 LABEL = {"neat": "NEAT", "qlearn": "Q-learning"}
 MIN_SEEDS = 3

@@ -46,18 +46,13 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from sim.track import ASPECT_KEYS
 from sim.trackgen.build import GeneratedTrack, generate_track
 from sim.trackgen.geometry import EDGE_GRASS, centre_line, corner_radii
 from sim.trackgen.spec import TrackSpec, TrackSpecError
 
-ASPECTS = (
-    "total_distance",
-    "straight_sections",
-    "turn_sections",
-    "turn_sharpness",
-    "track_width",
-)
-"""The study's five aspects, in the order of ``sim.track.ASPECT_KEYS``."""
+ASPECTS = ASPECT_KEYS
+"""The study's five aspects (``sim.track.ASPECT_KEYS``)."""
 LEVELS = ("low", "high")
 """The two levels each aspect is moved to; the base is the middle one."""
 LONG_STRAIGHT = 200.0
@@ -69,6 +64,7 @@ ASPECT_UNITS = {
     "turn_sharpness": "deg per 100 px",
     "track_width": "px",
 }
+"""Each aspect's unit, as ``maps/README.md`` defines them."""
 
 
 @dataclass(frozen=True)

@@ -200,3 +200,27 @@ def test_a_count_aspect_reads_as_a_number_of_sections_without_a_unit():
     line = separation_sentence(only(compare_aspects(results, infos), "straight_sections"))
     assert line.startswith("The number of straight sections does not separate the learners")
     assert "from 4 to 12: NEAT 0.000 [" in line
+
+
+@pytest.mark.slow
+def test_a_report_on_the_aspects_tracks_names_the_separating_aspects_in_its_conclusion(tmp_path):
+    from dataclasses import replace
+
+    from study.compare import COMPARE_PRESETS
+    from study.report import write_report
+
+    names = {"w_low": "asp_track_width_low", "base": "asp_base", "w_high": "asp_track_width_high"}
+    results = []
+    for r in synthetic(0.004, 0.0, seeds=4):
+        name = names[r["map"]]
+        full = {"mean_lap_time": None, "mean_progress_fraction": 0.5, **r["test"]}
+        run = {"env_steps": 1000, "train_seconds": 1.0, "first_lap_env_steps": None}
+        results.append({**r, **run, "map": name, "train": [name], "test": full,
+                        "tracks": {name: full}})  # fmt: skip
+    preset = replace(COMPARE_PRESETS["quick"], seeds=4, step_budget=1000)
+    report = write_report(tmp_path, results, preset, list(names.values()), 1.0).read_text()
+    conclusion = report.split("## Conclusion", 1)[1].split("\n## ", 1)[0]
+    assert "one aspect varied at a time): track width, of the 1 tested." in conclusion
+    section = report.split("## Aspects", 1)[1]
+    assert "- Track width separates the learners: NEAT's score rises more" in section
+    assert (tmp_path / "fig_aspects.png").is_file()

@@ -104,7 +104,8 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument(
         "--tracks", default=None, choices=list(TRACK_SETS),
         help="bundled: the six maps (--maps picks some); challenge: train on the challenge "
-        "training tracks, test on its held-out tracks",
+        "training tracks, test on its held-out tracks; aspects: the tracks that vary one map "
+        "aspect at a time (a run per track)",
     )  # fmt: skip
     c.add_argument(
         "--train-on", default=None, choices=["each", "rotate"],

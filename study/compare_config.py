@@ -36,8 +36,9 @@ from study.presets.config_files import (
     toml_lines,
 )
 
-TRACK_SETS = ("bundled", "challenge")
-"""The track sets ``tracks`` (``--tracks``) names: the bundled maps, or the challenge set."""
+TRACK_SETS = ("bundled", "challenge", "aspects")
+"""The track sets ``tracks`` (``--tracks``) names: the bundled maps, the challenge set, or the
+aspects set (one map aspect varied at a time)."""
 
 CONFIG_NAME = "compare.toml"
 """The resolved config in a study folder, beside ``run.json``."""

@@ -6,10 +6,13 @@ Usage:
     python benchmarks/bench_sim.py [--map map1_loop] [--cars 200] [--steps 2000]
 
 Both simulators drive the same cars with the same policy (the wall follower plus 5 % random
-actions from one seeded generator) and only their ``step`` calls are timed. A car-step is one
-step of one car that was still on the road. numpy is pinned to one thread: the figure is for one
-core. The radar table is built before timing (without the disk cache); its build time is
-reported separately.
+actions from one seeded generator) and only their ``step`` calls are timed, in wall time and in
+the CPU time of the timing thread (on a machine shared with other jobs, wall time grows with the
+load and CPU time much less). A car-step is one step of one car that was still on the road.
+numpy is pinned to one thread: the figure is for one core. ``BatchRace.step`` builds its
+``info`` arrays only when they are read (``sim.batch_info``); the "+ info read" rows read every
+one of them after every step, as a caller that wants them all would. The radar table is built
+before timing (without the disk cache); its build time is reported separately.
 """
 
 from __future__ import annotations
@@ -42,22 +45,26 @@ def policy(obs, rng, noise=0.05):
     return np.where(rng.random(len(a)) < noise, rng.integers(0, 6, len(a)), a)
 
 
-def time_batch(track, n_cars, steps, table, seed=0, compiled=False):
+def time_batch(track, n_cars, steps, table, seed=0, compiled=False, read_info=False):
+    """Car-steps driven, and the wall and CPU seconds their ``step`` calls took."""
     rng = np.random.default_rng(seed)
     env = sim.BatchRace(track, n_cars, radar_table=table, compiled=compiled)
     obs, _ = env.reset(seed=seed)
-    car_steps, elapsed = 0, 0.0
+    car_steps, wall, cpu = 0, 0.0, 0.0
     for _ in range(steps):
         actions = policy(obs, rng)
         alive = int(env.alive.sum())
         if alive == 0:
             obs, _ = env.reset()
             continue
-        t = time.perf_counter()
-        obs, *_ = env.step(actions)
-        elapsed += time.perf_counter() - t
+        t, c = time.perf_counter(), time.thread_time()
+        obs, _, _, _, info = env.step(actions)
+        if read_info:
+            info = dict(info)
+        wall += time.perf_counter() - t
+        cpu += time.thread_time() - c
         car_steps += alive
-    return car_steps, elapsed
+    return car_steps, wall, cpu
 
 
 def time_tutorial(track, n_cars, steps, seed=0):
@@ -93,16 +100,22 @@ def main() -> None:
     for compiled in (False, True) if batch_kernel.AVAILABLE else (False,):
         if compiled:  # compile (or load the compiled code) before timing
             time_batch(track, args.cars, 2, table, compiled=True)
-        steps, seconds = time_batch(track, args.cars, args.steps, table, compiled=compiled)
-        rates["BatchRace, " + ("compiled" if compiled else "numpy")] = (steps, steps / seconds)
+        for read_info in (False, True):
+            name = "compiled" if compiled else "numpy"
+            name = f"BatchRace, {name}" + (" + info read" if read_info else "")
+            options = {"compiled": compiled, "read_info": read_info}
+            rates[name] = time_batch(track, args.cars, args.steps, table, **options)
     slow_steps, slow_time = time_tutorial(track, args.cars, args.baseline_steps)
     slow = slow_steps / slow_time
-    print(f"map {track.name}, {args.cars} cars, numpy threads pinned to 1")
+    load = os.getloadavg()[0]
+    print(f"map {track.name}, {args.cars} cars, numpy threads pinned to 1, load average {load:.1f}")
     print(f"radar table build: {build:.2f} s ({table.lengths.nbytes / 1e6:.0f} MB)")
-    for name, (steps, rate) in rates.items():
-        print(f"{name:20s}: {rate:12,.0f} car-steps/s ({steps:,} car-steps), "
-              f"{rate / slow:,.1f} x get_at")  # fmt: skip
-    print(f"{'get_at per pixel':20s}: {slow:12,.0f} car-steps/s ({slow_steps:,} car-steps)")
+    print(f"{'':30s} {'car-steps/s wall':>17s} {'car-steps/s CPU':>16s} {'x get_at':>9s}")
+    for name, (steps, wall, cpu) in rates.items():
+        line = f"{name:30s} {steps / wall:17,.0f} {steps / cpu:16,.0f} {steps / wall / slow:9,.0f}"
+        print(line + f"  ({steps:,} car-steps)")
+    line = f"{'get_at per pixel (wall)':30s} {slow:17,.0f}"
+    print(line + f"  ({slow_steps:,} car-steps)")
 
 
 if __name__ == "__main__":

@@ -19,6 +19,12 @@ where it stopped until ``reset``. ``metadata["autoreset_mode"]`` says so. ``runn
 mask of cars still driving. ``step_running`` is a faster step for drivers that keep their
 own books (no observation, reward or info built).
 
+``info`` is a ``sim.batch_info.BatchInfo``: a mapping with the keys of a dict of arrays whose
+arrays are computed when read, from a snapshot of the state taken at the step, so a driver
+that reads none of them pays for none. The car state lives in three blocks (floats, integers,
+flags; one row per quantity, ``sim.batch_kernel.REAL``, ``WHOLE``, ``FLAG``), the attributes
+``px``, ``distance``, ``laps``, ``alive``, ... are their rows, and the snapshot is three copies.
+
 Implements: the study, "Simulator" and "Car Configuration", for a population at once.
 """
 
@@ -31,6 +37,7 @@ import numpy as np
 
 from sim import batch_kernel
 from sim.actions import STUDY_ACTIONS, Action
+from sim.batch_info import BatchInfo
 from sim.car import MAX_STEPS, CarParams
 from sim.centreline import wrapped_delta
 from sim.course import Course
@@ -38,6 +45,7 @@ from sim.env import as_track, check_max_laps, check_seed, check_start_pose, reso
 from sim.errors import ActionError
 from sim.laps import crosses_forwards
 from sim.radar import RadarTable
+from sim.rewards import CHECKPOINT_REWARD, CRASH_PENALTY, FINISH_REWARD, REWARDS
 from sim.spaces import Discrete
 from sim.track import Track
 
@@ -59,9 +67,10 @@ class BatchRace:
 
     ``step(actions)`` takes an integer array of shape ``(n_cars,)`` and returns
     ``(obs (n_cars, 5) float32, reward (n_cars,), terminated (n_cars,), truncated (n_cars,),
-    info)`` where ``info`` is a dict of arrays with ``RaceEnv``'s keys (lap_time is -1 before a
-    car's first lap; there is no lap_times list). A car that stopped earlier (crashed or
-    finished) gets reward 0 and stays terminated; its action is ignored.
+    info)`` where ``info`` maps ``RaceEnv``'s keys to arrays over cars (a ``BatchInfo``, read
+    like a dict; lap_time is -1 before a car's first lap; there is no lap_times list). A car
+    that stopped earlier (crashed or finished) gets reward 0 and stays terminated; its action
+    is ignored.
     """
 
     metadata = {"render_modes": [], "autoreset_mode": "none (stopped cars stay stopped)"}
@@ -99,6 +108,7 @@ class BatchRace:
         if compiled and not batch_kernel.AVAILABLE:
             raise ImportError("compiled=True needs numba: pip install 'neat-vs-qlearning[fast]'")
         self.compiled = batch_kernel.AVAILABLE if compiled is None else bool(compiled)
+        self._reward_id = _kernel_reward_id(self.reward_fn)
         self._build_tables()
 
     @property
@@ -148,14 +158,19 @@ class BatchRace:
         reach = p.max_speed  # a car's centre moves at most this far in a step
         box = (min(px, qx) - reach, max(px, qx) + reach, min(py, qy) - reach, max(py, qy) + reach)
         self._finish_box = box
-        self._kernel_tables = (
-            self._next_motion, self._speed_of, self._move_x, self._move_y, self._clear_plane,
-            self._clear_flat, self._radar_planes, self.radar.flat, self._arc_flat, self._cp_x,
-            self._cp_y, self._cp_r2, self._cp_arc,
-            (self._half, float(self._max_x), float(self._max_y), self._w, int(self._swept),
-             float(self.course.lap_length), self._n_cp, self.max_laps or 0,
-             float(px), float(py), float(qx), float(qy), *(float(v) for v in box)),
-        )  # fmt: skip
+        # the same tables, packed as sim.batch_kernel.advance takes them (its column and entry
+        # names: SPEED, CLEAR_PLANE, RADAR_PLANES; CP_X, ...; HALF, ...; WIDTH, ...)
+        motions = np.column_stack([speed, self._clear_plane, self._radar_planes])
+        moves = np.column_stack([self._move_x, self._move_y]).astype(float)
+        cps = np.column_stack([self._cp_x, self._cp_y, self._cp_r2, self._cp_arc]).astype(float)
+        finish, rewards = (px, py, qx, qy), (CHECKPOINT_REWARD, FINISH_REWARD, CRASH_PENALTY)
+        length = self.course.lap_length
+        geometry = np.array([self._half, self._max_x, self._max_y, length, *finish, *box, *rewards])
+        limits = (self.max_laps or 0, self.max_steps, self._reward_id)
+        settings = np.array([self._w, int(self._swept), self._n_cp, *limits], dtype=np.int64)
+        big = (self._clear_flat, self.radar.flat, self._arc_flat)
+        self._kernel_tables = (self._next_motion, motions, moves, *big, cps, geometry, settings)
+        self._info_tables = (self._half, p.turn_step, self._heading_of, self._speed_of)
         near = np.zeros((self._h, self._w), dtype=bool)  # pixels with a point inside the box
         x0, x1 = max(0, int(np.floor(box[0]))), max(0, int(np.floor(box[1])) + 1)
         y0, y1 = max(0, int(np.floor(box[2]))), max(0, int(np.floor(box[3])) + 1)
@@ -183,35 +198,50 @@ class BatchRace:
         on_map = (poses[:, 0] >= 0) & (poses[:, 0] < self._w) & (poses[:, 1] >= 0)
         if not np.all(on_map & (poses[:, 1] < self._h)):
             raise ValueError(f"every pose must lie on the {self._w} x {self._h} map")
-        self.px = poses[:, 0] - half
-        self.py = poses[:, 1] - half
+        # the state attributes are the rows of three blocks (see sim.batch_kernel.REAL, ...)
+        self._real = np.zeros((len(batch_kernel.REAL), n))
+        self._whole = np.zeros((len(batch_kernel.WHOLE), n), dtype=np.int64)
+        self._flag = np.zeros((len(batch_kernel.FLAG), n), dtype=bool)
+        (
+            self.px,
+            self.py,
+            self.distance,
+            self.arc,
+            self.progress,
+            self.lap_progress,
+            self.step_progress,
+        ) = self._real
+        (
+            self.motion,
+            self.pixel,
+            self.next_checkpoint,
+            self.checkpoints,
+            self.laps,
+            self.steps,
+            self.lap_start,
+            self.lap_time,
+        ) = self._whole
+        self.alive, self.finished = self._flag
+        self.px[:] = poses[:, 0] - half
+        self.py[:] = poses[:, 1] - half
         heading = (poses[:, 2].astype(np.int64) % 360) // self.params.turn_step
-        self.motion = heading * self._n_speeds + self.params.start_speed
-        self.distance = np.zeros(n)
-        self.next_checkpoint = np.zeros(n, dtype=np.int64)
-        self.progress = np.zeros(n)
-        self.checkpoints = np.zeros(n, dtype=np.int64)
-        self.laps = np.zeros(n, dtype=np.int64)
-        self.steps = np.zeros(n, dtype=np.int64)
-        self.finished = np.zeros(n, dtype=bool)
-        self.lap_start = np.zeros(n, dtype=np.int64)
-        self.lap_time = np.full(n, -1, dtype=np.int64)
+        self.motion[:] = heading * self._n_speeds + self.params.start_speed
+        self.lap_time[:] = -1
         cx, cy = self.cx, self.cy
-        self.pixel = np.floor(cy).astype(np.int64) * self._w + np.floor(cx).astype(np.int64)
-        self.arc = np.nan_to_num(self._arc_flat[self.pixel], nan=0.0)
-        self.lap_progress = wrapped_delta(0.0, self.arc, self.course.lap_length)
-        self.alive = self._clear_flat[self._clear_plane[self.motion] + self.pixel] > 0
+        self.pixel[:] = np.floor(cy).astype(np.int64) * self._w + np.floor(cx).astype(np.int64)
+        self.arc[:] = np.nan_to_num(self._arc_flat[self.pixel], nan=0.0)
+        self.lap_progress[:] = wrapped_delta(0.0, self.arc, self.course.lap_length)
+        self.alive[:] = self._clear_flat[self._clear_plane[self.motion] + self.pixel] > 0
         radar = self.radar.flat[self._radar_planes[self.motion] + self.pixel[:, None]]
         self.radars = radar.astype(np.float32)
+        self._kernel_state = (self._real, self._whole, self._flag, self.radars)
         self.laps_gained = 0
         self._t = 0
         self._running = np.flatnonzero(self.alive)
-        self._moved, self._moved_progress = self._running[:0], np.zeros(0)
-        self._kernel_state = (self.motion, self.px, self.py, self.pixel, self.distance, self.arc,
-                              self.progress, self.lap_progress, self.next_checkpoint,
-                              self.checkpoints, self.laps, self.steps, self.lap_start,
-                              self.lap_time, self.finished, self.alive, self.radars)  # fmt: skip
-        self._kernel_out = (np.empty(n, bool), np.empty(n, bool), np.empty(n, bool), np.empty(n))
+        self._moved = self._running[:0]
+        self._events = np.empty((3, n), dtype=bool)
+        self._still = np.empty(n, dtype=np.int64)
+        self._scratch = (np.empty(n), np.empty((2, n), dtype=bool))  # for step_running
         return self.radars.copy(), self._info()
 
     @property
@@ -235,14 +265,6 @@ class BatchRace:
         return self.py + self._half
 
     @property
-    def step_progress(self) -> np.ndarray:
-        """Each car's signed centre-line progress in the last step (0 for cars that did not
-        move in it)."""
-        out = np.zeros(self.n_cars)
-        out[self._moved] = self._moved_progress
-        return out
-
-    @property
     def running(self) -> np.ndarray:
         """Cars still driving: neither crashed nor finished."""
         return self.alive & ~self.finished
@@ -257,22 +279,28 @@ class BatchRace:
         self._check_reset()
         a = self._check_actions(actions, self.n_cars)
         moved = self._running
-        crashed, got_cp, got_lap = self._advance(a[moved])
-        reward = np.zeros(self.n_cars)
-        if moved.size:
+        n = self.n_cars
+        reward = np.zeros(n)
+        ends = np.empty((2, n), dtype=bool)  # terminated, truncated
+        if self.compiled:
+            crashed, got_cp, got_lap = self._advance_compiled(a[moved], reward, ends)
+        else:
+            crashed, got_cp, got_lap = self._advance(a[moved])
+            running = self.running
+            np.logical_not(running, out=ends[0])
+            np.logical_and(running, self.steps >= self.max_steps, out=ends[1])
+        if moved.size and not (self.compiled and self._reward_id >= 0):
             gained_cp = np.zeros(moved.size, dtype=np.int64)
             gained_cp[got_cp] = 1
             gained_lap = np.zeros(moved.size, dtype=np.int64)
             gained_lap[got_lap] = 1
-            distance, progress = self.distance[moved], self._moved_progress
+            distance, progress = self.distance[moved], self.step_progress[moved]
             r = self.reward_fn(gained_cp, gained_lap, crashed, distance, progress)
             r = np.asarray(r, dtype=float)
             if not np.isfinite(r).all():
                 raise ValueError(f"the reward function returned {r[~np.isfinite(r)][0]}")
             reward[moved] = r
-        running = self.running
-        terminated = ~running
-        truncated = running & (self.steps >= self.max_steps)
+        terminated, truncated = ends
         return self.radars.copy(), reward, terminated, truncated, self._info()
 
     def step_running(self, actions) -> None:
@@ -282,7 +310,11 @@ class BatchRace:
         ``speed``, ``laps``, ``finished``, ...) and ``laps_gained`` (laps completed in this
         step, by all cars) instead. The same motion as ``step``."""
         self._check_reset()
-        self._advance(self._check_actions(actions, len(self._running)))
+        a = self._check_actions(actions, len(self._running))
+        if self.compiled:
+            self._advance_compiled(a, *self._scratch)
+        else:
+            self._advance(a)
 
     # -- the mechanics, for the running cars at once ----------------------------------------
     def _check_reset(self) -> None:
@@ -297,11 +329,9 @@ class BatchRace:
         i = self._running
         self.laps_gained = 0
         self._moved = i
+        self.step_progress[:] = 0.0
         if i.size == 0:
-            self._moved_progress = np.zeros(0)
             return np.zeros(0, bool), [], []
-        if self.compiled:
-            return self._advance_compiled(i, a)
         motion = self._next_motion[self.motion[i], a]
         plane = self._clear_plane[motion]
         start = self._clear_flat[plane + self.pixel[i]]
@@ -329,17 +359,21 @@ class BatchRace:
             self._running = i[~(crashed | self.finished[i])]
         return crashed, got, lap
 
-    def _advance_compiled(self, i: np.ndarray, a: np.ndarray):
-        """``_advance`` by ``sim.batch_kernel.advance``: one compiled loop over the cars."""
+    def _advance_compiled(self, a: np.ndarray, reward: np.ndarray, ends: np.ndarray):
+        """``_advance`` by ``sim.batch_kernel.advance``, one compiled loop over the cars, which
+        also fills ``reward`` (for a reward of ``sim.rewards.REWARDS``) and ``ends``
+        (terminated and truncated, per car). Returns, for the cars that moved, whether each
+        crashed, reached a checkpoint and finished a lap (boolean masks)."""
+        i = self._running
+        self._moved = i
         self._t += 1
-        crashed, got, lap, progress = (column[: i.size] for column in self._kernel_out)
-        self.laps_gained = batch_kernel.advance(
-            i, a, self._t, self._kernel_state, self._kernel_tables, (crashed, got, lap, progress)
-        )
-        self._moved_progress = progress.copy()
-        if np.count_nonzero(crashed) or (self.laps_gained and self.max_laps is not None):
-            self._running = i[~(crashed | self.finished[i])]
-        return crashed.copy(), got.nonzero()[0], lap.nonzero()[0]
+        state, tables = self._kernel_state, self._kernel_tables
+        out = (self._events, self._still, reward, ends)  # whole arrays: one compiled signature
+        self.laps_gained, n_still = batch_kernel.advance(i, a, self._t, *state, *tables, *out)
+        if n_still != i.size:
+            self._running = self._still[:n_still].copy()
+        crashed, got_cp, got_lap = self._events[:, : i.size]
+        return crashed, got_cp, got_lap
 
     def _progress(self, i: np.ndarray, pixel: np.ndarray) -> np.ndarray:
         """Signed centre-line progress of this step (``sim.centreline``) for cars ``i``;
@@ -349,7 +383,7 @@ class BatchRace:
         np.copyto(arc, before, where=np.isnan(arc))  # off the map of arcs: no progress
         delta = wrapped_delta(before, arc, self.course.lap_length)
         self.arc[i] = arc
-        self._moved_progress = delta
+        self.step_progress[i] = delta
         self.progress[i] += delta
         return self.lap_progress[i] + delta
 
@@ -408,27 +442,24 @@ class BatchRace:
                 f"got shape {a.shape} dtype {a.dtype}"
             )
         # one comparison catches both ends: a negative int becomes a huge unsigned one
-        if np.count_nonzero(a.astype(np.uint64) >= len(self.actions)):
+        unsigned = a.view(np.uint64) if a.dtype.itemsize == 8 else a.astype(np.uint64)
+        if np.count_nonzero(unsigned >= len(self.actions)):
             bad = a[(a < 0) | (a >= len(self.actions))][0]
             raise ActionError(f"action {bad} is outside the action set 0..{len(self.actions) - 1}")
+        if a.dtype != np.int64 or not a.flags.c_contiguous:  # what the compiled step takes
+            a = np.ascontiguousarray(a, dtype=np.int64)
         return a
 
-    def _info(self) -> dict[str, np.ndarray]:
-        return {
-            "distance": self.distance.copy(),
-            "speed": self.speed,
-            "angle": self.heading * self.params.turn_step,
-            "x": self.cx,
-            "y": self.cy,
-            "checkpoints": self.checkpoints.copy(),
-            "next_checkpoint": self.next_checkpoint.copy(),
-            "laps": self.laps.copy(),
-            "steps": self.steps.copy(),
-            "crashed": ~self.alive,
-            "finished": self.finished.copy(),
-            "progress": self.progress.copy(),
-            "step_progress": self.step_progress,
-            "lap_progress": self.lap_progress.copy(),
-            "lap_steps": self.steps - self.lap_start,
-            "lap_time": self.lap_time.copy(),
-        }
+    def _info(self) -> BatchInfo:
+        """The info of the current state: a snapshot, its arrays computed when read."""
+        snapshot = (self._real.copy(), self._whole.copy(), self._flag.copy())
+        return BatchInfo(*snapshot, *self._info_tables)
+
+
+def _kernel_reward_id(reward_fn: Callable) -> int:
+    """``sim.batch_kernel.REWARD_IDS``' id of ``reward_fn`` when it is one of
+    ``sim.rewards.REWARDS`` (the compiled step computes it), else -1 (the step calls it)."""
+    for name, fn in REWARDS.items():
+        if reward_fn is fn:
+            return batch_kernel.REWARD_IDS[name]
+    return -1

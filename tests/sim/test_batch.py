@@ -163,3 +163,98 @@ def test_compiled_needs_numba(oval, monkeypatch):
     with pytest.raises(ImportError, match="numba"):
         sim.BatchRace(oval, 2, compiled=True)
     assert not sim.BatchRace(oval, 2).compiled  # the numpy step, by default without numba
+
+
+def eager_info(batch):
+    """The info arrays computed directly from a BatchRace's state (what step used to build)."""
+    return {
+        "distance": batch.distance.copy(),
+        "speed": batch.speed,
+        "angle": batch.heading * batch.params.turn_step,
+        "x": batch.cx,
+        "y": batch.cy,
+        "checkpoints": batch.checkpoints.copy(),
+        "next_checkpoint": batch.next_checkpoint.copy(),
+        "laps": batch.laps.copy(),
+        "steps": batch.steps.copy(),
+        "crashed": ~batch.alive,
+        "finished": batch.finished.copy(),
+        "progress": batch.progress.copy(),
+        "step_progress": batch.step_progress.copy(),
+        "lap_progress": batch.lap_progress.copy(),
+        "lap_steps": batch.steps - batch.lap_start,
+        "lap_time": batch.lap_time.copy(),
+    }
+
+
+@pytest.mark.parametrize("compiled", STEPS)
+def test_lazy_info_is_the_state_of_its_step_read_later(oval, compiled):
+    """Each step's info, read only after later steps, equals the state right after its step,
+    key for key (same dtypes), and each array is the caller's own."""
+    n = 16
+    batch = sim.BatchRace(oval, n, max_laps=1, compiled=compiled)
+    obs, info = batch.reset()
+    assert dict(info).keys() == eager_info(batch).keys() and len(info) == 16
+    policy = noisy_policy(np.random.default_rng(2), noise=np.linspace(0.0, 0.4, n))
+    kept = []
+    for _ in range(250):
+        obs, _, _, _, info = batch.step(policy(obs))
+        kept.append((info, eager_info(batch)))
+    assert batch.laps.max() >= 1 and not batch.alive.all()  # laps and crashes happened
+    for info, want in kept:
+        for key, value in want.items():
+            got = info[key]
+            assert got.dtype == value.dtype and np.array_equal(got, value), key
+    last, want = kept[-1]
+    last["laps"][:] = 99  # an array the caller owns: writing it changes nothing else
+    assert last["laps"] is last["laps"] and (last["laps"] == 99).all()
+    assert np.array_equal(batch.laps, want["laps"]) and not (batch.laps == 99).any()
+    assert np.array_equal(last.copy()["distance"], want["distance"])
+    with pytest.raises(KeyError):
+        last["lap_times"]
+
+
+REWARD_NAMES = list(sim.rewards.REWARDS)
+
+
+@pytest.mark.skipif(not batch_kernel.AVAILABLE, reason="numba not installed")
+@pytest.mark.parametrize("reward", [*REWARD_NAMES, "callable"])
+def test_compiled_step_equals_numpy_step_bit_for_bit(oval, reward):
+    """Every return of step, with each named reward (computed in the kernel) and with a
+    reward the kernel does not know (called from Python)."""
+    if reward == "callable":
+        reward = lambda cp, lap, crashed, distance, progress: progress * 0.5 - crashed  # noqa: E731
+    n = 20
+    a = sim.BatchRace(oval, n, max_laps=1, max_steps=40, reward=reward, compiled=False)
+    b = sim.BatchRace(oval, n, max_laps=1, max_steps=40, reward=reward, compiled=True)
+    obs, _ = a.reset(seed=3)
+    b.reset(seed=3)
+    policy = noisy_policy(np.random.default_rng(3), noise=np.linspace(0.0, 0.3, n))
+    truncated = np.zeros(n, dtype=bool)
+    for _ in range(260):
+        actions = policy(obs)
+        out_a, out_b = a.step(actions), b.step(actions)
+        obs = out_a[0]
+        truncated |= out_a[3]
+        for x, y in zip(out_a[:4], out_b[:4]):
+            assert x.dtype == y.dtype and np.array_equal(x, y)
+        assert out_a[4].keys() == out_b[4].keys()
+        for key in out_a[4]:
+            assert np.array_equal(out_a[4][key], out_b[4][key]), key
+    assert a.finished.any() and not a.alive.all() and truncated.any()  # all three endings
+
+
+def test_kernel_rewards_are_sim_rewards():
+    """batch_kernel.reward_of gives what sim.rewards gives, for every reward and event."""
+    geometry = np.zeros(15)
+    geometry[batch_kernel.CHECKPOINT_REWARD] = sim.rewards.CHECKPOINT_REWARD
+    geometry[batch_kernel.FINISH_REWARD] = sim.rewards.FINISH_REWARD
+    geometry[batch_kernel.CRASH_PENALTY] = sim.rewards.CRASH_PENALTY
+    for name, fn in sim.rewards.REWARDS.items():
+        rid = batch_kernel.REWARD_IDS[name]
+        events = [(cp, lap, crashed) for cp in (0, 1) for lap in (0, 1) for crashed in (0, 1)]
+        for cp, lap, crashed in events:
+            for distance, progress in [(0.0, 0.0), (1234.0, 17.25), (20000.0, -3.5)]:
+                want = float(fn(cp, lap, crashed, distance, progress))
+                got = batch_kernel.reward_of(rid, geometry, cp, lap, crashed, distance, progress)
+                assert got == want, (name, cp, lap, crashed, distance, progress)

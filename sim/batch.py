@@ -37,7 +37,7 @@ import numpy as np
 
 from sim import batch_kernel
 from sim.actions import STUDY_ACTIONS, Action
-from sim.batch_info import BatchInfo
+from sim.batch_info import BatchInfo, InfoTables
 from sim.car import MAX_STEPS, CarParams
 from sim.centreline import wrapped_delta
 from sim.course import Course
@@ -162,15 +162,24 @@ class BatchRace:
         # names: SPEED, CLEAR_PLANE, RADAR_PLANES; CP_X, ...; HALF, ...; WIDTH, ...)
         motions = np.column_stack([speed, self._clear_plane, self._radar_planes])
         moves = np.column_stack([self._move_x, self._move_y]).astype(float)
-        cps = np.column_stack([self._cp_x, self._cp_y, self._cp_r2, self._cp_arc]).astype(float)
+        cp_table = np.column_stack([self._cp_x, self._cp_y, self._cp_r2, self._cp_arc])
         finish, rewards = (px, py, qx, qy), (CHECKPOINT_REWARD, FINISH_REWARD, CRASH_PENALTY)
         length = self.course.lap_length
         geometry = np.array([self._half, self._max_x, self._max_y, length, *finish, *box, *rewards])
         limits = (self.max_laps or 0, self.max_steps, self._reward_id)
         settings = np.array([self._w, int(self._swept), self._n_cp, *limits], dtype=np.int64)
         big = (self._clear_flat, self.radar.flat, self._arc_flat)
-        self._kernel_tables = (self._next_motion, motions, moves, *big, cps, geometry, settings)
-        self._info_tables = (self._half, p.turn_step, self._heading_of, self._speed_of)
+        cp_table = cp_table.astype(float)
+        self._kernel_tables = (
+            self._next_motion,
+            motions,
+            moves,
+            *big,
+            cp_table,
+            geometry,
+            settings,
+        )
+        self._info_tables = InfoTables(self._half, p.turn_step, self._heading_of, self._speed_of)
         near = np.zeros((self._h, self._w), dtype=bool)  # pixels with a point inside the box
         x0, x1 = max(0, int(np.floor(box[0]))), max(0, int(np.floor(box[1])) + 1)
         y0, y1 = max(0, int(np.floor(box[2]))), max(0, int(np.floor(box[3])) + 1)
@@ -453,7 +462,7 @@ class BatchRace:
     def _info(self) -> BatchInfo:
         """The info of the current state: a snapshot, its arrays computed when read."""
         snapshot = (self._real.copy(), self._whole.copy(), self._flag.copy())
-        return BatchInfo(*snapshot, *self._info_tables)
+        return BatchInfo(*snapshot, self._info_tables)
 
 
 def _kernel_reward_id(reward_fn: Callable) -> int:

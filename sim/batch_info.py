@@ -15,6 +15,7 @@ computed lazily (our engineering).
 from __future__ import annotations
 
 from collections.abc import Iterator, Mapping
+from typing import NamedTuple
 
 import numpy as np
 
@@ -26,6 +27,15 @@ KEYS = ("distance", "speed", "angle", "x", "y", "checkpoints", "next_checkpoint"
 """``RaceEnv``'s info keys that ``BatchRace`` reports (all but ``lap_times``), in order."""
 
 
+class InfoTables(NamedTuple):
+    """What turns a ``BatchRace``'s state into its info, besides the state itself."""
+
+    half: float  # half the car's size: a centre is the sprite's corner plus ``half``
+    turn_step: int  # degrees per heading index
+    heading_of: np.ndarray  # int64 [motion]: the heading index of each motion index
+    speed_of: np.ndarray  # int64 [motion]: the speed of each motion index
+
+
 class BatchInfo(Mapping):
     """A read-only mapping ``key -> array over cars`` with ``RaceEnv``'s info keys (``KEYS``).
 
@@ -33,17 +43,14 @@ class BatchInfo(Mapping):
         real: a copy of the step's float64 state block (rows ``batch_kernel.REAL``).
         whole: a copy of its int64 block (rows ``batch_kernel.WHOLE``).
         flag: a copy of its bool block (rows ``batch_kernel.FLAG``).
-        half: half the car's size: a centre is the sprite's corner plus ``half``.
-        turn_step: degrees per heading index.
-        heading_of: the heading index of each motion index.
-        speed_of: the speed of each motion index.
+        tables: the car's constants the info needs.
     """
 
-    __slots__ = ("_real", "_whole", "_flag", "_car", "_values")
+    __slots__ = ("_real", "_whole", "_flag", "_tables", "_values")
 
-    def __init__(self, real, whole, flag, half: float, turn_step: int, heading_of, speed_of):
+    def __init__(self, real, whole, flag, tables: InfoTables):
         self._real, self._whole, self._flag = real, whole, flag
-        self._car = (half, turn_step, heading_of, speed_of)
+        self._tables = tables
         self._values: dict[str, np.ndarray] = {}
 
     def __getitem__(self, key: str) -> np.ndarray:
@@ -69,7 +76,7 @@ class BatchInfo(Mapping):
 
     def _compute(self, key: str) -> np.ndarray:
         real, whole, flag = self._real, self._whole, self._flag
-        half, turn_step, heading_of, speed_of = self._car
+        half, turn_step, heading_of, speed_of = self._tables
         if key == "speed":
             return speed_of[whole[k.MOTION]]
         if key == "angle":

@@ -23,6 +23,7 @@ from collections import deque
 
 import numpy as np
 
+from sim import table_kernels
 from sim.track import Track
 
 SAMPLE_STEP = 2.0
@@ -71,15 +72,22 @@ def arc_lengths(line: np.ndarray) -> np.ndarray:
     return np.concatenate([[0.0], np.cumsum(seg)])
 
 
-def arc_length_map(line: np.ndarray, width: int, height: int, reach: float) -> np.ndarray:
+def arc_length_map(
+    line: np.ndarray, width: int, height: int, reach: float, compiled: bool | None = None
+) -> np.ndarray:
     """``s[y, x]``: the arc length of the centre-line sample nearest to pixel (x, y)'s centre,
     for pixels within ``reach`` px of the line; ``UNMAPPED`` (NaN) elsewhere. float32.
 
     Each sample paints the pixels of its square neighbourhood that are nearer to it than to any
     sample painted before (a brute-force nearest-sample map, restricted to a band around the
-    line, so it costs samples x (2 reach)^2, well under a second for a bundled map).
+    line, so it costs samples x (2 reach)^2, about a second for a bundled map in numpy).
+    ``compiled`` (default: when numba is installed) paints pixel by pixel in one compiled loop
+    (``sim.table_kernels.arc_length_map``, equal bit for bit); the numpy loop is the reference.
     """
     s = arc_lengths(line)
+    if table_kernels.AVAILABLE if compiled is None else compiled:
+        line = np.ascontiguousarray(line, dtype=np.float64)
+        return table_kernels.arc_length_map(line, s, int(width), int(height), float(reach))
     out = np.full((height, width), UNMAPPED, dtype=np.float32)
     best = np.full((height, width), np.inf, dtype=np.float32)
     r = int(math.ceil(reach))

@@ -30,6 +30,7 @@ from pathlib import Path
 import numpy as np
 
 from sim import cache as disk
+from sim import table_kernels
 from sim.car import unit_vector
 
 FORMAT_VERSION = 2
@@ -50,15 +51,32 @@ def _padded(wall: np.ndarray, pad: int) -> np.ndarray:
     return padded
 
 
-def build_ray_lengths(wall: np.ndarray, angle_deg: float, radar_range: int) -> np.ndarray:
+def build_ray_lengths(
+    wall: np.ndarray,
+    angle_deg: float,
+    radar_range: int,
+    compiled: bool | None = None,
+    edges: WallEdges | None = None,
+) -> np.ndarray:
     """Ray length from every pixel along one direction, as a (height, width) uint16 array.
 
-    Equal to ``sweep_ray_lengths``, pixel for pixel (see ``first_hits`` for how).
+    Equal to ``sweep_ray_lengths``, pixel for pixel (see ``first_hits`` for how, and for
+    ``compiled`` and ``edges``).
     """
-    return first_hits(wall, ray_offsets(angle_deg, radar_range))
+    return first_hits(wall, ray_offsets(angle_deg, radar_range), compiled, edges)
 
 
-def first_hits(wall: np.ndarray, offsets: list[tuple[int, int]]) -> np.ndarray:
+WallEdges = dict[tuple[int, int], tuple[np.ndarray, np.ndarray]]
+"""``entered_walls`` of one wall mask by step, kept to share between rays of several
+directions (``first_hits``' ``edges``)."""
+
+
+def first_hits(
+    wall: np.ndarray,
+    offsets: list[tuple[int, int]],
+    compiled: bool | None = None,
+    edges: WallEdges | None = None,
+) -> np.ndarray:
     """For every pixel ``p``, the first ``L`` with ``wall[p + offsets[L]]`` (off-map counts as
     wall), or ``len(offsets)`` if none; uint16. ``offsets`` is a ray: ``offsets[0] == (0, 0)``
     and consecutive offsets differ by at most one pixel on each axis.
@@ -67,25 +85,47 @@ def first_hits(wall: np.ndarray, offsets: list[tuple[int, int]]) -> np.ndarray:
     first wall sample ``q = p + o(L)``, and the sample before it, ``p + o(L - 1)``, is not a
     wall: so ``q`` is a wall pixel whose neighbour ``q - s`` is not, where
     ``s = o(L) - o(L - 1)`` is the ray's step at ``L`` (one of at most three unit steps for a
-    straight ray). Each such edge pixel marks the pixel ``q - o(L)`` whose ray meets it at
-    length ``L``; marking from the longest ``L`` down lets the shortest one win, as the first
-    hit must. Steps with ``s = (0, 0)`` (a sample repeated) and ``L = 0`` (the pixel itself) can
-    never be a first hit from a non-wall pixel and are skipped; wall pixels get 0.
+    straight ray; ``entered_walls``). Each such edge pixel marks the pixel ``q - o(L)`` whose
+    ray meets it at length ``L``; marking from the longest ``L`` down lets the shortest one
+    win, as the first hit must. Steps with ``s = (0, 0)`` (a sample repeated) and ``L = 0``
+    (the pixel itself) can never be a first hit from a non-wall pixel and are skipped; wall
+    pixels get 0.
+
+    Args:
+        wall: the wall mask, (height, width) bool.
+        offsets: the ray's pixel offsets ``o(L)``, ``L = 0, 1, ...``.
+        compiled: mark in one compiled loop (``sim.table_kernels.first_hits``, the same
+            marks, equal bit for bit) rather than in numpy, which is the reference. Default:
+            when numba is installed.
+        edges: a dict in which the edge pixels of ``wall`` are kept by step: the rays of all
+            24 directions share their 8 possible steps, so a table's build passes one dict
+            to every direction's call.
     """
+    edges = {} if edges is None else edges
     h, w = wall.shape
-    pad = max((max(abs(ox), abs(oy)) for ox, oy in offsets), default=0) + 1
-    rows, cols = h + 2 * pad, w + 2 * pad
-    ring = _padded(wall, 2)  # edges (off-map ones too) lie within one pixel of the map
-    lengths = np.full(rows * cols, len(offsets), dtype=np.uint16)
-    edges: dict[tuple[int, int], tuple[np.ndarray, np.ndarray]] = {}
+    marks = []  # (L, step) from the longest L down
     for L in range(len(offsets) - 1, 0, -1):
         (ox, oy), (px, py) = offsets[L], offsets[L - 1]
         step = (ox - px, oy - py)
         if step == (0, 0):
             continue
         if step not in edges:
-            edges[step] = _entered_walls(ring, step, pad, cols)
-        q, target = edges[step]
+            edges[step] = entered_walls(wall, step)
+        marks.append((L, step))
+    if table_kernels.AVAILABLE if compiled is None else compiled:
+        if all(max(abs(sx), abs(sy)) <= 1 for sx, sy in edges) and len(offsets) < 2**16:
+            return _first_hits_compiled(wall, offsets, edges)
+    pad = max((max(abs(ox), abs(oy)) for ox, oy in offsets), default=0) + 1
+    rows, cols = h + 2 * pad, w + 2 * pad
+    lengths = np.full(rows * cols, len(offsets), dtype=np.uint16)
+    flat: dict[tuple[int, int], tuple[np.ndarray, np.ndarray]] = {}
+    for L, step in marks:
+        if step not in flat:
+            ys, xs = edges[step]
+            q = (ys + pad) * cols + (xs + pad)  # flat indices into the map padded by pad
+            flat[step] = q, np.empty_like(q)
+        q, target = flat[step]
+        ox, oy = offsets[L]
         np.subtract(q, oy * cols + ox, out=target)
         lengths[target] = L
     lengths = lengths.reshape(rows, cols)[pad : pad + h, pad : pad + w]
@@ -93,17 +133,29 @@ def first_hits(wall: np.ndarray, offsets: list[tuple[int, int]]) -> np.ndarray:
     return lengths
 
 
-def _entered_walls(ring: np.ndarray, step: tuple[int, int], pad: int, cols: int):
+def entered_walls(wall: np.ndarray, step: tuple[int, int]) -> tuple[np.ndarray, np.ndarray]:
     """The wall (or off-map) pixels ``q`` within one pixel of the map whose neighbour
-    ``q - step`` is not a wall, as flat indices into the map padded by ``pad`` on every side
-    (``cols`` wide); and a scratch array of the same size. ``ring`` is the wall mask padded by
-    two wall pixels."""
+    ``q - step`` is not a wall: their map coordinates ``(ys, xs)`` (from -1 to the height or
+    width; int64)."""
     sx, sy = step
+    ring = _padded(wall, 2)  # edges (off-map ones too) lie within one pixel of the map
     n_rows, n_cols = ring.shape
     entered = ring[1:-1, 1:-1] & ~ring[1 - sy : n_rows - 1 - sy, 1 - sx : n_cols - 1 - sx]
     r, c = np.divmod(np.flatnonzero(entered), n_cols - 2)
-    q = (r + pad - 1) * cols + (c + pad - 1)  # entered[0, 0] is map pixel (-1, -1)
-    return q, np.empty_like(q)
+    return r - 1, c - 1  # entered[0, 0] is map pixel (-1, -1)
+
+
+def _first_hits_compiled(wall: np.ndarray, offsets, edges: WallEdges) -> np.ndarray:
+    """``first_hits`` by ``sim.table_kernels.first_hits``: the edges of the 8 unit steps
+    packed into one array, ``starts[s]:starts[s + 1]`` for step ``s = (sy + 1) * 3 + sx + 1``."""
+    xs, ys = (np.array([o[axis] for o in offsets], dtype=np.int64) for axis in (0, 1))
+    empty = np.zeros(0, dtype=np.int64)
+    parts = [edges.get((s % 3 - 1, s // 3 - 1), (empty, empty)) for s in range(9)]
+    starts = np.cumsum([0] + [len(e[0]) for e in parts])
+    edge_y = np.concatenate([e[0] for e in parts])
+    edge_x = np.concatenate([e[1] for e in parts])
+    wall = np.ascontiguousarray(wall, dtype=bool)
+    return table_kernels.first_hits(wall, xs, ys, edge_y, edge_x, starts)
 
 
 def sweep_ray_lengths(wall: np.ndarray, angle_deg: float, radar_range: int) -> np.ndarray:
@@ -150,8 +202,9 @@ class RadarTable:
         """Build the table; ``progress(done, total)`` is called after each direction."""
         n = 360 // turn_step
         lengths = np.empty((n,) + wall.shape, dtype=np.uint16)
+        edges: WallEdges = {}  # shared by the directions: at most 8 steps in all
         for k in range(n):
-            lengths[k] = build_ray_lengths(wall, k * turn_step, radar_range)
+            lengths[k] = build_ray_lengths(wall, k * turn_step, radar_range, edges=edges)
             if progress is not None:
                 progress(k + 1, n)
         return cls(lengths, turn_step, radar_range)

@@ -5,7 +5,7 @@ import pygame
 import pytest
 
 import sim
-from sim import cache, radar
+from sim import cache, radar, table_kernels
 from sim.radar import (
     RadarTable,
     build_ray_lengths,
@@ -27,23 +27,37 @@ def test_ray_lengths_on_a_hand_made_wall():
     assert north[10, 20] == 11  # y = -1 is off the map
 
 
-def test_edge_build_equals_the_sweep_on_random_walls():
+BUILDS = [
+    False,
+    pytest.param(
+        True, marks=pytest.mark.skipif(not table_kernels.AVAILABLE, reason="numba not installed")
+    ),
+]
+"""The two edge builds: numpy, and the numba-compiled loop (when numba is installed)."""
+
+
+@pytest.mark.parametrize("compiled", BUILDS)
+def test_edge_build_equals_the_sweep_on_random_walls(compiled):
     """Every pixel, every direction: walls of random density touching the map's edges (so rays
-    leave the map too), ranges shorter and longer than the map."""
+    leave the map too), ranges shorter and longer than the map; the directions of one wall
+    share their edges, as a table's build shares them."""
     rng = np.random.default_rng(3)
     for _ in range(12):
         h, w = (int(v) for v in rng.integers(3, 70, 2))
         wall = rng.random((h, w)) < rng.uniform(0.01, 0.6)
         radar_range = int(rng.integers(1, 100))
+        edges: radar.WallEdges = {}
         for k in range(24):
             expected = sweep_ray_lengths(wall, 15 * k, radar_range)
-            assert np.array_equal(build_ray_lengths(wall, 15 * k, radar_range), expected)
+            got = build_ray_lengths(wall, 15 * k, radar_range, compiled, edges)
+            assert np.array_equal(got, expected)
 
 
-def test_edge_build_equals_the_sweep_on_the_oval(oval):
+@pytest.mark.parametrize("compiled", BUILDS)
+def test_edge_build_equals_the_sweep_on_the_oval(oval, compiled):
     for k in range(24):
         expected = sweep_ray_lengths(oval.wall, 15 * k, 300)
-        assert np.array_equal(build_ray_lengths(oval.wall, 15 * k, 300), expected), k
+        assert np.array_equal(build_ray_lengths(oval.wall, 15 * k, 300, compiled), expected), k
 
 
 def test_table_equals_per_pixel_reference_at_random_poses(oval):

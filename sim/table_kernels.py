@@ -1,0 +1,91 @@
+"""The per-track table builders' inner loops, compiled by numba when it is there.
+
+Building a course's tables (``sim.course``) costs a few seconds per 1920 x 1080 map in numpy,
+mostly in two loops that numpy can only run one slice at a time: ``sim.radar.first_hits``
+(the first wall on a ray from every pixel, for the 24 radar directions and for the swept
+clearance test) and ``sim.centreline.arc_length_map`` (the nearest centre-line sample of every
+pixel near the line). This module is each of them written pixel by pixel, with the same
+arithmetic on the same float64 and float32 values, so that the compiled tables equal the
+numpy ones bit for bit (tests/sim/test_tables.py holds them to it); the numpy functions stay
+the reference and are used when numba is not installed (or ``NEATQ_NUMBA=0``).
+
+Implements: our engineering (faster table builds; the tables are those of ``sim.radar``,
+``sim.footprint`` and ``sim.centreline``).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from sim.batch_kernel import AVAILABLE, numba
+
+__all__ = ["AVAILABLE", "arc_length_map", "first_hits"]
+
+
+def _njit(fn):
+    return numba.njit(cache=True, nogil=True)(fn) if numba is not None else fn
+
+
+@_njit
+def first_hits(wall, ox, oy, edge_y, edge_x, starts):
+    """``sim.radar.first_hits(wall, list(zip(ox, oy)))``, compiled: for every pixel ``p`` the
+    first ``L`` with ``wall[p + (ox[L], oy[L])]`` (off-map counts as wall), or ``len(ox)``.
+
+    The same method, given the edge pixels ``(edge_y[i], edge_x[i])`` of each unit step ``s``
+    (``i`` in ``starts[s]:starts[s + 1]``, ``s = (sy + 1) * 3 + sx + 1``, from
+    ``sim.radar.entered_walls``): each edge pixel ``q`` of the step ``o(L) - o(L - 1)`` marks
+    the pixel ``q - o(L)`` with ``L``, and each pixel keeps its smallest mark (numpy marks
+    from the longest ``L`` down, so that its last mark, the smallest, wins).
+    """
+    h, w = wall.shape
+    n = ox.shape[0]
+    out = np.full((h, w), n, dtype=np.uint16)
+    lengths = np.empty(n, dtype=np.int64)
+    for s in range(9):
+        sx, sy = s % 3 - 1, s // 3 - 1
+        count = 0  # the lengths whose step is s
+        for L in range(1, n):
+            if ox[L] - ox[L - 1] == sx and oy[L] - oy[L - 1] == sy:
+                lengths[count] = L
+                count += 1
+        if count == 0 or (sx == 0 and sy == 0):
+            continue  # a repeated sample is never a first hit
+        for e in range(starts[s], starts[s + 1]):
+            qy, qx = edge_y[e], edge_x[e]
+            for i in range(count):
+                L = lengths[i]
+                tx, ty = qx - ox[L], qy - oy[L]
+                if 0 <= tx < w and 0 <= ty < h and L < out[ty, tx]:
+                    out[ty, tx] = L
+    for y in range(h):
+        for x in range(w):
+            if wall[y, x]:
+                out[y, x] = 0
+    return out
+
+
+@_njit
+def arc_length_map(line, s, width, height, reach):
+    """``sim.centreline.arc_length_map``, compiled: ``s[i]`` of the sample ``line[i]`` nearest
+    to each pixel's centre within ``reach`` (samples visited in order, a later one winning
+    only when strictly nearer than the kept distance, which is stored as float32, as numpy
+    stores it); NaN elsewhere. float32."""
+    out = np.full((height, width), np.nan, dtype=np.float32)
+    best = np.full((height, width), np.inf, dtype=np.float32)
+    r = int(np.ceil(reach))
+    limit = reach * reach
+    for i in range(line.shape[0]):
+        px, py = line[i, 0], line[i, 1]
+        x0, x1 = max(0, int(px) - r), min(width, int(px) + r + 1)
+        y0, y1 = max(0, int(py) - r), min(height, int(py) + r + 1)
+        si = np.float32(s[i])
+        for y in range(y0, y1):
+            dy = (y + 0.5) - py
+            dyy = dy * dy
+            for x in range(x0, x1):
+                dx = (x + 0.5) - px
+                d2 = dx * dx + dyy
+                if d2 < best[y, x] and d2 <= limit:
+                    best[y, x] = d2
+                    out[y, x] = si
+    return out

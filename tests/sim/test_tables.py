@@ -1,0 +1,49 @@
+"""The compiled table builders (sim.table_kernels) against the numpy references, bit for bit,
+on a bundled map: the radar table, the swept clearance table and the arc-length map."""
+
+import numpy as np
+import pytest
+
+import sim
+from sim import centreline, footprint, radar, table_kernels
+from sim.car import CarParams, Kinematics
+
+pytestmark = pytest.mark.skipif(not table_kernels.AVAILABLE, reason="numba not installed")
+
+
+@pytest.fixture(scope="module")
+def narrow():
+    return sim.load_track("map5_narrow")
+
+
+def test_compiled_radar_table_equals_numpy(narrow):
+    """All 24 directions, sharing their edges as RadarTable.build does."""
+    shared: radar.WallEdges = {}
+    for k in range(24):
+        want = radar.build_ray_lengths(narrow.wall, 15 * k, 300, compiled=False)
+        got = radar.build_ray_lengths(narrow.wall, 15 * k, 300, compiled=True, edges=shared)
+        assert got.dtype == want.dtype and np.array_equal(got, want), k
+    assert len(shared) == 8  # the unit steps, each found once for all directions
+
+
+def test_compiled_clearance_table_equals_numpy(narrow, monkeypatch):
+    params = CarParams()
+    kin = Kinematics.of(params)
+    reach = params.max_speed + 1
+    tables = {}
+    for compiled in (False, True):
+        monkeypatch.setattr(
+            footprint, "first_hits", lambda m, ray, c=compiled: radar.first_hits(m, ray, c)
+        )
+        tables[compiled] = footprint.build_clearance_table(narrow.wall, kin, params.size, reach)
+    assert np.array_equal(tables[True], tables[False])
+    assert (tables[False] == 0).any() and (tables[False] == footprint.CLEAR).any()
+
+
+def test_compiled_arc_length_map_equals_numpy(narrow):
+    line = centreline.centre_line(narrow)
+    want = centreline.arc_length_map(line, narrow.width, narrow.height, 100.0, compiled=False)
+    got = centreline.arc_length_map(line, narrow.width, narrow.height, 100.0, compiled=True)
+    assert got.dtype == want.dtype == np.float32
+    assert np.array_equal(got, want, equal_nan=True)
+    assert np.isnan(want).any() and (~np.isnan(want)).sum() > 100_000  # a band, not the map

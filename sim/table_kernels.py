@@ -82,7 +82,13 @@ def arc_length_map(line, s, width, height, reach):
         for y in range(y0, y1):
             dy = (y + 0.5) - py
             dyy = dy * dy
-            for x in range(x0, x1):
+            if dyy > limit:
+                continue
+            # the row's pixels within reach, and a pixel more each side (the test below is exact)
+            half_chord = np.sqrt(limit - dyy)
+            lo = max(x0, int(np.floor(px - 0.5 - half_chord)) - 1)
+            hi = min(x1, int(np.floor(px - 0.5 + half_chord)) + 2)
+            for x in range(lo, hi):
                 dx = (x + 0.5) - px
                 d2 = dx * dx + dyy
                 if d2 < best[y, x] and d2 <= limit:

@@ -4,7 +4,9 @@ For each map, in a fresh, empty cache folder (``NEATQ_CACHE_DIR``, so nothing is
 user's cache), ``sim.Course.build`` builds the radar table (``sim.radar``) and the crash and
 progress tables (``sim.course.course_tables``) and writes them to the cache; the script then
 times a second, warm build from the disk cache in a new process-level state, and prints the
-wall and CPU time of each, and the bytes each map's files take on disk.
+wall and CPU time of each, and the bytes each map's files take on disk. With numba installed
+the builds run the compiled loops of ``sim.table_kernels`` (the first map's cold build also
+loads them from numba's cache); ``NEATQ_NUMBA=0`` times the numpy builds.
 
 Targets (issue 10): at most about 25 MB per 1920 x 1080 map on disk, and a cold build of the
 six bundled maps in at most 15 s.
@@ -60,14 +62,13 @@ def main(argv: list[str] | None = None) -> int:
             warm_wall, _ = build(track_name)  # warm: read back from the disk cache
             track = sim.load_track(track_name)
             rows.append((track_name, f"{track.width}x{track.height}", size, wall, cpu, warm_wall))
-        print(f"{'map':<14} {'pixels':>10} {'MB on disk':>11} {'cold wall s':>12} "
-              f"{'cold cpu s':>11} {'warm wall s':>12}")  # fmt: skip
+        head = ("map", "pixels", "MB on disk", "cold wall s", "cold cpu s", "warm wall s")
+        print("{:<14} {:>10} {:>11} {:>12} {:>11} {:>12}".format(*head))
+        line = "{:<14} {:>10} {:>11.1f} {:>12.2f} {:>11.2f} {:>12.2f}"
         for track_name, pixels, size, wall, cpu, warm in rows:
-            print(f"{track_name:<14} {pixels:>10} {size / 2**20:>11.1f} {wall:>12.2f} "
-                  f"{cpu:>11.2f} {warm:>12.2f}")  # fmt: skip
+            print(line.format(track_name, pixels, size / 2**20, wall, cpu, warm))
         total = [sum(r[k] for r in rows) for k in (2, 3, 4, 5)]
-        print(f"{'all':<14} {'':>10} {total[0] / 2**20:>11.1f} {total[1]:>12.2f} "
-              f"{total[2]:>11.2f} {total[3]:>12.2f}")  # fmt: skip
+        print(line.format("all", "", total[0] / 2**20, *total[1:]))
         print(f"(empty cache folder; load average {os.getloadavg()[0]:.1f})")
     return 0
 

@@ -21,9 +21,11 @@ import numpy as np
 
 from sim import batch_kernel as k
 
-KEYS = ("distance", "speed", "angle", "x", "y", "checkpoints", "next_checkpoint", "laps",
-        "steps", "crashed", "finished", "progress", "step_progress", "lap_progress",
-        "lap_steps", "lap_time")  # fmt: skip
+KEYS = (
+    *("distance", "speed", "angle", "x", "y", "checkpoints", "next_checkpoint", "laps"),
+    *("steps", "crashed", "finished", "progress", "step_progress", "lap_progress"),
+    *("lap_steps", "lap_time"),
+)
 """``RaceEnv``'s info keys that ``BatchRace`` reports (all but ``lap_times``), in order."""
 
 

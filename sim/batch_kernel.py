@@ -119,10 +119,27 @@ def reward_of(reward_id, geometry, checkpoints, laps, crashed, distance, progres
 
 @_njit
 def advance(
-    running, actions, t, real, whole, flag, radars,
-    next_motion, motion_ints, motion_moves, clear_flat, radar_flat, arc_flat, cps,
-    geometry, settings, events, still, reward, ends,
-):  # fmt: skip
+    running,
+    actions,
+    t,
+    real,
+    whole,
+    flag,
+    radars,
+    next_motion,
+    motion_ints,
+    motion_moves,
+    clear_flat,
+    radar_flat,
+    arc_flat,
+    cps,
+    geometry,
+    settings,
+    events,
+    still,
+    reward,
+    ends,
+):
     """Step the cars ``running`` (indices) with ``actions`` (one per running car) at step
     ``t``, updating the state blocks ``real``, ``whole``, ``flag`` and ``radars`` in place.
 

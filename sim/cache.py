@@ -151,7 +151,7 @@ def save(name: str, arrays: dict[str, np.ndarray]) -> None:
         value = np.ascontiguousarray(value)
         members[f"{field}.shape"] = np.array(value.shape, dtype=np.int64)
         members[f"{field}.dtype"] = np.array(value.dtype.str)
-        packed = zlib.compress(value, COMPRESS_LEVEL)  # the array's own bytes, not a copy
+        packed = zlib.compress(value.data, COMPRESS_LEVEL)  # its own bytes, not a copy
         members[f"{field}.zlib"] = np.frombuffer(packed, dtype=np.uint8)
     try:
         with atomic_path(folder / f"{name}.npz") as tmp, open(tmp, "wb") as fh:

@@ -67,9 +67,8 @@ def test_batch_agrees_with_race_env_when_cars_finish_their_laps(oval, compiled):
     assert (info["laps"][info["finished"]] == 2).all() and done[info["finished"]].all()
 
 
-STATE = ("px", "py", "heading", "speed", "distance", "laps", "next_checkpoint", "checkpoints",
-         "steps", "progress", "lap_progress", "lap_time", "alive", "finished",
-         "radars")  # fmt: skip
+STATE = "px py heading speed distance laps next_checkpoint checkpoints steps progress".split()
+STATE += "lap_progress lap_time alive finished radars".split()
 
 
 @pytest.mark.parametrize("compiled", STEPS)

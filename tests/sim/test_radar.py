@@ -98,8 +98,8 @@ def test_disk_cache_round_trip(oval, cache_in):
     rebuilt = RadarTable.for_track(oval.wall)
     assert np.array_equal(rebuilt.lengths, built.lengths)
     radar._MEMORY.clear()
-    assert np.array_equal(radar._load_cached(table_key(oval.wall, 15, 300), oval.wall, 15,
-                                             300).lengths, built.lengths)  # fmt: skip
+    reread = radar._load_cached(table_key(oval.wall, 15, 300), oval.wall, 15, 300)
+    assert np.array_equal(reread.lengths, built.lengths)
 
 
 def test_a_wrong_shape_cache_file_is_rebuilt_not_read(oval, cache_in):

@@ -20,7 +20,7 @@ import math
 import numpy as np
 
 from sim.car import Kinematics
-from sim.radar import first_hits
+from sim.radar import first_hits_into
 
 
 def corner_pixel_offsets(kin: Kinematics) -> list[list[tuple[int, int]]]:
@@ -103,8 +103,7 @@ def build_clearance_table(wall: np.ndarray, kin: Kinematics, size: int, reach: i
     table = np.empty((len(kin.dirs),) + wall.shape, dtype=np.uint8)
     for k, (dx, dy) in enumerate(kin.dirs):
         ray = [(math.floor(L * dx), math.floor(L * dy)) for L in range(reach + 1)]
-        lengths = first_hits(body_mask(wall, kin, k, size), ray)
-        table[k] = np.where(lengths > reach, CLEAR, lengths)
+        first_hits_into(table[k], body_mask(wall, kin, k, size), ray, fill=CLEAR)
     return table
 
 

@@ -113,8 +113,10 @@ def first_hits(
             edges[step] = entered_walls(wall, step)
         marks.append((L, step))
     if table_kernels.AVAILABLE if compiled is None else compiled:
-        if all(max(abs(sx), abs(sy)) <= 1 for sx, sy in edges) and len(offsets) < 2**16:
-            return _first_hits_compiled(wall, offsets, edges)
+        if _compilable(offsets, edges):
+            out = np.empty(wall.shape, dtype=np.uint16)
+            _first_hits_compiled(out, wall, offsets, edges, len(offsets))
+            return out
     pad = max((max(abs(ox), abs(oy)) for ox, oy in offsets), default=0) + 1
     rows, cols = h + 2 * pad, w + 2 * pad
     lengths = np.full(rows * cols, len(offsets), dtype=np.uint16)
@@ -145,9 +147,42 @@ def entered_walls(wall: np.ndarray, step: tuple[int, int]) -> tuple[np.ndarray, 
     return r - 1, c - 1  # entered[0, 0] is map pixel (-1, -1)
 
 
-def _first_hits_compiled(wall: np.ndarray, offsets, edges: WallEdges) -> np.ndarray:
-    """``first_hits`` by ``sim.table_kernels.first_hits``: the edges of the 8 unit steps
-    packed into one array, ``starts[s]:starts[s + 1]`` for step ``s = (sy + 1) * 3 + sx + 1``."""
+def first_hits_into(
+    out: np.ndarray,
+    wall: np.ndarray,
+    offsets: list[tuple[int, int]],
+    fill: int | None = None,
+    compiled: bool | None = None,
+    edges: WallEdges | None = None,
+) -> None:
+    """``first_hits`` written into ``out``, a (height, width) plane of a table, with ``fill``
+    (default ``len(offsets)``) where no sample is a wall: how ``RadarTable.build`` and
+    ``sim.footprint.build_clearance_table`` fill their planes without a temporary table each.
+    """
+    n = len(offsets)
+    fill = n if fill is None else fill
+    edges = {} if edges is None else edges
+    if table_kernels.AVAILABLE if compiled is None else compiled:
+        for L in range(1, n):
+            step = (offsets[L][0] - offsets[L - 1][0], offsets[L][1] - offsets[L - 1][1])
+            if step != (0, 0) and step not in edges:
+                edges[step] = entered_walls(wall, step)
+        if _compilable(offsets, edges):
+            _first_hits_compiled(out, wall, offsets, edges, fill)
+            return
+    lengths = first_hits(wall, offsets, False, edges)
+    out[...] = lengths if fill == n else np.where(lengths == n, fill, lengths)
+
+
+def _compilable(offsets, edges: WallEdges) -> bool:
+    """Does ``sim.table_kernels.first_hits`` take this ray? (unit steps; lengths fit uint16)"""
+    return all(max(abs(sx), abs(sy)) <= 1 for sx, sy in edges) and len(offsets) < 2**16
+
+
+def _first_hits_compiled(out, wall: np.ndarray, offsets, edges: WallEdges, fill: int) -> None:
+    """``first_hits`` by ``sim.table_kernels.first_hits``, into ``out``: the edges of the 8
+    unit steps packed into one array, ``starts[s]:starts[s + 1]`` for step
+    ``s = (sy + 1) * 3 + sx + 1``."""
     xs, ys = (np.array([o[axis] for o in offsets], dtype=np.int64) for axis in (0, 1))
     empty = np.zeros(0, dtype=np.int64)
     parts = [edges.get((s % 3 - 1, s // 3 - 1), (empty, empty)) for s in range(9)]
@@ -155,7 +190,7 @@ def _first_hits_compiled(wall: np.ndarray, offsets, edges: WallEdges) -> np.ndar
     edge_y = np.concatenate([e[0] for e in parts])
     edge_x = np.concatenate([e[1] for e in parts])
     wall = np.ascontiguousarray(wall, dtype=bool)
-    return table_kernels.first_hits(wall, xs, ys, edge_y, edge_x, starts)
+    table_kernels.first_hits(wall, xs, ys, edge_y, edge_x, starts, out, fill)
 
 
 def sweep_ray_lengths(wall: np.ndarray, angle_deg: float, radar_range: int) -> np.ndarray:
@@ -204,7 +239,7 @@ class RadarTable:
         lengths = np.empty((n,) + wall.shape, dtype=np.uint16)
         edges: WallEdges = {}  # shared by the directions: at most 8 steps in all
         for k in range(n):
-            lengths[k] = build_ray_lengths(wall, k * turn_step, radar_range, edges=edges)
+            first_hits_into(lengths[k], wall, ray_offsets(k * turn_step, radar_range), edges=edges)
             if progress is not None:
                 progress(k + 1, n)
         return cls(lengths, turn_step, radar_range)

@@ -27,9 +27,10 @@ def _njit(fn):
 
 
 @_njit
-def first_hits(wall, ox, oy, edge_y, edge_x, starts):
-    """``sim.radar.first_hits(wall, list(zip(ox, oy)))``, compiled: for every pixel ``p`` the
-    first ``L`` with ``wall[p + (ox[L], oy[L])]`` (off-map counts as wall), or ``len(ox)``.
+def first_hits(wall, ox, oy, edge_y, edge_x, starts, out, fill):
+    """``sim.radar.first_hits(wall, list(zip(ox, oy)))``, compiled, written into ``out`` (a
+    (height, width) integer array): for every pixel ``p`` the first ``L`` with
+    ``wall[p + (ox[L], oy[L])]`` (off-map counts as wall), or ``fill`` when there is none.
 
     The same method, given the edge pixels ``(edge_y[i], edge_x[i])`` of each unit step ``s``
     (``i`` in ``starts[s]:starts[s + 1]``, ``s = (sy + 1) * 3 + sx + 1``, from
@@ -39,7 +40,7 @@ def first_hits(wall, ox, oy, edge_y, edge_x, starts):
     """
     h, w = wall.shape
     n = ox.shape[0]
-    out = np.full((h, w), n, dtype=np.uint16)
+    out[:, :] = n  # marks are below n: the pixels still at n at the end get fill
     lengths = np.empty(n, dtype=np.int64)
     for s in range(9):
         sx, sy = s % 3 - 1, s // 3 - 1
@@ -61,7 +62,8 @@ def first_hits(wall, ox, oy, edge_y, edge_x, starts):
         for x in range(w):
             if wall[y, x]:
                 out[y, x] = 0
-    return out
+            elif out[y, x] == n:
+                out[y, x] = fill
 
 
 @_njit

@@ -17,13 +17,17 @@ def narrow():
 
 
 def test_compiled_radar_table_equals_numpy(narrow):
-    """All 24 directions, sharing their edges as RadarTable.build does."""
+    """All 24 directions, sharing their edges as RadarTable.build does, and the table
+    RadarTable.build fills plane by plane."""
     shared: radar.WallEdges = {}
+    planes = []
     for k in range(24):
         want = radar.build_ray_lengths(narrow.wall, 15 * k, 300, compiled=False)
         got = radar.build_ray_lengths(narrow.wall, 15 * k, 300, compiled=True, edges=shared)
         assert got.dtype == want.dtype and np.array_equal(got, want), k
+        planes.append(want)
     assert len(shared) == 8  # the unit steps, each found once for all directions
+    assert np.array_equal(radar.RadarTable.build(narrow.wall).lengths, np.stack(planes))
 
 
 def test_compiled_clearance_table_equals_numpy(narrow, monkeypatch):
@@ -32,9 +36,11 @@ def test_compiled_clearance_table_equals_numpy(narrow, monkeypatch):
     reach = params.max_speed + 1
     tables = {}
     for compiled in (False, True):
-        monkeypatch.setattr(
-            footprint, "first_hits", lambda m, ray, c=compiled: radar.first_hits(m, ray, c)
-        )
+
+        def into(out, mask, ray, fill, c=compiled):
+            radar.first_hits_into(out, mask, ray, fill, compiled=c)
+
+        monkeypatch.setattr(footprint, "first_hits_into", into)
         tables[compiled] = footprint.build_clearance_table(narrow.wall, kin, params.size, reach)
     assert np.array_equal(tables[True], tables[False])
     assert (tables[False] == 0).any() and (tables[False] == footprint.CLEAR).any()

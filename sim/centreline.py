@@ -85,7 +85,7 @@ def arc_length_map(
     (``sim.table_kernels.arc_length_map``, equal bit for bit); the numpy loop is the reference.
     """
     s = arc_lengths(line)
-    if table_kernels.AVAILABLE if compiled is None else compiled:
+    if table_kernels.use_compiled(compiled):
         line = np.ascontiguousarray(line, dtype=np.float64)
         return table_kernels.arc_length_map(line, s, int(width), int(height), float(reach))
     out = np.full((height, width), UNMAPPED, dtype=np.float32)

@@ -112,7 +112,7 @@ def first_hits(
         if step not in edges:
             edges[step] = entered_walls(wall, step)
         marks.append((L, step))
-    if table_kernels.AVAILABLE if compiled is None else compiled:
+    if table_kernels.use_compiled(compiled):
         if _compilable(offsets, edges):
             out = np.empty(wall.shape, dtype=np.uint16)
             _first_hits_compiled(out, wall, offsets, edges, len(offsets))
@@ -162,7 +162,7 @@ def first_hits_into(
     n = len(offsets)
     fill = n if fill is None else fill
     edges = {} if edges is None else edges
-    if table_kernels.AVAILABLE if compiled is None else compiled:
+    if table_kernels.use_compiled(compiled):
         for L in range(1, n):
             step = (offsets[L][0] - offsets[L - 1][0], offsets[L][1] - offsets[L - 1][1])
             if step != (0, 0) and step not in edges:

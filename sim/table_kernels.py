@@ -19,7 +19,18 @@ import numpy as np
 
 from sim.batch_kernel import AVAILABLE, numba
 
-__all__ = ["AVAILABLE", "arc_length_map", "first_hits"]
+__all__ = ["AVAILABLE", "arc_length_map", "first_hits", "use_compiled"]
+
+
+def use_compiled(compiled: bool | None) -> bool:
+    """Should a builder run its compiled loop? ``compiled`` None means: when numba is there.
+
+    Raises:
+        ImportError: ``compiled`` is True and numba is not installed (or is switched off).
+    """
+    if compiled and not AVAILABLE:
+        raise ImportError("compiled=True needs numba: pip install 'neat-vs-qlearning[fast]'")
+    return AVAILABLE if compiled is None else bool(compiled)
 
 
 def _njit(fn):

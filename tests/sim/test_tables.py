@@ -53,3 +53,13 @@ def test_compiled_arc_length_map_equals_numpy(narrow):
     assert got.dtype == want.dtype == np.float32
     assert np.array_equal(got, want, equal_nan=True)
     assert np.isnan(want).any() and (~np.isnan(want)).sum() > 100_000  # a band, not the map
+
+
+def test_compiled_builds_need_numba(monkeypatch):
+    monkeypatch.setattr(table_kernels, "AVAILABLE", False)
+    wall = np.zeros((8, 8), dtype=bool)
+    with pytest.raises(ImportError, match="numba"):
+        radar.build_ray_lengths(wall, 0, 5, compiled=True)
+    with pytest.raises(ImportError, match="numba"):
+        centreline.arc_length_map(np.array([[1.0, 1.0], [5.0, 5.0], [1.0, 5.0]]), 8, 8, 3.0, True)
+    assert radar.build_ray_lengths(wall, 0, 5)[0, 0] == 5  # numpy, by default without numba

@@ -233,7 +233,7 @@ class BatchRace:
         self.alive, self.finished = self._flag
         self.px[:] = poses[:, 0] - half
         self.py[:] = poses[:, 1] - half
-        heading = (poses[:, 2].astype(np.int64) % 360) // self.params.turn_step
+        heading = self.params.heading_index(poses[:, 2].astype(np.int64))
         self.motion[:] = heading * self._n_speeds + self.params.start_speed
         self.lap_time[:] = -1
         cx, cy = self.cx, self.cy

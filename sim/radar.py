@@ -31,7 +31,7 @@ import numpy as np
 
 from sim import cache as disk
 from sim import table_kernels
-from sim.car import unit_vector
+from sim.car import heading_index, unit_vector
 
 FORMAT_VERSION = 2
 """Version of the cached table's form (1 was a bare .npy); part of the cache key."""
@@ -274,8 +274,7 @@ class RadarTable:
         ix, iy = math.floor(x), math.floor(y)
         if ix < 0 or iy < 0 or ix >= self.width or iy >= self.height:
             return 0.0
-        k = (angle % 360) // self.turn_step
-        return float(self.lengths[k, iy, ix])
+        return float(self.lengths[heading_index(angle, self.turn_step), iy, ix])
 
     def read_all(self, x: float, y: float, directions) -> list[float]:
         """Readings from the pixel holding (x, y) along direction indices ``directions``."""

@@ -5,7 +5,8 @@
   fused ``step_update`` (the fast path, ``qlearn.fast``); ``save`` / ``load`` as .npz.
 - ``BatchQLearner``: K independent learners in one array, bit for bit K ``QLearner``s;
   ``train_batch`` runs them in lockstep on a vector env (Gymnasium same-step autoreset).
-- ``ExponentialDecay``, ``LinearDecay``, ``Constant``: epsilon and alpha schedules per episode.
+- ``ExponentialDecay``, ``LinearDecay``, ``Constant``: epsilon and alpha schedules per episode;
+  ``StepDecay``: the same decay by environment steps.
 - ``QConfig``: the hyperparameters, defaults = the study's Table I (``QConfig.paper()``).
 - ``train`` / ``evaluate``: loops over any env with the Gymnasium reset/step API -> ``History``.
 - ``qlearn.mdp``: small MDPs with exactly known Q* (chain, cliff gridworld, random MDP), and
@@ -32,7 +33,7 @@ from qlearn.errors import (
 from qlearn.history import EpisodeRecord, History
 from qlearn.learner import QLearner
 from qlearn.loop import as_state, evaluate, print_progress, train
-from qlearn.schedules import Constant, ExponentialDecay, LinearDecay, Schedule
+from qlearn.schedules import Constant, ExponentialDecay, LinearDecay, Schedule, StepDecay
 
 __all__ = [
     "ActionError",
@@ -53,6 +54,7 @@ __all__ = [
     "Schedule",
     "ScheduleError",
     "StateError",
+    "StepDecay",
     "as_state",
     "evaluate",
     "print_progress",

@@ -29,7 +29,7 @@ from qlearn.discretize import Discretizer
 from qlearn.errors import ActionError, QLearnError, RewardError, StateError
 from qlearn.learner import QLearner
 from qlearn.rng import BufferedUniform, BufferedUniforms, as_generator
-from qlearn.schedules import Schedule
+from qlearn.schedules import Schedule, schedule_at
 
 Index = np.ndarray  # int64 learner indices, distinct
 E = TypeVar("E", bound=QLearnError)
@@ -170,17 +170,20 @@ class BatchQLearner:
         self._epsilon = self._per_learner("epsilon", value, checks.unit_interval)
 
     def start_episodes(self, learners: Sequence[int] | np.ndarray) -> None:
-        """Sets epsilon and alpha of ``learners`` from their schedules at their episode counts.
+        """Sets epsilon and alpha of ``learners`` from their schedules at their episode counts
+        (or step counts, ``updates``, for a schedule that runs by environment steps).
 
         Implements: the study, Table I (epsilon and alpha decay per episode), per learner.
         """
         for k in np.asarray(learners, dtype=np.int64).tolist():
-            episode = int(self.episodes_trained[k])
+            episode, steps = int(self.episodes_trained[k]), int(self.updates[k])
             eps, alpha = self.epsilon_schedules[k], self.alpha_schedules[k]
             if eps is not None:
-                self._epsilon[k] = checks.unit_interval(f"epsilon[{k}]", eps(episode))
+                value = schedule_at(eps, episode, steps)
+                self._epsilon[k] = checks.unit_interval(f"epsilon[{k}]", value)
             if alpha is not None:
-                self._alpha[k] = checks.unit_interval(f"alpha[{k}]", alpha(episode))
+                value = schedule_at(alpha, episode, steps)
+                self._alpha[k] = checks.unit_interval(f"alpha[{k}]", value)
 
     def settings(self, k: int) -> dict[str, Any]:
         """Learner k's settings, as ``qlearn.history.run_meta`` records them."""

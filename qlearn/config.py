@@ -5,7 +5,8 @@ and of the learning rate (0.8 -> 0.4) but not the form of the decay. Our reading
 defaults and ``QConfig.paper()``: an exponential per-episode decay (``ExponentialDecay``) whose
 floor is reached at half of training (episode 15,000 of 30,000), leaving the second half to
 near-greedy refinement at the floor values. ``decay="linear"`` and ``decay_fraction`` select the
-other readings.
+other readings. Under a step budget (``study compare``), ``decay_steps`` runs the same decay by
+environment steps instead (``StepDecay``): the floors are reached at that step.
 
 Implements: the study, Table I (Q-learning hyperparameters).
 """
@@ -21,7 +22,7 @@ from typing import Any
 from qlearn.discretize import Discretizer
 from qlearn.errors import QConfigError
 from qlearn.learner import QLearner
-from qlearn.schedules import ExponentialDecay, LinearDecay, Schedule
+from qlearn.schedules import ExponentialDecay, LinearDecay, Schedule, StepDecay
 
 
 @dataclass(frozen=True)
@@ -48,6 +49,8 @@ class QConfig:
     """Form of the epsilon and alpha decay: "exponential" or "linear" (our reading)."""
     decay_fraction: float = 0.5
     """Fraction of train_episodes after which both floors are reached (our reading)."""
+    decay_steps: int = 0
+    """0: decay by episodes (decay_fraction); > 0: floors reached at this env step instead."""
     n_radars: int = 5
     """Number of radar readings in the state (the study: 5)."""
     buckets: int = 11
@@ -67,6 +70,8 @@ class QConfig:
         for name in ("epsilon_start", "epsilon_end", "alpha_start", "alpha_end", "gamma"):
             _check_range(name, getattr(self, name), 0.0, 1.0)
         _check_range("decay_fraction", self.decay_fraction, 1e-9, 1.0)
+        if self.decay_steps < 0:
+            raise QConfigError(f"QConfig.decay_steps must be >= 0, got {self.decay_steps}")
         for name in ("train_episodes", "test_episodes", "max_steps", "n_radars", "buckets"):
             if getattr(self, name) < 1:
                 raise QConfigError(f"QConfig.{name} must be >= 1, got {getattr(self, name)}")
@@ -113,14 +118,18 @@ class QConfig:
         return (self.buckets,) * self.n_radars
 
     def epsilon_schedule(self) -> Schedule:
-        """Epsilon per episode: epsilon_start -> epsilon_end over decay_episodes."""
+        """Epsilon per episode: epsilon_start -> epsilon_end over decay_episodes (or over
+        decay_steps environment steps)."""
         return self._schedule(self.epsilon_start, self.epsilon_end)
 
     def alpha_schedule(self) -> Schedule:
-        """Learning rate per episode: alpha_start -> alpha_end over decay_episodes."""
+        """Learning rate per episode: alpha_start -> alpha_end over decay_episodes (or over
+        decay_steps environment steps)."""
         return self._schedule(self.alpha_start, self.alpha_end)
 
     def _schedule(self, start: float, end: float) -> Schedule:
+        if self.decay_steps > 0:
+            return StepDecay(start, end, self.decay_steps, form=self.decay)
         if self.decay == "linear":
             return LinearDecay(start, end, self.decay_episodes)
         return ExponentialDecay.reaching(start, end, self.decay_episodes)

@@ -22,7 +22,7 @@ from qlearn.checks import finite_reward
 from qlearn.errors import ObservationError, QLearnError
 from qlearn.history import EpisodeRecord, History, run_meta
 from qlearn.learner import QLearner, State
-from qlearn.schedules import Schedule, resolve_schedule
+from qlearn.schedules import Schedule, resolve_schedule, schedule_at
 
 __all__ = ["EpisodeRecord", "as_state", "evaluate", "print_progress", "run_episode", "train"]
 
@@ -117,7 +117,9 @@ def train(
     """Runs ``episodes`` episodes of Q-learning and returns their History.
 
     Before each episode, epsilon and alpha are set from their schedules at the learner's
-    episode count (``agent.episodes_trained``), so a resumed run continues the schedules.
+    episode count (``agent.episodes_trained``), or, for a schedule that runs by environment
+    steps (``qlearn.schedules.StepDecay``), at its step count (``agent.updates``), so a resumed
+    run continues the schedules.
 
     Args:
         env: Environment with the Gymnasium reset/step API.
@@ -142,7 +144,9 @@ def train(
     history = History(meta=meta)
     for k in range(episodes):
         episode = agent.episodes_trained
-        agent.epsilon, agent.alpha = epsilon_s(episode), alpha_s(episode)
+        steps = agent.updates
+        agent.epsilon = schedule_at(epsilon_s, episode, steps)
+        agent.alpha = schedule_at(alpha_s, episode, steps)
         result = run_episode(
             env,
             agent,

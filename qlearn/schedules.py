@@ -1,8 +1,12 @@
-"""Schedules for epsilon and the learning rate: small frozen objects, called with an episode index.
+"""Schedules for epsilon and the learning rate: small frozen objects, called with an episode index
+(or, for ``StepDecay``, with the environment steps trained so far).
 
 The study's Table I gives epsilon 0.8 -> 0.001 and alpha 0.8 -> 0.4 over 30,000 episodes but not
 the form of the decay. Both usual forms are offered here; ``QConfig.paper()`` documents which
-one the paper preset uses (our reading).
+one the paper preset uses (our reading). ``StepDecay`` runs the same decay by environment steps,
+for training under a step budget: the floors are then reached at a stated step, whatever the
+episodes' lengths. Training loops read a schedule through ``schedule_at``, which passes it the
+clock it runs on (``clock``: ``"episodes"``, the default, or ``"env_steps"``).
 """
 
 from __future__ import annotations
@@ -10,7 +14,7 @@ from __future__ import annotations
 import math
 import numbers
 from dataclasses import dataclass
-from typing import Protocol, runtime_checkable
+from typing import ClassVar, Protocol, runtime_checkable
 
 from qlearn.errors import ScheduleError
 
@@ -122,7 +126,75 @@ class LinearDecay:
         return self.start + (self.end - self.start) * fraction
 
 
-_KINDS = {"Constant": Constant, "ExponentialDecay": ExponentialDecay, "LinearDecay": LinearDecay}
+@dataclass(frozen=True)
+class StepDecay:
+    """``start`` -> ``end`` over the first ``env_steps`` environment steps, then ``end``.
+
+    Called with the environment steps trained so far, ``t`` (``clock = "env_steps"``; a
+    learner's ``updates``, one per step): ``start * (end / start) ** (t / env_steps)`` with
+    ``form="exponential"``, ``start + (end - start) * t / env_steps`` with ``"linear"``, and
+    exactly ``end`` from ``t = env_steps`` on. The training loops set epsilon and alpha at the
+    start of each episode (``schedule_at``), so the value holds for a whole episode.
+
+    Args:
+        start: Value at step 0.
+        end: Value from step ``env_steps`` on, ``0 <= end <= start`` (``end > 0`` for the
+            exponential form).
+        env_steps: Environment steps the decay takes, >= 1.
+        form: ``"exponential"`` or ``"linear"``.
+
+    Implements: the study, Table I (epsilon 0.8 -> 0.001, alpha 0.8 -> 0.4), with the floors
+    reached at a fraction of a step budget (our reading for equal-budget comparisons).
+    """
+
+    start: float
+    end: float
+    env_steps: int
+    form: str = "exponential"
+    clock: ClassVar[str] = "env_steps"
+
+    def __post_init__(self) -> None:
+        _check_finite("StepDecay", start=self.start, end=self.end)
+        if not isinstance(self.env_steps, numbers.Integral) or self.env_steps < 1:
+            raise ScheduleError(
+                f"StepDecay.env_steps must be an integer >= 1, got {self.env_steps!r}"
+            )
+        if self.form not in ("exponential", "linear"):
+            raise ScheduleError(
+                f'StepDecay.form must be "exponential" or "linear", got {self.form!r}'
+            )
+        if not 0.0 <= self.end <= self.start or (self.form == "exponential" and self.end <= 0):
+            raise ScheduleError(
+                f"StepDecay ({self.form}) needs 0 {'<' if self.form == 'exponential' else '<='} "
+                f"end <= start, got start={self.start}, end={self.end}"
+            )
+
+    def __call__(self, env_steps: int) -> float:
+        if env_steps < 0:
+            raise ScheduleError(f"StepDecay is defined for env_steps >= 0, got {env_steps}")
+        if env_steps >= self.env_steps:
+            return float(self.end)
+        fraction = env_steps / self.env_steps
+        if self.form == "linear":
+            return self.start + (self.end - self.start) * fraction
+        return self.start * (self.end / self.start) ** fraction
+
+
+def schedule_at(schedule: Schedule, episode: int, env_steps: int) -> float:
+    """The value of ``schedule`` for an episode that starts after ``env_steps`` environment
+    steps of training: ``schedule(env_steps)`` for a schedule whose ``clock`` is
+    ``"env_steps"``, ``schedule(episode)`` for any other."""
+    if getattr(schedule, "clock", "episodes") == "env_steps":
+        return schedule(env_steps)
+    return schedule(episode)
+
+
+_KINDS = {
+    "Constant": Constant,
+    "ExponentialDecay": ExponentialDecay,
+    "LinearDecay": LinearDecay,
+    "StepDecay": StepDecay,
+}
 
 
 def as_schedule(value: float | Schedule) -> Schedule:

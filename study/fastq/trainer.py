@@ -28,7 +28,7 @@ from qlearn import EpisodeRecord, History, QLearner
 from qlearn.checks import unit_interval
 from qlearn.errors import QLearnError, RewardError
 from qlearn.rng import BufferedUniform, generator_from_state
-from qlearn.schedules import Schedule, resolve_schedule
+from qlearn.schedules import Schedule, resolve_schedule, schedule_at
 from sim import RaceEnv, Track
 from sim.actions import STUDY_ACTIONS, Action
 from sim.car import MAX_STEPS, CarParams
@@ -81,8 +81,10 @@ _REWARD_PROBES = [
 class _Learner:
     """One learner's side of the trainer: its agent, parameters, stream feed and schedules."""
 
-    def __init__(self, agent: QLearner, lp: kernel.LearnerParams, capacity: int) -> None:
-        self.agent, self.lp = agent, lp
+    def __init__(
+        self, agent: QLearner, lp: kernel.LearnerParams, capacity: int, stops: Sequence[int] = ()
+    ) -> None:
+        self.agent, self.lp, self.stops = agent, lp, sorted(stops)
         self.flat = agent.q.reshape(-1)
         if not np.shares_memory(self.flat, agent.q):
             raise QLearnError("the learner's table must be one contiguous array")
@@ -90,28 +92,53 @@ class _Learner:
         self.epsilon_s: Schedule = resolve_schedule(None, agent.epsilon_schedule, agent.epsilon)
         self.alpha_s: Schedule = resolve_schedule(None, agent.alpha_schedule, agent.alpha)
         agent.epsilon_schedule, agent.alpha_schedule = self.epsilon_s, self.alpha_s
+        # a schedule that runs by environment steps has its value only when its episode starts
+        self.by_steps = any(
+            getattr(s, "clock", "episodes") == "env_steps" for s in (self.epsilon_s, self.alpha_s)
+        )
         self.stopped = False
 
     def budget_reached(self) -> bool:
         return 0 <= self.lp.step_budget <= self.agent.updates
 
+    def unit_params(self) -> kernel.LearnerParams:
+        """The kernel's parameters for the next unit: its step budget is the next stop past the
+        learner's steps, when that comes before the budget (the unit ends there)."""
+        steps, budget = self.agent.updates, self.lp.step_budget
+        ahead = [s for s in self.stops if s > steps]
+        if not ahead or 0 <= budget <= ahead[0]:
+            return self.lp
+        return self.lp._replace(step_budget=int(ahead[0]))
+
     def run_unit(self, c: KernelCourse, episodes: int, stop: threading.Event):
         """Runs up to ``episodes`` episodes in the kernel (in a worker thread)."""
         first = self.agent.episodes_trained
-        epsilons = schedule_values("epsilon", self.epsilon_s, first, episodes)
-        alphas = schedule_values("alpha", self.alpha_s, first, episodes)
+        if self.by_steps:  # filled episode by episode, from the steps done when each starts
+            epsilons, alphas = np.zeros(episodes), np.zeros(episodes)
+        else:
+            epsilons = schedule_values("epsilon", self.epsilon_s, first, episodes)
+            alphas = schedule_values("alpha", self.alpha_s, first, episodes)
         out_f = np.zeros((episodes, kernel.N_FLOAT))
         out_i = np.zeros((episodes, kernel.N_INT), dtype=np.int64)
         done, steps, status = 0, self.agent.updates, kernel.OK
+        lp = self.unit_params()
         while done < episodes and status == kernel.OK and not stop.is_set():
-            if 0 <= self.lp.step_budget <= steps:
+            if 0 <= lp.step_budget <= steps:
                 break
-            if self.feed.available() < 2 * self.lp.max_steps:
+            if self.feed.available() < 2 * lp.max_steps:
                 self.feed.refill()
-            feed = self.feed
+            feed, upto = self.feed, episodes
+            if self.by_steps:
+                epsilons[done] = unit_interval(
+                    "epsilon", schedule_at(self.epsilon_s, first + done, int(steps))
+                )
+                alphas[done] = unit_interval(
+                    "alpha", schedule_at(self.alpha_s, first + done, int(steps))
+                )
+                upto = done + 1
             done, pos, steps, status = kernel.train_learner(
-                c, self.lp, self.flat, feed.buffer, feed.pos, feed.end, epsilons, alphas,
-                done, steps, out_f, out_i,
+                c, lp, self.flat, feed.buffer, feed.pos, feed.end, epsilons[:upto],
+                alphas[:upto], done, steps, out_f, out_i,
             )  # fmt: skip
             feed.consumed(pos)
         return done, steps, status, epsilons, alphas, out_f, out_i
@@ -206,6 +233,8 @@ class FusedQTrainer:
         max_laps: End an episode when the car has finished this many laps (``RaceEnv``'s).
         step_budget: Stop a learner after the episode in which its env steps (its
             ``updates`` count) reach this many (None: no budget).
+        stops: Env-step counts at which a unit of work also ends (after the episode that
+            reaches each), so the callback sees every learner there (``study.anytime``).
         threads: Worker threads (None: one per core; 1 without numba).
         unit: Episodes per unit of work (and between callbacks).
         buffer_blocks: Random-number blocks handed to the kernel at a time.
@@ -225,6 +254,7 @@ class FusedQTrainer:
         actions: Sequence[Action] = STUDY_ACTIONS,
         max_laps: int | None = None,
         step_budget: int | None = None,
+        stops: Sequence[int] = (),
         threads: int | None = None,
         unit: int = 1000,
         buffer_blocks: int = 64,
@@ -251,7 +281,7 @@ class FusedQTrainer:
             capacity = max(
                 buffer_blocks * agent.uniforms.block, 2 * lp.max_steps + agent.uniforms.block
             )
-            self.learners.append(_Learner(agent, lp, capacity))
+            self.learners.append(_Learner(agent, lp, capacity, stops))
 
     def _params(
         self, k: int, agent: QLearner, max_steps: int, rid: int, budget

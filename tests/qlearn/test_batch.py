@@ -12,6 +12,7 @@ from qlearn import (
     QLearnError,
     RewardError,
     StateError,
+    StepDecay,
     train,
     train_batch,
 )
@@ -105,6 +106,24 @@ def test_per_learner_hyperparameters_and_schedules_seeds_by_hyperparameters(case
     batch, batch_histories = batched(mdp, env_max, loop_max, 40, params, schedules)
     assert_same_learners(agents, histories, batch, batch_histories)
     assert len({h.epsilons[5] for h in histories}) == K
+
+
+@pytest.mark.parametrize("case", ["cliff", "cliff-max-steps"])
+def test_step_schedules_follow_each_learners_own_steps_as_train_does(case):
+    """A schedule by environment steps (``StepDecay``) reads learner k's own step count at its
+    episode starts; the learners' episodes differ in length, so their values part."""
+    mdp, env_max, loop_max = CASES[case]
+    schedules = [
+        {"epsilon": StepDecay(0.9, 0.05, 400 + 100 * k), "alpha": StepDecay(0.8, 0.4, 300,
+                                                                            form="linear")}
+        for k in range(K)
+    ]  # fmt: skip
+    agents, histories = sequential(mdp, env_max, loop_max, 40, SAME, schedules)
+    batch, batch_histories = batched(mdp, env_max, loop_max, 40, SAME, schedules)
+    assert_same_learners(agents, histories, batch, batch_histories)
+    for h, s in zip(histories, schedules):
+        starts = [sum(h.lengths[:e]) for e in range(len(h.lengths))]
+        assert h.alphas == [s["alpha"](t) for t in starts]
 
 
 def test_learners_with_different_episode_counts_stop_at_their_own_boundary():

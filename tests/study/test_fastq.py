@@ -123,6 +123,35 @@ def test_learners_with_their_own_alpha_epsilon_and_gamma_equal_the_reference():
     assert len({h.returns[-1] for h in got[1]}) == 3  # the settings made a difference
 
 
+def test_schedules_by_environment_steps_equal_the_reference(ring):
+    """``QConfig.decay_steps``: epsilon and alpha set from the steps done when each episode
+    starts; the fused trainer computes them episode by episode, bit for bit."""
+    cfgs = [QConfig(max_steps=200, decay_steps=900), QConfig(max_steps=150, decay_steps=600,
+                                                               decay="linear")]  # fmt: skip
+    ref = reference(ring, cfgs, [0, 1], "progress", 80)
+    got = fused(ring, cfgs, [0, 1], "progress", 80, unit=30)
+    assert_same_runs(ref, got)
+    for h, cfg in zip(got[1], cfgs):
+        starts = [sum(h.lengths[:e]) for e in range(len(h.lengths))]
+        assert h.epsilons == [cfg.epsilon_schedule()(t) for t in starts]
+        assert sum(h.lengths[:-1]) >= cfg.decay_steps  # the premise: the last episode starts
+        assert h.epsilons[-1] == cfg.epsilon_end  # past the stated step, at the floor
+
+
+def test_stops_end_units_after_the_episode_that_reaches_each(ring):
+    cfg = QConfig(max_steps=100)
+    ref_agent = learners([cfg], [0])[0]
+    lengths = train(sim.RaceEnv(ring, max_steps=100), ref_agent, 60,
+                    state_of=cfg.discretizer()).lengths  # fmt: skip
+    stops = [sum(lengths[:10]) - 1, sum(lengths[:10]), sum(lengths[:30]) + 1]
+    agents, seen = learners([cfg], [0]), []
+    trainer = FusedQTrainer(ring, agents, max_steps=100, unit=100, stops=stops)
+    history = trainer.train(60, callback=lambda k, records, agent: seen.append(agent.updates))
+    ends = [sum(lengths[:e]) for e in range(61)]
+    assert seen == [ends[10], ends[31], ends[60]]  # each stop, then the rest of the unit
+    assert history[0].lengths == lengths  # the stops change nothing of the training
+
+
 # --- every reward, with laps -------------------------------------------------------------------
 
 

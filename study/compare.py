@@ -20,6 +20,7 @@ from pathlib import Path
 from typing import Any
 
 import sim
+from study.anytime import CurvePlan, budget_points
 from study.presets import COMPARE_PRESETS, ComparePreset  # noqa: F401  (public here too)
 from study.runs import (  # noqa: F401  (job_dir: public here too)
     Progress,
@@ -44,24 +45,29 @@ def run_one(job: dict[str, Any]) -> dict[str, Any]:
         return json.loads(done.read_text())
     out.mkdir(parents=True, exist_ok=True)
     train = [sim.load_track(name) for name in job["train"]]
+    plan = curve_plan(train, preset, job["seed"])
     if job["learner"] == "neat":
-        summary, agent = _train_neat(train, out, preset, job["seed"])
+        summary, agents = _train_neat(train, out, preset, job["seed"], plan)
     else:
-        summary, agent = _train_q(train, out, preset, job["seed"])
+        summary, agents = _train_q(train, out, preset, job["seed"], plan)
     from study.evaluate import as_rows, run_episodes, summarize
 
-    rows, own, tracks, cross = [], [], {}, {}
-    for name in dict.fromkeys(job["train"] + job["test"]):
-        episodes = preset.test_episodes if name in job["train"] else preset.cross_episodes
-        results = run_episodes(agent, sim.load_track(name), episodes, laps=preset.laps,
-                               jitter=preset.jitter, seed=job["seed"])  # fmt: skip
-        rows += [{"track": name, **row} for row in as_rows(results)]
-        if name in job["train"]:
-            own += results
-            tracks[name] = summarize(results)
-        else:
-            cross[name] = summarize(results)
+    rows, readings = [], {}
+    for reading, agent in agents.items():  # both readings on the same test episodes
+        own, tracks, cross = [], {}, {}
+        for name in dict.fromkeys(job["train"] + job["test"]):
+            episodes = preset.test_episodes if name in job["train"] else preset.cross_episodes
+            results = run_episodes(agent, sim.load_track(name), episodes, laps=preset.laps,
+                                   jitter=preset.jitter, seed=job["seed"])  # fmt: skip
+            rows += [{"reading": reading, "track": name, **row} for row in as_rows(results)]
+            if name in job["train"]:
+                own += results
+                tracks[name] = summarize(results)
+            else:
+                cross[name] = summarize(results)
+        readings[reading] = {"test": summarize(own), "tracks": tracks, "cross": cross}
     write_csv(out / "test_episodes.csv", rows)
+    validated = readings["validated"]
     result = {
         "learner": job["learner"],
         "map": job["map"],
@@ -74,15 +80,27 @@ def run_one(job: dict[str, Any]) -> dict[str, Any]:
         "fitness_ceiling": summary.get("fitness_ceiling"),
         "ceiling_generation": summary.get("ceiling_generation"),
         "final_generation": summary.get("final_generation"),
-        "test": summarize(own),
-        "tracks": tracks,  # the test summary per training track (one track: equal to "test")
-        "cross": cross,
+        "final_env_steps": summary.get("final_env_steps"),  # when the validated agent was taken
+        # the validated reading (the report's main numbers)
+        "test": validated["test"],
+        "tracks": validated["tracks"],  # the test summary per training track
+        "cross": validated["cross"],
+        "last": readings["last"],  # the same tests of the last reading
     }
     write_json(done, result)
     return result
 
 
-def _train_neat(tracks, out: Path, preset: ComparePreset, seed: int):
+def curve_plan(tracks, preset: ComparePreset, seed: int) -> CurvePlan:
+    """The budget points of a run and its tests there (``study.anytime``)."""
+    points = budget_points(preset.step_budget, preset.curve_points, preset.curve_first)
+    return CurvePlan(points=tuple(points), tracks=tuple(tracks), episodes=preset.curve_episodes,
+                     validation_episodes=preset.validation_episodes, jitter=preset.jitter,
+                     laps=preset.laps, seed=seed)  # fmt: skip
+
+
+def _train_neat(tracks, out: Path, preset: ComparePreset, seed: int, plan: CurvePlan):
+    """Evolve; the agents of both readings: the best-validated champion and the last one."""
     from neatlite.config import Config
     from study.agents import neat_agent
     from study.neat_run import preset_config_path, run_neat
@@ -94,21 +112,28 @@ def _train_neat(tracks, out: Path, preset: ComparePreset, seed: int):
         tracks, out, config=config, generations=preset.neat_max_generations, seed=seed,
         max_steps=preset.max_steps, progress=False, step_budget=preset.step_budget,
         fitness=preset.neat_fitness, laps=preset.laps,
-        validation_episodes=preset.validation_episodes,
+        validation_episodes=preset.validation_episodes, curve=plan,
     )  # fmt: skip
     from neatlite.genome import Genome
 
-    return summary, neat_agent(Genome.load(out / "best_genome.json"), config)
+    return summary, {
+        reading: neat_agent(Genome.load(out / name), config)
+        for reading, name in (("validated", "best_genome.json"), ("last", "last_genome.json"))
+    }
 
 
-def _train_q(tracks, out: Path, preset: ComparePreset, seed: int):
+def _train_q(tracks, out: Path, preset: ComparePreset, seed: int, plan: CurvePlan):
+    """Train; the agents of both readings: the best-validated table and the last one. The
+    schedules run by environment steps, reaching their floors at ``q_decay_fraction`` of the
+    step budget (``study.q_run.budget_decay_steps``)."""
     from qlearn import QLearner
     from study.agents import q_agent
-    from study.q_run import preset_qconfig, run_qlearning
+    from study.anytime import BEST_TABLE
+    from study.q_run import budget_decay_steps, preset_qconfig, run_qlearning
 
     cfg = preset_qconfig(
         "paper", train_episodes=preset.q_episodes, test_episodes=1, max_steps=preset.max_steps,
-        decay_fraction=preset.q_decay_fraction, seed=seed,
+        decay_steps=budget_decay_steps(preset.step_budget, preset.q_decay_fraction), seed=seed,
     )  # fmt: skip
     if len(tracks) == 1:  # the fused trainer (numba; the reference path without it)
         from study.fastq.runs import train_q_batch
@@ -122,13 +147,17 @@ def _train_q(tracks, out: Path, preset: ComparePreset, seed: int):
             step_budget=preset.step_budget,
             progress=False,
             threads=1,
+            curves=[plan],
         )
     else:  # a rotating list of tracks: the reference trainer
         summary = run_qlearning(
             tracks, out, cfg=cfg, seed=seed, step_budget=preset.step_budget, progress=False,
-            reward=preset.q_reward,
+            reward=preset.q_reward, curve=plan,
         )  # fmt: skip
-    return summary, q_agent(QLearner.load(out / "qtable.npz"), cfg)
+    return summary, {
+        reading: q_agent(QLearner.load(out / name), cfg)
+        for reading, name in (("validated", BEST_TABLE), ("last", "qtable.npz"))
+    }
 
 
 def make_jobs(

@@ -24,11 +24,18 @@ import numpy as np
 
 from neatlite.checkpoint import Checkpointer, restore_checkpoint
 from neatlite.config import Config
-from neatlite.nn import BatchNetwork
+from neatlite.genome import Genome
 from neatlite.population import Population
 from neatlite.reporting import BaseReporter
 from sim import MAX_STEPS, Track
 from study import figures
+from study.anytime import (  # noqa: F401  (VALIDATION_SEED_OFFSET: public here too)
+    VALIDATION_SEED_OFFSET,
+    BestChampion,
+    CurvePlan,
+    champion_scores,
+    validation_poses,
+)
 from study.measures import DEFAULT_LAPS
 from study.neat_fitness import GenerationDrive, NeatDriver, fitness_ceiling
 from study.presets import (  # noqa: F401  (public here too)
@@ -206,6 +213,7 @@ def run_neat(
     test_jitter: float = 10.0,
     validation_episodes: int = 5,
     start_jitter: float | None = None,
+    curve: CurvePlan | None = None,
 ) -> dict[str, Any]:
     """Evolve drivers for ``track`` (or a rotating list of tracks, one per generation); returns
     a summary and leaves all files in ``out``.
@@ -213,13 +221,18 @@ def run_neat(
     The final agent (``best_genome.json``) is the generation champion with the best test score
     on ``validation_episodes`` held-out start poses per training track (jittered like test
     starts, from a seed no test uses; ``select_final``), not the first genome to reach the
-    fitness cap; the fittest genome ever is kept as ``champion_genome.json``. With the
+    fitness cap; the fittest genome ever is kept as ``champion_genome.json``, and the last
+    generation's champion as ``last_genome.json`` (the "last" reading). With the
     ``progress`` fitness, each generation starts from a new jittered pose (``start_jitter``,
     default ``test_jitter``; see ``NeatDriver``); the study's fitness keeps its fixed start.
 
     With ``test_episodes``, the final agent then drives that many test episodes (from the start
     pose, then from starts jittered by up to ``test_jitter`` px and 15 degrees, as
     ``study.evaluate`` does) into ``test.csv``.
+
+    With ``curve`` (``study.anytime``), after the first generation at or after each of its
+    budget points, the best-validated champion so far and the last champion are tested into
+    ``curve.csv``.
 
     With ``step_budget``, evolution also stops after the generation in which the environment
     steps spent (every car's every step) reach the budget. Reaching the config's
@@ -249,6 +262,14 @@ def run_neat(
     if progress:
         population.add_reporter(ProgressReporter(generations, recorder))
     spent = sum(r["env_steps"] for r in records)
+    keeper = None if curve is None else BestChampion(out, curve, config, spent)
+
+    def test_points(final: bool = False) -> None:
+        if keeper is not None:
+            ends = np.cumsum([r["env_steps"] for r in recorder.records]).tolist()
+            keeper.after(recorder.champions, ends, final)
+
+    test_points()  # a resumed run: a point its last generation reached, if not yet tested
     stop_reason = "generations"
     while population.generation < generations:
         if step_budget is not None and spent >= step_budget:
@@ -259,18 +280,23 @@ def run_neat(
         before = population.generation
         population.run(driver, 1)
         spent += recorder.records[-1]["env_steps"]
+        test_points()
         if population.generation == before:  # run() stopped at the fitness threshold
             recorder.records[-1].setdefault("seconds", time.perf_counter() - recorder.started)
             recorder.write()
             stop_reason = "fitness_threshold"
             break
     config = population.config
-    final, scores = select_final(recorder.champions, config, tracks, validation_episodes, seed)
+    test_points(final=True)
+    cache = None if keeper is None else keeper.scores
+    final, scores = select_final(recorder.champions, config, tracks, validation_episodes, seed,
+                                 cache)  # fmt: skip
     yardstick = validation_yardstick(tracks, validation_episodes, seed)
     for record, score in zip(recorder.records, scores):
         record["validation_score"] = score
     recorder.write()
     final.save(out / "best_genome.json")
+    Genome.from_dict(recorder.champions[-1]).save(out / "last_genome.json")
     population.best_genome.save(out / "champion_genome.json")
     ceiling = fitness_ceiling(fitness, max_steps, laps=laps)
     summary = {
@@ -281,6 +307,11 @@ def run_neat(
         "ceiling_generation": ceiling_generation(recorder.records, ceiling),
         "final_generation": int(np.argmax(scores)) if scores else None,
         "final_validation_score": max(scores) if scores else None,
+        "final_env_steps": (
+            sum(r["env_steps"] for r in recorder.records[: int(np.argmax(scores)) + 1])
+            if scores
+            else None
+        ),
         "wall_follower_validation_score": yardstick,
         "env_steps": sum(r["env_steps"] for r in recorder.records),
         "first_lap_env_steps": first_lap_env_steps(recorder.records),
@@ -297,43 +328,20 @@ def run_neat(
     return summary
 
 
-VALIDATION_SEED_OFFSET = 1_000_003
-"""Validation poses are drawn from ``seed + VALIDATION_SEED_OFFSET``: never a test seed."""
-
-
-def select_final(champions: list[dict], config, tracks, episodes: int, seed: int):
+def select_final(champions: list[dict], config, tracks, episodes: int, seed: int,
+                 cache: dict[str, float] | None = None):  # fmt: skip
     """The final agent: of every generation's champion, the one with the best mean test score
     (``study.measures``) on ``episodes`` held-out start poses per training track; ties go to the
-    earlier generation. Returns the genome and every champion's score (all champions drive at
-    once, one car per champion and pose, on a ``BatchRace``)."""
+    earlier generation. Returns the genome and every champion's score (``champion_scores``;
+    ``cache`` holds the scores already known)."""
     from neatlite.genome import Genome
-    from sim.course import Course
-    from study.evaluate import drive, jittered_poses
-    from study.neat_fitness import network_inputs
 
     every = [Genome.from_dict(c, source="champions.jsonl") for c in champions]
     if not every:
         raise ValueError("no generation was evaluated: nothing to select a final agent from")
     if episodes <= 0:
         return every[-1], [0.0] * len(every)
-    # an elite champion stays champion for many generations: drive each distinct one once
-    first = {json.dumps(c, sort_keys=True): i for i, c in reversed(list(enumerate(champions)))}
-    slot = [first[json.dumps(c, sort_keys=True)] for c in champions]
-    unique = sorted(set(slot))
-    genomes = [every[i] for i in unique]
-    scores = np.zeros(len(genomes))
-    for track in tracks:
-        poses = jittered_poses(Course.build(track), episodes, 10.0, seed + VALIDATION_SEED_OFFSET)
-        net = BatchNetwork.create([g for g in genomes for _ in poses], config)
-
-        def act(obs, net=net):
-            return np.argmax(net.activate(network_inputs(obs)), axis=1)
-
-        results = drive(act, track, [p for _ in genomes for p in poses])
-        per = np.array([r.score for r in results]).reshape(len(genomes), len(poses))
-        scores += per.mean(axis=1) / len(tracks)
-    by_slot = dict(zip(unique, scores.tolist()))
-    all_scores = [by_slot[i] for i in slot]
+    all_scores = champion_scores(champions, config, tracks, episodes, seed, cache)
     best = int(np.argmax(all_scores))
     return every[best], all_scores
 
@@ -341,15 +349,15 @@ def select_final(champions: list[dict], config, tracks, episodes: int, seed: int
 def validation_yardstick(tracks, episodes: int, seed: int) -> float | None:
     """The wall follower's mean score on the validation poses ``select_final`` uses."""
     from sim.baselines import follow_walls
-    from sim.course import Course
-    from study.evaluate import drive, jittered_poses
+    from study.evaluate import drive
 
     if episodes <= 0:
         return None
     scores = []
     for track in tracks:
-        poses = jittered_poses(Course.build(track), episodes, 10.0, seed + VALIDATION_SEED_OFFSET)
-        scores += [r.score for r in drive(follow_walls, track, poses)]
+        scores += [
+            r.score for r in drive(follow_walls, track, validation_poses(track, episodes, seed))
+        ]
     return float(np.mean(scores))
 
 

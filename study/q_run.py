@@ -23,6 +23,7 @@ from typing import Any
 from qlearn import History, QConfig, QLearner, train
 from sim import RaceEnv, Track
 from sim.actions import STUDY_ACTIONS
+from study.anytime import BestTable, CurvePlan
 from study.presets import Q_PRESETS, preset_qconfig  # noqa: F401  (public here too)
 from study.runs import Progress, RunFolderError, write_csv, write_json
 from study.stopping import StopRequest, stop_at_boundary
@@ -50,6 +51,12 @@ def resumed_qconfig(path: Path, **overrides) -> QConfig:
     if data["train_episodes"] != base.train_episodes:
         data["decay_fraction"] = base.decay_episodes / data["train_episodes"]
     return QConfig.from_dict(data)
+
+
+def budget_decay_steps(step_budget: int, fraction: float) -> int:
+    """The environment step at which epsilon and alpha reach their floors when they decay over
+    ``fraction`` of a step budget (``QConfig.decay_steps``; ``study compare``)."""
+    return max(1, round(fraction * step_budget))
 
 
 def _trained_episodes(out: Path) -> int:
@@ -82,10 +89,15 @@ class TrainingLog:
         # training time of the episodes run before a resume
         self.seconds_before = self.previous[-1].get("seconds", 0.0) if self.previous else 0.0
         self.stop: StopRequest | None = None
+        self.keeper = None  # study.anytime.BestTable: the budget points' tests, if any
 
     def history(self) -> list[dict[str, Any]]:
         """Every episode's row so far, those before a resume included."""
         return self.previous + self.rows
+
+    def commit(self, agent: QLearner) -> None:
+        """Save the table with the whole training log (``save_training``)."""
+        save_training(self.out, agent, self.history())
 
     def __call__(self, record, agent: QLearner) -> bool | None:
         row = episode_row(record)
@@ -97,6 +109,8 @@ class TrainingLog:
             self.window.append(record.total_reward)
             mean = sum(self.window) / len(self.window)
             self.progress.update(self.done, f"mean reward(100) {mean:.1f} eps {record.epsilon:.4f}")
+        if self.keeper is not None:
+            self.keeper.after(agent, self.commit)
         if self.save_every and self.done % self.save_every == 0:
             save_training(self.out, agent, self.history())
         if self.step_budget is not None and self.env_steps >= self.step_budget:
@@ -158,8 +172,13 @@ def run_qlearning(
     progress: bool = True,
     test_jitter: float = 10.0,
     reward: str = "study",
+    curve: CurvePlan | None = None,
 ) -> dict[str, Any]:
     """Train and test the study's Q-learner on ``track``; all files go to ``out``.
+
+    With ``curve`` (``study.anytime``), training stops at the first episode boundary at or
+    after each of its budget points to score the greedy table on the validation poses (the best
+    one is kept as ``qtable_best.npz``) and to test both readings into ``curve.csv``.
 
     ``reward`` names the training reward (``sim.rewards.REWARDS``: the study's by default,
     ``"progress"`` for signed centre-line progress with a -1000 crash).
@@ -178,6 +197,8 @@ def run_qlearning(
         env.index = agent.episodes_trained - 1
     remaining = cfg.train_episodes - agent.episodes_trained
     log = TrainingLog(out, cfg.train_episodes, save_every, step_budget, progress, previous)
+    if curve is not None:
+        log.keeper = BestTable(out, curve, state_of, agent)
     if remaining > 0:
         # Ctrl-C ends the episode being driven, then the run saves and stops: a table saved
         # mid-episode would hold updates that a resumed run makes again (a second Ctrl-C
@@ -190,7 +211,10 @@ def run_qlearning(
         save_training(out, agent, log.history())
         if stop.requested:
             raise KeyboardInterrupt
-    return finish_qlearning(out, agent, cfg, tracks[0], log.history(), test_jitter, reward)
+    if log.keeper is not None:  # points the run ended before: its final agents there
+        log.keeper.after(agent, log.commit, final=True)
+    return finish_qlearning(out, agent, cfg, tracks[0], log.history(), test_jitter, reward,
+                            log.keeper)  # fmt: skip
 
 
 def start_learner(out: Path, cfg: QConfig, seed: int, resume: bool) -> tuple[QLearner, list]:
@@ -210,10 +234,11 @@ def start_learner(out: Path, cfg: QConfig, seed: int, resume: bool) -> tuple[QLe
 
 RUN_IDENTITY = (
     "seed", "max_steps", "epsilon_start", "epsilon_end", "alpha_start", "alpha_end", "gamma",
-    "decay", "n_radars", "buckets", "radar_low", "radar_high", "initial_value",
+    "decay", "decay_steps", "n_radars", "buckets", "radar_low", "radar_high", "initial_value",
 )  # fmt: skip
 """The QConfig fields a resumed run keeps (the episode counts, and with them
-``decay_fraction``, may grow on resume; see ``resumed_qconfig``)."""
+``decay_fraction``, may grow on resume; see ``resumed_qconfig``). A field a table's recorded
+qconfig lacks (a table older than the field) counts as its default."""
 
 
 def check_belongs(agent: QLearner, cfg: QConfig, path: Path) -> None:
@@ -232,7 +257,10 @@ def check_belongs(agent: QLearner, cfg: QConfig, path: Path) -> None:
         ("recorded qconfig", "present" if isinstance(recorded, dict) else "absent", "present"),
     ]
     if isinstance(recorded, dict):
-        found += [(key, recorded.get(key), getattr(cfg, key)) for key in RUN_IDENTITY]
+        defaults = QConfig().to_dict()
+        found += [
+            (key, recorded.get(key, defaults[key]), getattr(cfg, key)) for key in RUN_IDENTITY
+        ]
     for field, theirs, ours in found:
         if theirs != ours:
             raise RunFolderError(
@@ -255,9 +283,10 @@ def save_training(out: Path, agent: QLearner, rows: list[dict]) -> None:
 
 def finish_qlearning(
     out: Path, agent: QLearner, cfg: QConfig, track: Track, rows: list[dict],
-    test_jitter: float, reward: str,
+    test_jitter: float, reward: str, keeper: BestTable | None = None,
 ) -> dict[str, Any]:  # fmt: skip
-    """The greedy test drives, the study's two figures and ``summary.json`` of a trained run."""
+    """The greedy test drives, the study's two figures and ``summary.json`` of a trained run
+    (with ``keeper``, also the best-validated table's score and when it was taken)."""
     train_seconds = rows[-1].get("seconds", 0.0) if rows else 0.0
     test_rows = greedy_test_rows(agent, cfg, track, jitter=test_jitter, reward=reward)
     write_csv(out / "test.csv", test_rows)
@@ -280,6 +309,9 @@ def finish_qlearning(
         "test_mean_score": sum(r["score"] for r in test_rows) / max(1, len(test_rows)),
         "visited_states": int((abs(agent.q).sum(axis=-1) > 0).sum()),
     }
+    if keeper is not None:
+        summary["final_validation_score"] = keeper.best_score
+        summary["final_env_steps"] = keeper.best_steps
     write_json(out / "summary.json", summary)
     return summary
 

@@ -242,11 +242,25 @@ MIN_SEEDS = 3
 """Fewer seeds than this give no interval worth stating: the report says so instead."""
 
 
-def score_arrays(results: list[dict], tracks: list[str], key: str = "mean_score",
-                 part: str = "test") -> dict[str, np.ndarray]:  # fmt: skip
+def reading_of(result: dict, reading: str = "validated") -> dict | None:
+    """A run's result as one reading of its final agent (``study.anytime.READINGS``): the top
+    level holds the validated one, ``result["last"]`` the last one's tests (None if the run
+    has no such reading)."""
+    if reading == "validated":
+        return result
+    other = result.get(reading)
+    return None if other is None else {**result, **other}
+
+
+def score_arrays(
+    results: list[dict], tracks: list[str], key: str = "mean_score", part: str = "test",
+    reading: str = "validated",
+) -> dict[str, np.ndarray]:  # fmt: skip
     """``{learner: (seeds, tracks)}`` arrays of one test measure: ``part="test"`` reads each
     run's own training map(s) (``tracks`` are training-map labels), ``"cross"`` its tests on
-    other tracks. Only seeds with a value on every track are kept."""
+    other tracks; ``reading`` says which final agent's tests (``reading_of``). Only seeds with
+    a value on every track are kept."""
+    results = [x for x in (reading_of(r, reading) for r in results) if x is not None]
     out = {}
     for learner in LEARNERS:
         by_seed: dict[int, dict[str, float]] = {}
@@ -368,6 +382,232 @@ def _profiles(results, maps, path: Path) -> Path:
     return save_figure(fig, path)
 
 
+def _pct(fraction: float) -> str:
+    """A fraction as the report writes percentages: ``0.1`` -> ``"10 %"``."""
+    return f"{100 * fraction:.3g} %"
+
+
+def _winner(diff) -> int:
+    """+1 (NEAT better), -1 (Q-learning better) or 0 (not distinguishable) from an interval of
+    mean(NEAT) - mean(Q-learning)."""
+    return 1 if diff.low > 0 else -1 if diff.high < 0 else 0
+
+
+def reading_lines(results: list[dict], maps: list[str], preset) -> list[str]:
+    """The section on the two readings of the final agents: how each is chosen, a table of
+    both readings' scores (IQM and mean with 95 % CIs, ``study.stats.aggregates``) and whether
+    the conclusion changes with the last reading."""
+    from study import stats
+    from study.anytime import READINGS
+
+    if not any("last" in r for r in results):
+        return []
+    budget = f"{preset.step_budget:,} environment steps per run"
+    lines = [
+        "Both learners choose their final agent the same way: the candidate with the best mean "
+        f"score on {preset.validation_episodes} held-out start poses per training track "
+        "(jittered starts from a seed no test uses): for NEAT every generation's champion, for "
+        f"Q-learning the greedy table at each of the {preset.curve_points} budget points below "
+        "(kept as `qtable_best.npz`). The **validated** reading tests that agent (the numbers "
+        "above); the **last** reading tests NEAT's last generation's champion and Q-learning's "
+        "last table, on the same test episodes (`test_episodes.csv`, column `reading`).",
+        "",
+    ]
+    for learner in LEARNERS:
+        taken = [r["final_env_steps"] / r["env_steps"] for r in results
+                 if r["learner"] == learner and r.get("final_env_steps") is not None
+                 and r["env_steps"]]  # fmt: skip
+        if taken:
+            lines.append(
+                f"{LABEL[learner]}'s validated agent was taken after {_pct(min(taken))} to "
+                f"{_pct(max(taken))} of its run's environment steps (median "
+                f"{_pct(statistics.median(taken))})."
+            )
+    lines += [
+        "",
+        "| learner | reading | seeds | IQM score [95 % CI] | mean score [95 % CI] | success rate |",
+        "|---|---|---|---|---|---|",
+    ]
+    where = f"over {training_phrase(maps, results)}"
+    verdicts = {}
+    for reading in READINGS:
+        scores = score_arrays(results, maps, reading=reading)
+        success = score_arrays(results, maps, "success_rate", reading=reading)
+        n = min(len(v) for v in scores.values())
+        agg = stats.aggregates(scores) if n >= MIN_SEEDS else None
+        for learner in LEARNERS:
+            x = scores[learner]
+            iqm = agg[learner]["iqm"].fmt(3) if agg else "n/a"
+            mean = agg[learner]["mean"].fmt(3) if agg else (
+                f"{np.mean(x):.3f}" if x.size else "n/a")  # fmt: skip
+            rate = f"{np.mean(success[learner]):.2f}" if success[learner].size else "n/a"
+            lines.append(f"| {LABEL[learner]} | {reading} | {len(x)} | {iqm} | {mean} | {rate} |")
+        if n >= MIN_SEEDS:
+            verdicts[reading] = stats.mean_difference(scores["neat"], scores["qlearn"])
+    lines.append("")
+    if len(verdicts) < len(READINGS):
+        lines.append(f"With fewer than {MIN_SEEDS} seeds per learner no interval is stated, and "
+                     "whether the conclusion changes is not judged.")  # fmt: skip
+        return lines
+    last = stats.verdict(verdicts["last"], "NEAT", "Q-learning", f"{where} (last reading)",
+                         budget)  # fmt: skip
+    same = _winner(verdicts["validated"]) == _winner(verdicts["last"])
+    lines.append(
+        ("The conclusion does not change with the last reading: " if same
+         else "**The conclusion changes with the last reading:** ") + last
+    )  # fmt: skip
+    return lines
+
+
+def anytime_scores(source: Path, results: list[dict], reading: str = "validated"):
+    """``{(learner, map label): {seed: {budget: score}}}``: each run's mean test score at each
+    budget point (over its curve episodes and training tracks), read from its ``curve.csv``."""
+    from study.anytime import CURVE_FILE, read_curve
+
+    out: dict[tuple[str, str], dict[int, dict[int, float]]] = {}
+    for r in results:
+        rows = read_curve(job_dir(source, r["learner"], r["map"], r["seed"]) / CURVE_FILE)
+        by_budget: dict[int, list[float]] = {}
+        for row in rows:
+            if row["reading"] == reading:
+                by_budget.setdefault(row["budget"], []).append(row["score"])
+        if by_budget:
+            out.setdefault((r["learner"], r["map"]), {})[r["seed"]] = {
+                b: statistics.fmean(v) for b, v in by_budget.items()
+            }
+    return out
+
+
+def panel_scores(curves: dict, learner: str, labels: list[str]) -> tuple[list[int], np.ndarray]:
+    """The budgets every seed of ``learner`` has on every map of ``labels``, and their scores
+    as a ``(budgets, seeds, maps)`` array (seeds with a curve on every map only)."""
+    per_map = [curves.get((learner, m), {}) for m in labels]
+    if not all(per_map):
+        return [], np.zeros((0, 0, len(labels)))
+    seeds = sorted(set.intersection(*[set(d) for d in per_map]))
+    budgets = sorted(set.intersection(*[set(d[s]) for d in per_map for s in seeds]) if seeds
+                     else set())  # fmt: skip
+    x = np.array([[[d[s][b] for d in per_map] for s in seeds] for b in budgets], dtype=float)
+    return budgets, x.reshape(len(budgets), len(seeds), len(labels))
+
+
+def _log_steps_axis(ax, budgets: list[int]) -> None:
+    """Log x axis of environment steps labelled 10k / 100k / 1M (1-2-5 steps within one
+    decade), so tick labels never crowd one another."""
+    from matplotlib.ticker import FixedLocator, FuncFormatter, NullFormatter
+
+    low, high = min(budgets) / 1.3, max(budgets) * 1.3
+    ax.set_xscale("log")
+    ax.set_xlim(low, high)
+    decades = [
+        10.0**k for k in range(int(np.floor(np.log10(low))), int(np.ceil(np.log10(high))) + 1)
+    ]
+    ticks = [t for t in decades if low <= t <= high]
+    if len(ticks) < 2:
+        ticks = [t * m for t in decades for m in (1, 2, 5) if low <= t * m <= high]
+    ax.xaxis.set_major_locator(FixedLocator(ticks))
+    ax.xaxis.set_major_formatter(FuncFormatter(_si))
+    ax.xaxis.set_minor_formatter(NullFormatter())
+
+
+def _anytime_figure(source: Path, results, maps, baseline, path: Path) -> Path | None:
+    """Score against environment steps at the budget points: per training map (shared y
+    scale) and over all maps, the IQM over seeds with its 95 % bootstrap band
+    (``study.stats.iqm_intervals``) of the validated reading, the last reading's IQM dotted,
+    the ceiling and the wall follower."""
+    from scipy.stats import trim_mean
+
+    from study import stats
+
+    curves = {
+        reading: anytime_scores(source, results, reading) for reading in ("validated", "last")
+    }
+    if not curves["validated"]:
+        return None
+    panels = list(maps) + (["all maps"] if len(maps) > 1 else [])
+    cols = min(3, len(panels))
+    rows = (len(panels) + cols - 1) // cols
+    fig, axes = plt.subplots(rows, cols, figsize=(4.3 * cols, 3.4 * rows), squeeze=False,
+                             sharey=True)  # fmt: skip
+    for ax in axes.flat[len(panels) :]:
+        ax.axis("off")
+    banded = False
+    for ax, panel in zip(axes.flat, panels):
+        labels = maps if panel == "all maps" else [panel]
+        budgets_seen: list[int] = []
+        for learner in LEARNERS:
+            for reading, style in (("validated", "-"), ("last", ":")):
+                budgets, x = panel_scores(curves[reading], learner, labels)
+                if not budgets or x.shape[1] == 0:
+                    continue
+                budgets_seen = budgets
+                if reading == "validated" and x.shape[1] >= MIN_SEEDS:
+                    band = stats.iqm_intervals(x, reps=1000)
+                    iqm = [b.value for b in band]
+                    ax.fill_between(budgets, [b.low for b in band], [b.high for b in band],
+                                    color=COLOR[learner], alpha=0.2, linewidth=0)  # fmt: skip
+                    banded = True
+                else:
+                    iqm = trim_mean(x.reshape(len(budgets), -1), 0.25, axis=1).tolist()
+                solid = reading == "validated"
+                ax.plot(budgets, iqm, style, color=COLOR[learner], marker="." if solid else None,
+                        linewidth=1.6 if solid else 1.2)  # fmt: skip
+        ax.axhline(1.0, color="tab:red", linestyle="--", linewidth=1)
+        walls = [baseline[m]["mean_score"] for m in labels if m in (baseline or {})]
+        if walls:
+            ax.axhline(statistics.fmean(walls), color="black", linestyle="-.", linewidth=1)
+        if budgets_seen:
+            _log_steps_axis(ax, budgets_seen)
+        ax.set(title=panel, xlabel="environment steps (log scale)")
+        ax.grid(alpha=0.3, which="major")
+    for ax in axes[:, 0]:
+        ax.set_ylabel("test score (1 = ceiling)")
+    handles = [
+        plt.Line2D([], [], color=COLOR[k], marker=".", label=f"{LABEL[k]}, validated: IQM over "
+                   "seeds" + (", 95 % CI band" if banded else "")) for k in LEARNERS
+    ] + [
+        plt.Line2D([], [], color=COLOR[k], linestyle=":", label=f"{LABEL[k]}, last: IQM")
+        for k in LEARNERS
+    ] + [
+        plt.Line2D([], [], color="tab:red", linestyle="--", label="ceiling"),
+        plt.Line2D([], [], color="black", linestyle="-.", label="wall follower"),
+    ]  # fmt: skip
+    fig.legend(handles=handles, loc="lower center", ncol=3, fontsize=8,
+               bbox_to_anchor=(0.5, -0.02))  # fmt: skip
+    fig.tight_layout(rect=(0, 0.1 if rows == 1 else 0.06, 1, 1))
+    return save_figure(fig, path)
+
+
+def anytime_lines(preset) -> list[str]:
+    """What a point of the budget-point curves is, in words."""
+    return [
+        f"At {preset.curve_points} budget points, log-spaced from {_pct(preset.curve_first)} to "
+        f"100 % of the {preset.step_budget:,}-step budget, each run stopped at its first "
+        "boundary (a Q-learning episode, a NEAT generation) at or after the point and tested "
+        f"both readings of its agent on {preset.curve_episodes} test starts per training track "
+        "(`curve.csv` in each run folder). A point at budget B is the agent after B environment "
+        "steps of a run whose schedules were set for the full budget (Q-learning's epsilon and "
+        "alpha decay, NEAT's budget-limited last generation), not a separate run with budget "
+        "B. Solid: the validated reading's IQM over seeds, with its 95 % bootstrap band when "
+        f"there are at least {MIN_SEEDS} seeds; dotted: the last reading's IQM. A NEAT point "
+        "before its first generation has ended shows the first generation's champion.",
+    ]
+
+
+def schedule_lines(preset) -> list[str]:
+    """How Q-learning's schedules are tied to the step budget."""
+    from study.q_run import budget_decay_steps
+
+    return [
+        "Q-learning's epsilon (0.8 -> 0.001) and alpha (0.8 -> 0.4), Table I's values, decay "
+        f"by environment steps and reach their floors at {_pct(preset.q_decay_fraction)} of the "
+        f"step budget ({budget_decay_steps(preset.step_budget, preset.q_decay_fraction):,} "
+        "steps), then stay there (exponential form, "
+        "set at the start of each episode); `study qlearn` keeps the study's episode-based "
+        "schedule (floors at half of its 30,000 episodes).",
+    ]
+
+
 def saturation_lines(results: list[dict], preset) -> list[str]:
     """When NEAT's best fitness reached the fitness ceiling, and how the final agent was
     chosen."""
@@ -440,7 +680,9 @@ def write_report(
         "curves": _learning_curves(source, results, maps, out / "fig_learning.png"),
         "general": _heatmaps(results, maps, tested, out / "fig_generalisation.png"),
         "profiles": _profiles(results, maps, out / "fig_profiles.png"),
+        "anytime": _anytime_figure(source, results, maps, bar_baseline, out / "fig_anytime.png"),
     }  # fmt: skip
+    readings = reading_lines(results, maps, preset)  # none for runs made before the readings
     lines = [
         "# Q-learning vs NEAT: the comparison the study did not write",
         "",
@@ -478,8 +720,10 @@ def write_report(
         "",
         "Both learners get the same number of environment steps: for NEAT every step of every "
         "car of every generation counts, for Q-learning every step of every training episode. "
-        "Choosing NEAT's final agent on validation poses is not charged to its budget. Wall "
-        "times depend on the machine and its load.",
+        "Choosing either learner's final agent on validation poses, and the tests at the budget "
+        "points, are not charged to the budgets. Wall times depend on the machine and its load.",
+        "",
+        *schedule_lines(preset),
         "",
         "## Results per training map (mean ± sd over seeds)",
         "",
@@ -519,7 +763,23 @@ def write_report(
         "",
         f"![performance profiles]({figs['profiles'].name})",
         "",
+        *(["## The final agents: validated and last", "", *readings, ""] if readings else []),
+        *(
+            [
+                "## Learning at fixed budget points",
+                "",
+                *anytime_lines(preset),
+                "",
+                f"![score at budget points]({figs['anytime'].name})",
+                "",
+            ]
+            if figs["anytime"]
+            else []
+        ),  # runs made before the budget points have no curve.csv
         "## Learning against environment steps",
+        "",
+        "During training: NEAT's champion of each generation on the validation poses, "
+        "Q-learning's exploring training episodes.",
         "",
         f"![learning curves]({figs['curves'].name})",
         "",

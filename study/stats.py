@@ -138,3 +138,27 @@ def _finite1(x: np.ndarray) -> np.ndarray:
     if not np.all(np.isfinite(x)):
         raise ValueError("scores must be finite: a run without a result cannot be aggregated")
     return x
+
+
+def iqm_intervals(scores: np.ndarray, reps: int = DEFAULT_REPS, seed: int = 0) -> list[Interval]:
+    """The IQM of each of several ``(runs, tasks)`` score arrays, stacked as ``(points, runs,
+    tasks)``, with 95 % stratified-percentile-bootstrap CIs: what ``aggregates`` gives for its
+    IQM (runs resampled with replacement within each task, IQM = scipy's 25 % trimmed mean of
+    all runs x tasks), computed for every point at once with numpy (for curves: one call
+    instead of one rliable call per point; the bootstrap draws are not rliable's, so the bounds
+    agree with it to within bootstrap noise).
+    """
+    from scipy.stats import trim_mean
+
+    x = np.asarray(scores, dtype=float)
+    if x.ndim != 3 or not np.all(np.isfinite(x)) or x.shape[1] < 1:
+        raise ValueError(f"scores must be finite and shaped (points, runs, tasks), got {x.shape}")
+    points, runs, tasks = x.shape
+    rng = np.random.default_rng(seed)
+    pick = rng.integers(0, runs, size=(reps, runs, tasks))  # the same draws for every point
+    resampled = np.take_along_axis(x[:, None, :, :], pick[None, :, :, :], axis=2)
+    boot = trim_mean(resampled.reshape(points, reps, runs * tasks), 0.25, axis=2)
+    point = trim_mean(x.reshape(points, runs * tasks), 0.25, axis=1)
+    tail = 100 * (1 - CONFIDENCE) / 2
+    low, high = np.percentile(boot, [tail, 100 - tail], axis=1)
+    return [Interval(float(p), float(lo), float(hi)) for p, lo, hi in zip(point, low, high)]

@@ -25,6 +25,7 @@ from typing import Any
 
 from qlearn import EpisodeRecord, QConfig, QLearner
 from sim import Track
+from study.anytime import BestTable, CurvePlan
 from study.fastq.jit import HAVE_NUMBA
 from study.fastq.trainer import FusedQTrainer
 from study.q_run import (
@@ -56,6 +57,7 @@ class BatchLog:
         self.done = sum(len(p) for p in previous)
         self.next_line = self._threshold(self.done)
         self.started = time.perf_counter()
+        self.keepers: list = [None] * len(self.outs)  # study.anytime.BestTable per run, if any
 
     def _threshold(self, done: int) -> int:
         step = max(1, self.total // 20)
@@ -76,6 +78,8 @@ class BatchLog:
 
     def __call__(self, k: int, records: list[EpisodeRecord], agent: QLearner) -> None:
         self.add(k, records)
+        if self.keepers[k] is not None:
+            self.keepers[k].after(agent, lambda a: self.checkpoint(k, a))
         if self.show and (self.done >= self.next_line or self.done == self.total):
             elapsed = time.perf_counter() - self.started
             steps = sum(r["length"] for rows in self.rows for r in rows)
@@ -117,10 +121,14 @@ def train_q_batch(
     progress: bool = True,
     test_jitter: float = 10.0,
     threads: int | None = None,
+    curves: Sequence[CurvePlan | None] | None = None,
 ) -> list[dict[str, Any]]:
     """Train and test one study Q-learner per (``outs[k]``, ``cfgs[k]``, ``seeds[k]``) on
     ``track``, each as ``run_qlearning(track, outs[k], cfg=cfgs[k], seed=seeds[k], ...)``
     would, all at once; returns their summaries.
+
+    ``curves[k]`` (``study.anytime``) is run k's budget-point plan, as ``run_qlearning``'s
+    ``curve``: units of work end at its points, where the table is validated and tested.
 
     Without numba the runs are made one after another by ``run_qlearning`` itself (the same
     results, at the reference's speed).
@@ -131,22 +139,32 @@ def train_q_batch(
     """
     if not len(outs) == len(cfgs) == len(seeds):
         raise ValueError(f"{len(outs)} outs, {len(cfgs)} cfgs and {len(seeds)} seeds given")
+    curves = list(curves) if curves is not None else [None] * len(outs)
+    if len(curves) != len(outs):
+        raise ValueError(f"{len(curves)} curve plans given for {len(outs)} runs")
     common = dict(step_budget=step_budget, resume=resume, progress=progress,
                   test_jitter=test_jitter, reward=reward)  # fmt: skip
     if not HAVE_NUMBA:
         print("numba is not installed (pip install '.[fast]'): the runs train one by one")
         return [
-            run_qlearning(track, out, cfg=cfg, seed=seed, save_every=save_every, **common)
-            for out, cfg, seed in zip(outs, cfgs, seeds)
+            run_qlearning(
+                track, out, cfg=cfg, seed=seed, save_every=save_every, curve=curve, **common
+            )  # fmt: skip
+            for out, cfg, seed, curve in zip(outs, cfgs, seeds, curves)
         ]
     outs = [Path(o) for o in outs]
     started = [start_learner(out, cfg, seed, resume) for out, cfg, seed in zip(outs, cfgs, seeds)]
     agents = [agent for agent, _ in started]
     total = sum(cfg.train_episodes for cfg in cfgs)
     log = BatchLog(outs, [rows for _, rows in started], total, save_seconds, progress)
+    log.keepers = [
+        None if plan is None else BestTable(out, plan, cfg.discretizer(), agent)
+        for out, plan, cfg, agent in zip(outs, curves, cfgs, agents)
+    ]
+    stops = sorted({p for plan in curves if plan is not None for p in plan.points})
     trainer = FusedQTrainer(
         track, agents, max_steps=[cfg.max_steps for cfg in cfgs], reward=reward,
-        step_budget=step_budget, threads=threads, unit=save_every,
+        step_budget=step_budget, stops=stops, threads=threads, unit=save_every,
     )  # fmt: skip
     remaining = [cfg.train_episodes - a.episodes_trained for cfg, a in zip(cfgs, agents)]
     log.started = time.perf_counter()  # the clock of training, as run_qlearning's
@@ -157,7 +175,10 @@ def train_q_batch(
             log.add(k, records[len(log.rows[k]) - len(started[k][1]) :])
             if remaining[k] > 0:
                 save_training(outs[k], agents[k], log.rows[k])
+    for k, keeper in enumerate(log.keepers):  # points a run ended before: its final agents
+        if keeper is not None:
+            keeper.after(agents[k], lambda a, k=k: save_training(outs[k], a, log.rows[k]), True)
     return [
-        finish_qlearning(out, agent, cfg, track, rows, test_jitter, reward)
-        for out, agent, cfg, rows in zip(outs, agents, cfgs, log.rows)
+        finish_qlearning(out, agent, cfg, track, rows, test_jitter, reward, keeper)
+        for out, agent, cfg, rows, keeper in zip(outs, agents, cfgs, log.rows, log.keepers)
     ]

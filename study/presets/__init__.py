@@ -62,11 +62,16 @@ class ComparePreset:
     neat_pop: int  #: NEAT population size
     neat_max_generations: int  #: NEAT generation cap (the budget usually stops it first)
     q_episodes: int  #: Q-learning episode cap (the budget usually stops it first)
-    q_decay_fraction: float  #: Q schedules reach their floors at this fraction of q_episodes
+    q_decay_fraction: (
+        float  #: Q's epsilon and alpha reach their floors at this fraction of step_budget
+    )
     neat_fitness: str = "progress"  #: NEAT fitness (``study.neat_fitness``)
     q_reward: str = "progress"  #: Q-learning reward (``sim.rewards``)
     laps: int = 3  #: laps of a test episode (``study.measures``) and of the progress fitness
-    validation_episodes: int = 5  #: held-out start poses that choose NEAT's final agent
+    validation_episodes: int = 5  #: held-out start poses that choose both final agents
+    curve_points: int = 9  #: budget points where the agents are tested (log-spaced, study.anytime)
+    curve_first: float = 0.01  #: the first budget point, as a fraction of step_budget
+    curve_episodes: int = 3  #: test episodes per training track at each budget point
 
 
 COMPARE_PRESETS = {

@@ -4,6 +4,7 @@ report and its numbers, equal budgets, and ``--resume``."""
 import re
 import statistics
 
+import numpy as np
 import pytest
 
 from tests.study.study_helpers import folder_state, read_json, run_cli
@@ -14,7 +15,7 @@ MAPS = ["map1_loop", "map2_curves"]
 BUDGET = 5000
 ARGS = ["--maps", ",".join(MAPS), "--seeds", "1", "--budget", BUDGET, "--test-episodes", 2]
 FIGURES = ["fig_score.png", "fig_success.png", "fig_crash.png", "fig_learning.png",
-           "fig_generalisation.png", "fig_profiles.png"]  # fmt: skip
+           "fig_generalisation.png", "fig_profiles.png", "fig_anytime.png"]  # fmt: skip
 LABEL = {"neat": "NEAT", "qlearn": "Q-learning"}
 
 
@@ -217,18 +218,29 @@ def test_hand_written_baseline_is_tested_on_every_map_and_reported(compared):
         assert f"| {m} | {baseline[m]['mean_score']:.3f} |" in report
 
 
-def test_every_test_episode_is_saved_with_its_track_and_measures(compared):
+def test_every_test_episode_is_saved_with_its_track_reading_and_measures(compared):
+    """Both readings of the final agent (validated: the top-level summaries; last: ``last``)
+    drove the same test episodes, on every track."""
     import csv
 
     for r in read_json(compared / "results.json"):
         run = compared / "runs" / f"{r['learner']}-{r['map']}-s0"
         with open(run / "test_episodes.csv", newline="") as f:
             rows = list(csv.DictReader(f))
-        own = [row for row in rows if row["track"] == r["map"]]
-        assert len(own) == r["test"]["episodes"]
-        mean = statistics.fmean(float(row["score"]) for row in own)
-        assert mean == pytest.approx(r["test"]["mean_score"])
-        assert {row["track"] for row in rows} == set(MAPS)
+        assert {row["reading"] for row in rows} == {"validated", "last"}
+        for reading, summaries in (("validated", r), ("last", r["last"])):
+            mine = [row for row in rows if row["reading"] == reading]
+            own = [row for row in mine if row["track"] == r["map"]]
+            assert len(own) == summaries["test"]["episodes"]
+            mean = statistics.fmean(float(row["score"]) for row in own)
+            assert mean == pytest.approx(summaries["test"]["mean_score"])
+            for other, summary in summaries["cross"].items():
+                scores = [float(row["score"]) for row in mine if row["track"] == other]
+                assert statistics.fmean(scores) == pytest.approx(summary["mean_score"])
+            assert {row["track"] for row in mine} == set(MAPS)
+        poses = {reading: [row["pose"] for row in rows if row["reading"] == reading]
+                 for reading in ("validated", "last")}  # fmt: skip
+        assert poses["validated"] == poses["last"]  # the same test episodes
 
 
 def test_report_rebuilds_the_report_from_the_folder_without_training(compared, tmp_path):
@@ -267,3 +279,63 @@ def test_a_report_written_elsewhere_still_reads_the_runs_learning_curves(compare
     assert run_cli(["report", compared, "--out", tmp_path / "elsewhere"]) == 0
     made = (tmp_path / "elsewhere" / "fig_learning.png").read_bytes()
     assert made == (compared / "fig_learning.png").read_bytes()
+
+
+def test_each_run_tests_both_readings_at_the_budget_points(compared):
+    from study.anytime import BEST_TABLE, CURVE_FILE, budget_points, read_curve
+    from study.presets import ComparePreset
+
+    preset = ComparePreset(**read_json(compared / "run.json")["preset"])
+    points = budget_points(BUDGET, preset.curve_points, preset.curve_first)
+    assert len(points) == preset.curve_points and points[-1] == BUDGET
+    for r in read_json(compared / "results.json"):
+        run = compared / "runs" / f"{r['learner']}-{r['map']}-s0"
+        rows = read_curve(run / CURVE_FILE)
+        assert sorted({row["budget"] for row in rows}) == points
+        for point in points:
+            at = [row for row in rows if row["budget"] == point]
+            assert sorted(row["reading"] for row in at) == sorted(
+                ["validated", "last"] * preset.curve_episodes
+            )
+            assert all(row["env_steps"] >= point for row in at)
+            assert all(row["agent_env_steps"] <= row["env_steps"] for row in at)
+        final = [row for row in rows if row["budget"] == BUDGET and row["reading"] == "validated"]
+        assert {row["agent_env_steps"] for row in final} == {r["final_env_steps"]}
+        if r["learner"] == "qlearn":
+            from qlearn import QLearner
+
+            assert QLearner.load(run / BEST_TABLE).updates == r["final_env_steps"]
+
+
+def test_q_schedules_reach_their_floors_at_the_stated_fraction_of_the_budget(compared):
+    from qlearn import StepDecay
+    from study.presets import ComparePreset
+    from tests.study.study_helpers import read_csv
+
+    preset = ComparePreset(**read_json(compared / "run.json")["preset"])
+    floor_at = round(preset.q_decay_fraction * BUDGET)
+    epsilon, alpha = StepDecay(0.8, 0.001, floor_at), StepDecay(0.8, 0.4, floor_at)
+    for m in MAPS:
+        rows = read_csv(compared / "runs" / f"qlearn-{m}-s0" / "train.csv")
+        starts = np.cumsum([0] + [int(row["length"]) for row in rows])[:-1]
+        assert [float(row["epsilon"]) for row in rows] == [epsilon(int(t)) for t in starts]
+        assert [float(row["alpha"]) for row in rows] == [alpha(int(t)) for t in starts]
+        assert starts[-1] >= floor_at and float(rows[-1]["epsilon"]) == 0.001  # the premise
+    report = (compared / "report.md").read_text(encoding="utf-8")
+    assert (f"reach their floors at {100 * preset.q_decay_fraction:g} % of the step budget "
+            f"({floor_at:,} steps)") in report  # fmt: skip
+
+
+def test_report_gives_both_readings_and_explains_the_budget_points(compared):
+    results = read_json(compared / "results.json")
+    report = (compared / "report.md").read_text(encoding="utf-8")
+    section = report.split("## The final agents: validated and last", 1)[1].split("\n## ", 1)[0]
+    for learner, label in LABEL.items():
+        for reading in ("validated", "last"):
+            tests = [r if reading == "validated" else r["last"] for r in results
+                     if r["learner"] == learner]  # fmt: skip
+            mean = statistics.fmean(t["test"]["mean_score"] for t in tests)
+            assert f"| {label} | {reading} | 1 | n/a | {mean:.3f} |" in section
+    assert "whether the conclusion changes is not judged" in section  # 1 seed: no intervals
+    assert "not a separate run with budget B" in report
+    assert "](fig_anytime.png)" in report

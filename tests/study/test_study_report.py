@@ -148,3 +148,49 @@ def test_runs_on_a_rotating_list_are_described_as_such():
     lines = conclusion(table, ["rotate"], replace(PRESET, seeds=10), results=rows)
     assert lines[0].startswith("NEAT is better than Q-learning over the rotating list of 4 tra")
     assert not any("1 training maps" in line for line in lines)
+
+
+def with_last(res: list[dict], last_score) -> list[dict]:
+    """``res`` with a last reading whose test score is ``last_score(run)``."""
+    out = []
+    for r in res:
+        s = last_score(r)
+        out.append({**r, "last": {"test": summary(s, 0.0, 1.0), "tracks": {}, "cross": {}}})
+    return out
+
+
+@pytest.mark.slow
+def test_the_readings_section_says_whether_the_conclusion_changes():
+    from study.report import reading_lines
+
+    res = synthetic(0.7, 0.4)  # NEAT better on the validated reading
+    same = with_last(res, lambda r: r["test"]["mean_score"] - 0.05)
+    text = "\n".join(reading_lines(same, MAPS, PRESET))
+    assert "The conclusion does not change with the last reading: NEAT is better" in text
+    flipped = with_last(res, lambda r: 1.0 - r["test"]["mean_score"])  # Q better when last
+    text = "\n".join(reading_lines(flipped, MAPS, PRESET))
+    assert "**The conclusion changes with the last reading:** Q-learning is better" in text
+    assert "| NEAT | validated | 10 |" in text and "| Q-learning | last | 10 |" in text
+    assert reading_lines(res, MAPS, PRESET) == []  # results without the reading: no section
+
+
+def test_anytime_scores_average_each_runs_curve_rows_per_budget(tmp_path):
+    from study.anytime import write_curve
+    from study.report import anytime_scores, panel_scores
+    from study.runs import job_dir
+
+    res = [r for r in results() if r["map"] in ("m1", "m2")]
+    for r in res:
+        rows = [{"budget": b, "env_steps": b + 1, "reading": reading, "agent_env_steps": b,
+                 "track": r["map"], "episode": e, "score": 0.1 * e + b / 1000 + (reading == "last"),
+                 "success": False, "crashed": True, "laps": 0, "progress_fraction": 0.0,
+                 "steps": 5}  # fmt: skip
+                for b in (10, 100) for reading in ("validated", "last") for e in range(3)]
+        out = job_dir(tmp_path, r["learner"], r["map"], r["seed"])
+        out.mkdir(parents=True)
+        write_curve(out, rows)
+    curves = anytime_scores(tmp_path, res)
+    assert curves[("neat", "m1")][0] == pytest.approx({10: 0.11, 100: 0.2})  # mean of 3 rows
+    budgets, x = panel_scores(curves, "qlearn", ["m1", "m2"])
+    assert budgets == [10, 100] and x.shape == (2, 2, 2)  # budgets, seeds, maps
+    assert anytime_scores(tmp_path, res, "last")[("neat", "m2")][1][100] == pytest.approx(1.2)

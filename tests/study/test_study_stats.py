@@ -53,3 +53,22 @@ def test_a_run_without_a_result_is_an_error_not_a_silent_gap():
     bad[0, 0] = np.nan
     with pytest.raises(ValueError, match="finite"):
         aggregates({"a": bad})
+
+
+def test_iqm_intervals_give_rliables_iqm_and_a_band_like_its_interval():
+    from rliable import metrics
+
+    from study.stats import iqm_intervals
+
+    stack = np.stack([runs(0.3, n=8, tasks=2, seed=1), runs(0.7, n=8, tasks=2, sd=0.15, seed=2)])
+    bands = iqm_intervals(stack, reps=2000)
+    for x, band in zip(stack, bands):
+        assert band.value == pytest.approx(metrics.aggregate_iqm(x), abs=1e-12)  # the same IQM
+        assert band.low <= band.value <= band.high
+        reference = aggregates({"x": x}, reps=2000)["x"]["iqm"]
+        width = reference.high - reference.low
+        assert band.low == pytest.approx(reference.low, abs=0.25 * width)
+        assert band.high == pytest.approx(reference.high, abs=0.25 * width)
+    assert (bands[0].high - bands[0].low) < (bands[1].high - bands[1].low)  # sd 0.05 < 0.15
+    with pytest.raises(ValueError, match="points, runs, tasks"):
+        iqm_intervals(runs(0.5))

@@ -197,6 +197,8 @@ def run_qlearning(
         env.index = agent.episodes_trained - 1
     remaining = cfg.train_episodes - agent.episodes_trained
     log = TrainingLog(out, cfg.train_episodes, save_every, step_budget, progress, previous)
+    if step_budget is not None and log.env_steps >= step_budget:
+        remaining = 0  # saved after the episode that spent the budget: nothing is left to train
     if curve is not None:
         log.keeper = BestTable(out, curve, state_of, agent)
     if remaining > 0:

@@ -139,9 +139,18 @@ class Killed(Exception):
     """Stands for a kill right after a commit of the run's table."""
 
 
-@pytest.mark.parametrize("kill_at", [2, 4])
+def improving_moments(out) -> list[int]:
+    """1-based indices of the straight run's evaluations (one commit each) whose table became
+    the best: the validated agent there is the table of that moment."""
+    rows = read_curve(out / CURVE_FILE)
+    moments = list(dict.fromkeys(r["env_steps"] for r in rows))
+    best = {r["env_steps"]: r["agent_env_steps"] for r in rows if r["reading"] == "validated"}
+    return [i + 1 for i, steps in enumerate(moments) if best[steps] == steps]
+
+
+@pytest.mark.parametrize("which", ["first", "last"])
 def test_a_run_killed_after_a_points_commit_resumes_to_the_same_files(
-    track, q_straight, tmp_path, monkeypatch, kill_at
+    track, q_straight, tmp_path, monkeypatch, which
 ):
     """Killed after the table (with the point's state) is committed and before the improved
     table is copied: the resumed run takes the best table from the committed one."""
@@ -149,6 +158,9 @@ def test_a_run_killed_after_a_points_commit_resumes_to_the_same_files(
 
     out, _ = q_straight
     cfg, plan = q_setup(track)
+    moments = improving_moments(out)
+    kill_at = moments[0] if which == "first" else moments[-1]
+    assert which == "first" or kill_at > 1  # the premise: a later table became the best
     original, calls = study.q_run.TrainingLog.commit, []
 
     def commit_then_die(self, agent):
@@ -175,11 +187,12 @@ def test_a_resume_without_the_best_table_it_needs_is_refused(track, q_straight, 
 
     out, _ = q_straight
     cfg, plan = q_setup(track)
-    shutil.copytree(out, tmp_path / "run")
-    (tmp_path / "run" / BEST_TABLE).unlink()
-    kept = QLearner.load(out / BEST_TABLE)
-    if kept.updates == QLearner.load(out / "qtable.npz").updates:
-        pytest.skip("the best table is the last one: the committed table stands for it")
+    run = tmp_path / "run"
+    shutil.copytree(out, run)
+    (run / BEST_TABLE).unlink()
+    table = QLearner.load(run / "qtable.npz")  # its state names a best table of another moment
+    table.metadata["anytime"] = {**table.metadata["anytime"], "best_env_steps": table.updates - 1}
+    table.save(run / "qtable.npz")
     with pytest.raises(RunFolderError, match=BEST_TABLE):
         run_qlearning(track, tmp_path / "run", cfg=cfg, seed=SEED, step_budget=BUDGET,
                       progress=False, reward="progress", curve=plan, resume=True)  # fmt: skip

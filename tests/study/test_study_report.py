@@ -181,11 +181,25 @@ def test_anytime_scores_average_each_runs_curve_rows_per_budget(tmp_path):
 
     res = [r for r in results() if r["map"] in ("m1", "m2")]
     for r in res:
-        rows = [{"budget": b, "env_steps": b + 1, "reading": reading, "agent_env_steps": b,
-                 "track": r["map"], "episode": e, "score": 0.1 * e + b / 1000 + (reading == "last"),
-                 "success": False, "crashed": True, "laps": 0, "progress_fraction": 0.0,
-                 "steps": 5}  # fmt: skip
-                for b in (10, 100) for reading in ("validated", "last") for e in range(3)]
+        rows = [
+            {
+                "budget": b,
+                "env_steps": b + 1,
+                "reading": reading,
+                "agent_env_steps": b,
+                "track": r["map"],
+                "episode": e,
+                "score": 0.1 * e + b / 1000 + (reading == "last"),
+                "success": False,
+                "crashed": True,
+                "laps": 0,
+                "progress_fraction": 0.0,
+                "steps": 5,
+            }  # fmt: skip
+            for b in (10, 100)
+            for reading in ("validated", "last")
+            for e in range(3)
+        ]
         out = job_dir(tmp_path, r["learner"], r["map"], r["seed"])
         out.mkdir(parents=True)
         write_curve(out, rows)

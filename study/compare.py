@@ -4,7 +4,13 @@ Each run (learner x map x seed) trains until it has spent the step budget (every
 car counts for NEAT; every step of every episode for Q-learning), then its final agent is tested
 on its own map (``test_episodes`` episodes, starts jittered, see ``study.evaluate``) and on every
 other map (``cross_episodes`` each), which measures what the study claims and never measured:
-whether the agents generalise to tracks they were not trained on. Runs go to
+whether the agents generalise to tracks they were not trained on. Both learners choose their
+final agent alike, on held-out validation poses (``study.anytime``), and both readings are
+tested on the same episodes: ``validated`` (the best-validated NEAT champion or Q-table; the
+report's main numbers) and ``last`` (the last generation's champion, the last table). At
+``curve_points`` budget points during training both readings are also tested (``curve.csv``).
+Q-learning's epsilon and alpha decay by environment steps, reaching their floors at
+``q_decay_fraction`` of the step budget. Runs go to
 ``<out>/runs/<learner>-<map>-s<seed>/`` and are skipped on ``--resume`` when complete. The
 report (``report.md`` and its figures) is written from the results by ``study.report``.
 """

@@ -2,7 +2,9 @@
 
 Writes into its run folder: ``config.ini`` (the exact NEAT config used), ``generations.json`` and
 ``generations.csv`` (per generation: best, mean and stdev fitness, species sizes and fitness,
-environment steps, laps), ``best_genome.json``, checkpoints (``checkpoint-<g>``, the last two
+environment steps, laps), ``best_genome.json`` (the best-validated champion),
+``last_genome.json`` (the last generation's), ``curve.csv`` with a budget-point plan
+(``study.anytime``), checkpoints (``checkpoint-<g>``, the last two
 kept), and the study's figures: best fitness, best and mean fitness, mean fitness, species
 fitness, species diversity (stackplot of species sizes), and a drawing of the best network.
 

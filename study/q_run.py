@@ -8,7 +8,9 @@ Writes into its run folder: ``qconfig.json``, ``qtable.npz`` (the table with its
 saved every ``save_every`` episodes and at the end), ``train.csv`` / ``train.json`` (per
 episode: return, length, laps, checkpoints, distance, epsilon, alpha), ``test.csv``, and the
 study's two figures: ``train_reward.png`` (average reward per 100 episodes) and
-``test_reward.png`` (reward per inference episode).
+``test_reward.png`` (reward per inference episode). With a budget-point plan (``curve``, as
+``study compare`` gives), also ``qtable_best.npz`` (the best-validated table) and ``curve.csv``
+(``study.anytime``).
 
 Implements: the study, Q-Learning (Table I, eq. (1), the training and inference figures).
 """

@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import csv
 import json
+import time
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -202,6 +203,7 @@ class BestTable:
         from study.runs import RunFolderError
 
         self.out, self.plan, self.discretizer = Path(out), plan, discretizer
+        self.seconds = 0.0  # wall time spent testing in this process (not training time)
         saved = agent.metadata.get(STATE_KEY) or {}
         self.done = int(saved.get("points_done", 0))
         self.best_score: float | None = saved.get("best_score")
@@ -235,6 +237,11 @@ class BestTable:
         due = left if final else self.plan.due(self.done, agent.updates)
         if not due:
             return
+        started = time.perf_counter()
+        self._test(agent, commit, due)
+        self.seconds += time.perf_counter() - started
+
+    def _test(self, agent, commit, due: list[int]) -> None:
         steps = int(agent.updates)
         tracks, n, seed = self.plan.tracks, self.plan.validation_episodes, self.plan.seed
         score = (

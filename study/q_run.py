@@ -103,7 +103,8 @@ class TrainingLog:
 
     def __call__(self, record, agent: QLearner) -> bool | None:
         row = episode_row(record)
-        row["seconds"] = self.seconds_before + time.perf_counter() - self.started
+        testing = self.keeper.seconds if self.keeper is not None else 0.0  # not training
+        row["seconds"] = self.seconds_before + time.perf_counter() - self.started - testing
         self.rows.append(row)
         self.env_steps += record.length
         self.done += 1

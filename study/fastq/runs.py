@@ -65,7 +65,8 @@ class BatchLog:
 
     def add(self, k: int, records: list[EpisodeRecord]) -> None:
         """Log rows of run k's newly trained episodes."""
-        now = time.perf_counter() - self.started
+        testing = sum(keeper.seconds for keeper in self.keepers if keeper is not None)
+        now = time.perf_counter() - self.started - testing  # training time, tests left out
         before, steps = self.elapsed_at[k], sum(r.length for r in records) or 1
         spent = 0
         for record in records:

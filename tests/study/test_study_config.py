@@ -39,7 +39,8 @@ def test_the_committed_reports_are_there_to_check_against():
 
 @pytest.mark.parametrize("report", COMMITTED_REPORTS, ids=lambda p: p.parent.name)
 def test_each_committed_report_is_remade_by_its_command(report):
-    """The preset its command names, with the command's overrides, is the report's table."""
+    """The preset its command names, with the command's overrides, is the report's table (on
+    the settings the table lists: a field added after the report was made is not in it)."""
     argv, table = stated_command_and_settings(report)
     args = build_parser().parse_args(argv)
     given = {field: getattr(args, flag) for flag, field in FLAG_FIELDS.items()}
@@ -47,7 +48,8 @@ def test_each_committed_report_is_remade_by_its_command(report):
         COMPARE_PRESETS[args.preset or "quick"],
         **{k: v for k, v in given.items() if v is not None},
     )
-    assert {k: str(v) for k, v in asdict(preset).items()} == table
+    assert set(table) <= set(asdict(preset)) and len(table) >= 14
+    assert {k: str(v) for k, v in asdict(preset).items() if k in table} == table
 
 
 @pytest.mark.parametrize("name", sorted(COMPARE_PRESETS))
@@ -103,7 +105,8 @@ def test_the_config_resolver_remakes_each_committed_reports_settings(report):
 
     argv, table = stated_command_and_settings(report)
     config = resolve_config(cli_values(build_parser().parse_args(argv)))
-    assert {k: str(v) for k, v in asdict(config.preset).items()} == table
+    stated = {k: str(v) for k, v in asdict(config.preset).items() if k in table}
+    assert set(table) <= set(asdict(config.preset)) and stated == table
 
 
 def test_a_resolved_config_round_trips_through_its_toml_file(tmp_path):
@@ -114,7 +117,7 @@ def test_a_resolved_config_round_trips_through_its_toml_file(tmp_path):
         COMPARE_PRESETS["paper"], seeds=3, step_budget=12_345, test_episodes=4, cross_episodes=2,
         jitter=2.5, max_steps=321, neat_pop=17, neat_max_generations=9, q_episodes=77,
         q_decay_fraction=0.25, neat_fitness="distance", q_reward="flat_crash", laps=2,
-        validation_episodes=3,
+        validation_episodes=3, curve_points=4, curve_first=0.05, curve_episodes=2,
     )  # fmt: skip
     settings = CompareSettings(preset="paper", seed=4, tracks="bundled",
                                maps=("map2_curves", "map1_loop"), train_on="rotate")  # fmt: skip

@@ -15,8 +15,9 @@ direction from the wall's edge pixels (about a second for all 24 of a 1920 x 108
 ``cast_ray_reference``, the per-pixel ``Surface.get_at`` loop, are kept as the oracles it is
 tested against (``cast_ray_reference`` is also the benchmark's baseline).
 
-Tables are cached on disk (``sim.cache``), lossless and compressed (about 7 MB for a bundled
-map, where the table is 100 MB in memory).
+Without numba, tables are cached on disk (``sim.cache``), lossless and compressed (about 7 MB
+for a bundled map, where the table is 100 MB in memory); with numba they are rebuilt, which
+is quicker than compressing and reading them back (``RadarTable.for_track``).
 
 Implements: the study, "Car Configuration" (five radars at -90, -45, 0, 45, 90 degrees).
 """
@@ -216,7 +217,8 @@ class RadarTable:
 
     ``lengths[k, y, x]`` is the radar reading from pixel (x, y) along heading ``k * turn_step``
     degrees: about 100 MB in memory for a 1920x1080 map with 24 directions, built in about a
-    second and cached on disk (``sim.cache``) keyed by the wall mask's content.
+    second (compiled) and, when built with numpy, cached on disk (``sim.cache``) keyed by the
+    wall mask's content.
     """
 
     def __init__(self, lengths: np.ndarray, turn_step: int, radar_range: int):
@@ -250,11 +252,18 @@ class RadarTable:
         wall: np.ndarray,
         turn_step: int = 15,
         radar_range: int = 300,
-        cache: bool = True,
+        cache: bool | None = None,
         label: str = "",
     ) -> RadarTable:
-        """The table for a wall mask: from memory, then the disk cache (unless ``cache`` is
-        false), else built (with a progress line on stderr naming ``label``) and cached."""
+        """The table for a wall mask: from memory, then the disk cache (when ``cache``), else
+        built (with a progress line on stderr naming ``label``) and cached.
+
+        ``cache`` None (the default) is ``disk_cached()``: the disk cache holds the table only
+        when it is built with numpy. The compiled build of a 1920 x 1080 map (about 0.6 s)
+        costs less than compressing its 100 MB (about 0.8 s) and reading them back (about
+        0.5 s), so with numba the table is rebuilt in each process that needs it.
+        """
+        cache = disk_cached() if cache is None else cache
         key = table_key(wall, turn_step, radar_range)
         if key in _MEMORY:
             return _MEMORY[key]
@@ -289,6 +298,12 @@ class RadarTable:
 
 _MEMORY: dict[str, RadarTable] = {}
 _MEMORY_LIMIT = 8
+
+
+def disk_cached() -> bool:
+    """Do radar tables go to the disk cache by default? Only when the build is numpy's
+    (numba not installed, or ``NEATQ_NUMBA=0``); see ``RadarTable.for_track``."""
+    return not table_kernels.use_compiled(None)
 
 
 def table_key(wall: np.ndarray, turn_step: int, radar_range: int) -> str:

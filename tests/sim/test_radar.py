@@ -86,16 +86,16 @@ def cache_in(tmp_path, monkeypatch):
 
 
 def test_disk_cache_round_trip(oval, cache_in):
-    built = RadarTable.for_track(oval.wall)
+    built = RadarTable.for_track(oval.wall, cache=True)
     (path,) = cache_in.glob("radar-*.npz")
     assert path.stat().st_size < built.lengths.nbytes / 5  # compressed
     radar._MEMORY.clear()
-    loaded = RadarTable.for_track(oval.wall)
+    loaded = RadarTable.for_track(oval.wall, cache=True)
     assert loaded is not built and np.array_equal(loaded.lengths, built.lengths)
     # a corrupt cache file is rebuilt, not trusted
     path.write_bytes(b"garbage")
     radar._MEMORY.clear()
-    rebuilt = RadarTable.for_track(oval.wall)
+    rebuilt = RadarTable.for_track(oval.wall, cache=True)
     assert np.array_equal(rebuilt.lengths, built.lengths)
     radar._MEMORY.clear()
     reread = radar._load_cached(table_key(oval.wall, 15, 300), oval.wall, 15, 300)
@@ -106,7 +106,7 @@ def test_a_wrong_shape_cache_file_is_rebuilt_not_read(oval, cache_in):
     """A (24, 10, 10) table under the oval's key used to make every reading 0."""
     key = table_key(oval.wall, 15, 300)
     cache.save(key, {"lengths": np.zeros((24, 10, 10), np.uint16)})
-    table = RadarTable.for_track(oval.wall)
+    table = RadarTable.for_track(oval.wall, cache=True)
     assert table.lengths.shape == (24, oval.height, oval.width)
     assert np.array_equal(table.lengths[3], build_ray_lengths(oval.wall, 45, 300))
     radar._MEMORY.clear()  # and the file was replaced by the right one
@@ -125,14 +125,14 @@ def test_a_cache_file_of_another_kind_is_rebuilt(oval, cache_in, bad):
     key = table_key(oval.wall, 15, 300)
     cache.save(key, bad)
     assert radar._load_cached(key, oval.wall, 15, 300) is None
-    table = RadarTable.for_track(oval.wall)
+    table = RadarTable.for_track(oval.wall, cache=True)
     assert np.array_equal(table.lengths[0], build_ray_lengths(oval.wall, 0, 300))
 
 
 def test_a_file_under_another_key_is_not_read(oval, cache_in):
     """The key is stored inside the file: a file copied or renamed to a key is not trusted."""
     other = np.zeros_like(oval.wall)
-    RadarTable.for_track(other)
+    RadarTable.for_track(other, cache=True)
     (path,) = cache_in.glob("radar-*.npz")
     path.rename(cache_in / f"{table_key(oval.wall, 15, 300)}.npz")
     assert radar._load_cached(table_key(oval.wall, 15, 300), oval.wall, 15, 300) is None
@@ -147,7 +147,7 @@ def test_the_cache_is_pruned_past_its_size_limit(oval, cache_in, monkeypatch):
     stranger = cache_in / "notes.txt"  # not the cache's own: never deleted
     stranger.write_bytes(b"y" * 3_000_000)
     monkeypatch.setenv("NEATQ_CACHE_MAX_MB", "2.5")
-    RadarTable.for_track(oval.wall)
+    RadarTable.for_track(oval.wall, cache=True)
     names = sorted(p.name for p in cache_in.iterdir())
     new = f"{table_key(oval.wall, 15, 300)}.npz"
     assert names == sorted([new, "notes.txt", "radar-old2.npz", "radar-old3.npz"])
@@ -181,11 +181,11 @@ def test_the_size_limit_defaults_to_1_gb_and_reads_megabytes(monkeypatch):
 
 
 def test_a_build_shows_a_progress_line_on_stderr(oval, cache_in, capsys):
-    RadarTable.for_track(oval.wall, label="oval")
+    RadarTable.for_track(oval.wall, cache=True, label="oval")
     err = capsys.readouterr().err
     assert "building the radar table for oval" in err and "built the radar table" in err
     radar._MEMORY.clear()
-    RadarTable.for_track(oval.wall, label="oval")  # from the disk cache: nothing to say
+    RadarTable.for_track(oval.wall, cache=True, label="oval")  # from the disk: nothing to say
     assert capsys.readouterr().err == ""
 
 
@@ -203,3 +203,18 @@ def test_bundled_map_radar_matches_reference(name):
         angle = int(rng.integers(24)) * 15
         ref = cast_ray_reference(surface, track.wall_color, px, py, angle, 300)
         assert table.read(px, py, angle) == ref, (name, px, py, angle)
+
+
+@pytest.mark.parametrize("numba_on", BUILDS)
+def test_the_default_keeps_the_table_on_disk_only_for_the_numpy_build(
+    oval, cache_in, monkeypatch, numba_on
+):
+    """With numba the table is rebuilt (cheaper than zlib and a read back): no file; with
+    numpy only it is written, and read back equal."""
+    monkeypatch.setattr(table_kernels, "AVAILABLE", numba_on)
+    assert radar.disk_cached() is (not numba_on)
+    built = RadarTable.for_track(oval.wall)
+    assert len(list(cache_in.glob("radar-*.npz"))) == (0 if numba_on else 1)
+    radar._MEMORY.clear()
+    again = RadarTable.for_track(oval.wall)
+    assert again is not built and np.array_equal(again.lengths, built.lengths)

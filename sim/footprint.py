@@ -19,6 +19,7 @@ import math
 
 import numpy as np
 
+from sim import table_kernels
 from sim.car import Kinematics
 from sim.radar import first_hits_into
 
@@ -52,12 +53,22 @@ CLEAR = 255
 """``clearance`` value meaning "free for more than any step" (uint8's top)."""
 
 
-def _shifted_or(mask: np.ndarray, offsets: list[tuple[int, int]], pad: int) -> np.ndarray:
-    """``out[y, x]`` = OR of ``mask[y + oy, x + ox]`` over ``offsets`` (off-map = True)."""
+def _shifted_or(
+    mask: np.ndarray, offsets: list[tuple[int, int]], pad: int, compiled: bool | None = None
+) -> np.ndarray:
+    """``out[y, x]`` = OR of ``mask[y + oy, x + ox]`` over ``offsets`` (off-map = True).
+
+    ``compiled`` (default: when numba is installed) ORs row by row in one compiled loop
+    (``sim.table_kernels.shifted_or``, the same ORs); numpy, plane by plane, is the reference.
+    """
     h, w = mask.shape
     padded = np.ones((h + 2 * pad, w + 2 * pad), dtype=bool)
     padded[pad : pad + h, pad : pad + w] = mask
     out = np.zeros((h, w), dtype=bool)
+    if table_kernels.use_compiled(compiled):
+        xs, ys = (np.array([o[axis] for o in offsets], dtype=np.int64) for axis in (0, 1))
+        table_kernels.shifted_or(padded.view(np.uint8), xs, ys, pad, out.view(np.uint8))
+        return out
     for ox, oy in offsets:
         out |= padded[pad + oy : pad + oy + h, pad + ox : pad + ox + w]
     return out
@@ -71,24 +82,28 @@ def segment_offsets(direction: tuple[float, float], start: float, stop: float):
     return sorted({(math.floor(0.5 + t * dx), math.floor(0.5 + t * dy)) for t in ts})
 
 
-def body_mask(wall: np.ndarray, kin: Kinematics, k: int, size: int) -> np.ndarray:
+def body_mask(
+    wall: np.ndarray, kin: Kinematics, k: int, size: int, compiled: bool | None = None
+) -> np.ndarray:
     """``True`` where a car centred in that pixel at heading ``k`` has its body on a wall.
 
     The body is the rectangle spanned by the four footprint corners (``size * cos 30`` long,
     ``size * sin 30`` wide), grown by one pixel on each side so that reading positions at the
     centre's pixel can never miss a wall pixel. It is the wall mask dilated by that rectangle:
-    first along the car's width, then along its length.
+    first along the car's width, then along its length (``compiled``: see ``_shifted_or``).
     """
     along = kin.dirs[k]
     across = (-along[1], along[0])
     half_len = 0.5 * size * math.cos(math.radians(30)) + 1.0
     half_wid = 0.5 * size * math.sin(math.radians(30)) + 1.0
     pad = int(math.ceil(max(half_len, half_wid))) + 2
-    wide = _shifted_or(wall, segment_offsets(across, -half_wid, half_wid), pad)
-    return _shifted_or(wide, segment_offsets(along, -half_len, half_len), pad)
+    wide = _shifted_or(wall, segment_offsets(across, -half_wid, half_wid), pad, compiled)
+    return _shifted_or(wide, segment_offsets(along, -half_len, half_len), pad, compiled)
 
 
-def build_clearance_table(wall: np.ndarray, kin: Kinematics, size: int, reach: int) -> np.ndarray:
+def build_clearance_table(
+    wall: np.ndarray, kin: Kinematics, size: int, reach: int, compiled: bool | None = None
+) -> np.ndarray:
     """``clearance[k, y, x]`` (uint8): how far, in whole px, a car centred in pixel (x, y) at
     heading ``k`` can drive straight ahead before its body touches a wall (0: it touches one
     already; ``CLEAR`` when nothing is hit within ``reach`` px).
@@ -96,14 +111,16 @@ def build_clearance_table(wall: np.ndarray, kin: Kinematics, size: int, reach: i
     The swept crash test: a step of ``speed`` px from that pixel crashes when
     ``clearance <= speed``. Samples are 1 px apart along the heading, through the body mask
     (``body_mask``), so a wall of any thickness, or a pointed tip, cannot slip between two of
-    them: the body mask is at least the car's width thick.
+    them: the body mask is at least the car's width thick. ``compiled`` (default: when numba
+    is installed) runs the compiled loops of ``sim.table_kernels``, equal bit for bit.
     """
     if not 0 <= reach < CLEAR:
         raise ValueError(f"clearance reach must be in 0..{CLEAR - 1}, got {reach}")
     table = np.empty((len(kin.dirs),) + wall.shape, dtype=np.uint8)
     for k, (dx, dy) in enumerate(kin.dirs):
         ray = [(math.floor(L * dx), math.floor(L * dy)) for L in range(reach + 1)]
-        first_hits_into(table[k], body_mask(wall, kin, k, size), ray, fill=CLEAR)
+        body = body_mask(wall, kin, k, size, compiled)
+        first_hits_into(table[k], body, ray, fill=CLEAR, compiled=compiled)
     return table
 
 

@@ -1,10 +1,11 @@
 """The per-track table builders' inner loops, compiled by numba when it is there.
 
 Building a course's tables (``sim.course``) costs a few seconds per 1920 x 1080 map in numpy,
-mostly in two loops that numpy can only run one slice at a time: ``sim.radar.first_hits``
+mostly in three loops that numpy can only run one slice at a time: ``sim.radar.first_hits``
 (the first wall on a ray from every pixel, for the 24 radar directions and for the swept
-clearance test) and ``sim.centreline.arc_length_map`` (the nearest centre-line sample of every
-pixel near the line). This module is each of them written pixel by pixel, with the same
+clearance test), ``sim.centreline.arc_length_map`` (the nearest centre-line sample of every
+pixel near the line) and ``sim.footprint._shifted_or`` (the car-body masks of the clearance
+test). This module is each of them written pixel by pixel, with the same
 arithmetic on the same float64 and float32 values, so that the compiled tables equal the
 numpy ones bit for bit (tests/sim/test_tables.py holds them to it); the numpy functions stay
 the reference and are used when numba is not installed (or ``NEATQ_NUMBA=0``).
@@ -19,7 +20,7 @@ import numpy as np
 
 from sim.batch_kernel import AVAILABLE, numba
 
-__all__ = ["AVAILABLE", "arc_length_map", "first_hits", "use_compiled"]
+__all__ = ["AVAILABLE", "arc_length_map", "first_hits", "shifted_or", "use_compiled"]
 
 
 def use_compiled(compiled: bool | None) -> bool:
@@ -108,3 +109,22 @@ def arc_length_map(line, s, width, height, reach):
                     best[y, x] = d2
                     out[y, x] = si
     return out
+
+
+@_njit
+def shifted_or(padded, ox, oy, pad, out):
+    """``sim.footprint._shifted_or``, compiled, into ``out`` (a (height, width) uint8 plane):
+    ``out[y, x]`` = OR over ``i`` of ``padded[pad + y + oy[i], pad + x + ox[i]]``, where
+    ``padded`` is the mask (uint8, 0 or 1) inside a border of ``pad`` ones.
+
+    Row by row: one output row stays in the first-level cache while every offset ORs its
+    source row into it (numpy ORs whole planes, one offset at a time, at memory speed).
+    """
+    h, w = out.shape
+    for y in range(h):
+        row = out[y]
+        row[:] = 0
+        for i in range(ox.shape[0]):
+            src = padded[pad + y + oy[i], pad + ox[i] : pad + ox[i] + w]
+            for x in range(w):
+                row[x] |= src[x]

@@ -30,20 +30,36 @@ def test_compiled_radar_table_equals_numpy(narrow):
     assert np.array_equal(radar.RadarTable.build(narrow.wall).lengths, np.stack(planes))
 
 
-def test_compiled_clearance_table_equals_numpy(narrow, monkeypatch):
+def test_compiled_clearance_table_equals_numpy(narrow):
+    """The whole swept table (body masks and first hits), and the body masks alone: every
+    heading's mask is a real dilation (more wall than the map, not all of it)."""
     params = CarParams()
     kin = Kinematics.of(params)
     reach = params.max_speed + 1
-    tables = {}
-    for compiled in (False, True):
-
-        def into(out, mask, ray, fill, c=compiled):
-            radar.first_hits_into(out, mask, ray, fill, compiled=c)
-
-        monkeypatch.setattr(footprint, "first_hits_into", into)
-        tables[compiled] = footprint.build_clearance_table(narrow.wall, kin, params.size, reach)
+    tables = {
+        compiled: footprint.build_clearance_table(narrow.wall, kin, params.size, reach, compiled)
+        for compiled in (False, True)
+    }
     assert np.array_equal(tables[True], tables[False])
     assert (tables[False] == 0).any() and (tables[False] == footprint.CLEAR).any()
+    for k in range(0, 24, 5):
+        want = footprint.body_mask(narrow.wall, kin, k, params.size, compiled=False)
+        got = footprint.body_mask(narrow.wall, kin, k, params.size, compiled=True)
+        assert np.array_equal(got, want), k
+        assert narrow.wall.sum() < want.sum() < want.size
+
+
+def test_compiled_shifted_or_equals_numpy_on_random_masks():
+    """Offsets of both signs up to the pad, masks touching the map's edges."""
+    rng = np.random.default_rng(5)
+    for _ in range(20):
+        h, w = (int(v) for v in rng.integers(1, 40, 2))
+        mask = rng.random((h, w)) < rng.uniform(0.0, 0.3)
+        pad = int(rng.integers(1, 8))
+        offsets = [tuple(int(v) for v in rng.integers(-pad, pad + 1, 2)) for _ in range(6)]
+        want = footprint._shifted_or(mask, offsets, pad, compiled=False)
+        got = footprint._shifted_or(mask, offsets, pad, compiled=True)
+        assert got.dtype == bool and np.array_equal(got, want)
 
 
 def test_compiled_arc_length_map_equals_numpy(narrow):
@@ -60,6 +76,8 @@ def test_compiled_builds_need_numba(monkeypatch):
     wall = np.zeros((8, 8), dtype=bool)
     with pytest.raises(ImportError, match="numba"):
         radar.build_ray_lengths(wall, 0, 5, compiled=True)
+    with pytest.raises(ImportError, match="numba"):
+        footprint._shifted_or(wall, [(0, 0)], 1, compiled=True)
     with pytest.raises(ImportError, match="numba"):
         centreline.arc_length_map(np.array([[1.0, 1.0], [5.0, 5.0], [1.0, 5.0]]), 8, 8, 3.0, True)
     assert radar.build_ray_lengths(wall, 0, 5)[0, 0] == 5  # numpy, by default without numba

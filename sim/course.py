@@ -11,6 +11,9 @@ from __future__ import annotations
 
 import hashlib
 import math
+import multiprocessing
+from collections.abc import Sequence
+from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from functools import cached_property
 
@@ -21,9 +24,9 @@ from sim.car import CarParams, Kinematics
 from sim.centreline import arc_length_map, centre_line, fill_unmapped, lap_length, wrapped_delta
 from sim.footprint import build_clearance_table, build_crash_table, corner_clearance
 from sim.laps import Segment, forward_finish_line
-from sim.radar import RadarTable
+from sim.radar import RadarTable, disk_cached
 from sim.spaces import Box
-from sim.track import Track
+from sim.track import Track, load_track
 
 _CACHE: dict[tuple, Course] = {}
 _CACHE_LIMIT = 8
@@ -151,6 +154,38 @@ def course_tables(
         fill_unmapped(arc, track.wall)
     cache.save(key, {"clearance": clearance, "arc": arc})
     return clearance, arc
+
+
+def warm_tables(names: Sequence[str], params: CarParams | None = None, jobs: int = 1) -> None:
+    """Put the tables of the tracks ``names`` (bundled names or JSON paths) that the disk
+    cache keeps into it, ``jobs`` tracks at a time, so that every later process reads them.
+
+    Those are the clearance and arc-length tables (``course_tables``), and the radar table
+    only when it is built with numpy (``sim.radar.disk_cached``: with numba each process
+    rebuilds it, which is quicker than reading it). With ``jobs`` > 1 the tracks are built in
+    that many fresh ("spawn") worker processes, each with its progress lines on stderr: the
+    wall time falls, the CPU time does not. Nothing is built when the disk cache is off.
+    """
+    if cache.cache_dir() is None:
+        return
+    names = list(names)
+    if jobs <= 1 or len(names) <= 1:
+        for name in names:
+            _warm_one(name, params)
+        return
+    context = multiprocessing.get_context("spawn")
+    with ProcessPoolExecutor(min(jobs, len(names)), mp_context=context) as pool:
+        for _ in pool.map(_warm_one, names, [params] * len(names)):
+            pass  # a worker's error is raised here
+
+
+def _warm_one(name: str, params: CarParams | None) -> None:
+    """``warm_tables`` for one track, in this process."""
+    track = load_track(name, params)
+    params = params or CarParams()
+    if disk_cached():
+        RadarTable.for_track(track.wall, params.turn_step, params.radar_range, label=track.name)
+    course_tables(track, params, Kinematics.of(params), centre_line(track))
 
 
 def _wall_digest(wall: np.ndarray) -> str:

@@ -362,13 +362,12 @@ def baseline_results(maps: list[str], preset: ComparePreset, seed: int) -> dict[
 
 
 def _warm_radar_tables(maps: list[str]) -> None:
-    """Build (or load) each map's radar table once, in this process, before workers start,
-    so that the disk cache serves every worker."""
-    from sim.radar import RadarTable
+    """Put each map's cached tables in the disk cache before workers start, two maps at a
+    time in worker processes (``sim.course.warm_tables``), so that the cache serves every
+    worker."""
+    from sim.course import warm_tables
 
-    for name in maps:
-        track = sim.load_track(name)
-        RadarTable.for_track(track.wall)
+    warm_tables(maps, jobs=min(2, os.cpu_count() or 1))
 
 
 def _line(r: dict) -> str:

@@ -4,6 +4,7 @@ disk cache of the clearance and arc-length tables."""
 import numpy as np
 import pytest
 
+import sim
 from sim import cache, course, radar
 from sim.car import CarParams
 from sim.centreline import arc_length_map, centre_line, fill_unmapped
@@ -98,3 +99,37 @@ def test_every_road_pixel_of_the_oval_gets_an_arc_length(oval, cache_in):
     for _ in range(2):  # built, then from the cache
         assert not np.isnan(Course.build(oval).arc[~oval.wall]).any()
         course._CACHE.clear()
+
+
+@pytest.mark.parametrize("jobs", [1, 2])
+def test_warm_tables_fills_the_disk_cache_for_later_builds(
+    tmp_path, track_writer, cache_in, capsys, jobs
+):
+    """Two tracks, in this process or in two spawned workers: each gets its course file, and
+    a later build reads it (it says nothing about building its crash and progress tables)
+    and equals a build without the cache."""
+    paths = [
+        track_writer(tmp_path, "oval"),
+        track_writer(tmp_path, "island", inner=(130, 135, 220, 50)),
+    ]
+    course.warm_tables([str(p) for p in paths], jobs=jobs)
+    assert len(list(cache_in.glob("course-*.npz"))) == 2
+    assert len(list(cache_in.glob("radar-*.npz"))) == (2 if radar.disk_cached() else 0)
+    capsys.readouterr()
+    for path in paths:
+        track = sim.load_track(path)
+        warm = Course.build(track)
+        assert "crash and progress tables" not in capsys.readouterr().err
+        cold = course.course_tables(track, CarParams(), warm.kinematics, warm.centre)
+        assert np.array_equal(warm.clearance, cold[0])
+
+
+def test_warm_tables_builds_nothing_with_the_cache_off(oval_path, monkeypatch, capsys):
+    monkeypatch.setenv("NEATQ_CACHE_DIR", "off")
+    course.warm_tables([str(oval_path)], jobs=2)
+    assert capsys.readouterr().err == ""
+
+
+def test_warm_tables_raises_a_worker_error(tmp_path, cache_in):
+    with pytest.raises(sim.TrackError):
+        course.warm_tables([str(tmp_path / "missing.json"), "map1_loop"], jobs=2)

@@ -191,6 +191,11 @@ def _first_hits_compiled(out, wall: np.ndarray, offsets, edges: WallEdges, fill:
     edge_y = np.concatenate([e[0] for e in parts])
     edge_x = np.concatenate([e[1] for e in parts])
     wall = np.ascontiguousarray(wall, dtype=bool)
+    if not out.flags.c_contiguous:  # the kernel writes a flat view of its output
+        plane = np.empty(out.shape, dtype=out.dtype)
+        table_kernels.first_hits(wall, xs, ys, edge_y, edge_x, starts, plane, fill)
+        out[...] = plane
+        return
     table_kernels.first_hits(wall, xs, ys, edge_y, edge_x, starts, out, fill)
 
 

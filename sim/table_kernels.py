@@ -52,30 +52,35 @@ def first_hits(wall, ox, oy, edge_y, edge_x, starts, out, fill):
     """
     h, w = wall.shape
     n = ox.shape[0]
-    out[:, :] = n  # marks are below n: the pixels still at n at the end get fill
+    flat = out.reshape(-1)
+    flat[:] = n  # marks are below n: the pixels still at n at the end get fill
+    # the lengths L whose step is s, with their offsets o(L), packed for the inner loop
     lengths = np.empty(n, dtype=np.int64)
+    dxs = np.empty(n, dtype=np.int64)
+    dys = np.empty(n, dtype=np.int64)
     for s in range(9):
         sx, sy = s % 3 - 1, s // 3 - 1
-        count = 0  # the lengths whose step is s
+        if sx == 0 and sy == 0:
+            continue  # a repeated sample is never a first hit
+        count = 0
         for L in range(1, n):
             if ox[L] - ox[L - 1] == sx and oy[L] - oy[L - 1] == sy:
-                lengths[count] = L
+                lengths[count], dxs[count], dys[count] = L, ox[L], oy[L]
                 count += 1
-        if count == 0 or (sx == 0 and sy == 0):
-            continue  # a repeated sample is never a first hit
         for e in range(starts[s], starts[s + 1]):
             qy, qx = edge_y[e], edge_x[e]
             for i in range(count):
-                L = lengths[i]
-                tx, ty = qx - ox[L], qy - oy[L]
-                if 0 <= tx < w and 0 <= ty < h and L < out[ty, tx]:
-                    out[ty, tx] = L
-    for y in range(h):
-        for x in range(w):
-            if wall[y, x]:
-                out[y, x] = 0
-            elif out[y, x] == n:
-                out[y, x] = fill
+                tx, ty = qx - dxs[i], qy - dys[i]
+                if 0 <= tx < w and 0 <= ty < h:
+                    j = ty * w + tx
+                    if lengths[i] < flat[j]:
+                        flat[j] = lengths[i]
+    walls = wall.reshape(-1)
+    for j in range(h * w):
+        if walls[j]:
+            flat[j] = 0
+        elif flat[j] == n:
+            flat[j] = fill
 
 
 @_njit

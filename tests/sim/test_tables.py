@@ -81,3 +81,14 @@ def test_compiled_builds_need_numba(monkeypatch):
     with pytest.raises(ImportError, match="numba"):
         centreline.arc_length_map(np.array([[1.0, 1.0], [5.0, 5.0], [1.0, 5.0]]), 8, 8, 3.0, True)
     assert radar.build_ray_lengths(wall, 0, 5)[0, 0] == 5  # numpy, by default without numba
+
+
+def test_compiled_first_hits_into_a_strided_plane(narrow):
+    """A plane that is not contiguous (every other column of a wider array) gets the same
+    lengths as a contiguous one."""
+    wall = narrow.wall[:200, :300]
+    ray = radar.ray_offsets(30, 120)
+    want = radar.first_hits(wall, ray, compiled=False)
+    wide = np.zeros((200, 600), dtype=np.uint16)
+    radar.first_hits_into(wide[:, ::2], wall, ray, compiled=True)
+    assert np.array_equal(wide[:, ::2], want) and not wide[:, 1::2].any()

@@ -1,10 +1,11 @@
 """The per-track table builders' inner loops, compiled by numba when it is there.
 
 Building a course's tables (``sim.course``) costs a few seconds per 1920 x 1080 map in numpy,
-mostly in two loops that numpy can only run one slice at a time: ``sim.radar.first_hits``
+mostly in three loops that numpy can only run one slice at a time: ``sim.radar.first_hits``
 (the first wall on a ray from every pixel, for the 24 radar directions and for the swept
-clearance test) and ``sim.centreline.arc_length_map`` (the nearest centre-line sample of every
-pixel near the line). This module is each of them written pixel by pixel, with the same
+clearance test), ``sim.centreline.arc_length_map`` (the nearest centre-line sample of every
+pixel near the line) and ``sim.footprint._shifted_or`` (the car-body masks of the clearance
+test). This module is each of them written pixel by pixel, with the same
 arithmetic on the same float64 and float32 values, so that the compiled tables equal the
 numpy ones bit for bit (tests/sim/test_tables.py holds them to it); the numpy functions stay
 the reference and are used when numba is not installed (or ``NEATQ_NUMBA=0``).
@@ -19,7 +20,7 @@ import numpy as np
 
 from sim.batch_kernel import AVAILABLE, numba
 
-__all__ = ["AVAILABLE", "arc_length_map", "first_hits", "use_compiled"]
+__all__ = ["AVAILABLE", "arc_length_map", "first_hits", "shifted_or", "use_compiled"]
 
 
 def use_compiled(compiled: bool | None) -> bool:
@@ -51,30 +52,35 @@ def first_hits(wall, ox, oy, edge_y, edge_x, starts, out, fill):
     """
     h, w = wall.shape
     n = ox.shape[0]
-    out[:, :] = n  # marks are below n: the pixels still at n at the end get fill
+    flat = out.reshape(-1)
+    flat[:] = n  # marks are below n: the pixels still at n at the end get fill
+    # the lengths L whose step is s, with their offsets o(L), packed for the inner loop
     lengths = np.empty(n, dtype=np.int64)
+    dxs = np.empty(n, dtype=np.int64)
+    dys = np.empty(n, dtype=np.int64)
     for s in range(9):
         sx, sy = s % 3 - 1, s // 3 - 1
-        count = 0  # the lengths whose step is s
+        if sx == 0 and sy == 0:
+            continue  # a repeated sample is never a first hit
+        count = 0
         for L in range(1, n):
             if ox[L] - ox[L - 1] == sx and oy[L] - oy[L - 1] == sy:
-                lengths[count] = L
+                lengths[count], dxs[count], dys[count] = L, ox[L], oy[L]
                 count += 1
-        if count == 0 or (sx == 0 and sy == 0):
-            continue  # a repeated sample is never a first hit
         for e in range(starts[s], starts[s + 1]):
             qy, qx = edge_y[e], edge_x[e]
             for i in range(count):
-                L = lengths[i]
-                tx, ty = qx - ox[L], qy - oy[L]
-                if 0 <= tx < w and 0 <= ty < h and L < out[ty, tx]:
-                    out[ty, tx] = L
-    for y in range(h):
-        for x in range(w):
-            if wall[y, x]:
-                out[y, x] = 0
-            elif out[y, x] == n:
-                out[y, x] = fill
+                tx, ty = qx - dxs[i], qy - dys[i]
+                if 0 <= tx < w and 0 <= ty < h:
+                    j = ty * w + tx
+                    if lengths[i] < flat[j]:
+                        flat[j] = lengths[i]
+    walls = wall.reshape(-1)
+    for j in range(h * w):
+        if walls[j]:
+            flat[j] = 0
+        elif flat[j] == n:
+            flat[j] = fill
 
 
 @_njit
@@ -108,3 +114,22 @@ def arc_length_map(line, s, width, height, reach):
                     best[y, x] = d2
                     out[y, x] = si
     return out
+
+
+@_njit
+def shifted_or(padded, ox, oy, pad, out):
+    """``sim.footprint._shifted_or``, compiled, into ``out`` (a (height, width) uint8 plane):
+    ``out[y, x]`` = OR over ``i`` of ``padded[pad + y + oy[i], pad + x + ox[i]]``, where
+    ``padded`` is the mask (uint8, 0 or 1) inside a border of ``pad`` ones.
+
+    Row by row: one output row stays in the first-level cache while every offset ORs its
+    source row into it (numpy ORs whole planes, one offset at a time, at memory speed).
+    """
+    h, w = out.shape
+    for y in range(h):
+        row = out[y]
+        row[:] = 0
+        for i in range(ox.shape[0]):
+            src = padded[pad + y + oy[i], pad + ox[i] : pad + ox[i] + w]
+            for x in range(w):
+                row[x] |= src[x]

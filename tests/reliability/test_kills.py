@@ -26,9 +26,12 @@ COMPARE_DELAYS = np.random.default_rng(22).uniform(0.0, 8.0, size=5).round(3).to
 
 def untimed(path):
     """A file's content with its wall-time fields dropped (JSON keys or CSV columns that
-    name seconds); other files as bytes."""
+    name seconds), ``compare.toml`` without the command line it records (it names the run's
+    own --out); other files as bytes."""
     if path.suffix == ".json":
         return _drop_seconds(json.loads(path.read_text()))
+    if path.name == "compare.toml":  # the settings, and the command, which names its --out
+        return [line for line in path.read_text().splitlines() if not line.startswith("# made")]
     if path.suffix == ".csv":
         rows = list(csv.DictReader(io.StringIO(path.read_text())))
         return [{k: v for k, v in r.items() if "seconds" not in k} for r in rows]

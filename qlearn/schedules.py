@@ -21,9 +21,10 @@ from qlearn.errors import ScheduleError
 
 @runtime_checkable
 class Schedule(Protocol):
-    """Anything callable as ``schedule(episode) -> float``."""
+    """Anything callable as ``schedule(t) -> float``, ``t`` counted on the schedule's clock:
+    episodes (the default) or environment steps (``StepDecay``, ``clock = "env_steps"``)."""
 
-    def __call__(self, episode: int) -> float: ...
+    def __call__(self, t: int, /) -> float: ...
 
 
 def _check_finite(name: str, **values: float) -> None:

@@ -73,8 +73,8 @@ class Course:
     ) -> Course:
         """The course for ``track`` and ``params``: from the cache, or built and cached."""
         params = params or CarParams()
-        key = (_wall_digest(track.wall), track.start, track.checkpoints, track.finish_line,
-               track.centre_line, params)  # fmt: skip
+        geometry = (track.start, track.checkpoints, track.finish_line, track.centre_line)
+        key = (_wall_digest(track.wall), *geometry, params)
         if radar_table is None and key in _CACHE:
             return _CACHE[key]
         kinematics = Kinematics.of(params)
@@ -85,10 +85,9 @@ class Course:
         clearance, arc = course_tables(track, params, kinematics, centre)
         length = lap_length(centre)
         checkpoint_arc = tuple(float(_arc_at(arc, c.x, c.y)) - c.radius for c in track.checkpoints)
-        course = cls(
-            track, params, kinematics, clearance, radar, centre, arc, length,
-            forward_finish_line(track.finish_line, centre), checkpoint_arc,
-        )  # fmt: skip
+        finish = forward_finish_line(track.finish_line, centre)
+        tables = (clearance, radar, centre, arc, length, finish, checkpoint_arc)
+        course = cls(track, params, kinematics, *tables)
         if radar_table is None:
             while len(_CACHE) >= _CACHE_LIMIT:
                 _CACHE.pop(next(iter(_CACHE)))

@@ -250,10 +250,8 @@ class RaceEnv:
         self.read_radars(after)
         self.trail.append(after)
         self._advance(before, after, crashed)
-        reward = float(
-            self.reward_fn(self._gained_cp, self._gained_lap, crashed, car.distance,
-                           self.step_progress)
-        )  # fmt: skip
+        gained = (self._gained_cp, self._gained_lap)
+        reward = float(self.reward_fn(*gained, crashed, car.distance, self.step_progress))
         if not math.isfinite(reward):
             raise ValueError(f"the reward function returned {reward} at step {self.steps}")
         terminated = crashed or self.finished

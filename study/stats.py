@@ -1,11 +1,13 @@
 """Statistics a reviewer would accept: interval estimates from rliable, and sentences from them.
 
 Following Agarwal et al. (2021), "Deep RL at the Edge of the Statistical Precipice", every
-aggregate is given with a 95 % stratified-bootstrap confidence interval computed by their
-library, rliable (``rliable.library.get_interval_estimates``): the interquartile mean (IQM, the
-mean of the middle 50 % of runs, robust to outlier seeds) and the mean of a score over runs
-(seeds) and tasks (tracks), the probability of improvement P(X > Y), and performance profiles
-(the fraction of runs above each score threshold). Henderson et al. (2018), "Deep RL that
+aggregate is given with a 95 % stratified-bootstrap confidence interval, computed by their
+library, rliable (``rliable.library.get_interval_estimates``), or, where rliable's per-draw
+Python loop took most of a report's time (P(improvement), profiles, curves), by the same
+statistic and bootstrap written with numpy and tested against rliable: the interquartile mean
+(IQM, the mean of the middle 50 % of runs, robust to outlier seeds) and the mean of a score
+over runs (seeds) and tasks (tracks), the probability of improvement P(X > Y), and performance
+profiles (the fraction of runs above each score threshold). Henderson et al. (2018), "Deep RL that
 Matters", is why there are many seeds and why a difference is claimed only when its interval
 excludes zero: ``verdict`` writes "X is better" only then, and "not distinguishable at this
 budget" otherwise.
@@ -73,16 +75,45 @@ def aggregates(scores: dict[str, np.ndarray], reps: int = DEFAULT_REPS, seed: in
 
 def improvement(x: np.ndarray, y: np.ndarray, reps: int = DEFAULT_REPS, seed: int = 0) -> Interval:
     """P(X > Y): the probability that a run of X on a random task beats a run of Y (ties count
-    half), with its 95 % CI (``rliable.metrics.probability_of_improvement``)."""
-    library, metrics = _rliable()
-    point, ci = library.get_interval_estimates(
-        {"x,y": (_finite1(x), _finite1(y))},
-        metrics.probability_of_improvement,
-        reps=reps,
-        confidence_interval_size=CONFIDENCE,
-        random_state=np.random.RandomState(seed),
-    )
-    return Interval(float(point["x,y"]), float(ci["x,y"][0, 0]), float(ci["x,y"][1, 0]))
+    half), with its 95 % CI.
+
+    The statistic is rliable's ``metrics.probability_of_improvement`` (per task the
+    Mann-Whitney U of X against Y over ``n * m``, averaged over tasks) and its interval the
+    percentile bootstrap of rliable's ``StratifiedIndependentBootstrap`` (the runs of X and of Y
+    resampled independently within each task), computed for all ``reps`` draws at once with
+    numpy: rliable's loop of one SciPy test per task and draw took about a minute for a report.
+    The draws are not rliable's, so the bounds agree with it to within bootstrap noise (tested).
+    """
+    x, y = _finite1(x), _finite1(y)
+    if x.shape[1] != y.shape[1]:
+        raise ValueError(f"X and Y must have the same tasks, got {x.shape[1]} and {y.shape[1]}")
+    rng = np.random.default_rng(seed)
+    xb = _resample_runs(x, reps, rng)
+    yb = _resample_runs(y, reps, rng)
+    point = float(_p_improvement(x[None], y[None])[0])
+    return _percentile_interval(point, _p_improvement(xb, yb))
+
+
+def _p_improvement(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """P(X > Y) + P(X = Y) / 2 over the run pairs of each task, averaged over tasks, for stacks
+    ``(draws, n, tasks)`` and ``(draws, m, tasks)``."""
+    a, b = x[:, :, None, :], y[:, None, :, :]
+    per_task = (a > b).mean(axis=(1, 2)) + 0.5 * (a == b).mean(axis=(1, 2))
+    return per_task.mean(axis=1)
+
+
+def _resample_runs(x: np.ndarray, reps: int, rng: np.random.Generator) -> np.ndarray:
+    """``reps`` stratified bootstrap draws of ``(runs, tasks)`` scores: the runs resampled with
+    replacement within each task, shaped ``(reps, runs, tasks)``."""
+    runs, tasks = x.shape
+    pick = rng.integers(0, runs, size=(reps, runs, tasks))
+    return np.take_along_axis(x[None], pick, axis=1)
+
+
+def _percentile_interval(point: float, boot: np.ndarray) -> Interval:
+    tail = 100 * (1 - CONFIDENCE) / 2
+    low, high = np.percentile(boot, [tail, 100 - tail])
+    return Interval(point, float(low), float(high))
 
 
 def mean_difference(x: np.ndarray, y: np.ndarray, reps: int = DEFAULT_REPS, seed: int = 0):
@@ -103,13 +134,25 @@ def mean_difference(x: np.ndarray, y: np.ndarray, reps: int = DEFAULT_REPS, seed
 def performance_profile(scores: dict[str, np.ndarray], thresholds: np.ndarray,
                         reps: int = DEFAULT_REPS, seed: int = 0):  # fmt: skip
     """For each learner, the fraction of runs (over all tasks) whose score exceeds each
-    threshold, with 95 % CIs: ``{learner: (fractions, lower, upper)}``."""
-    library, _ = _rliable()
-    np.random.seed(seed)  # rliable's profiles take no random_state: its bootstrap uses numpy's
-    profiles, cis = library.create_performance_profile(
-        _finite(scores), thresholds, reps=reps, confidence_interval_size=CONFIDENCE
-    )
-    return {k: (profiles[k], cis[k][0], cis[k][1]) for k in scores}
+    threshold, with 95 % CIs: ``{learner: (fractions, lower, upper)}``.
+
+    rliable's score distribution (``library.create_performance_profile`` with
+    ``use_score_distribution``: the fraction of all runs x tasks above tau) with the percentile
+    bootstrap of its ``StratifiedBootstrap`` (runs resampled within each task), every threshold
+    and draw computed at once with numpy; the draws are not rliable's (bounds equal within
+    bootstrap noise, tested).
+    """
+    taus = np.asarray(thresholds, dtype=float)
+    rng = np.random.default_rng(seed)
+    tail = 100 * (1 - CONFIDENCE) / 2
+    out = {}
+    for name, x in _finite(scores).items():
+        boot = _resample_runs(x, reps, rng).reshape(reps, -1)  # (reps, runs x tasks)
+        fractions = (x.reshape(-1)[None, :] > taus[:, None]).mean(axis=1)
+        drawn = np.stack([(boot > tau).mean(axis=1) for tau in taus])  # (taus, reps)
+        low, high = np.percentile(drawn, [tail, 100 - tail], axis=1)
+        out[name] = (fractions, low, high)
+    return out
 
 
 def verdict(diff: Interval, a: str, b: str, where: str, budget: str) -> str:

@@ -72,3 +72,49 @@ def test_iqm_intervals_give_rliables_iqm_and_a_band_like_its_interval():
     assert (bands[0].high - bands[0].low) < (bands[1].high - bands[1].low)  # sd 0.05 < 0.15
     with pytest.raises(ValueError, match="points, runs, tasks"):
         iqm_intervals(runs(0.5))
+
+
+def rliable_interval(func, *arrays, reps=2000):
+    """rliable's own point estimate and 95 % percentile interval of ``func`` (the reference)."""
+    from rliable import library
+
+    point, ci = library.get_interval_estimates(
+        {"k": arrays if len(arrays) > 1 else arrays[0]}, func, reps=reps,
+        random_state=np.random.RandomState(0),
+    )  # fmt: skip
+    return np.asarray(point["k"]), np.asarray(ci["k"])
+
+
+@pytest.mark.parametrize(
+    ("x_mean", "y_mean", "m"), [(0.5, 0.5, 10), (0.55, 0.5, 7), (0.9, 0.2, 10)]
+)
+def test_probability_of_improvement_is_rliables_statistic_and_interval(x_mean, y_mean, m):
+    from rliable import metrics
+
+    x, y = runs(x_mean, n=10, tasks=3, sd=0.1, seed=4), runs(y_mean, n=m, tasks=3, sd=0.1, seed=5)
+    ours = improvement(x, y, reps=2000)
+    point, ci = rliable_interval(metrics.probability_of_improvement, x, y)
+    assert ours.value == pytest.approx(float(point), abs=1e-12)  # the same statistic
+    width = max(float(ci[1, 0] - ci[0, 0]), 0.02)
+    assert ours.low == pytest.approx(float(ci[0, 0]), abs=0.25 * width)
+    assert ours.high == pytest.approx(float(ci[1, 0]), abs=0.25 * width)
+
+
+def test_ties_count_half_in_the_probability_of_improvement():
+    same = np.full((4, 2), 0.5)
+    assert improvement(same, same, reps=50).value == 0.5
+    assert improvement(same + 0.1, same, reps=50).value == 1.0
+
+
+def test_performance_profile_is_rliables_score_distribution_and_interval():
+    from rliable import library
+
+    x = runs(0.5, n=10, tasks=3, sd=0.2, seed=6)
+    taus = np.linspace(0, 1, 11)
+    fractions, low, high = performance_profile({"x": x}, taus, reps=2000)["x"]
+    np.random.seed(0)
+    ref, ref_ci = library.create_performance_profile({"x": x}, taus, reps=2000)
+    np.testing.assert_allclose(fractions, ref["x"], atol=1e-12)
+    width = np.maximum(ref_ci["x"][1] - ref_ci["x"][0], 0.05)
+    assert np.all(np.abs(low - ref_ci["x"][0]) <= 0.25 * width + 1e-9)
+    assert np.all(np.abs(high - ref_ci["x"][1]) <= 0.25 * width + 1e-9)

@@ -166,7 +166,7 @@ def train_batch(
         alp = resolve_schedule(alpha_given[k], batch.alpha_schedules[k], settings["alpha"])
         batch.epsilon_schedules[k], batch.alpha_schedules[k] = eps, alp
         meta = run_meta("train", counts[k], max_steps, env_seed, settings, (eps, alp))
-        histories.append(History(meta=meta))
+        histories.append(History(meta=meta, first_episode=int(batch.episodes_trained[k])))
     run = _Lockstep(vec_env, batch, _state_function(state_of), max_steps, callback, histories)
     run.start(np.array(counts, dtype=np.int64), seed)
     while run.learning.size:

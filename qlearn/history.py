@@ -2,7 +2,13 @@
 
 Columns: ``returns`` (total reward), ``lengths`` (steps), ``terminated``, ``truncated``,
 ``epsilons`` and ``alphas`` (None in evaluation) and ``infos`` (the env's ``info`` dict at the
-episode's last step). ``meta`` holds the run's settings, written next to the results.
+episode's last step). The entries are consecutive episodes, the first one numbered
+``first_episode`` (the learner's episode count when the run started: 0 for a fresh learner).
+``meta`` holds the run's settings, written next to the results.
+
+An application keeping its own training log (one row per episode, saved as it goes, restored
+on resume) can use ``EpisodeRecord.to_row`` for the rows, ``History.from_rows`` to restore
+them, and ``train(..., history=restored)`` to extend them.
 """
 
 from __future__ import annotations
@@ -12,6 +18,7 @@ import io
 import json
 import math
 import os
+from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -39,6 +46,32 @@ class EpisodeRecord:
     alpha: float | None
     info: dict[str, Any] = field(default_factory=dict)
 
+    def to_row(self, info_keys: Sequence[str] | None = None) -> dict[str, Any]:
+        """The episode as one flat row: ``episode``, ``return``, ``length``, ``terminated``,
+        ``truncated``, ``epsilon``, ``alpha``, then info fields.
+
+        Args:
+            info_keys: The info fields to add, in this order (None for a field the info lacks);
+                None adds every scalar info field, in the info's order.
+        """
+        row: dict[str, Any] = {
+            "episode": self.episode,
+            "return": self.total_reward,
+            "length": self.length,
+            "terminated": self.terminated,
+            "truncated": self.truncated,
+            "epsilon": self.epsilon,
+            "alpha": self.alpha,
+        }
+        if info_keys is None:
+            row.update({k: v for k, v in _jsonable(self.info).items() if _scalar(v)})
+        else:
+            row.update({key: self.info.get(key) for key in info_keys})
+        return row
+
+
+_ROW_FIELDS = ("episode", "return", "length", "terminated", "truncated", "epsilon", "alpha")
+
 
 @dataclass
 class History:
@@ -52,9 +85,20 @@ class History:
     alphas: list[float | None] = field(default_factory=list)
     infos: list[dict[str, Any]] = field(default_factory=list)
     meta: dict[str, Any] = field(default_factory=dict)
+    first_episode: int = 0
 
     def append(self, record: EpisodeRecord) -> None:
-        """Adds one episode."""
+        """Adds one episode: the next one, ``first_episode + len(self)``.
+
+        Raises:
+            QLearnError: The record is numbered otherwise (a gap or a repeat in the log).
+        """
+        expected = self.first_episode + len(self)
+        if record.episode != expected:
+            raise QLearnError(
+                f"episode {record.episode} does not follow this History, whose next episode "
+                f"is {expected}"
+            )
         self.returns.append(float(record.total_reward))
         self.lengths.append(int(record.length))
         self.terminated.append(bool(record.terminated))
@@ -65,6 +109,63 @@ class History:
 
     def __len__(self) -> int:
         return len(self.returns)
+
+    def record(self, k: int) -> EpisodeRecord:
+        """The ``k``-th entry (0-based, negative from the end) as an EpisodeRecord."""
+        if k < 0:
+            k += len(self)
+        if not 0 <= k < len(self):
+            raise IndexError(f"History has {len(self)} episodes, no entry {k}")
+        return EpisodeRecord(
+            self.first_episode + k,
+            self.returns[k],
+            self.lengths[k],
+            self.terminated[k],
+            self.truncated[k],
+            self.epsilons[k],
+            self.alphas[k],
+            self.infos[k],
+        )
+
+    def records(self) -> Iterator[EpisodeRecord]:
+        """Every entry as an EpisodeRecord, in order."""
+        return (self.record(k) for k in range(len(self)))
+
+    @classmethod
+    def from_rows(
+        cls,
+        rows: Sequence[Mapping[str, Any]],
+        info_keys: Sequence[str] = (),
+        meta: dict[str, Any] | None = None,
+    ) -> History:
+        """Rebuilds a History from rows written by ``EpisodeRecord.to_row`` (e.g. a training log
+        read back on resume); ``info_keys`` name the row fields that go back into ``infos``.
+
+        Raises:
+            QLearnError: A row lacks a field, or the episodes are not consecutive (naming the
+                row).
+        """
+        first = rows[0]["episode"] if rows and "episode" in rows[0] else 0
+        history = cls(meta=dict(meta or {}), first_episode=first)
+        for k, row in enumerate(rows):
+            missing = [key for key in (*_ROW_FIELDS, *info_keys) if key not in row]
+            if missing:
+                raise QLearnError(f"row {k}: no field {missing[0]!r} (has {sorted(row)})")
+            record = EpisodeRecord(
+                episode=row["episode"],
+                total_reward=row["return"],
+                length=row["length"],
+                terminated=row["terminated"],
+                truncated=row["truncated"],
+                epsilon=row["epsilon"],
+                alpha=row["alpha"],
+                info={key: row[key] for key in info_keys},
+            )
+            try:
+                history.append(record)
+            except QLearnError as exc:
+                raise QLearnError(f"row {k}: {exc}") from exc
+        return history
 
     def window_means(self, window: int = 100) -> tuple[np.ndarray, np.ndarray]:
         """Mean return of consecutive blocks of ``window`` episodes (the last may be shorter).
@@ -103,7 +204,7 @@ class History:
         """One dict per episode: the columns plus every scalar info field."""
         rows = []
         for k in range(len(self)):
-            row = {"episode": k, **{c: getattr(self, c)[k] for c in _COLUMNS}}
+            row = {"episode": self.first_episode + k, **{c: getattr(self, c)[k] for c in _COLUMNS}}
             row.update({key: v for key, v in _jsonable(self.infos[k]).items() if _scalar(v)})
             rows.append(row)
         return rows
@@ -122,6 +223,7 @@ class History:
         """Writes ``meta`` and every column (infos included) as one JSON object."""
         data = {"meta": self.meta, **{c: getattr(self, c) for c in _COLUMNS}}
         data["infos"] = self.infos
+        data["first_episode"] = self.first_episode
         return atomic_write_text(path, json.dumps(_jsonable(data), indent=1))
 
     @classmethod
@@ -134,6 +236,7 @@ class History:
         try:
             data = json.loads(Path(path).read_text(encoding="utf-8"))
             history = cls(meta=data["meta"], infos=data["infos"])
+            history.first_episode = int(data.get("first_episode", 0))  # older files: 0
             for c in _COLUMNS:
                 setattr(history, c, list(data[c]))
         except (OSError, ValueError, KeyError, TypeError) as exc:

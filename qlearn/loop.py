@@ -113,6 +113,7 @@ def train(
     alpha: float | Schedule | None = None,
     callback: Callback | None = None,
     seed: int | None = None,
+    history: History | None = None,
 ) -> History:
     """Runs ``episodes`` episodes of Q-learning and returns their History.
 
@@ -133,6 +134,14 @@ def train(
         callback: Called as ``callback(record, agent)`` after each episode; returning True
             stops training.
         seed: Passed to the first ``env.reset`` (later resets continue the env's generator).
+        history: A History to extend instead of a new one, e.g. the log of a resumed run's
+            earlier episodes (``History.from_rows``): it must end where the learner's episode
+            count stands. Each episode is appended before ``callback`` sees it, so a callback
+            holding this History reads the whole log. Its ``meta`` is set to this call's
+            settings if it has none.
+
+    Raises:
+        QLearnError: ``history`` does not end at ``agent.episodes_trained``.
 
     Implements: the study, Q-Learning training procedure (Table I budget via QConfig).
     """
@@ -141,7 +150,15 @@ def train(
     alpha_s = resolve_schedule(alpha, agent.alpha_schedule, agent.alpha)
     agent.epsilon_schedule, agent.alpha_schedule = epsilon_s, alpha_s
     meta = run_meta("train", episodes, max_steps, seed, _settings(agent), (epsilon_s, alpha_s))
-    history = History(meta=meta)
+    if history is None:
+        history = History(meta=meta, first_episode=agent.episodes_trained)
+    elif history.first_episode + len(history) != agent.episodes_trained:
+        raise QLearnError(
+            f"the History to extend ends before episode {history.first_episode + len(history)}, "
+            f"but the learner has trained {agent.episodes_trained} episodes"
+        )
+    elif not history.meta:
+        history.meta = meta
     for k in range(episodes):
         episode = agent.episodes_trained
         steps = agent.updates

@@ -70,6 +70,13 @@ class TrainingLog:
     """Callback for ``qlearn.train``: progress lines, periodic saves, budget, first lap, and a
     requested stop (``study.stopping``), all at episode boundaries.
 
+    The episodes themselves are qlearn's: ``history`` is the ``qlearn.History`` that
+    ``train(..., history=log.history)`` extends (restored from the rows of a resumed run's
+    ``train.json``), and each row of ``train.json`` / ``train.csv`` is its episode's
+    ``EpisodeRecord.to_row`` with the study's lap info (``INFO_KEYS``). The log keeps only
+    what is the study's own: the training seconds at each episode's end, the saves, the
+    budget, the budget-point keeper and the stop request.
+
     Every ``save_every`` episodes the whole training log is saved with the table
     (``save_training``), so a run killed at any moment resumes from the last save bit for bit.
     """
@@ -80,32 +87,35 @@ class TrainingLog:
     ):  # fmt: skip
         self.out, self.save_every, self.step_budget = out, save_every, step_budget
         self.progress = Progress(total, "qlearn", every=max(1, total // 20)) if show else None
-        self.previous = previous or []  # the rows of the episodes trained before a resume
-        self.env_steps = sum(r["length"] for r in self.previous)
+        previous = previous or []  # the rows of the episodes trained before a resume
+        self.history = History.from_rows(previous, INFO_KEYS)
+        self.seconds = [row.get("seconds", 0.0) for row in previous]  # training time, per row
+        self.env_steps = sum(self.history.lengths)
         self.started = time.perf_counter()
         self.window: deque[float] = deque(maxlen=100)  # the last 100 returns, for progress
-        self.done = len(self.previous)
+        self.done = len(self.history)
         if self.progress is not None:
             self.progress.resumed_at(self.done)
-        self.rows: list[dict[str, Any]] = []
         # training time of the episodes run before a resume
-        self.seconds_before = self.previous[-1].get("seconds", 0.0) if self.previous else 0.0
+        self.seconds_before = self.seconds[-1] if self.seconds else 0.0
         self.stop: StopRequest | None = None
         self.keeper = None  # study.anytime.BestTable: the budget points' tests, if any
 
-    def history(self) -> list[dict[str, Any]]:
-        """Every episode's row so far, those before a resume included."""
-        return self.previous + self.rows
+    def rows(self) -> list[dict[str, Any]]:
+        """Every episode's row so far, those before a resume included (``train.json``'s)."""
+        return [
+            {**record.to_row(INFO_KEYS), "seconds": seconds}
+            for record, seconds in zip(self.history.records(), self.seconds, strict=True)
+        ]
 
     def commit(self, agent: QLearner) -> None:
         """Save the table with the whole training log (``save_training``)."""
-        save_training(self.out, agent, self.history())
+        save_training(self.out, agent, self.rows())
 
     def __call__(self, record, agent: QLearner) -> bool | None:
-        row = episode_row(record)
+        """Called by ``train`` after it appended ``record`` to ``self.history``."""
         testing = self.keeper.seconds if self.keeper is not None else 0.0  # not training
-        row["seconds"] = self.seconds_before + time.perf_counter() - self.started - testing
-        self.rows.append(row)
+        self.seconds.append(self.seconds_before + time.perf_counter() - self.started - testing)
         self.env_steps += record.length
         self.done += 1
         if self.progress is not None:
@@ -115,7 +125,7 @@ class TrainingLog:
         if self.keeper is not None:
             self.keeper.after(agent, self.commit)
         if self.save_every and self.done % self.save_every == 0:
-            save_training(self.out, agent, self.history())
+            save_training(self.out, agent, self.rows())
         if self.step_budget is not None and self.env_steps >= self.step_budget:
             return True
         if self.stop is not None and self.stop.requested:
@@ -127,18 +137,9 @@ INFO_KEYS = ("laps", "checkpoints", "distance", "progress", "crashed")
 
 
 def episode_row(record) -> dict[str, Any]:
-    """One CSV row of an episode: return, length, end, schedules and the env's lap info."""
-    row = {
-        "episode": record.episode,
-        "return": record.total_reward,
-        "length": record.length,
-        "terminated": record.terminated,
-        "truncated": record.truncated,
-        "epsilon": record.epsilon,
-        "alpha": record.alpha,
-    }
-    row.update({key: record.info.get(key) for key in INFO_KEYS})
-    return row
+    """One CSV row of an episode: return, length, end, schedules and the env's lap info
+    (``EpisodeRecord.to_row`` with ``INFO_KEYS``)."""
+    return record.to_row(INFO_KEYS)
 
 
 class RotatingEnv:
@@ -212,13 +213,14 @@ def run_qlearning(
                               "(Ctrl-C again to stop now)") as stop:  # fmt: skip
             log.stop = stop
             first_seed = None if agent.episodes_trained else seed
-            train(env, agent, remaining, state_of=state_of, callback=log, seed=first_seed)
-        save_training(out, agent, log.history())
+            train(env, agent, remaining, state_of=state_of, callback=log, seed=first_seed,
+                  history=log.history)  # fmt: skip
+        save_training(out, agent, log.rows())
         if stop.requested:
             raise KeyboardInterrupt
     if log.keeper is not None:  # points the run ended before: its final agents there
         log.keeper.after(agent, log.commit, final=True)
-    return finish_qlearning(out, agent, cfg, tracks[0], log.history(), test_jitter, reward,
+    return finish_qlearning(out, agent, cfg, tracks[0], log.rows(), test_jitter, reward,
                             log.keeper)  # fmt: skip
 
 

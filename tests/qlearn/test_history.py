@@ -83,3 +83,55 @@ def test_plots_write_png_files(tmp_path):
         assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
         assert path.stat().st_size > 5000
     assert sorted(p.name for p in tmp_path.iterdir()) == ["i.png", "train.png"]
+
+
+def test_to_row_is_the_record_flat_with_the_info_fields_asked_for():
+    record = EpisodeRecord(4, -1.5, 9, False, True, 0.25, 0.5, {"laps": 1, "pos": [1.0, 2.0]})
+    assert record.to_row(("laps", "crashed")) == {
+        "episode": 4, "return": -1.5, "length": 9, "terminated": False, "truncated": True,
+        "epsilon": 0.25, "alpha": 0.5, "laps": 1, "crashed": None,
+    }  # fmt: skip
+    assert list(record.to_row())[7:] == ["laps"]  # every scalar info field, none else
+
+
+def test_records_and_from_rows_give_back_the_episodes_that_were_appended():
+    infos = [{"laps": k, "crashed": k == 2, "pos": [k, k]} for k in range(3)]
+    h = history_of([1.5, -2.0, 0.25], infos)
+    rows = [record.to_row(("laps", "crashed")) for record in h.records()]
+    back = History.from_rows(rows, ("laps", "crashed"))
+    assert list(back.records()) == [
+        EpisodeRecord(k, h.returns[k], k + 1, k % 2 == 0, k % 2 == 1, 0.5, 0.8,
+                      {"laps": k, "crashed": k == 2})
+        for k in range(3)
+    ]  # fmt: skip
+    assert h.record(-1).episode == 2
+    with pytest.raises(IndexError):
+        h.record(3)
+
+
+def test_from_rows_of_a_later_part_of_a_run_keeps_its_episode_numbers():
+    rows = [EpisodeRecord(k, 1.0, 2, True, False, 0.1, 0.2).to_row(()) for k in (7, 8)]
+    back = History.from_rows(rows)
+    assert back.first_episode == 7 and [r.episode for r in back.records()] == [7, 8]
+    assert [row["episode"] for row in back.rows()] == [7, 8]
+
+
+def test_from_rows_names_the_row_that_lacks_a_field_or_breaks_the_sequence():
+    rows = [EpisodeRecord(k, 1.0, 2, True, False, 0.1, 0.2).to_row(("laps",)) for k in range(3)]
+    lapless = {k: v for k, v in rows[1].items() if k != "laps"}
+    with pytest.raises(QLearnError, match="row 1: no field 'laps'"):
+        History.from_rows([rows[0], lapless], ("laps",))
+    with pytest.raises(QLearnError, match="row 1: episode 2 does not follow"):
+        History.from_rows([rows[0], rows[2]], ("laps",))
+
+
+def test_append_refuses_an_episode_out_of_sequence():
+    h = history_of([1.0, 2.0])
+    with pytest.raises(QLearnError, match="episode 3 does not follow this History"):
+        h.append(EpisodeRecord(3, 0.0, 1, True, False, None, None))
+
+
+def test_json_round_trip_keeps_the_first_episode(tmp_path):
+    h = History.from_rows([EpisodeRecord(5, 1.0, 2, True, False, 0.1, 0.2).to_row(())])
+    back = History.from_json(h.to_json(tmp_path / "h.json"))
+    assert back.first_episode == 5 and back.record(0).episode == 5

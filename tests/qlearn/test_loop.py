@@ -205,3 +205,46 @@ def test_train_30_save_load_train_30_equals_train_60(tmp_path):
     assert part1.epsilons + part2.epsilons == whole.epsilons
     assert resumed.uniforms.state() == straight.uniforms.state()
     assert (resumed.episodes_trained, resumed.updates) == (60, straight.updates)
+
+
+def test_train_extends_a_history_restored_from_rows_as_one_uninterrupted_run(tmp_path):
+    """A resumed run's log: the rows of the first part, read back, extended by the second part
+    equal the uninterrupted run's History, record for record."""
+    from qlearn import History
+    from qlearn.mdp import random_mdp
+
+    def fresh():
+        return QLearner(6, 3, alpha=0.5, gamma=0.9, epsilon=0.0, seed=3)
+
+    schedule, mdp = LinearDecay(1.0, 0.05, 20), random_mdp(seed=4)
+    whole = train(TabularEnv(mdp), fresh(), 20, max_steps=25, epsilon=schedule, seed=8)
+    env, first = TabularEnv(mdp), fresh()
+    part1 = train(env, first, 12, max_steps=25, epsilon=schedule, seed=8)
+    first.save(tmp_path / "q.npz")
+    restored = History.from_rows([record.to_row(()) for record in part1.records()])
+    seen = []
+    resumed = QLearner.load(tmp_path / "q.npz")
+    extended = train(
+        env, resumed, 8, max_steps=25, history=restored,
+        callback=lambda record, agent: seen.append(len(restored)),
+    )  # fmt: skip
+    assert extended is restored and seen == list(range(13, 21))  # appended before the callback
+    assert [r.to_row(()) for r in extended.records()] == [r.to_row(()) for r in whole.records()]
+    assert extended.meta["episodes_trained_before"] == 12  # set: the restored one had none
+
+
+def test_train_refuses_a_history_that_does_not_end_at_the_learners_episode_count():
+    from qlearn import History, QLearnError
+
+    agent = agent_for()
+    train(TwoStepEnv(), agent, 3)
+    short = History.from_rows([train(TwoStepEnv(), agent_for(), 2).record(0).to_row(())])
+    with pytest.raises(QLearnError, match="ends before episode 1, but the learner has trained 3"):
+        train(TwoStepEnv(), agent, 1, history=short)
+
+
+def test_a_resumed_train_numbers_its_history_from_the_learners_episode_count():
+    agent = agent_for()
+    train(TwoStepEnv(), agent, 3)
+    later = train(TwoStepEnv(), agent, 2)
+    assert later.first_episode == 3 and [r["episode"] for r in later.rows()] == [3, 4]

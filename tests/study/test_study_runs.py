@@ -97,11 +97,17 @@ def test_eta_after_a_resume_counts_only_the_work_done_since():
 
 
 def test_a_resumed_q_run_tells_its_progress_how_much_was_done_before(tmp_path):
-    from study.q_run import TrainingLog
+    from qlearn import EpisodeRecord
+    from study.q_run import TrainingLog, episode_row
 
-    before = [{"length": 7, "seconds": 1.0}] * 30
+    before = [
+        {**episode_row(EpisodeRecord(k, -1.0, 7, True, False, 0.5, 0.1, {})), "seconds": 1.0 + k}
+        for k in range(30)
+    ]
     log = TrainingLog(tmp_path, 100, 10, None, show=True, previous=before)
     assert log.progress.done_before == 30 and log.done == 30 and log.env_steps == 210
+    assert log.seconds_before == 30.0 and log.history.first_episode == 0
+    assert log.rows() == before  # the restored log writes back the rows it was given
 
 
 def test_out_naming_a_file_is_a_named_error(tmp_path, capsys):

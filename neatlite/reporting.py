@@ -22,6 +22,7 @@ import statistics
 import time
 
 from neatlite.fileio import atomic_write_text
+from neatlite.stagnation import SPECIES_FITNESS
 
 
 class BaseReporter:
@@ -166,18 +167,30 @@ class StdOutReporter(BaseReporter):
 class StatisticsReporter(BaseReporter):
     """Collects per-generation statistics: the data behind the study's figures.
 
+    A species' fitness is the one NEAT itself uses for that species: the config's
+    ``[DefaultStagnation] species_fitness_func`` (max, min, mean or median) of its members'
+    fitnesses, as ``neatlite.stagnation.update_stagnation`` computes it (the study's Table II
+    sets ``max``: a species is as fit as its best driver). neat-python's reporter always takes
+    the mean; with its default ``species_fitness_func = mean`` the two agree.
+
     Attributes:
         most_fit_genomes: a copy of the best genome of each generation.
         generation_statistics: per generation, ``{species id: {genome id: fitness}}``.
+        species_fitness_func: the ``species_fitness_func`` of the run's config (recorded at
+            the first ``post_evaluate``; ``"mean"`` before it).
 
-    Implements: the per-generation statistics behind the study's fitness and species figures.
+    Implements: the per-generation statistics behind the study's fitness and species figures;
+    species fitness as in Stanley & Miikkulainen (2002), sec. 4.1, with neat-python's
+    species_fitness_func.
     """
 
     def __init__(self) -> None:
         self.most_fit_genomes: list = []
         self.generation_statistics: list[dict[int, dict[int, float]]] = []
+        self.species_fitness_func = "mean"
 
     def post_evaluate(self, config, population, species_set, best_genome) -> None:
+        self.species_fitness_func = config.stagnation.species_fitness_func
         self.most_fit_genomes.append(best_genome.copy())
         self.generation_statistics.append(
             {
@@ -217,10 +230,11 @@ class StatisticsReporter(BaseReporter):
         return [[len(gen.get(sid, {})) for sid in ids] for gen in self.generation_statistics]
 
     def get_species_fitness(self, null_value: float = math.nan) -> list[list[float]]:
-        """Per generation, each species' mean member fitness (``null_value`` when absent)."""
-        ids = self._species_ids()
+        """Per generation, each species' fitness: ``species_fitness_func`` of its members'
+        fitnesses (``null_value`` when absent)."""
+        ids, func = self._species_ids(), SPECIES_FITNESS[self.species_fitness_func]
         return [
-            [statistics.fmean(gen[sid].values()) if sid in gen else null_value for sid in ids]
+            [float(func(list(gen[sid].values()))) if sid in gen else null_value for sid in ids]
             for gen in self.generation_statistics
         ]
 
@@ -257,7 +271,8 @@ class StatisticsReporter(BaseReporter):
         _write_csv(path, header, [[i, *r] for i, r in enumerate(self.get_species_sizes())])
 
     def save_species_fitness(self, path: str | os.PathLike = "species_fitness.csv") -> None:
-        """CSV: generation, then each species' mean fitness (empty when absent)."""
+        """CSV: generation, then each species' fitness (``get_species_fitness``; empty when
+        absent)."""
         header = ["generation"] + [f"species_{sid}" for sid in self._species_ids()]
         rows = [
             [i] + ["" if math.isnan(v) else v for v in r]

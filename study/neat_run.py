@@ -29,6 +29,7 @@ from neatlite.config import Config
 from neatlite.genome import Genome
 from neatlite.population import Population
 from neatlite.reporting import BaseReporter
+from neatlite.stagnation import SPECIES_FITNESS
 from sim import MAX_STEPS, Track
 from study import figures
 from study.anytime import (  # noqa: F401  (VALIDATION_SEED_OFFSET: public here too)
@@ -74,8 +75,11 @@ class GenerationRecorder(BaseReporter):
     def post_evaluate(self, config, population, species_set, best_genome) -> None:
         fits = [g.fitness for g in population.values()]
         self.champions.append(best_genome.to_dict())
+        # a species' fitness as NEAT's stagnation and neatlite.StatisticsReporter take it:
+        # species_fitness_func of its members' fitnesses (Table II: max)
+        func = SPECIES_FITNESS[config.stagnation.species_fitness_func]
         species = {
-            int(sid): (len(s.members), max(m.fitness for m in s.members.values()))
+            int(sid): (len(s.members), func([m.fitness for m in s.members.values()]))
             for sid, s in species_set.species.items()
         }
         drive = self.driver.generations[-1]

@@ -60,3 +60,22 @@ def test_stdout_reporter_prints_the_essentials(capsys):
     assert "average fitness" in out and "Best fitness" in out
     assert "Population of 20 members in" in out and "Generation time" in out
     assert "adj fit" in out
+
+
+def test_species_fitness_follows_the_configs_species_fitness_func():
+    """The study's Table II sets max: the reporter then gives each species its best member's
+    fitness, the value the stagnation step records as the species' fitness."""
+    from neatlite.config import StagnationSection
+
+    config = Config(neat=NeatSection(pop_size=20, fitness_threshold=1e9),
+                    genome=GenomeSection(num_inputs=2, num_outputs=1),
+                    stagnation=StagnationSection(species_fitness_func="max"))  # fmt: skip
+    stats = StatisticsReporter()
+    pop = Population(config, seed=3)
+    pop.add_reporter(stats)
+    pop.run(xor_eval_genomes, 2)
+    assert stats.species_fitness_func == "max"
+    for gen, row in zip(stats.generation_statistics, stats.get_species_fitness(), strict=True):
+        by_id = dict(zip(stats._species_ids(), row, strict=True))
+        assert {sid: by_id[sid] for sid in gen} == {sid: max(m.values()) for sid, m in gen.items()}
+        assert any(max(m.values()) != statistics.fmean(m.values()) for m in gen.values())

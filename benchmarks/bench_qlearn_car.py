@@ -41,6 +41,7 @@ from qlearn import QConfig, QLearner, train
 from sim import RaceEnv
 from sim.actions import STUDY_ACTIONS
 from study.fastq import HAVE_NUMBA, FusedQTrainer, kernel
+from study.q_state import STUDY_STATE
 
 PAPER_STEPS_PER_SEED = 35.5e6
 """Env steps of one ``study qlearn --preset paper`` run on map1_loop (README, bench_study.py)."""
@@ -62,7 +63,7 @@ def reference(agents, cfg):
 
     def run(episodes):
         return [
-            train(env, agent, episodes, state_of=cfg.discretizer())
+            train(env, agent, episodes, state_of=STUDY_STATE.discretizer())
             for env, agent in zip(envs, agents)
         ]
 
@@ -127,13 +128,16 @@ def main(argv=None) -> int:
           f"{os.getloadavg()[0]:.1f}; map1_loop, paper preset, {args.seeds} seeds")  # fmt: skip
     _, wall, _ = timed(lambda: RaceEnv("map1_loop"))
     print(f"course (tables) ready in {wall:.1f} s")
-    probe = [cfg.make_learner(len(names), names, 0)]
+    disc = STUDY_STATE.discretizer()
+    probe = [cfg.make_learner(len(names), names, 0, discretizer=disc)]
     _, wall, _ = timed(lambda: fused(probe, cfg, 1)(1))
     stats = kernel.train_learner.stats
     how = "compiled: cold cache" if stats.cache_misses else "loaded from numba's cache"
     print(f"trainer and kernel ready in {wall:.1f} s ({how})")
 
-    agents = [cfg.make_learner(len(names), names, seed) for seed in range(args.seeds)]
+    agents = [
+        cfg.make_learner(len(names), names, seed, discretizer=disc) for seed in range(args.seeds)
+    ]
     if args.from_episode:
         hs, wall, cpu = timed(lambda: fused(agents, cfg, args.threads)(args.from_episode))
         line(

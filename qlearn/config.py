@@ -15,9 +15,10 @@ from __future__ import annotations
 
 import dataclasses
 import numbers
+import warnings
 from collections.abc import Sequence
-from dataclasses import dataclass
-from typing import Any
+from dataclasses import InitVar, dataclass
+from typing import Any, ClassVar
 
 from qlearn.discretize import Discretizer
 from qlearn.errors import QConfigError
@@ -27,7 +28,24 @@ from qlearn.schedules import ExponentialDecay, LinearDecay, Schedule, StepDecay
 
 @dataclass(frozen=True)
 class QConfig:
-    """Q-learning settings; the defaults are the study's Table I (see module docstring)."""
+    """Q-learning settings; the defaults are the study's Table I (see module docstring).
+
+    The learner's hyperparameters only: what a state is (how many radars, how many buckets
+    over which range) is the problem's, not the learner's, and the study keeps it in
+    ``study.q_state.RadarState``. The table's shape reaches the learner directly:
+    ``make_learner(n_actions, state_shape=...)`` or ``make_learner(n_actions,
+    discretizer=...)``. ``buckets`` left with the radar fields: with ``radar_low`` and
+    ``radar_high`` it fixes one discretisation, and the three must change together.
+
+    Deprecated for one release: ``QConfig(n_radars=..., buckets=..., radar_low=...,
+    radar_high=...)`` (and such keys in ``from_dict``), the attributes of those names,
+    ``state_shape`` and ``discretizer()``; each warns with a ``DeprecationWarning`` naming
+    where the field went. The values given are kept in ``legacy_state_fields`` and used by
+    ``state_shape``, ``discretizer()`` and a ``make_learner`` call given no state shape.
+    """
+
+    legacy_state_fields: ClassVar[dict[str, Any]] = {}
+    """The deprecated radar fields given to this QConfig (empty when none was given)."""
 
     train_episodes: int = 30_000
     """Training episodes (Table I)."""
@@ -51,20 +69,26 @@ class QConfig:
     """Fraction of train_episodes after which both floors are reached (our reading)."""
     decay_steps: int = 0
     """0: decay by episodes (decay_fraction); > 0: floors reached at this env step instead."""
-    n_radars: int = 5
-    """Number of radar readings in the state (the study: 5)."""
-    buckets: int = 11
-    """Buckets per radar reading (the study: 11)."""
-    radar_low: float = 0.0
-    """Lower edge of the first bucket, in the simulator's distance unit."""
-    radar_high: float = 220.0
-    """Upper edge of the last bucket: 11 buckets of 20 px, as int(d / 20) clipped to 10."""
     initial_value: float = 0.0
     """Initial value of every Q-table entry."""
     seed: int = 0
     """Seed of the learner's random generator."""
+    n_radars: InitVar[int | None] = None
+    """Deprecated: the study's ``study.q_state.RadarState.n_radars`` (not a QConfig field)."""
+    buckets: InitVar[int | None] = None
+    """Deprecated: the study's ``study.q_state.RadarState.buckets`` (not a QConfig field)."""
+    radar_low: InitVar[float | None] = None
+    """Deprecated: the study's ``study.q_state.RadarState.radar_low`` (not a QConfig field)."""
+    radar_high: InitVar[float | None] = None
+    """Deprecated: the study's ``study.q_state.RadarState.radar_high`` (not a QConfig field)."""
 
-    def __post_init__(self) -> None:
+    def __post_init__(
+        self,
+        n_radars: int | None,
+        buckets: int | None,
+        radar_low: float | None,
+        radar_high: float | None,
+    ) -> None:
         for f in dataclasses.fields(self):
             _check_type(f.name, getattr(self, f.name), str(f.type))
         for name in ("epsilon_start", "epsilon_end", "alpha_start", "alpha_end", "gamma"):
@@ -72,7 +96,7 @@ class QConfig:
         _check_range("decay_fraction", self.decay_fraction, 1e-9, 1.0)
         if self.decay_steps < 0:
             raise QConfigError(f"QConfig.decay_steps must be >= 0, got {self.decay_steps}")
-        for name in ("train_episodes", "test_episodes", "max_steps", "n_radars", "buckets"):
+        for name in ("train_episodes", "test_episodes", "max_steps"):
             if getattr(self, name) < 1:
                 raise QConfigError(f"QConfig.{name} must be >= 1, got {getattr(self, name)}")
         if self.decay not in ("exponential", "linear"):
@@ -91,11 +115,9 @@ class QConfig:
                     f"QConfig.{name}: exponential decay needs {name} > 0, got "
                     f'{getattr(self, name)} (or use decay="linear")'
                 )
-        if self.radar_high <= self.radar_low:
-            raise QConfigError(
-                f"QConfig.radar_high must be greater than radar_low, got radar_high = "
-                f"{self.radar_high}, radar_low = {self.radar_low}"
-            )
+        given = {"n_radars": n_radars, "buckets": buckets, "radar_low": radar_low,
+                 "radar_high": radar_high}  # fmt: skip
+        object.__setattr__(self, "legacy_state_fields", _legacy_state(given))
 
     @classmethod
     def paper(cls) -> QConfig:
@@ -114,8 +136,10 @@ class QConfig:
 
     @property
     def state_shape(self) -> tuple[int, ...]:
-        """Shape of the state part of the Q-table, e.g. (11, 11, 11, 11, 11)."""
-        return (self.buckets,) * self.n_radars
+        """Deprecated: ``study.q_state.RadarState.state_shape`` (or the learner's own
+        ``state_shape``). The shape of the deprecated radar fields, (11,) * 5 by default."""
+        _warn_moved("state_shape", "state_shape")
+        return _legacy_discretizer(self.legacy_state_fields).shape
 
     def epsilon_schedule(self) -> Schedule:
         """Epsilon per episode: epsilon_start -> epsilon_end over decay_episodes (or over
@@ -135,15 +159,45 @@ class QConfig:
         return ExponentialDecay.reaching(start, end, self.decay_episodes)
 
     def discretizer(self) -> Discretizer:
-        """Radar readings -> bucket indices, ``buckets`` per radar over [radar_low, radar_high]."""
-        return Discretizer(self.radar_low, self.radar_high, self.buckets, dims=self.n_radars)
+        """Deprecated: ``study.q_state.RadarState.discretizer()``. The Discretizer of the
+        deprecated radar fields (the study's ``Discretizer(0, 220, 11, dims=5)`` by default)."""
+        _warn_moved("discretizer()", "discretizer()")
+        return _legacy_discretizer(self.legacy_state_fields)
 
     def make_learner(
-        self, n_actions: int, action_names: Sequence[str] | None = None, seed: int | None = None
+        self,
+        n_actions: int,
+        action_names: Sequence[str] | None = None,
+        seed: int | None = None,
+        *,
+        state_shape: int | Sequence[int] | None = None,
+        discretizer: Discretizer | None = None,
     ) -> QLearner:
-        """A fresh QLearner for this config (seed defaults to ``self.seed``)."""
+        """A fresh QLearner for this config (seed defaults to ``self.seed``).
+
+        Args:
+            n_actions: Number of actions.
+            action_names: Optional names of the actions, saved with the table.
+            seed: The learner's seed; ``self.seed`` when None.
+            state_shape: The table's state shape; ``discretizer.shape`` when None.
+            discretizer: Optional Discretizer of the observations, saved with the table.
+
+        Giving neither ``state_shape`` nor ``discretizer`` is deprecated: the learner then
+        gets the deprecated radar fields' Discretizer (the study's, (11,) * 5 states).
+        """
+        if state_shape is None and discretizer is None:
+            warnings.warn(
+                "QConfig.make_learner without state_shape= or discretizer= is deprecated: the "
+                "state is the problem's (the study's: study.q_state.RadarState().discretizer())",
+                DeprecationWarning,
+                stacklevel=2,
+            )
+            discretizer = _legacy_discretizer(self.legacy_state_fields)
+        if state_shape is None:
+            assert discretizer is not None
+            state_shape = discretizer.shape
         agent = QLearner(
-            self.state_shape,
+            state_shape,
             n_actions,
             alpha=self.alpha_start,
             gamma=self.gamma,
@@ -151,7 +205,7 @@ class QConfig:
             initial_value=self.initial_value,
             seed=self.seed if seed is None else seed,
             action_names=action_names,
-            discretizer=self.discretizer(),
+            discretizer=discretizer,
             metadata={"qconfig": self.to_dict()},
         )
         agent.epsilon_schedule = self.epsilon_schedule()
@@ -166,10 +220,14 @@ class QConfig:
     def from_dict(cls, data: dict[str, Any]) -> QConfig:
         """A QConfig from a dict; missing keys take their defaults.
 
+        The deprecated radar keys (a dict saved before they left QConfig) are accepted as
+        the constructor accepts them, with a DeprecationWarning; ``study.q_state.
+        split_settings`` separates them from a saved dict first.
+
         Raises:
             QConfigError: An unknown key (the message lists the valid ones) or a bad value.
         """
-        names = [f.name for f in dataclasses.fields(cls)]
+        names = [f.name for f in dataclasses.fields(cls)] + list(_MOVED)
         unknown = sorted(set(data) - set(names))
         if unknown:
             raise QConfigError(f"QConfig: unknown key(s) {unknown}; valid keys are {names}")
@@ -180,6 +238,59 @@ class QConfig:
         lines = ["| parameter | value |", "|---|---|"]
         lines += [f"| {k} | {v} |" for k, v in self.to_dict().items()]
         return "\n".join(lines)
+
+
+_MOVED = {"n_radars": 5, "buckets": 11, "radar_low": 0.0, "radar_high": 220.0}
+"""The fields that left QConfig for the study (``study.q_state.RadarState``), with the values
+they had by default."""
+
+
+def _warn_moved(name: str, new: str, stacklevel: int = 3) -> None:
+    """One DeprecationWarning naming the moved name(s) (comma-separated) and their new home."""
+    olds = ", ".join(f"QConfig.{n.strip()}" for n in name.split(","))
+    news = ", ".join(f"study.q_state.RadarState.{n.strip()}" for n in new.split(","))
+    warnings.warn(
+        f"{olds}: deprecated, the radar state belongs to the study; use {news} (qlearn's "
+        "Discretizer and QLearner(state_shape) for other problems)",
+        DeprecationWarning,
+        stacklevel=stacklevel,
+    )
+
+
+def _legacy_state(given: dict[str, Any]) -> dict[str, Any]:
+    """The deprecated radar fields given to QConfig, checked, with a warning per field."""
+    given = {k: v for k, v in given.items() if v is not None}
+    if given:
+        _warn_moved(",".join(given), ",".join(given), stacklevel=5)
+    for name, value in given.items():
+        _check_type(name, value, "int" if name in ("n_radars", "buckets") else "float")
+        if name in ("n_radars", "buckets") and value < 1:
+            raise QConfigError(f"QConfig.{name} must be >= 1, got {value}")
+    low, high = (given.get(k, _MOVED[k]) for k in ("radar_low", "radar_high"))
+    if high <= low:
+        raise QConfigError(
+            f"QConfig.radar_high must be greater than radar_low, got radar_high = {high}, "
+            f"radar_low = {low}"
+        )
+    return given
+
+
+def _legacy_discretizer(fields: dict[str, Any]) -> Discretizer:
+    f = {**_MOVED, **fields}
+    return Discretizer(f["radar_low"], f["radar_high"], f["buckets"], dims=f["n_radars"])
+
+
+def _moved_attribute(name: str) -> property:
+    def get(self: QConfig) -> Any:
+        _warn_moved(name, name)
+        return self.legacy_state_fields.get(name, _MOVED[name])
+
+    get.__doc__ = f"Deprecated: ``study.q_state.RadarState.{name}``."
+    return property(get)
+
+
+for _name in _MOVED:  # QConfig().n_radars still reads, with a warning (one release)
+    setattr(QConfig, _name, _moved_attribute(_name))
 
 
 def _check_type(name: str, value: Any, annotation: str) -> None:

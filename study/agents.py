@@ -42,9 +42,18 @@ def neat_agent(genome, config, path: Path = Path("<memory>")) -> Agent:
     return Agent("neat", path, genome_batch_policy(genome, config))
 
 
-def q_agent(learner, cfg, path: Path = Path("<memory>")) -> Agent:
-    """The greedy policy of a Q-table (the lowest-index best action, as ``QLearner.greedy``)."""
-    discretizer = cfg.discretizer()
+def q_agent(learner, cfg=None, path: Path = Path("<memory>")) -> Agent:
+    """The greedy policy of a Q-table (the lowest-index best action, as ``QLearner.greedy``).
+
+    Radar readings become states by the learner's own Discretizer (saved with its table);
+    a learner without one gets the study's radar state (``study.q_state``), or the one the
+    deprecated radar fields of ``cfg`` (a ``QConfig``) name.
+    """
+    from study.q_state import RadarState
+
+    discretizer = learner.discretizer
+    if discretizer is None:
+        discretizer = RadarState.for_config(cfg).discretizer()
     q = learner.q
 
     def act(obs: np.ndarray) -> np.ndarray:
@@ -85,20 +94,26 @@ def load_agent(path: str | Path) -> Agent:
 
 
 def _load_q(path: Path) -> Agent:
-    from qlearn import QConfig, QLearner
+    """A saved Q-table as an agent; its radar state is the one recorded with it (a table
+    written before the state left ``QConfig`` records it in its qconfig:
+    ``study.q_state.recorded_state``)."""
+    from qlearn import QLearner
+    from study.q_state import recorded_state
 
     try:
         learner = QLearner.load(path)
+        state = recorded_state(learner.metadata, str(path))
     except (ValueError, OSError) as exc:  # every qlearn error is a ValueError
         raise AgentFileError(f"{path}: not a readable Q-table: {exc}") from exc
-    meta = learner.metadata
-    cfg = QConfig.from_dict(meta["qconfig"]) if "qconfig" in meta else QConfig()
-    if tuple(learner.state_shape) != cfg.state_shape or learner.n_actions != len(STUDY_ACTIONS):
+    shape = state.state_shape
+    if tuple(learner.state_shape) != shape or learner.n_actions != len(STUDY_ACTIONS):
         raise AgentFileError(
             f"{path}: a Q-table of shape {tuple(learner.state_shape)} x {learner.n_actions} "
-            f"actions cannot drive the car; it needs {cfg.state_shape} x {len(STUDY_ACTIONS)}"
+            f"actions cannot drive the car; it needs {shape} x {len(STUDY_ACTIONS)}"
         )
-    return q_agent(learner, cfg, path)
+    if learner.discretizer is None:
+        learner.discretizer = state.discretizer()
+    return q_agent(learner, None, path)
 
 
 def _load_genome(path: Path) -> Agent:

@@ -1,16 +1,17 @@
 """``study qlearn``: the study's tabular Q-learner on RaceEnv (Table I).
 
-State: the five radars, each cut into 11 buckets of 20 px over [0, 220] (a reading of 220 px or
+State: the five radars, each cut into 11 buckets of 20 px over [0, 220] (a reading of 200 px or
 more is bucket 10), as in the Q-learning copies of the tutorial simulator (``int(d / 20)``
-clipped to 0..10). Actions: the study's six. Reward: the study's (``sim.rewards.study_reward``).
+clipped to 0..10): ``study.q_state.RadarState``, recorded in the table's metadata under
+``"radar_state"``. Actions: the study's six. Reward: the study's (``sim.rewards.study_reward``).
 
-Writes into its run folder: ``qconfig.json``, ``qtable.npz`` (the table with its metadata,
-saved every ``save_every`` episodes and at the end), ``train.csv`` / ``train.json`` (per
-episode: return, length, laps, checkpoints, distance, epsilon, alpha), ``test.csv``, and the
-study's two figures: ``train_reward.png`` (average reward per 100 episodes) and
-``test_reward.png`` (reward per inference episode). With a budget-point plan (``curve``, as
-``study compare`` gives), also ``qtable_best.npz`` (the best-validated table) and ``curve.csv``
-(``study.anytime``).
+Writes into its run folder: ``qconfig.json`` (the ``QConfig``), ``qtable.npz`` (the table
+with its metadata, saved every ``save_every`` episodes and at the end), ``train.csv`` /
+``train.json`` (per episode: return, length, laps, checkpoints, distance, epsilon, alpha),
+``test.csv``, and the study's two figures: ``train_reward.png`` (average reward per 100
+episodes) and ``test_reward.png`` (reward per inference episode). With a budget-point plan
+(``curve``, as ``study compare`` gives), also ``qtable_best.npz`` (the best-validated table)
+and ``curve.csv`` (``study.anytime``).
 
 Implements: the study, Q-Learning (Table I, eq. (1), the training and inference figures).
 """
@@ -27,6 +28,7 @@ from sim import RaceEnv, Track
 from sim.actions import STUDY_ACTIONS
 from study.anytime import BestTable, CurvePlan
 from study.presets import Q_PRESETS, preset_qconfig  # noqa: F401  (public here too)
+from study.q_state import STATE_FIELDS, RadarState, recorded_state, split_settings
 from study.runs import Progress, RunFolderError, write_csv, write_json
 from study.stopping import StopRequest, stop_at_boundary
 
@@ -37,10 +39,15 @@ def resumed_qconfig(path: Path, **overrides) -> QConfig:
     More (or fewer) training episodes must not bend the schedules of the episodes already run,
     so ``decay_fraction`` is rescaled to keep the episode at which epsilon and alpha reach their
     floors where it was.
+
+    A ``qconfig.json`` written before the radar fields left ``QConfig`` still loads: its
+    ``n_radars``, ``buckets``, ``radar_low`` and ``radar_high`` are the run's radar state
+    (``study.q_state``), checked against the table by ``check_belongs``, not QConfig fields.
     """
     import json
 
-    base = QConfig.from_dict(json.loads(Path(path).read_text()))
+    settings, _ = split_settings(json.loads(Path(path).read_text()), str(path))
+    base = QConfig.from_dict(settings)
     trained = _trained_episodes(Path(path).parent)
     wanted = overrides.get("train_episodes")
     if wanted is not None and wanted < trained:
@@ -176,8 +183,13 @@ def run_qlearning(
     test_jitter: float = 10.0,
     reward: str = "study",
     curve: CurvePlan | None = None,
+    state: RadarState | None = None,
 ) -> dict[str, Any]:
     """Train and test the study's Q-learner on ``track``; all files go to ``out``.
+
+    ``state`` is how radar readings become table states: the study's (``RadarState()``, 11
+    buckets of 20 px per radar) unless given (or unless ``cfg`` was built with the deprecated
+    ``QConfig`` radar fields, which are honoured for one release).
 
     With ``curve`` (``study.anytime``), training stops at the first episode boundary at or
     after each of its budget points to score the greedy table on the validation poses (the best
@@ -194,8 +206,9 @@ def run_qlearning(
     tracks = list(track) if isinstance(track, list | tuple) else [track]
     envs = [RaceEnv(t, max_steps=cfg.max_steps, reward=reward) for t in tracks]
     env = envs[0] if len(envs) == 1 else RotatingEnv(envs)
-    state_of = cfg.discretizer()  # 11 buckets of 20 px over [0, 220] for the study
-    agent, previous = start_learner(out, cfg, seed, resume)
+    state = RadarState.for_config(cfg) if state is None else state
+    state_of = state.discretizer()  # 11 buckets of 20 px over [0, 220] for the study
+    agent, previous = start_learner(out, cfg, seed, resume, state)
     if isinstance(env, RotatingEnv):  # the next episode drives on the track it would have
         env.index = agent.episodes_trained - 1
     remaining = cfg.train_episodes - agent.episodes_trained
@@ -222,55 +235,71 @@ def run_qlearning(
                             log.keeper)  # fmt: skip
 
 
-def start_learner(out: Path, cfg: QConfig, seed: int, resume: bool) -> tuple[QLearner, list]:
-    """The run's learner (the saved one when resuming, else a fresh one for ``seed``) and the
-    training rows logged so far; writes ``qconfig.json``."""
+def start_learner(
+    out: Path, cfg: QConfig, seed: int, resume: bool, state: RadarState | None = None
+) -> tuple[QLearner, list]:
+    """The run's learner (the saved one when resuming, else a fresh one for ``seed`` whose
+    table is over ``state``, the study's radar state by default) and the training rows logged
+    so far; writes ``qconfig.json``."""
+    state = RadarState.for_config(cfg) if state is None else state
     saved = out / "qtable.npz"
     previous: list[dict] = []
     if resume and saved.is_file():
         agent = QLearner.load(saved)
-        check_belongs(agent, cfg, saved)
+        check_belongs(agent, cfg, saved, state)
         previous = _read_rows(out, agent.episodes_trained)
     else:
-        agent = cfg.make_learner(len(STUDY_ACTIONS), [a.name for a in STUDY_ACTIONS], seed)
+        names = [a.name for a in STUDY_ACTIONS]
+        agent = cfg.make_learner(len(names), names, seed, discretizer=state.discretizer())
+        agent.metadata["radar_state"] = state.to_dict()
     write_json(out / "qconfig.json", cfg.to_dict())
     return agent, previous
 
 
 RUN_IDENTITY = (
     "seed", "max_steps", "epsilon_start", "epsilon_end", "alpha_start", "alpha_end", "gamma",
-    "decay", "decay_steps", "n_radars", "buckets", "radar_low", "radar_high", "initial_value",
+    "decay", "decay_steps", "initial_value", *STATE_FIELDS,
 )  # fmt: skip
-"""The QConfig fields a resumed run keeps (the episode counts, and with them
-``decay_fraction``, may grow on resume; see ``resumed_qconfig``). A field a table's recorded
-qconfig lacks (a table older than the field) counts as its default."""
+"""The fields a resumed run keeps: the QConfig's (the episode counts, and with them
+``decay_fraction``, may grow on resume; see ``resumed_qconfig``) and the radar state's
+(``study.q_state.STATE_FIELDS``: ``n_radars``, ``radar_low``, ``radar_high``, ``buckets``).
+A field a table's recorded qconfig lacks (a table older than the field) counts as its
+default; the radar state is the table's ``radar_state``, or for a table written before it left
+QConfig, the radar fields of its recorded qconfig (``study.q_state.recorded_state``)."""
 
 
-def check_belongs(agent: QLearner, cfg: QConfig, path: Path) -> None:
+def check_belongs(
+    agent: QLearner, cfg: QConfig, path: Path, state: RadarState | None = None
+) -> None:
     """Refuse a Q-table that was not trained by the run being resumed: its shape, actions and
-    the settings recorded in it must be the run's (``qconfig.json``, as ``cfg``).
+    the settings recorded in it must be the run's (``qconfig.json``, as ``cfg``, and the
+    radar ``state``, the study's by default).
 
     Raises:
         RunFolderError: naming ``path`` and the first field that differs.
     """
+    state = RadarState.for_config(cfg) if state is None else state
     names = [a.name for a in STUDY_ACTIONS]
     recorded = (agent.metadata or {}).get("qconfig")
     found = [
-        ("state_shape", tuple(agent.q.shape[:-1]), cfg.state_shape),
+        ("state_shape", tuple(agent.q.shape[:-1]), state.state_shape),
         ("n_actions", agent.q.shape[-1], len(names)),
         ("action_names", list(agent.action_names or []), names),
         ("recorded qconfig", "present" if isinstance(recorded, dict) else "absent", "present"),
     ]
     if isinstance(recorded, dict):
-        defaults = QConfig().to_dict()
-        found += [
-            (key, recorded.get(key, defaults[key]), getattr(cfg, key)) for key in RUN_IDENTITY
-        ]
+        try:
+            table_state = recorded_state(agent.metadata).to_dict()
+        except ValueError as exc:  # a malformed recorded radar state
+            raise RunFolderError(f"{path}: not a table of this run: {exc}") from exc
+        table_settings = {**QConfig().to_dict(), **recorded, **table_state}
+        run_settings = {**cfg.to_dict(), **state.to_dict()}
+        found += [(key, table_settings[key], run_settings[key]) for key in RUN_IDENTITY]
     for field, theirs, ours in found:
         if theirs != ours:
             raise RunFolderError(
                 f"{path}: not a table of this run: its {field} is {theirs!r}, the run's "
-                f"qconfig.json says {ours!r}"
+                f"{'radar state' if field in STATE_FIELDS else 'qconfig.json'} says {ours!r}"
             )
 
 

@@ -36,6 +36,7 @@ from study.q_run import (
     save_training,
     start_learner,
 )
+from study.q_state import RadarState
 from study.runs import write_atomic
 
 
@@ -154,13 +155,17 @@ def train_q_batch(
             for out, cfg, seed, curve in zip(outs, cfgs, seeds, curves)
         ]
     outs = [Path(o) for o in outs]
-    started = [start_learner(out, cfg, seed, resume) for out, cfg, seed in zip(outs, cfgs, seeds)]
+    states = [RadarState.for_config(cfg) for cfg in cfgs]  # the study's, unless deprecated
+    started = [
+        start_learner(out, cfg, seed, resume, state)
+        for out, cfg, seed, state in zip(outs, cfgs, seeds, states)
+    ]
     agents = [agent for agent, _ in started]
     total = sum(cfg.train_episodes for cfg in cfgs)
     log = BatchLog(outs, [rows for _, rows in started], total, save_seconds, progress)
     log.keepers = [
-        None if plan is None else BestTable(out, plan, cfg.discretizer(), agent)
-        for out, plan, cfg, agent in zip(outs, curves, cfgs, agents)
+        None if plan is None else BestTable(out, plan, state.discretizer(), agent)
+        for out, plan, state, agent in zip(outs, curves, states, agents)
     ]
     stops = sorted({p for plan in curves if plan is not None for p in plan.points})
     trainer = FusedQTrainer(

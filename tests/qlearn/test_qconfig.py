@@ -1,8 +1,10 @@
 """QConfig: the study's Table I, the documented decay reading, presets and strict validation."""
 
+import warnings
+
 import pytest
 
-from qlearn import ExponentialDecay, LinearDecay, QConfig, QConfigError
+from qlearn import Discretizer, ExponentialDecay, LinearDecay, QConfig, QConfigError
 
 
 def test_paper_preset_is_table_1():
@@ -10,7 +12,6 @@ def test_paper_preset_is_table_1():
     assert (c.train_episodes, c.test_episodes, c.max_steps) == (30_000, 100, 2000)
     assert (c.epsilon_start, c.epsilon_end) == (0.8, 0.001)
     assert (c.alpha_start, c.alpha_end, c.gamma) == (0.8, 0.4, 0.99)
-    assert c.state_shape == (11, 11, 11, 11, 11)
     assert c == QConfig()
 
 
@@ -37,12 +38,52 @@ def test_quick_preset_is_small():
 
 
 def test_make_learner_carries_shape_schedules_and_discretizer():
-    agent = QConfig.paper().make_learner(6, action_names=list("abcdef"))
+    disc = Discretizer(0, 220, 11, dims=5)
+    agent = QConfig.paper().make_learner(6, action_names=list("abcdef"), discretizer=disc)
     assert agent.q.shape == (11, 11, 11, 11, 11, 6)
     assert (agent.alpha, agent.epsilon, agent.gamma) == (0.8, 0.8, 0.99)
     assert agent.epsilon_schedule == QConfig().epsilon_schedule()
     assert agent.discretizer([0, 19.9, 20, 210, 500]) == (0, 0, 1, 10, 10)
     assert agent.metadata["qconfig"]["train_episodes"] == 30_000
+
+
+def test_make_learner_takes_the_state_shape_from_the_problem():
+    """QConfig holds no state: the table's shape is given (a gridworld's, here)."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # no deprecated path is taken
+        agent = QConfig(seed=2).make_learner(4, state_shape=(4, 12))
+    assert agent.q.shape == (4, 12, 4) and agent.discretizer is None
+    assert not {"n_radars", "buckets", "radar_low", "radar_high"} & set(QConfig().to_dict())
+
+
+@pytest.mark.parametrize("field", ["n_radars", "buckets", "radar_low", "radar_high"])
+def test_the_radar_fields_still_construct_with_a_warning_naming_their_new_home(field):
+    value = {"n_radars": 3, "buckets": 4, "radar_low": 10.0, "radar_high": 50.0}[field]
+    with pytest.warns(DeprecationWarning, match=rf"QConfig\.{field}.*study\.q_state\.RadarState"):
+        cfg = QConfig(**{field: value})
+    with pytest.warns(DeprecationWarning, match=rf"RadarState\.{field}"):
+        assert getattr(cfg, field) == value
+    assert field not in cfg.to_dict() and cfg.legacy_state_fields == {field: value}
+
+
+def test_the_deprecated_radar_fields_still_shape_the_table_they_ask_for():
+    with pytest.warns(DeprecationWarning):
+        cfg = QConfig(n_radars=3, buckets=4, radar_low=0.0, radar_high=40.0)
+    with pytest.warns(DeprecationWarning, match="state_shape"):
+        assert cfg.state_shape == (4, 4, 4)
+    with pytest.warns(DeprecationWarning, match=r"discretizer\(\)"):
+        assert cfg.discretizer()([0, 15, 39]) == (0, 1, 3)
+    with pytest.warns(DeprecationWarning, match="make_learner without state_shape"):
+        agent = cfg.make_learner(2)
+    assert agent.q.shape == (4, 4, 4, 2) and agent.discretizer([9.9, 10, 100]) == (0, 1, 3)
+
+
+def test_an_old_saved_dict_with_the_radar_keys_still_loads():
+    old = {**QConfig(gamma=0.9).to_dict(), "n_radars": 5, "buckets": 11, "radar_low": 0.0,
+           "radar_high": 220.0}  # fmt: skip
+    with pytest.warns(DeprecationWarning, match="n_radars"):
+        cfg = QConfig.from_dict(old)
+    assert cfg == QConfig(gamma=0.9)
 
 
 def test_from_dict_round_trip_and_unknown_key():
@@ -62,11 +103,13 @@ def test_from_dict_round_trip_and_unknown_key():
         ("epsilon_end", 0.9, "must not exceed"),
         ("alpha_end", 0.0, "exponential decay needs"),
         ("buckets", True, "buckets must be int"),
+        ("n_radars", 0, "n_radars must be >= 1"),
         ("radar_high", -1.0, "radar_high must be greater"),
     ],
 )
 def test_bad_fields_are_named(field, value, message):
-    with pytest.raises(QConfigError, match=message):
+    with pytest.raises(QConfigError, match=message), warnings.catch_warnings():
+        warnings.simplefilter("ignore", DeprecationWarning)  # the radar fields are deprecated
         QConfig(**{field: value})
 
 

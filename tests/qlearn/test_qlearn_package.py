@@ -13,7 +13,8 @@ from qlearn import QLearner, evaluate, train
 PACKAGE = Path(qlearn.__file__).parent
 STDLIB_OK = {
     "__future__", "bisect", "collections", "csv", "dataclasses", "io", "json", "math",
-    "numbers", "operator", "os", "pathlib", "sys", "tempfile", "typing", "zipfile", "zlib",
+    "numbers", "operator", "os", "pathlib", "sys", "tempfile", "typing", "warnings", "zipfile",
+    "zlib",
 }  # fmt: skip
 
 

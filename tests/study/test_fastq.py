@@ -20,6 +20,7 @@ from sim.rewards import REWARDS
 from sim.track import Checkpoint, Pose, Track
 from study.fastq import FusedQTrainer
 from study.fastq.stream import UniformFeed
+from study.q_state import STUDY_STATE
 
 NAMES = [a.name for a in STUDY_ACTIONS]
 INFO_KEYS = ("laps", "checkpoints", "progress", "distance", "crashed")
@@ -55,7 +56,11 @@ def ring():
 
 
 def learners(cfgs, seeds):
-    return [cfg.make_learner(len(NAMES), NAMES, seed) for cfg, seed in zip(cfgs, seeds)]
+    disc = STUDY_STATE.discretizer()
+    return [
+        cfg.make_learner(len(NAMES), NAMES, seed, discretizer=disc)
+        for cfg, seed in zip(cfgs, seeds)
+    ]
 
 
 def reference(track, cfgs, seeds, reward, episodes, max_laps=None):
@@ -63,7 +68,7 @@ def reference(track, cfgs, seeds, reward, episodes, max_laps=None):
     agents, histories = learners(cfgs, seeds), []
     for agent, cfg, seed in zip(agents, cfgs, seeds):
         env = sim.RaceEnv(track, max_steps=cfg.max_steps, reward=reward, max_laps=max_laps)
-        histories.append(train(env, agent, episodes, state_of=cfg.discretizer(), seed=seed))
+        histories.append(train(env, agent, episodes, state_of=STUDY_STATE.discretizer(), seed=seed))
     return agents, histories
 
 
@@ -142,7 +147,7 @@ def test_stops_end_units_after_the_episode_that_reaches_each(ring):
     cfg = QConfig(max_steps=100)
     ref_agent = learners([cfg], [0])[0]
     lengths = train(sim.RaceEnv(ring, max_steps=100), ref_agent, 60,
-                    state_of=cfg.discretizer()).lengths  # fmt: skip
+                    state_of=STUDY_STATE.discretizer()).lengths  # fmt: skip
     stops = [sum(lengths[:10]) - 1, sum(lengths[:10]), sum(lengths[:30]) + 1]
     agents, seen = learners([cfg], [0]), []
     trainer = FusedQTrainer(ring, agents, max_steps=100, unit=100, stops=stops)
@@ -186,7 +191,7 @@ def test_two_calls_and_a_saved_learner_continue_like_one_straight_run(ring, tmp_
     agents[0].save(tmp_path / "q.npz")
     resumed = QLearner.load(tmp_path / "q.npz")
     env = sim.RaceEnv(ring, max_steps=200, reward="progress")
-    rest = train(env, resumed, 60, state_of=cfg.discretizer())  # the reference continues it
+    rest = train(env, resumed, 60, state_of=STUDY_STATE.discretizer())  # the reference continues it
     assert_same_learner(resumed, straight[0][0])
     assert first.returns + rest.returns == straight[1][0].returns
     loaded = QLearner.load(tmp_path / "q.npz")  # and the fused trainer continues it too
@@ -216,7 +221,7 @@ def test_step_budget_stops_after_the_episode_that_reaches_it(ring):
     cfg = QConfig(max_steps=100)
     ref_agent = learners([cfg], [0])[0]
     env = sim.RaceEnv(ring, max_steps=100)
-    lengths = train(env, ref_agent, 60, state_of=cfg.discretizer()).lengths
+    lengths = train(env, ref_agent, 60, state_of=STUDY_STATE.discretizer()).lengths
     budget = sum(lengths[:25]) - 1  # reached inside episode 25 (index 24)
     agents, (history,) = fused(ring, [cfg], [0], "study", 60, step_budget=budget)
     assert history.lengths == lengths[:25]

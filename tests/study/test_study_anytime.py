@@ -18,6 +18,7 @@ from study.anytime import (
     validation_score,
 )
 from study.q_run import run_qlearning
+from study.q_state import STUDY_STATE
 
 NAMES = [a.name for a in STUDY_ACTIONS]
 BUDGET = 3000
@@ -51,7 +52,7 @@ def q_setup(track):
 def oracle_tables(track, cfg, points):
     """The same training by ``qlearn.train``, the table copied at the first episode boundary at
     or after each point: [(env steps, table)] per point."""
-    agent = cfg.make_learner(len(NAMES), NAMES, SEED)
+    agent = cfg.make_learner(len(NAMES), NAMES, SEED, discretizer=STUDY_STATE.discretizer())
     snaps = []
 
     def callback(record, agent):
@@ -60,7 +61,14 @@ def oracle_tables(track, cfg, points):
         return True if agent.updates >= BUDGET else None
 
     env = sim.RaceEnv(track, max_steps=cfg.max_steps, reward="progress")
-    train(env, agent, cfg.train_episodes, state_of=cfg.discretizer(), callback=callback, seed=SEED)
+    train(
+        env,
+        agent,
+        cfg.train_episodes,
+        state_of=STUDY_STATE.discretizer(),
+        callback=callback,
+        seed=SEED,
+    )
     return snaps
 
 
@@ -78,7 +86,7 @@ def test_q_keeps_the_table_with_the_best_validation_score_at_the_points(track, q
     out, summary = q_straight
     cfg, plan = q_setup(track)
     snaps = oracle_tables(track, cfg, plan.points)
-    scores = [validation_score(greedy_policy(q, cfg.discretizer()), [track], 3, SEED)
+    scores = [validation_score(greedy_policy(q, STUDY_STATE.discretizer()), [track], 3, SEED)
               for _, q in snaps]  # fmt: skip
     assert len(set(scores)) > 1  # the premise: the tables differ on validation
     best = int(np.argmax(scores))  # ties: the earlier

@@ -12,6 +12,7 @@ from qlearn import QConfig
 from sim.baselines import follow_walls
 from sim.render import CAR_COLORS
 from study.agents import q_agent, wall_follower_agent
+from study.q_state import STUDY_STATE
 from study.race import Racer, agent_name, frame_count, legend_lines, load_racers, run_race
 from tests.study.study_helpers import run_cli
 
@@ -21,7 +22,7 @@ SLOW_DOWN = 3  # sim.actions.STUDY_ACTIONS: 3 is "slow down"
 def slow_q_agent():
     """A Q-table whose greedy action is always "slow down": a car that keeps 10 px per step."""
     cfg = QConfig()
-    learner = cfg.make_learner(6)
+    learner = cfg.make_learner(6, discretizer=STUDY_STATE.discretizer())
     learner.q[..., SLOW_DOWN] = 1.0
     return q_agent(learner, cfg)
 

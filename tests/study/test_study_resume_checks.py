@@ -7,6 +7,7 @@ import shutil
 from qlearn import QLearner
 from sim.actions import STUDY_ACTIONS
 from study.q_run import preset_qconfig
+from study.q_state import STUDY_STATE, RadarState
 from tests.study.study_helpers import folder_state, run_cli
 
 NAMES = [a.name for a in STUDY_ACTIONS]
@@ -38,9 +39,23 @@ def test_a_foreign_q_table_with_other_actions_is_refused(q_run, tmp_path, capsys
 def test_a_q_table_of_another_seed_is_refused(q_run, tmp_path, capsys):
     folder = _copy(q_run, tmp_path)  # q_run is seed 3
     cfg = preset_qconfig("quick", train_episodes=30, test_episodes=2, max_steps=200, seed=4)
-    cfg.make_learner(len(NAMES), NAMES, seed=4).save(folder / "qtable.npz")
+    disc = STUDY_STATE.discretizer()
+    cfg.make_learner(len(NAMES), NAMES, seed=4, discretizer=disc).save(folder / "qtable.npz")
     _refused(["qlearn", "--resume", folder, *MORE_Q], folder, capsys,
              str(folder / "qtable.npz"), "seed is 4")  # fmt: skip
+
+
+def test_a_q_table_of_another_discretisation_is_refused(q_run, tmp_path, capsys):
+    """Same shape, other bucket edges: 11 buckets of 10 px are not the study's of 20 px."""
+    folder = _copy(q_run, tmp_path)  # q_run is seed 3
+    cfg = preset_qconfig("quick", train_episodes=30, test_episodes=2, max_steps=200, seed=3)
+    other = RadarState(radar_high=110.0)
+    agent = cfg.make_learner(len(NAMES), NAMES, seed=3, discretizer=other.discretizer())
+    agent.metadata["radar_state"] = other.to_dict()
+    agent.save(folder / "qtable.npz")
+    _refused(["qlearn", "--resume", folder, *MORE_Q], folder, capsys,
+             str(folder / "qtable.npz"), "radar_high is 110.0",
+             "radar state says 220.0")  # fmt: skip
 
 
 def test_a_q_table_that_records_no_settings_is_refused(q_run, tmp_path, capsys):

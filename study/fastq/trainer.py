@@ -295,7 +295,8 @@ class FusedQTrainer:
         if disc is None or len(disc.shape) != n_radars or disc.shape != agent.state_shape:
             raise ValueError(
                 f"learner {k} needs a Discretizer of {n_radars} radars matching its table "
-                f"{agent.state_shape}, has {disc}"
+                f"{agent.state_shape}, has {disc} (the study's: "
+                "study.q_state.RadarState().discretizer())"
             )
         if isinstance(max_steps, bool) or not isinstance(max_steps, int) or max_steps < 1:
             raise ValueError(f"learner {k}: max_steps must be a positive int, got {max_steps!r}")

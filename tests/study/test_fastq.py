@@ -20,7 +20,7 @@ from sim.rewards import REWARDS
 from sim.track import Checkpoint, Pose, Track
 from study.fastq import FusedQTrainer
 from study.fastq.stream import UniformFeed
-from study.q_state import STUDY_STATE
+from study.q_state import STUDY_STATE, RadarState
 
 NAMES = [a.name for a in STUDY_ACTIONS]
 INFO_KEYS = ("laps", "checkpoints", "progress", "distance", "crashed")
@@ -295,3 +295,11 @@ def test_without_numba_the_same_kernel_runs_as_plain_python():
     )  # fmt: skip
     assert done.returncode == 0, done.stderr
     assert "fallback ok" in done.stdout
+
+
+def test_a_learner_whose_state_is_not_the_car_s_radars_is_refused(ring):
+    """The shape check: a table over three radars cannot learn from the car's five."""
+    three = RadarState(n_radars=3).discretizer()
+    agent = QConfig(max_steps=100).make_learner(len(NAMES), NAMES, 0, discretizer=three)
+    with pytest.raises(ValueError, match=r"learner 0 needs a Discretizer of 5 radars.*RadarState"):
+        FusedQTrainer(ring, [agent], max_steps=100)

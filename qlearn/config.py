@@ -258,7 +258,7 @@ def _warn_moved(name: str, new: str, stacklevel: int = 3) -> None:
 
 
 def _legacy_state(given: dict[str, Any]) -> dict[str, Any]:
-    """The deprecated radar fields given to QConfig, checked, with a warning per field."""
+    """The deprecated radar fields given to QConfig, checked, with one warning naming them."""
     given = {k: v for k, v in given.items() if v is not None}
     if given:
         _warn_moved(",".join(given), ",".join(given), stacklevel=5)

@@ -95,11 +95,15 @@ def _crosses_forwards(ax, ay, bx, by, px, py, qx, qy):
 
 
 @_njit
-def reward_of(reward_id, geometry, checkpoints, laps, crashed, distance, progress):
+def reward_of(reward_id, values, checkpoints, laps, crashed, distance, progress):
     """The reward ``sim.rewards.REWARDS`` names (by ``REWARD_IDS``) of one car's step, with
-    ``sim.rewards``' arithmetic in its order (tested equal on every combination)."""
-    checkpoint_reward, finish_reward = geometry[CHECKPOINT_REWARD], geometry[FINISH_REWARD]
-    crash_penalty = geometry[CRASH_PENALTY]
+    ``sim.rewards``' arithmetic in its order (tested equal on every combination).
+
+    ``values`` are ``sim.rewards``' constants (checkpoint, finish, crash penalty), passed in so
+    that a compiled kernel in numba's cache never holds stale ones. The fused Q-learning trainer
+    (``study.fastq.kernel``) calls this same function.
+    """
+    checkpoint_reward, finish_reward, crash_penalty = values[0], values[1], values[2]
     if reward_id == 0:  # study_reward
         if crashed:
             return crash_penalty + distance / 10.0
@@ -156,6 +160,7 @@ def advance(
     x0, x1, y0, y1 = geometry[BOX_X0], geometry[BOX_X1], geometry[BOX_Y0], geometry[BOX_Y1]
     width, swept, n_cp = settings[WIDTH], settings[SWEPT], settings[N_CP]
     max_laps, max_steps, reward_id = settings[MAX_LAPS], settings[MAX_STEPS], settings[REWARD]
+    reward_values = geometry[CHECKPOINT_REWARD : CRASH_PENALTY + 1]
     half_lap = 0.5 * lap_length
     n_radars = radars.shape[1]
     n_laps = 0
@@ -217,7 +222,7 @@ def advance(
         events[0, j], events[1, j], events[2, j] = hit, got_cp, got_lap
         if reward_id >= 0:
             reward[c] = reward_of(
-                reward_id, geometry, int(got_cp), int(got_lap), hit, real[DISTANCE, c], delta
+                reward_id, reward_values, int(got_cp), int(got_lap), hit, real[DISTANCE, c], delta
             )
     for c in range(ends.shape[1]):
         on = flag[ALIVE, c] and not flag[FINISHED, c]

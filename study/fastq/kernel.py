@@ -26,10 +26,8 @@ from typing import NamedTuple
 
 import numpy as np
 
+from sim.batch_kernel import REWARD_IDS, reward_of  # noqa: F401 (REWARD_IDS: public here too)
 from study.fastq.jit import njit
-
-REWARD_IDS = {"study": 0, "tutorial_copy": 1, "flat_crash": 2, "progress": 3}
-"""The rewards of ``sim.rewards.REWARDS`` the kernel computes, by name."""
 
 RETURN, PROGRESS, DISTANCE = 0, 1, 2
 """Columns of an episode's float results."""
@@ -168,31 +166,6 @@ def in_checkpoint(x, y, cp):
     """``sim.laps.in_checkpoint`` for the circle ``cp`` (x, y, radius)."""
     dx, dy = x - cp[0], y - cp[1]
     return dx * dx + dy * dy <= cp[2] * cp[2]
-
-
-@njit(inline=True)
-def reward_of(reward_id, values, checkpoints, laps, crashed, distance, progress):
-    """The reward ``sim.rewards.REWARDS`` names (by ``REWARD_IDS``) of one step.
-
-    ``values`` are ``sim.rewards``' constants (checkpoint, finish, crash penalty), passed in so
-    that a compiled kernel in numba's cache never holds stale ones.
-    """
-    checkpoint_reward, finish_reward, crash_penalty = values[0], values[1], values[2]
-    if reward_id == 0:  # study_reward
-        if crashed:
-            return crash_penalty + distance / 10.0
-        return checkpoint_reward * checkpoints + finish_reward * laps
-    if reward_id == 1:  # tutorial_copy_reward
-        if crashed:
-            return crash_penalty + distance / 10.0
-        return (distance / 10.0) * checkpoints + finish_reward * laps
-    if reward_id == 2:  # flat_crash_reward
-        if crashed:
-            return crash_penalty
-        return checkpoint_reward * checkpoints + finish_reward * laps
-    if crashed:  # progress_reward
-        return crash_penalty
-    return progress
 
 
 @njit()

@@ -245,15 +245,13 @@ def test_compiled_step_equals_numpy_step_bit_for_bit(oval, reward):
 
 def test_kernel_rewards_are_sim_rewards():
     """batch_kernel.reward_of gives what sim.rewards gives, for every reward and event."""
-    geometry = np.zeros(15)
-    geometry[batch_kernel.CHECKPOINT_REWARD] = sim.rewards.CHECKPOINT_REWARD
-    geometry[batch_kernel.FINISH_REWARD] = sim.rewards.FINISH_REWARD
-    geometry[batch_kernel.CRASH_PENALTY] = sim.rewards.CRASH_PENALTY
+    r = sim.rewards
+    values = np.array([r.CHECKPOINT_REWARD, r.FINISH_REWARD, r.CRASH_PENALTY], dtype=float)
     for name, fn in sim.rewards.REWARDS.items():
         rid = batch_kernel.REWARD_IDS[name]
         events = [(cp, lap, crashed) for cp in (0, 1) for lap in (0, 1) for crashed in (0, 1)]
         for cp, lap, crashed in events:
             for distance, progress in [(0.0, 0.0), (1234.0, 17.25), (20000.0, -3.5)]:
                 want = float(fn(cp, lap, crashed, distance, progress))
-                got = batch_kernel.reward_of(rid, geometry, cp, lap, crashed, distance, progress)
+                got = batch_kernel.reward_of(rid, values, cp, lap, crashed, distance, progress)
                 assert got == want, (name, cp, lap, crashed, distance, progress)

@@ -418,15 +418,10 @@ def _read_records(out: Path) -> list[dict]:
     Raises:
         RunFolderError: naming the file, when it is not a JSON list of records.
     """
-    from study.runs import RunFolderError
+    from study.runs import RunFolderError, read_json_file
 
     path = out / "generations.json"
-    if not path.is_file():
-        return []
-    try:
-        records = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
-        raise RunFolderError(f"{path}: cannot read the generation records: {exc}") from None
+    records = read_json_file(path, "the generation records", missing=[])
     if not isinstance(records, list) or not all(isinstance(r, dict) for r in records):
         raise RunFolderError(f"{path}: must be a JSON list of generation records")
     return records

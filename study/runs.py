@@ -229,6 +229,24 @@ def write_run_info(out: Path, command: str, args: Mapping[str, Any], **extra: An
     return write_json(out / "run.json", info)
 
 
+_REQUIRED = object()
+
+
+def read_json_file(path: Path, what: str, missing: Any = _REQUIRED) -> Any:
+    """The JSON value in the run-folder file ``path`` (``missing`` when there is no such file,
+    if given).
+
+    Raises:
+        RunFolderError: naming the file and ``what`` it holds, when it cannot be read or parsed.
+    """
+    if missing is not _REQUIRED and not path.is_file():
+        return missing
+    try:
+        return json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise RunFolderError(f"{path}: cannot read {what}: {exc}") from exc
+
+
 def read_run_info(out: Path) -> dict[str, Any]:
     """The run's ``run.json`` (a JSON object).
 
@@ -236,10 +254,7 @@ def read_run_info(out: Path) -> dict[str, Any]:
         RunFolderError: naming the file, when it cannot be read or is not a JSON object.
     """
     path = Path(out) / "run.json"
-    try:
-        info = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
-        raise RunFolderError(f"{path}: cannot read run info: {exc}") from exc
+    info = read_json_file(path, "run info")
     if not isinstance(info, dict):
         raise RunFolderError(f"{path}: run info must be a JSON object, got a {type(info).__name__}")
     return info
@@ -257,12 +272,7 @@ def read_wall_times(out: Path) -> list[float]:
         RunFolderError: naming the file, when it is not a JSON list of non-negative numbers.
     """
     path = Path(out) / WALL_TIME_FILE
-    if not path.is_file():
-        return []
-    try:
-        times = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
-        raise RunFolderError(f"{path}: cannot read the recorded wall times: {exc}") from exc
+    times = read_json_file(path, "the recorded wall times", missing=[])
     valid = isinstance(times, list) and all(
         isinstance(t, (int, float)) and not isinstance(t, bool) and t >= 0 for t in times
     )

@@ -144,6 +144,24 @@ def build_parser() -> argparse.ArgumentParser:
     _add_common(c)
     c.set_defaults(func=cmd_compare)
 
+    v = sub.add_parser(
+        "sensitivity",
+        help="does the conclusion depend on tuning? a base comparison and its variants",
+    )
+    v.add_argument(
+        "--config", type=Path, default=None, metavar="FILE",
+        help="a design TOML file: [base] and [tuning.<name>] / [ablations.<name>] variants "
+        "(default: the shipped study/presets/sensitivity.toml)",
+    )  # fmt: skip
+    v.add_argument("--out", type=Path, default=None, help="study folder to create")
+    v.add_argument("--resume", type=Path, default=None, metavar="DIR", help="continue this study")
+    v.add_argument("--jobs", type=positive_int, default=None, help="parallel worker processes")
+    v.add_argument("--executor", choices=["local", "ray"], default="local",
+                   help="where runs execute: local processes, or Ray tasks")  # fmt: skip
+    v.add_argument("--ray-address", default=None, help="Ray cluster address")
+    v.add_argument("--report-dir", type=Path, default=None, help="also copy the report here")
+    v.set_defaults(func=cmd_sensitivity)
+
     r = sub.add_parser("report", help="rebuild a comparison's report from its run folder")
     r.add_argument("run_dir", type=Path, help="the folder of a `study compare` run")
     r.add_argument("--out", type=Path, default=None, help="write the report here instead")
@@ -330,12 +348,22 @@ def cmd_compare(args) -> int:
     return run_compare(args)
 
 
+def cmd_sensitivity(args) -> int:
+    from study.sensitivity import run_sensitivity
+
+    return run_sensitivity(args)
+
+
 def cmd_report(args) -> int:
-    from study.compare import report_from_folder
+    from study import compare, sensitivity
+    from study.runs import read_run_info
 
     if args.out is not None:
         args.out.mkdir(parents=True, exist_ok=True)
-    print(f"report: {report_from_folder(args.run_dir, args.out)}")
+    if read_run_info(args.run_dir).get("command") == "sensitivity":
+        print(f"report: {sensitivity.report_from_folder(args.run_dir, args.out)}")
+    else:
+        print(f"report: {compare.report_from_folder(args.run_dir, args.out)}")
     return 0
 
 

@@ -35,6 +35,7 @@ from study.runs import (  # noqa: F401  (job_dir: public here too)
     Progress,
     StudyClock,
     apply_resume,
+    copy_report,
     job_dir,
     prepare_run_dir,
     read_run_info,
@@ -118,8 +119,12 @@ def _train_neat(tracks, out: Path, preset: ComparePreset, seed: int, plan: Curve
     from study.neat_run import preset_config_path, run_neat
 
     config = Config.from_file(preset_config_path("paper")).replace(
-        neat={"pop_size": preset.neat_pop}
-    )
+        neat={"pop_size": preset.neat_pop},
+        genome={
+            "node_add_prob": preset.neat_node_prob, "node_delete_prob": preset.neat_node_prob,
+            "conn_add_prob": preset.neat_conn_prob, "conn_delete_prob": preset.neat_conn_prob,
+        },
+    )  # fmt: skip
     summary = run_neat(
         tracks, out, config=config, generations=preset.neat_max_generations, seed=seed,
         max_steps=preset.max_steps, progress=False, step_budget=preset.step_budget,
@@ -146,6 +151,8 @@ def _train_q(tracks, out: Path, preset: ComparePreset, seed: int, plan: CurvePla
     cfg = preset_qconfig(
         "paper", train_episodes=preset.q_episodes, test_episodes=1, max_steps=preset.max_steps,
         decay_steps=budget_decay_steps(preset.step_budget, preset.q_decay_fraction), seed=seed,
+        epsilon_start=preset.q_epsilon_start, epsilon_end=preset.q_epsilon_end,
+        alpha_start=preset.q_alpha_start, alpha_end=preset.q_alpha_end,
     )  # fmt: skip
     if len(tracks) == 1:  # the fused trainer (numba; the reference path without it)
         from study.fastq.runs import train_q_batch
@@ -213,6 +220,19 @@ def resolve_maps(spec: str) -> list[str]:
     return chosen
 
 
+def training_tracks(
+    tracks: str, maps: str, train_on: str | None
+) -> tuple[list[str], list[str], bool]:
+    """A track set's training tracks, its held-out tracks, and whether the runs rotate
+    through the training tracks (one run on all of them) instead of training on each."""
+    if tracks == "challenge":
+        return (sim.list_tracks("challenge-train"), sim.list_tracks("challenge-test"),
+                (train_on or "rotate") == "rotate")  # fmt: skip
+    if tracks == "aspects":  # one aspect varied at a time: a run per track, by default
+        return sim.list_tracks("aspects"), [], train_on == "rotate"
+    return resolve_maps(maps), [], train_on == "rotate"
+
+
 def run_compare(args) -> int:
     """The ``study compare`` command: its config resolved (``study.compare_config``), the runs
     executed, the report written."""
@@ -233,14 +253,7 @@ def run_compare(args) -> int:
         settings.preset, settings.seed, settings.tracks, settings.train_on,
     )  # fmt: skip
     args.maps = settings.maps if isinstance(settings.maps, str) else ",".join(settings.maps)
-    if args.tracks == "challenge":
-        maps = sim.list_tracks("challenge-train")
-        heldout = sim.list_tracks("challenge-test")
-        rotate = (args.train_on or "rotate") == "rotate"
-    elif args.tracks == "aspects":  # one aspect varied at a time: a run per track, by default
-        maps, heldout, rotate = sim.list_tracks("aspects"), [], args.train_on == "rotate"
-    else:
-        maps, heldout, rotate = resolve_maps(args.maps), [], args.train_on == "rotate"
+    maps, heldout, rotate = training_tracks(args.tracks, args.maps, args.train_on)
     config = with_tracks(config, maps, rotate)
     if args.resume is not None:
         out = args.resume  # apply_resume has checked that it holds a compare run
@@ -293,13 +306,7 @@ def run_compare(args) -> int:
                           config_toml=read_config_text(out))  # fmt: skip
     print(f"report: {report}")
     if args.report_dir is not None:
-        import shutil
-
-        target = Path(args.report_dir)
-        target.mkdir(parents=True, exist_ok=True)
-        for f in [report, *out.glob("fig_*.png")]:
-            shutil.copy2(f, target / f.name)
-        print(f"report copied to {target}")
+        print(f"report copied to {copy_report(report, args.report_dir)}")
     return 0
 
 

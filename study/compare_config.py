@@ -130,8 +130,14 @@ def read_config_file(path: str | Path) -> dict[str, Any]:
         ConfigFileError: naming the file and the key: an unknown key (with the closest known
             one), a wrong type or an out-of-range value; or the file's TOML error and line.
     """
-    source = str(path)
-    table = convert_table(read_toml(path), config_hints(), source,
+    return check_config_table(read_toml(path), str(path))
+
+
+def check_config_table(table: Mapping[str, Any], source: str) -> dict[str, Any]:
+    """A config table's keys and values, each checked (type, range, choices; map names),
+    errors naming ``source`` and the key (``read_config_file``, and the tables of a
+    ``study sensitivity`` design)."""
+    table = convert_table(table, config_hints(), source,
                           {**SETTINGS_BOUNDS, **COMPARE_BOUNDS}, key_choices())  # fmt: skip
     if "maps" in table:
         table["maps"] = normalize_maps(table["maps"], source)
@@ -193,7 +199,22 @@ def resolve_config(
         values.update(layer)
     values["preset"] = name
     settings = {f.name: values.pop(f.name) for f in fields(CompareSettings)}
-    return CompareConfig(CompareSettings(**settings), ComparePreset(**values))
+    preset = ComparePreset(**values)
+    check_schedules(preset, " over ".join(map(str, [p for p in (config_file, saved) if p])))
+    return CompareConfig(CompareSettings(**settings), preset)
+
+
+def check_schedules(preset: ComparePreset, source: str = "") -> None:
+    """Each Q-learning schedule decays: its floor (``q_*_end``) does not exceed its start,
+    else a ``ConfigFileError`` naming both keys (found before any run starts, not in a
+    worker)."""
+    for name in ("epsilon", "alpha"):
+        start, end = getattr(preset, f"q_{name}_start"), getattr(preset, f"q_{name}_end")
+        if end > start:
+            where = f"{source}: " if source else ""
+            raise ConfigFileError(
+                f"{where}q_{name}_end ({end:g}) must not exceed q_{name}_start ({start:g})"
+            )
 
 
 def with_tracks(config: CompareConfig, maps: list[str], rotate: bool) -> CompareConfig:

@@ -180,6 +180,18 @@ def lock_folder(out: Path, what: str) -> None:
         raise RunFolderError(f"{what}: {exc}") from None
 
 
+def copy_report(report: Path, target: str | Path) -> Path:
+    """Copy a report and the figures beside it (``fig_*.png``) into ``target``
+    (``--report-dir``)."""
+    import shutil
+
+    target = Path(target)
+    target.mkdir(parents=True, exist_ok=True)
+    for f in [report, *Path(report).parent.glob("fig_*.png")]:
+        shutil.copy2(f, target / f.name)
+    return target
+
+
 def job_dir(out: Path, learner: str, map_name: str, seed: int) -> Path:
     """The folder of one run of a comparison: ``<out>/runs/<learner>-<map>-s<seed>`` (the map's
     name made safe: a track's path gives its file's stem, ``study.runs.safe_name``)."""

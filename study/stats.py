@@ -117,18 +117,22 @@ def _percentile_interval(point: float, boot: np.ndarray) -> Interval:
 
 
 def mean_difference(x: np.ndarray, y: np.ndarray, reps: int = DEFAULT_REPS, seed: int = 0):
-    """mean(X) - mean(Y) over runs and tasks, with its 95 % stratified-bootstrap CI (rliable
-    resamples the runs of X and of Y independently, task by task)."""
-    library, _ = _rliable()
+    """mean(X) - mean(Y) over runs and tasks, with its 95 % CI: the percentile bootstrap of
+    rliable's ``StratifiedIndependentBootstrap`` (the runs of X and of Y resampled
+    independently, task by task), computed with numpy from ``seed``.
 
-    def diff(a, b):
-        return np.mean(a) - np.mean(b)
-
-    point, ci = library.get_interval_estimates(
-        {"x-y": (_finite1(x), _finite1(y))}, diff, reps=reps, confidence_interval_size=CONFIDENCE,
-        random_state=np.random.RandomState(seed),
-    )  # fmt: skip
-    return Interval(float(point["x-y"]), float(ci["x-y"][0, 0]), float(ci["x-y"][1, 0]))
+    Not rliable's own call: its ``StratifiedIndependentBootstrap`` draws its indices from
+    numpy's global random state (``np.random.choice``), ignoring the ``random_state`` it is
+    given, so the same scores gave a different interval on each call, and a verdict near 0
+    could flip when a report was rebuilt. The bounds agree with rliable's to within bootstrap
+    noise (tested).
+    """
+    x, y = _finite1(x), _finite1(y)
+    rng = np.random.default_rng(seed)
+    xb = _resample_runs(x, reps, rng)
+    yb = _resample_runs(y, reps, rng)
+    point = float(np.mean(x) - np.mean(y))
+    return _percentile_interval(point, xb.mean(axis=(1, 2)) - yb.mean(axis=(1, 2)))
 
 
 def performance_profile(scores: dict[str, np.ndarray], thresholds: np.ndarray,

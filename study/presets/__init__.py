@@ -87,6 +87,14 @@ class ComparePreset:
     curve_points: int = 9  #: budget points where the agents are tested (log-spaced, study.anytime)
     curve_first: float = 0.01  #: the first budget point, as a fraction of step_budget
     curve_episodes: int = 3  #: test episodes per training track at each budget point
+    # the learners' most influential hyper-parameters (study sensitivity varies them); the
+    # defaults are the study's Tables I and II
+    q_epsilon_start: float = 0.8  #: Q's exploration rate at the start (Table I)
+    q_epsilon_end: float = 0.001  #: Q's exploration floor (Table I)
+    q_alpha_start: float = 0.8  #: Q's learning rate at the start (Table I)
+    q_alpha_end: float = 0.4  #: Q's learning-rate floor (Table I)
+    neat_node_prob: float = 0.2  #: NEAT's node add and node delete probabilities (Table II)
+    neat_conn_prob: float = 0.5  #: NEAT's connection add and delete probabilities (Table II)
 
 
 COMPARE_BOUNDS = {
@@ -102,6 +110,12 @@ COMPARE_BOUNDS = {
     "q_decay_fraction": Bounds(0, 1, low_open=True),
     "laps": Bounds(1),
     "validation_episodes": Bounds(1),
+    "q_epsilon_start": Bounds(0, 1),
+    "q_epsilon_end": Bounds(0, 1, low_open=True),  # the exponential decay needs a floor > 0
+    "q_alpha_start": Bounds(0, 1, low_open=True),
+    "q_alpha_end": Bounds(0, 1, low_open=True),
+    "neat_node_prob": Bounds(0, 1),
+    "neat_conn_prob": Bounds(0, 1),
 }
 """The allowed range of each numeric ``ComparePreset`` field a file may set (a field not
 named here is checked for its type only)."""

@@ -118,6 +118,8 @@ def test_a_resolved_config_round_trips_through_its_toml_file(tmp_path):
         jitter=2.5, max_steps=321, neat_pop=17, neat_max_generations=9, q_episodes=77,
         q_decay_fraction=0.25, neat_fitness="distance", q_reward="flat_crash", laps=2,
         validation_episodes=3, curve_points=4, curve_first=0.05, curve_episodes=2,
+        q_epsilon_start=0.7, q_epsilon_end=0.01, q_alpha_start=0.6, q_alpha_end=0.2,
+        neat_node_prob=0.1, neat_conn_prob=0.3,
     )  # fmt: skip
     settings = CompareSettings(preset="paper", seed=4, tracks="bundled",
                                maps=("map2_curves", "map1_loop"), train_on="rotate")  # fmt: skip
@@ -344,3 +346,17 @@ def test_bare_resume_keeps_the_config_and_an_old_folder_resumes_as_before(config
     assert not (copy / "compare.toml").exists()
     assert "How this report was made" not in (copy / "report.md").read_text()
     assert run_cli(["compare", "--budget", 9999, "--jobs", 1, "--resume", copy]) == 2
+
+
+def test_a_schedule_floor_above_its_start_is_refused_before_any_run(tmp_path):
+    """The floor of a decaying schedule above its start would fail in a worker (QConfig
+    refuses it): the config names both keys at once."""
+    from study.compare_config import resolve_config
+    from study.presets.config_files import ConfigFileError
+
+    path = write(tmp_path / "c.toml", "q_epsilon_start = 0.1\nq_epsilon_end = 0.2\n")
+    with pytest.raises(ConfigFileError, match=r"c\.toml: q_epsilon_end \(0\.2\) must not exceed "
+                       r"q_epsilon_start \(0\.1\)"):  # fmt: skip
+        resolve_config({}, path)
+    with pytest.raises(ConfigFileError, match="q_alpha_end"):
+        resolve_config({}, write(tmp_path / "d.toml", "q_alpha_end = 0.9\n"))

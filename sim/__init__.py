@@ -3,15 +3,15 @@
 Public names: ``list_tracks``, ``load_track``, ``Track``, ``TRACK_SETS`` / ``track_sets``,
 ``RaceEnv`` (one car, Gymnasium API shape), ``BatchRace`` (N cars stepped with numpy),
 ``make_gym_env`` (a real ``gymnasium.Env`` when gymnasium is installed), ``CarParams``,
-``ACTIONS`` / ``STUDY_ACTIONS`` / ``THREE_ACTIONS``, ``RadarTable``, ``TrackError`` /
-``TrackProblem``, ``ActionError``.
+``ACTIONS`` / ``STUDY_ACTIONS`` / ``THREE_ACTIONS`` / ``ACTION_SETS`` (the named sets),
+``RadarTable``, ``TrackError`` / ``TrackProblem``, ``ActionError``.
 """
 
 import os
 
 os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")  # no banner on stdout
 
-from sim.actions import ACTIONS, STUDY_ACTIONS, THREE_ACTIONS, Action
+from sim.actions import ACTION_SETS, ACTIONS, STUDY_ACTIONS, THREE_ACTIONS, Action
 from sim.batch import BatchRace
 from sim.car import MAX_STEPS, RADAR_ANGLES, Car, CarParams
 from sim.course import Course
@@ -28,6 +28,7 @@ from sim.rewards import (
 from sim.track import TRACK_SETS, Checkpoint, Pose, Track, list_tracks, load_track, track_sets
 
 __all__ = [
+    "ACTION_SETS",
     "ACTIONS",
     "RADAR_ANGLES",
     "STUDY_ACTIONS",

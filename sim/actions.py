@@ -3,7 +3,8 @@
 The study lists six actions — speed up, turn left, turn right, slow down, turn left and speed up,
 turn right and speed up — while its Q-table shape names 3 actions. We make the action set a
 parameter: ``STUDY_ACTIONS`` (the six, the default) and ``THREE_ACTIONS`` (turn left, go straight,
-turn right, the reading of the Q-table shape). Any tuple of ``Action`` can be passed.
+turn right, the reading of the Q-table shape). Any tuple of ``Action`` can be passed; the named
+sets (``ACTION_SETS``: ``"study"``, ``"three"``) are those a setting or a saved agent may name.
 
 Each action changes the heading by ``turn`` steps of the car's turn step (15 degrees) and the
 speed by ``accel`` steps of its speed step (2), then the car moves ``speed`` pixels along its new
@@ -52,6 +53,25 @@ STUDY_ACTIONS: tuple[Action, ...] = (
 )
 THREE_ACTIONS: tuple[Action, ...] = (TURN_LEFT, STRAIGHT, TURN_RIGHT)
 ACTIONS = STUDY_ACTIONS
+ACTION_SETS: dict[str, tuple[Action, ...]] = {"study": STUDY_ACTIONS, "three": THREE_ACTIONS}
+"""The named action sets: ``"study"``, the six of ``STUDY_ACTIONS`` (the default), and
+``"three"``, the 3-action reading ``THREE_ACTIONS``."""
+
+
+def action_set(name: str) -> tuple[Action, ...]:
+    """The action set ``ACTION_SETS`` calls ``name``.
+
+    Raises:
+        ValueError: ``name`` is not a known set (the message lists the known ones).
+    """
+    if name not in ACTION_SETS:
+        raise ValueError(f"unknown action set {name!r}; known: {', '.join(ACTION_SETS)}")
+    return ACTION_SETS[name]
+
+
+def action_set_name(actions: Sequence[Action]) -> str | None:
+    """The name in ``ACTION_SETS`` of ``actions``, or None for a set it does not name."""
+    return next((k for k, v in ACTION_SETS.items() if v == tuple(actions)), None)
 
 
 def check_action(action, actions: Sequence[Action]) -> int:

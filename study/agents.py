@@ -1,7 +1,9 @@
 """Saved agents, whatever learned them: a NEAT genome (.json) or a Q-table (.npz).
 
 ``load_agent(path)`` returns an ``Agent`` whose ``act(obs)`` drives one car, so ``play``,
-``compare`` and the cross-map tests treat both learners alike.
+``compare`` and the cross-map tests treat both learners alike. An agent carries the action set
+its indices are of (``Agent.actions``: ``sim.actions.ACTION_SETS``), which the car it drives
+is built with.
 """
 
 from __future__ import annotations
@@ -13,7 +15,7 @@ from typing import Any
 
 import numpy as np
 
-from sim.actions import STUDY_ACTIONS
+from sim.actions import ACTION_SETS, STUDY_ACTIONS, Action
 
 
 class AgentFileError(ValueError):
@@ -23,11 +25,12 @@ class AgentFileError(ValueError):
 @dataclass
 class Agent:
     """A policy: ``act_batch(obs (n, 5)) -> actions (n,)`` drives n cars at once, each
-    independently; ``act(obs)`` drives one."""
+    independently; ``act(obs)`` drives one. Its actions are indices of ``actions``."""
 
     kind: str  # "neat", "qlearn" or "baseline"
     path: Path
     batch_policy: Any
+    actions: tuple[Action, ...] = STUDY_ACTIONS
 
     def act_batch(self, obs: np.ndarray) -> np.ndarray:
         return self.batch_policy(np.atleast_2d(obs))
@@ -36,14 +39,20 @@ class Agent:
         return int(self.batch_policy(np.atleast_2d(obs))[0])
 
 
-def neat_agent(genome, config, path: Path = Path("<memory>")) -> Agent:
+def neat_agent(
+    genome, config, path: Path = Path("<memory>"), actions: tuple[Action, ...] = STUDY_ACTIONS
+) -> Agent:
+    """A genome's network as an agent driving ``actions`` (one output each, argmax)."""
     from study.neat_fitness import genome_batch_policy
 
-    return Agent("neat", path, genome_batch_policy(genome, config))
+    return Agent("neat", path, genome_batch_policy(genome, config), tuple(actions))
 
 
-def q_agent(learner, cfg=None, path: Path = Path("<memory>")) -> Agent:
-    """The greedy policy of a Q-table (the lowest-index best action, as ``QLearner.greedy``).
+def q_agent(
+    learner, cfg=None, path: Path = Path("<memory>"), actions: tuple[Action, ...] = STUDY_ACTIONS
+) -> Agent:
+    """The greedy policy of a Q-table (the lowest-index best action, as ``QLearner.greedy``)
+    over ``actions``.
 
     Radar readings become states by the learner's own Discretizer (saved with its table);
     a learner without one gets the study's radar state (``study.q_state``), or the one the
@@ -60,11 +69,12 @@ def q_agent(learner, cfg=None, path: Path = Path("<memory>")) -> Agent:
         states = discretizer.transform(obs)
         return np.argmax(q[tuple(states.T)], axis=1)
 
-    return Agent("qlearn", path, act)
+    return Agent("qlearn", path, act, tuple(actions))
 
 
 def wall_follower_agent() -> Agent:
-    """The hand-written yardstick ``sim.baselines.follow_walls`` as an agent."""
+    """The hand-written yardstick ``sim.baselines.follow_walls`` as an agent: it drives the
+    study's six actions (``STUDY_ACTIONS``) whatever set the learners drive, a fixed yardstick."""
     from sim.baselines import follow_walls
 
     return Agent("baseline", Path("sim/baselines.py"), follow_walls)
@@ -93,10 +103,44 @@ def load_agent(path: str | Path) -> Agent:
     raise AgentFileError(f"{path}: unknown agent file type; expected .json (NEAT) or .npz (Q)")
 
 
+ACTION_SET_KEY = "action_set"
+"""The key of a saved Q-table's action-set name (``sim.actions.ACTION_SETS``) in its metadata
+(``study.q_run.start_learner`` records it)."""
+
+
+def saved_action_set(
+    n_actions: int, source: str, name: str | None = None, action_names=None
+) -> tuple[Action, ...]:
+    """The action set a saved agent drives: the set its file names (``name``), else the named
+    set (``ACTION_SETS``) whose action names are ``action_names``, else the one of
+    ``n_actions`` actions (an agent saved before the sets had names: the study's six).
+
+    Raises:
+        AgentFileError: no known set fits, or the set named has another number of actions.
+    """
+    if name is not None and name not in ACTION_SETS:
+        raise AgentFileError(f"{source}: unknown action set {name!r}; known: "
+                             f"{', '.join(ACTION_SETS)}")  # fmt: skip
+    if name is not None:
+        found = ACTION_SETS[name]
+    elif action_names:
+        names = list(action_names)
+        found = next((v for v in ACTION_SETS.values() if [a.name for a in v] == names), None)
+    else:
+        found = next((v for v in ACTION_SETS.values() if len(v) == n_actions), None)
+    if found is None or len(found) != n_actions:
+        known = ", ".join(f"{k} ({len(v)})" for k, v in ACTION_SETS.items())
+        raise AgentFileError(
+            f"{source}: {n_actions} actions{f' ({name})' if name else ''} are no action set the "
+            f"car drives; it drives {known}"
+        )
+    return found
+
+
 def _load_q(path: Path) -> Agent:
     """A saved Q-table as an agent; its radar state is the one recorded with it (a table
     written before the state left ``QConfig`` records it in its qconfig:
-    ``study.q_state.recorded_state``)."""
+    ``study.q_state.recorded_state``), its action set the one it names (``saved_action_set``)."""
     from qlearn import QLearner
     from study.q_state import recorded_state
 
@@ -106,25 +150,31 @@ def _load_q(path: Path) -> Agent:
     except (ValueError, OSError) as exc:  # every qlearn error is a ValueError
         raise AgentFileError(f"{path}: not a readable Q-table: {exc}") from exc
     shape = state.state_shape
-    if tuple(learner.state_shape) != shape or learner.n_actions != len(STUDY_ACTIONS):
+    if tuple(learner.state_shape) != shape:
         raise AgentFileError(
             f"{path}: a Q-table of shape {tuple(learner.state_shape)} x {learner.n_actions} "
-            f"actions cannot drive the car; it needs {shape} x {len(STUDY_ACTIONS)}"
+            f"actions cannot drive the car; it needs {shape} x its actions"
         )
+    actions = saved_action_set(learner.n_actions, str(path),
+                               (learner.metadata or {}).get(ACTION_SET_KEY),
+                               learner.action_names)  # fmt: skip
     if learner.discretizer is None:
         learner.discretizer = state.discretizer()
-    return q_agent(learner, None, path)
+    return q_agent(learner, None, path, actions)
 
 
 def _load_genome(path: Path) -> Agent:
+    """A saved genome as an agent, with the NEAT config beside it (``config.ini``; else the
+    paper preset's), whose outputs are its actions (``saved_action_set``)."""
     from neatlite.config import Config
     from neatlite.genome import Genome
     from study.presets import preset_config_path
 
     config_path = path.with_name("config.ini")
     config = Config.from_file(config_path if config_path.is_file() else preset_config_path("paper"))
+    actions = saved_action_set(config.genome_config.num_outputs, str(path))
     try:
         genome = Genome.load(path, config)  # with the config: checks the genome's inputs/outputs
     except (ValueError, OSError, KeyError, json.JSONDecodeError) as exc:
         raise AgentFileError(f"{path}: not a NEAT genome that can drive the car: {exc}") from exc
-    return neat_agent(genome, config, path)
+    return neat_agent(genome, config, path, actions)

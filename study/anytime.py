@@ -14,7 +14,8 @@ run stops at its first boundary (a Q episode, a NEAT generation) at or after B e
 steps, and tests both readings on ``curve_episodes`` test starts per training track (the first
 of ``study.evaluate.jittered_poses``: the first test episodes' poses). One row per episode goes
 to ``curve.csv``. A point at B is the agent after B steps of a run whose schedules were set for
-the full budget, not a separate run with budget B. A run that ends before a point (an episode
+the full budget, not a separate run with budget B. Every drive is on the run's action set
+(``CurvePlan.actions``). A run that ends before a point (an episode
 or generation cap, a fitness threshold) is tested there with its final agents.
 
 Implements: the statistics-and-report issue (final agents chosen alike for both learners, both
@@ -33,7 +34,7 @@ from typing import Any
 
 import numpy as np
 
-from sim import Track
+from sim import STUDY_ACTIONS, Action, Track
 from sim.course import Course
 from study.evaluate import drive, jittered_poses
 from study.measures import DEFAULT_LAPS
@@ -75,13 +76,14 @@ def validation_poses(track: Track, episodes: int, seed: int) -> list[tuple]:
                           seed + VALIDATION_SEED_OFFSET)  # fmt: skip
 
 
-def validation_score(act_batch, tracks: Sequence[Track], episodes: int, seed: int) -> float:
-    """Mean test score (``study.measures``) of a policy on ``validation_poses`` of every track,
-    tracks weighted equally."""
-    scores = [
-        np.mean([r.score for r in drive(act_batch, t, validation_poses(t, episodes, seed))])
-        for t in tracks
-    ]
+def validation_score(act_batch, tracks: Sequence[Track], episodes: int, seed: int,
+                     actions: tuple[Action, ...] = STUDY_ACTIONS) -> float:  # fmt: skip
+    """Mean test score (``study.measures``) of a policy driving ``actions`` on
+    ``validation_poses`` of every track, tracks weighted equally."""
+    scores = []
+    for t in tracks:
+        results = drive(act_batch, t, validation_poses(t, episodes, seed), actions=actions)
+        scores.append(np.mean([r.score for r in results]))
     return float(np.mean(scores))
 
 
@@ -97,6 +99,7 @@ class CurvePlan:
         jitter: Start-pose jitter of the test episodes, px.
         laps: Laps of a test episode.
         seed: The run's seed (test poses as the final test's; validation from its offset).
+        actions: The car's action set, which the run's agents drive.
     """
 
     points: tuple[int, ...]
@@ -106,6 +109,7 @@ class CurvePlan:
     jitter: float = 10.0
     laps: int = DEFAULT_LAPS
     seed: int = 0
+    actions: tuple[Action, ...] = STUDY_ACTIONS
 
     def due(self, done: int, env_steps: int) -> list[int]:
         """The points not yet tested (the first ``done`` are) that ``env_steps`` has reached."""
@@ -120,7 +124,7 @@ class CurvePlan:
         for track in self.tracks:
             poses = jittered_poses(Course.build(track), self.episodes, self.jitter, self.seed)
             for reading, (act_batch, taken) in agents.items():
-                results = drive(act_batch, track, poses, laps=self.laps)
+                results = drive(act_batch, track, poses, laps=self.laps, actions=self.actions)
                 for budget in budgets:
                     rows += [
                         {
@@ -244,8 +248,9 @@ class BestTable:
     def _test(self, agent, commit, due: list[int]) -> None:
         steps = int(agent.updates)
         tracks, n, seed = self.plan.tracks, self.plan.validation_episodes, self.plan.seed
+        actions = self.plan.actions
         score = (
-            validation_score(greedy_policy(agent.q, self.discretizer), tracks, n, seed)
+            validation_score(greedy_policy(agent.q, self.discretizer), tracks, n, seed, actions)
             if n > 0
             else 0.0
         )
@@ -267,11 +272,12 @@ class BestTable:
 
 
 def champion_scores(champions: list[dict], config, tracks, episodes: int, seed: int,
-                    cache: dict[str, float] | None = None) -> list[float]:  # fmt: skip
+                    cache: dict[str, float] | None = None,
+                    actions: tuple[Action, ...] = STUDY_ACTIONS) -> list[float]:  # fmt: skip
     """Each champion's mean test score on ``episodes`` validation poses per training track
-    (``study.anytime.validation_poses``). The champions not in ``cache`` (keyed by their sorted
-    JSON; filled here) drive at once, one car per champion and pose, on a ``BatchRace``: an
-    elite champion stays champion for many generations and drives once."""
+    (``study.anytime.validation_poses``), driving ``actions``. The champions not in ``cache``
+    (keyed by their sorted JSON; filled here) drive at once, one car per champion and pose, on
+    a ``BatchRace``: an elite champion stays champion for many generations and drives once."""
     from neatlite.genome import Genome
     from neatlite.nn import BatchNetwork
     from study.neat_fitness import network_inputs
@@ -289,7 +295,7 @@ def champion_scores(champions: list[dict], config, tracks, episodes: int, seed: 
             def act(obs, net=net):
                 return np.argmax(net.activate(network_inputs(obs)), axis=1)
 
-            results = drive(act, track, [p for _ in genomes for p in poses])
+            results = drive(act, track, [p for _ in genomes for p in poses], actions=actions)
             per = np.array([r.score for r in results]).reshape(len(genomes), len(poses))
             scores += per.mean(axis=1) / len(tracks)
         cache.update(zip(new, scores.tolist()))
@@ -328,7 +334,7 @@ class BestChampion:
 
         scores = champion_scores(champions, self.config, self.plan.tracks,
                                  self.plan.validation_episodes, self.plan.seed,
-                                 self.scores)  # fmt: skip
+                                 self.scores, self.plan.actions)  # fmt: skip
         best = int(np.argmax(scores))
 
         def policy(g: int):

@@ -24,7 +24,7 @@ from __future__ import annotations
 import json
 import os
 import sys
-from dataclasses import asdict
+from dataclasses import MISSING, asdict, fields
 from pathlib import Path
 from typing import Any
 
@@ -104,32 +104,36 @@ def run_one(job: dict[str, Any]) -> dict[str, Any]:
 
 
 def curve_plan(tracks, preset: ComparePreset, seed: int) -> CurvePlan:
-    """The budget points of a run and its tests there (``study.anytime``)."""
+    """The budget points of a run and its tests there (``study.anytime``), on the preset's
+    action set (``sim.actions.ACTION_SETS``), which the run trains and is tested on."""
+    from sim.actions import action_set
+
     points = budget_points(preset.step_budget, preset.curve_points, preset.curve_first)
     return CurvePlan(points=tuple(points), tracks=tuple(tracks), episodes=preset.curve_episodes,
                      validation_episodes=preset.validation_episodes, jitter=preset.jitter,
-                     laps=preset.laps, seed=seed)  # fmt: skip
+                     laps=preset.laps, seed=seed, actions=action_set(preset.actions))  # fmt: skip
 
 
 def _train_neat(tracks, out: Path, preset: ComparePreset, seed: int, plan: CurvePlan):
-    """Evolve; the agents of both readings: the best-validated champion and the last one."""
+    """Evolve; the agents of both readings: the best-validated champion and the last one.
+    The networks have one output per action of the plan's set."""
     from neatlite.config import Config
     from study.agents import neat_agent
     from study.neat_run import preset_config_path, run_neat
 
     config = Config.from_file(preset_config_path("paper")).replace(
-        neat={"pop_size": preset.neat_pop}
+        neat={"pop_size": preset.neat_pop}, genome={"num_outputs": len(plan.actions)}
     )
     summary = run_neat(
         tracks, out, config=config, generations=preset.neat_max_generations, seed=seed,
         max_steps=preset.max_steps, progress=False, step_budget=preset.step_budget,
         fitness=preset.neat_fitness, laps=preset.laps,
-        validation_episodes=preset.validation_episodes, curve=plan,
+        validation_episodes=preset.validation_episodes, curve=plan, actions=plan.actions,
     )  # fmt: skip
     from neatlite.genome import Genome
 
     return summary, {
-        reading: neat_agent(Genome.load(out / name), config)
+        reading: neat_agent(Genome.load(out / name), config, actions=plan.actions)
         for reading, name in (("validated", "best_genome.json"), ("last", "last_genome.json"))
     }
 
@@ -137,7 +141,8 @@ def _train_neat(tracks, out: Path, preset: ComparePreset, seed: int, plan: Curve
 def _train_q(tracks, out: Path, preset: ComparePreset, seed: int, plan: CurvePlan):
     """Train; the agents of both readings: the best-validated table and the last one. The
     schedules run by environment steps, reaching their floors at ``q_decay_fraction`` of the
-    step budget (``study.q_run.budget_decay_steps``)."""
+    step budget (``study.q_run.budget_decay_steps``). The table has one column per action of
+    the plan's set."""
     from qlearn import QLearner
     from study.agents import q_agent
     from study.anytime import BEST_TABLE
@@ -160,14 +165,15 @@ def _train_q(tracks, out: Path, preset: ComparePreset, seed: int, plan: CurvePla
             progress=False,
             threads=1,
             curves=[plan],
+            actions=plan.actions,
         )
     else:  # a rotating list of tracks: the reference trainer
         summary = run_qlearning(
             tracks, out, cfg=cfg, seed=seed, step_budget=preset.step_budget, progress=False,
-            reward=preset.q_reward, curve=plan,
+            reward=preset.q_reward, curve=plan, actions=plan.actions,
         )  # fmt: skip
     return summary, {
-        reading: q_agent(QLearner.load(out / name), cfg)
+        reading: q_agent(QLearner.load(out / name), cfg, actions=plan.actions)
         for reading, name in (("validated", BEST_TABLE), ("last", "qtable.npz"))
     }
 
@@ -247,6 +253,8 @@ def run_compare(args) -> int:
         if saved is not None:
             refuse_changed_config(out, resolve_config({}, saved=saved), config)
         recorded = read_run_info(out).get("preset")
+        if recorded is not None:  # a field added since the folder was made: its default
+            recorded = {**preset_defaults(), **recorded}
         if saved is None and recorded is not None and recorded != asdict(preset):
             changed = sorted(k for k, v in asdict(preset).items() if recorded.get(k) != v)
             raise ValueError(
@@ -342,6 +350,12 @@ def report_from_folder(out: Path, target: Path | None = None) -> Path:
     return report
 
 
+def preset_defaults() -> dict[str, Any]:
+    """The ``ComparePreset`` fields that have a default, with it: what a run folder made
+    before such a field was added ran with."""
+    return {f.name: f.default for f in fields(ComparePreset) if f.default is not MISSING}
+
+
 def refuse_changed_config(out: Path, saved, config) -> None:
     """Refuse to resume ``out`` with a config other than its ``compare.toml``, naming the
     first key that would change."""
@@ -384,7 +398,8 @@ def read_config_text(out: Path) -> str | None:
 
 def baseline_results(maps: list[str], preset: ComparePreset, seed: int) -> dict[str, dict]:
     """The hand-written wall follower (``sim.baselines.follow_walls``, no learning) tested on every
-    map exactly as the trained agents are: a yardstick for both learners."""
+    map exactly as the trained agents are: a yardstick for both learners. It drives the study's
+    six actions whatever the preset's ``actions``: a fixed yardstick."""
     from study.agents import wall_follower_agent
     from study.evaluate import run_episodes, summarize
 

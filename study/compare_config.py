@@ -83,6 +83,7 @@ def config_hints() -> dict[str, Any]:
 
 def key_choices() -> dict[str, tuple[str, ...]]:
     """The allowed words of the string keys."""
+    from sim.actions import ACTION_SETS
     from sim.rewards import REWARDS
     from study.neat_fitness import FITNESS_FUNCTIONS
 
@@ -92,6 +93,7 @@ def key_choices() -> dict[str, tuple[str, ...]]:
         "train_on": ("each", "rotate"),
         "neat_fitness": tuple(FITNESS_FUNCTIONS),
         "q_reward": tuple(sorted(REWARDS)),
+        "actions": tuple(ACTION_SETS),
     }
 
 

@@ -8,7 +8,8 @@ would touch a wall is drawn again (``sim.Course.is_clear``).
 
 All episodes of one agent on one track drive at once, one car each, on a ``BatchRace`` (which
 follows ``RaceEnv`` car for car, tested), so testing costs a few numpy calls per step. The
-measures of each episode are those of ``study.measures``.
+measures of each episode are those of ``study.measures``. The car drives the agent's action
+set (``Agent.actions``): an agent trained on three actions is tested driving three.
 """
 
 from __future__ import annotations
@@ -17,7 +18,7 @@ from dataclasses import asdict
 
 import numpy as np
 
-from sim import BatchRace, Track
+from sim import STUDY_ACTIONS, Action, BatchRace, Track
 from sim.course import Course
 from study.measures import DEFAULT_LAPS, EpisodeResult, episode_result, summarize, time_limit
 
@@ -44,13 +45,16 @@ def jittered_poses(course: Course, episodes: int, jitter: float, seed: int) -> l
 
 
 def drive(act_batch, track: Track, poses: list[tuple], *, laps: int = DEFAULT_LAPS,
-          limit: int | None = None, reward="study") -> list[EpisodeResult]:  # fmt: skip
-    """Drive one car per pose with ``act_batch(obs (n, 5)) -> actions (n,)`` until each has
-    finished ``laps`` laps, crashed or reached ``limit`` steps (default ``time_limit``)."""
+          limit: int | None = None, reward="study",
+          actions: tuple[Action, ...] = STUDY_ACTIONS) -> list[EpisodeResult]:  # fmt: skip
+    """Drive one car per pose with ``act_batch(obs (n, 5)) -> actions (n,)`` (indices of
+    ``actions``) until each has finished ``laps`` laps, crashed or reached ``limit`` steps
+    (default ``time_limit``)."""
     if not poses:
         return []
     limit = limit or time_limit(Course.build(track), laps)
-    env = BatchRace(track, len(poses), max_laps=laps, max_steps=limit, reward=reward)
+    env = BatchRace(track, len(poses), actions=actions, max_laps=laps, max_steps=limit,
+                    reward=reward)  # fmt: skip
     obs, info = env.reset(options={"poses": np.array(poses, dtype=float)})
     lap_times: list[list[int]] = [[] for _ in poses]
     totals = np.zeros(len(poses))
@@ -79,9 +83,11 @@ def run_episodes(
     agent, track: Track, episodes: int, *, laps: int = DEFAULT_LAPS, jitter: float = 0.0,
     seed: int = 0, limit: int | None = None, reward="study",
 ) -> list[EpisodeResult]:  # fmt: skip
-    """Drive ``episodes`` test episodes with ``agent.act_batch``; no learning."""
+    """Drive ``episodes`` test episodes with ``agent.act_batch`` on the agent's action set
+    (``agent.actions``); no learning."""
     poses = jittered_poses(Course.build(track), episodes, jitter, seed)
-    return drive(agent.act_batch, track, poses, laps=laps, limit=limit, reward=reward)
+    return drive(agent.act_batch, track, poses, laps=laps, limit=limit, reward=reward,
+                 actions=agent.actions)  # fmt: skip
 
 
 def as_rows(results: list[EpisodeResult]) -> list[dict]:

@@ -3,7 +3,8 @@
 Each generation, every genome gets one car; all cars start together from the track's start pose
 and drive until they crash or ``max_steps`` pass. At every step each network reads its car's five
 radars and the car takes the action of the network's largest output (argmax, as in the pygame
-tutorial the study's simulator comes from).
+tutorial the study's simulator comes from): output i is action i of the car's action set
+(``NeatDriver.actions``, the study's six by default), so a network has one output per action.
 
 Inputs: the radar distance in px divided by 30 and truncated, ``int(d / 30)`` (0..10), the
 tutorial's encoding.
@@ -34,7 +35,7 @@ import numpy as np
 
 from neatlite.nn import BatchNetwork
 from neatlite.nn.decode import decode_genome
-from sim import MAX_STEPS, BatchRace
+from sim import MAX_STEPS, STUDY_ACTIONS, Action, BatchRace
 
 INPUT_SCALE = 30.0
 
@@ -132,6 +133,8 @@ class NeatDriver:
     test starts are (``study.evaluate.jittered_poses``, seed ``seed + g``), a new one each
     generation: a champion must then drive well from more than one pose, instead of learning
     one trajectory by heart. 0 keeps the track's start pose, as the study does.
+
+    ``actions`` is the car's action set: a network's output i is its action i.
     """
 
     track: object
@@ -141,6 +144,7 @@ class NeatDriver:
     laps: int = 3
     start_jitter: float = 0.0
     seed: int = 0
+    actions: tuple[Action, ...] = STUDY_ACTIONS
     generations: list[GenerationDrive] = field(default_factory=list)
     _envs: dict[tuple, BatchRace] = field(default_factory=dict, repr=False)
     _memo: np.ndarray | None = field(default=None, repr=False)  # reused by each generation
@@ -154,8 +158,8 @@ class NeatDriver:
         key = (n_cars, id(track))
         if key not in self._envs:
             max_laps = self.laps if self.fitness == "progress" else None
-            self._envs[key] = BatchRace(track, n_cars, max_steps=self.max_steps,
-                                        max_laps=max_laps)  # fmt: skip
+            self._envs[key] = BatchRace(track, n_cars, actions=self.actions,
+                                        max_steps=self.max_steps, max_laps=max_laps)  # fmt: skip
         return self._envs[key]
 
     def __call__(self, genomes, config) -> None:

@@ -30,7 +30,7 @@ from neatlite.genome import Genome
 from neatlite.population import Population
 from neatlite.reporting import BaseReporter
 from neatlite.stagnation import SPECIES_FITNESS
-from sim import MAX_STEPS, Track
+from sim import MAX_STEPS, STUDY_ACTIONS, Action, Track
 from study import figures
 from study.anytime import (  # noqa: F401  (VALIDATION_SEED_OFFSET: public here too)
     VALIDATION_SEED_OFFSET,
@@ -220,6 +220,7 @@ def run_neat(
     validation_episodes: int = 5,
     start_jitter: float | None = None,
     curve: CurvePlan | None = None,
+    actions: tuple[Action, ...] = STUDY_ACTIONS,
 ) -> dict[str, Any]:
     """Evolve drivers for ``track`` (or a rotating list of tracks, one per generation); returns
     a summary and leaves all files in ``out``.
@@ -244,12 +245,26 @@ def run_neat(
     steps spent (every car's every step) reach the budget. Reaching the config's
     ``fitness_threshold`` (when ``no_fitness_termination`` is false) ends the run as in
     neat-python; the summary's ``stop_reason`` says which limit ended it.
+
+    The cars drive ``actions`` (the study's six by default; ``curve`` drives the same): the
+    config's ``num_outputs`` must be their number, one output per action.
+
+    Raises:
+        ValueError: the config's outputs are not one per action, or ``curve`` drives others.
     """
     tracks = list(track) if isinstance(track, list | tuple) else [track]
+    actions = tuple(actions)
+    if curve is not None and curve.actions != actions:
+        raise ValueError("the budget-point plan drives other actions than the run")
+    if config.genome_config.num_outputs != len(actions):
+        raise ValueError(
+            f"the NEAT config has {config.genome_config.num_outputs} outputs, the car "
+            f"{len(actions)} actions: num_outputs must be {len(actions)}"
+        )
     if start_jitter is None:  # the study's fitness from its fixed start; ours from varied ones
         start_jitter = 0.0 if fitness == "study" else test_jitter
     driver = NeatDriver(tracks, max_steps=max_steps, fitness=fitness, laps=laps,
-                        start_jitter=start_jitter, seed=seed)  # fmt: skip
+                        start_jitter=start_jitter, seed=seed, actions=actions)  # fmt: skip
     records: list[dict] = []
     champions: list[dict] = []
     checkpoint = latest_checkpoint(out) if resume else None
@@ -296,7 +311,7 @@ def run_neat(
     test_points(final=True)
     cache = None if keeper is None else keeper.scores
     final, scores = select_final(recorder.champions, config, tracks, validation_episodes, seed,
-                                 cache)  # fmt: skip
+                                 cache, actions)  # fmt: skip
     yardstick = validation_yardstick(tracks, validation_episodes, seed)
     for record, score in zip(recorder.records, scores):
         record["validation_score"] = score
@@ -327,7 +342,9 @@ def run_neat(
         "enabled_connections": sum(c.enabled for c in final.connections.values()),
     }
     if test_episodes:
-        summary.update(_test_best(final, config, tracks[0], test_episodes, test_jitter, seed, out))
+        summary.update(
+            _test_best(final, config, tracks[0], test_episodes, test_jitter, seed, out, actions)
+        )
     write_json(out / "summary.json", summary)
     figures.neat_figures(recorder.records, out, yardstick=yardstick)
     figures.draw_network(config, final, out / "best_network.png")
@@ -335,9 +352,11 @@ def run_neat(
 
 
 def select_final(champions: list[dict], config, tracks, episodes: int, seed: int,
-                 cache: dict[str, float] | None = None):  # fmt: skip
+                 cache: dict[str, float] | None = None,
+                 actions: tuple[Action, ...] = STUDY_ACTIONS):  # fmt: skip
     """The final agent: of every generation's champion, the one with the best mean test score
-    (``study.measures``) on ``episodes`` held-out start poses per training track; ties go to the
+    (``study.measures``, driving ``actions``) on ``episodes`` held-out start poses per training
+    track; ties go to the
     earlier generation. Returns the genome and every champion's score (``champion_scores``;
     ``cache`` holds the scores already known)."""
     from neatlite.genome import Genome
@@ -347,13 +366,14 @@ def select_final(champions: list[dict], config, tracks, episodes: int, seed: int
         raise ValueError("no generation was evaluated: nothing to select a final agent from")
     if episodes <= 0:
         return every[-1], [0.0] * len(every)
-    all_scores = champion_scores(champions, config, tracks, episodes, seed, cache)
+    all_scores = champion_scores(champions, config, tracks, episodes, seed, cache, actions)
     best = int(np.argmax(all_scores))
     return every[best], all_scores
 
 
 def validation_yardstick(tracks, episodes: int, seed: int) -> float | None:
-    """The wall follower's mean score on the validation poses ``select_final`` uses."""
+    """The wall follower's mean score on the validation poses ``select_final`` uses (on the
+    study's six actions, whatever set the run drives: a fixed yardstick)."""
     from sim.baselines import follow_walls
     from study.evaluate import drive
 
@@ -375,12 +395,14 @@ def ceiling_generation(records: list[dict], ceiling: float, tol: float = 1e-3) -
     return None
 
 
-def _test_best(best, config, track, episodes, jitter, seed, out) -> dict:
-    """Drive the final agent's test episodes; write test.csv; return their means."""
+def _test_best(best, config, track, episodes, jitter, seed, out, actions=STUDY_ACTIONS) -> dict:
+    """Drive the final agent's test episodes (on ``actions``); write test.csv; return their
+    means."""
     from study.agents import neat_agent
     from study.evaluate import as_rows, run_episodes, summarize
 
-    results = run_episodes(neat_agent(best, config), track, episodes, jitter=jitter, seed=seed)
+    agent = neat_agent(best, config, actions=actions)
+    results = run_episodes(agent, track, episodes, jitter=jitter, seed=seed)
     write_csv(out / "test.csv", as_rows(results))
     stats = summarize(results)
     return {

@@ -13,13 +13,14 @@ from study.agents import load_agent
 
 
 def play(agent_path: Path, track_name: str, record: Path | None = None, max_steps=MAX_STEPS) -> int:
-    """Drive one episode with a saved agent; with ``record`` write a GIF headless instead."""
+    """Drive one episode with a saved agent (on its action set, ``Agent.actions``); with
+    ``record`` write a GIF headless instead."""
     agent = load_agent(agent_path)
     track = sim.load_track(track_name)
     if not record:
         check_display()
     mode = "rgb_array" if record else "human"
-    env = sim.RaceEnv(track, max_steps=max_steps, render_mode=mode)
+    env = sim.RaceEnv(track, actions=agent.actions, max_steps=max_steps, render_mode=mode)
     obs, info = env.reset()
     frames = [env.render()] if record else []
     terminated = truncated = False

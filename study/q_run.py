@@ -3,7 +3,9 @@
 State: the five radars, each cut into 11 buckets of 20 px over [0, 220] (a reading of 200 px or
 more is bucket 10), as in the Q-learning copies of the tutorial simulator (``int(d / 20)``
 clipped to 0..10): ``study.q_state.RadarState``, recorded in the table's metadata under
-``"radar_state"``. Actions: the study's six. Reward: the study's (``sim.rewards.study_reward``).
+``"radar_state"``. Actions: the study's six unless another set is given (its name, of
+``sim.actions.ACTION_SETS``, recorded under ``"action_set"``). Reward: the study's
+(``sim.rewards.study_reward``).
 
 Writes into its run folder: ``qconfig.json`` (the ``QConfig``), ``qtable.npz`` (the table
 with its metadata, saved every ``save_every`` episodes and at the end), ``train.csv`` /
@@ -25,7 +27,7 @@ from typing import Any
 
 from qlearn import History, QConfig, QLearner, train
 from sim import RaceEnv, Track
-from sim.actions import STUDY_ACTIONS
+from sim.actions import STUDY_ACTIONS, Action, action_set_name
 from study.anytime import BestTable, CurvePlan
 from study.presets import Q_PRESETS, preset_qconfig  # noqa: F401  (public here too)
 from study.q_state import STATE_FIELDS, RadarState, recorded_state, split_settings
@@ -185,8 +187,12 @@ def run_qlearning(
     reward: str = "study",
     curve: CurvePlan | None = None,
     state: RadarState | None = None,
+    actions: tuple[Action, ...] = STUDY_ACTIONS,
 ) -> dict[str, Any]:
     """Train and test the study's Q-learner on ``track``; all files go to ``out``.
+
+    The car drives ``actions`` (the study's six by default; ``curve`` drives the same), the
+    table has one column per action.
 
     ``state`` is how radar readings become table states: the study's (``RadarState()``, 11
     buckets of 20 px per radar) unless given (or unless ``cfg`` was built with the deprecated
@@ -205,11 +211,14 @@ def run_qlearning(
     repeat one drive 100 times.
     """
     tracks = list(track) if isinstance(track, list | tuple) else [track]
-    envs = [RaceEnv(t, max_steps=cfg.max_steps, reward=reward) for t in tracks]
+    actions = tuple(actions)
+    if curve is not None and curve.actions != actions:
+        raise ValueError("the budget-point plan drives other actions than the run")
+    envs = [RaceEnv(t, actions=actions, max_steps=cfg.max_steps, reward=reward) for t in tracks]
     env = envs[0] if len(envs) == 1 else RotatingEnv(envs)
     state = RadarState.for_config(cfg) if state is None else state
     state_of = state.discretizer()  # 11 buckets of 20 px over [0, 220] for the study
-    agent, previous = start_learner(out, cfg, seed, resume, state)
+    agent, previous = start_learner(out, cfg, seed, resume, state, actions)
     if isinstance(env, RotatingEnv):  # the next episode drives on the track it would have
         env.index = agent.episodes_trained - 1
     remaining = cfg.train_episodes - agent.episodes_trained
@@ -234,26 +243,32 @@ def run_qlearning(
     if log.keeper is not None:  # points the run ended before: its final agents there
         log.keeper.after(agent, log.commit, final=True)
     return finish_qlearning(out, agent, cfg, tracks[0], log.rows(), test_jitter, reward,
-                            log.keeper)  # fmt: skip
+                            log.keeper, actions)  # fmt: skip
 
 
 def start_learner(
-    out: Path, cfg: QConfig, seed: int, resume: bool, state: RadarState | None = None
-) -> tuple[QLearner, list]:
+    out: Path, cfg: QConfig, seed: int, resume: bool, state: RadarState | None = None,
+    actions: tuple[Action, ...] = STUDY_ACTIONS,
+) -> tuple[QLearner, list]:  # fmt: skip
     """The run's learner (the saved one when resuming, else a fresh one for ``seed`` whose
-    table is over ``state``, the study's radar state by default) and the training rows logged
-    so far; writes ``qconfig.json``."""
+    table is over ``state``, the study's radar state by default, and ``actions``, whose
+    name is recorded in its metadata: ``study.agents.ACTION_SET_KEY``) and the training rows
+    logged so far; writes ``qconfig.json``."""
+    from study.agents import ACTION_SET_KEY
+
     state = RadarState.for_config(cfg) if state is None else state
     saved = out / "qtable.npz"
     previous: list[dict] = []
     if resume and saved.is_file():
         agent = QLearner.load(saved)
-        check_belongs(agent, cfg, saved, state)
+        check_belongs(agent, cfg, saved, state, actions)
         previous = _read_rows(out, agent.episodes_trained)
     else:
-        names = [a.name for a in STUDY_ACTIONS]
+        names = [a.name for a in actions]
         agent = cfg.make_learner(len(names), names, seed, discretizer=state.discretizer())
         agent.metadata["radar_state"] = state.to_dict()
+        if action_set_name(actions) is not None:
+            agent.metadata[ACTION_SET_KEY] = action_set_name(actions)
     write_json(out / "qconfig.json", cfg.to_dict())
     return agent, previous
 
@@ -271,17 +286,18 @@ QConfig, the radar fields of its recorded qconfig (``study.q_state.recorded_stat
 
 
 def check_belongs(
-    agent: QLearner, cfg: QConfig, path: Path, state: RadarState | None = None
-) -> None:
+    agent: QLearner, cfg: QConfig, path: Path, state: RadarState | None = None,
+    actions: tuple[Action, ...] = STUDY_ACTIONS,
+) -> None:  # fmt: skip
     """Refuse a Q-table that was not trained by the run being resumed: its shape, actions and
-    the settings recorded in it must be the run's (``qconfig.json``, as ``cfg``, and the
-    radar ``state``, the study's by default).
+    the settings recorded in it must be the run's (``qconfig.json``, as ``cfg``, the radar
+    ``state``, the study's by default, and ``actions``, the study's six by default).
 
     Raises:
         RunFolderError: naming ``path`` and the first field that differs.
     """
     state = RadarState.for_config(cfg) if state is None else state
-    names = [a.name for a in STUDY_ACTIONS]
+    names = [a.name for a in actions]
     recorded = (agent.metadata or {}).get("qconfig")
     found = [
         ("state_shape", tuple(agent.q.shape[:-1]), state.state_shape),
@@ -320,11 +336,14 @@ def save_training(out: Path, agent: QLearner, rows: list[dict]) -> None:
 def finish_qlearning(
     out: Path, agent: QLearner, cfg: QConfig, track: Track, rows: list[dict],
     test_jitter: float, reward: str, keeper: BestTable | None = None,
+    actions: tuple[Action, ...] = STUDY_ACTIONS,
 ) -> dict[str, Any]:  # fmt: skip
-    """The greedy test drives, the study's two figures and ``summary.json`` of a trained run
-    (with ``keeper``, also the best-validated table's score and when it was taken)."""
+    """The greedy test drives (on ``actions``), the study's two figures and ``summary.json`` of
+    a trained run (with ``keeper``, also the best-validated table's score and when it was
+    taken)."""
     train_seconds = rows[-1].get("seconds", 0.0) if rows else 0.0
-    test_rows = greedy_test_rows(agent, cfg, track, jitter=test_jitter, reward=reward)
+    test_rows = greedy_test_rows(agent, cfg, track, jitter=test_jitter, reward=reward,
+                                 actions=actions)  # fmt: skip
     write_csv(out / "test.csv", test_rows)
     # the study's two figures, drawn by qlearn.plots
     History(returns=[r["return"] for r in rows]).plot_training(
@@ -353,15 +372,18 @@ def finish_qlearning(
 
 
 def greedy_test_rows(
-    agent: QLearner, cfg: QConfig, track: Track, jitter: float, reward: str = "study"
-) -> list[dict]:
-    """The greedy policy's test drives (the task of ``study.measures``: ``DEFAULT_LAPS`` laps),
-    one row per episode, with the training CSV's columns and the test measures."""
+    agent: QLearner, cfg: QConfig, track: Track, jitter: float, reward: str = "study",
+    actions: tuple[Action, ...] = STUDY_ACTIONS,
+) -> list[dict]:  # fmt: skip
+    """The greedy policy's test drives on ``actions`` (the task of ``study.measures``:
+    ``DEFAULT_LAPS`` laps), one row per episode, with the training CSV's columns and the test
+    measures."""
     from study.agents import q_agent
     from study.evaluate import as_rows, run_episodes
 
+    greedy = q_agent(agent, cfg, actions=actions)
     results = run_episodes(
-        q_agent(agent, cfg), track, cfg.test_episodes, jitter=jitter, seed=cfg.seed, reward=reward
+        greedy, track, cfg.test_episodes, jitter=jitter, seed=cfg.seed, reward=reward
     )
     rows = as_rows(results)
     for row in rows:

@@ -5,7 +5,8 @@ hand-written wall follower) drives its own car on one ``sim.BatchRace``. The car
 collide: each follows exactly the drive it would have alone (``BatchRace`` agrees with
 ``RaceEnv`` car for car), so a race is a side-by-side replay of solo drives. All cars start
 from the track's start pose; a car stops when it crashes or has finished ``laps`` laps, and
-the race ends when every car has stopped or after ``max_steps`` steps.
+the race ends when every car has stopped or after ``max_steps`` steps. The race's action set is
+every racer's actions (``Agent.actions``) together; each car drives its own agent's set.
 
 The legend (``legend_lines``) names each car's agent with its laps and its last lap time, in
 the car's colour; the race is shown in a window or recorded headless to a GIF.
@@ -129,7 +130,9 @@ def run_race(
     kept (``frame_count``), each with the legend it shows (``legends``); with ``window`` every
     step is shown in a pygame window at the simulator's frame rate.
     """
-    env = sim.BatchRace(track, len(racers), max_steps=max_steps, max_laps=laps)
+    moves = tuple(dict.fromkeys(a for r in racers for a in r.agent.actions))  # every set's
+    own = [np.array([moves.index(a) for a in r.agent.actions]) for r in racers]
+    env = sim.BatchRace(track, len(racers), actions=moves, max_steps=max_steps, max_laps=laps)
     obs, info = env.reset()
     renderer = Renderer(env.track, env.params, window=window) if record or window else None
     frames: list[np.ndarray] = []
@@ -155,7 +158,8 @@ def run_race(
     try:
         show(0, record)
         while step < max_steps and env.running.any():
-            actions = np.array([r.agent.act(obs[i]) for i, r in enumerate(racers)], np.int64)
+            actions = np.array([own[i][r.agent.act(obs[i])] for i, r in enumerate(racers)],
+                               np.int64)  # fmt: skip
             obs, _, _, _, info = env.step(actions)
             step += 1
             last = step == max_steps or not env.running.any()

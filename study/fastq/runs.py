@@ -24,7 +24,7 @@ from pathlib import Path
 from typing import Any
 
 from qlearn import EpisodeRecord, QConfig, QLearner
-from sim import Track
+from sim import STUDY_ACTIONS, Action, Track
 from study.anytime import BestTable, CurvePlan
 from study.fastq.jit import HAVE_NUMBA
 from study.fastq.trainer import FusedQTrainer
@@ -124,6 +124,7 @@ def train_q_batch(
     test_jitter: float = 10.0,
     threads: int | None = None,
     curves: Sequence[CurvePlan | None] | None = None,
+    actions: tuple[Action, ...] = STUDY_ACTIONS,
 ) -> list[dict[str, Any]]:
     """Train and test one study Q-learner per (``outs[k]``, ``cfgs[k]``, ``seeds[k]``) on
     ``track``, each as ``run_qlearning(track, outs[k], cfg=cfgs[k], seed=seeds[k], ...)``
@@ -131,21 +132,24 @@ def train_q_batch(
 
     ``curves[k]`` (``study.anytime``) is run k's budget-point plan, as ``run_qlearning``'s
     ``curve``: units of work end at its points, where the table is validated and tested.
+    Every run drives ``actions`` (``run_qlearning``'s).
 
     Without numba the runs are made one after another by ``run_qlearning`` itself (the same
     results, at the reference's speed).
 
     Raises:
-        ValueError: ``outs``, ``cfgs`` and ``seeds`` differ in length, or a reward the fused
-            kernel does not compute.
+        ValueError: ``outs``, ``cfgs`` and ``seeds`` differ in length, a reward the fused
+            kernel does not compute, or a plan driving other actions.
     """
     if not len(outs) == len(cfgs) == len(seeds):
         raise ValueError(f"{len(outs)} outs, {len(cfgs)} cfgs and {len(seeds)} seeds given")
     curves = list(curves) if curves is not None else [None] * len(outs)
     if len(curves) != len(outs):
         raise ValueError(f"{len(curves)} curve plans given for {len(outs)} runs")
+    if any(plan is not None and plan.actions != tuple(actions) for plan in curves):
+        raise ValueError("a budget-point plan drives other actions than the runs")
     common = dict(step_budget=step_budget, resume=resume, progress=progress,
-                  test_jitter=test_jitter, reward=reward)  # fmt: skip
+                  test_jitter=test_jitter, reward=reward, actions=tuple(actions))  # fmt: skip
     if not HAVE_NUMBA:
         print("numba is not installed (pip install '.[fast]'): the runs train one by one")
         return [
@@ -157,7 +161,7 @@ def train_q_batch(
     outs = [Path(o) for o in outs]
     states = [RadarState.for_config(cfg) for cfg in cfgs]  # the study's, unless deprecated
     started = [
-        start_learner(out, cfg, seed, resume, state)
+        start_learner(out, cfg, seed, resume, state, actions)
         for out, cfg, seed, state in zip(outs, cfgs, seeds, states)
     ]
     agents = [agent for agent, _ in started]
@@ -169,7 +173,7 @@ def train_q_batch(
     ]
     stops = sorted({p for plan in curves if plan is not None for p in plan.points})
     trainer = FusedQTrainer(
-        track, agents, max_steps=[cfg.max_steps for cfg in cfgs], reward=reward,
+        track, agents, max_steps=[cfg.max_steps for cfg in cfgs], reward=reward, actions=actions,
         step_budget=step_budget, stops=stops, threads=threads, unit=save_every,
     )  # fmt: skip
     remaining = [cfg.train_episodes - a.episodes_trained for cfg, a in zip(cfgs, agents)]
@@ -185,6 +189,6 @@ def train_q_batch(
         if keeper is not None:
             keeper.after(agents[k], lambda a, k=k: save_training(outs[k], a, log.rows[k]), True)
     return [
-        finish_qlearning(out, agent, cfg, track, rows, test_jitter, reward, keeper)
+        finish_qlearning(out, agent, cfg, track, rows, test_jitter, reward, keeper, actions)
         for out, agent, cfg, rows, keeper in zip(outs, agents, cfgs, log.rows, log.keepers)
     ]

@@ -87,6 +87,7 @@ class ComparePreset:
     curve_points: int = 9  #: budget points where the agents are tested (log-spaced, study.anytime)
     curve_first: float = 0.01  #: the first budget point, as a fraction of step_budget
     curve_episodes: int = 3  #: test episodes per training track at each budget point
+    actions: str = "study"  #: car actions: "study" (the six STUDY_ACTIONS), "three" (THREE_ACTIONS)
 
 
 COMPARE_BOUNDS = {

@@ -15,7 +15,7 @@ import pytest
 import sim
 from qlearn import QConfig, QLearner, train
 from qlearn.rng import BufferedUniform
-from sim.actions import STUDY_ACTIONS
+from sim.actions import STUDY_ACTIONS, THREE_ACTIONS
 from sim.rewards import REWARDS
 from sim.track import Checkpoint, Pose, Track
 from study.fastq import FusedQTrainer
@@ -55,25 +55,27 @@ def ring():
     return ring_track()
 
 
-def learners(cfgs, seeds):
+def learners(cfgs, seeds, actions=STUDY_ACTIONS):
     disc = STUDY_STATE.discretizer()
+    names = [a.name for a in actions]
     return [
-        cfg.make_learner(len(NAMES), NAMES, seed, discretizer=disc)
+        cfg.make_learner(len(names), names, seed, discretizer=disc)
         for cfg, seed in zip(cfgs, seeds)
     ]
 
 
-def reference(track, cfgs, seeds, reward, episodes, max_laps=None):
+def reference(track, cfgs, seeds, reward, episodes, max_laps=None, actions=STUDY_ACTIONS):
     """What ``study.q_run.run_qlearning`` does per seed: QLearner(seed) + RaceEnv + train."""
-    agents, histories = learners(cfgs, seeds), []
+    agents, histories = learners(cfgs, seeds, actions), []
     for agent, cfg, seed in zip(agents, cfgs, seeds):
-        env = sim.RaceEnv(track, max_steps=cfg.max_steps, reward=reward, max_laps=max_laps)
+        env = sim.RaceEnv(track, max_steps=cfg.max_steps, reward=reward, max_laps=max_laps,
+                          actions=actions)  # fmt: skip
         histories.append(train(env, agent, episodes, state_of=STUDY_STATE.discretizer(), seed=seed))
     return agents, histories
 
 
 def fused(track, cfgs, seeds, reward, episodes, **options):
-    agents = learners(cfgs, seeds)
+    agents = learners(cfgs, seeds, options.get("actions", STUDY_ACTIONS))
     trainer = FusedQTrainer(
         track, agents, max_steps=[c.max_steps for c in cfgs], reward=reward, **options
     )
@@ -177,6 +179,16 @@ def test_max_laps_ends_episodes_as_raceenv_does(ring):
     history = ref[1][0]
     finished = [i for i, t in zip(history.infos, history.terminated) if t and not i["crashed"]]
     assert finished and all(i["laps"] == 1 for i in finished)  # episodes ended on their lap
+
+
+def test_the_three_action_set_equals_the_reference(ring):
+    """``sim.THREE_ACTIONS`` (a study compare's ``actions = "three"``): tables of 3 actions."""
+    cfg = QConfig(train_episodes=150, max_steps=200, decay_fraction=0.3)
+    ref = reference(ring, [cfg] * 2, [0, 1], "progress", 150, actions=THREE_ACTIONS)
+    got = fused(ring, [cfg] * 2, [0, 1], "progress", 150, unit=40, actions=THREE_ACTIONS)
+    assert_same_runs(ref, got)
+    assert got[0][0].q.shape[-1] == 3
+    assert max(i["laps"] for h in ref[1] for i in h.infos) >= 1  # the premise: laps happened
 
 
 # --- resuming ----------------------------------------------------------------------------------

@@ -118,6 +118,7 @@ def test_a_resolved_config_round_trips_through_its_toml_file(tmp_path):
         jitter=2.5, max_steps=321, neat_pop=17, neat_max_generations=9, q_episodes=77,
         q_decay_fraction=0.25, neat_fitness="distance", q_reward="flat_crash", laps=2,
         validation_episodes=3, curve_points=4, curve_first=0.05, curve_episodes=2,
+        actions="three",
     )  # fmt: skip
     settings = CompareSettings(preset="paper", seed=4, tracks="bundled",
                                maps=("map2_curves", "map1_loop"), train_on="rotate")  # fmt: skip

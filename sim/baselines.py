@@ -13,8 +13,9 @@ def follow_walls(obs: np.ndarray) -> np.ndarray:
     """Steer toward the side with more room; slow down when the road ahead is short.
 
     Actions are those of ``sim.actions.STUDY_ACTIONS`` (0 speed up, 1 left, 2 right, 3 slow
-    down). Works on one observation of shape (5,) or a batch (n, 5); returns an int64 array
-    of shape (n,).
+    down): drive it on a car of those (a study of another action set keeps it on these, a
+    fixed yardstick). Works on one observation of shape (5,) or a batch (n, 5); returns an
+    int64 array of shape (n,).
     """
     obs = np.atleast_2d(obs)
     right, front_right, front, front_left, left = obs.T

@@ -225,3 +225,21 @@ def test_the_q_trainers_agree_with_three_actions(tmp_path):
     for name in ("qtable.npz", "train.csv", "test.csv"):
         assert (tmp_path / "ref" / name).read_bytes() == (tmp_path / "fused" / name).read_bytes()
     assert QLearner.load(tmp_path / "ref" / "qtable.npz").q.shape[-1] == 3
+
+
+@pytest.mark.slow
+def test_a_folder_made_before_the_setting_still_resumes(three_study, tmp_path):
+    """A study folder from before ``compare.toml`` and ``actions`` (its run.json's preset has no
+    ``actions`` key) resumes: the missing key is the default, not a changed setting."""
+    old = tmp_path / "old"
+    shutil.copytree(three_study, old)
+    info = read_json(old / "run.json")
+    del info["preset"]["actions"]
+    config = write(tmp_path / "six.toml", THREE.replace('actions = "three"\n', ""))
+    info["args"]["config"] = str(config)  # the file it was made with, before `actions`
+    (old / "run.json").write_text(json.dumps(info), encoding="utf-8")
+    (old / "compare.toml").unlink()
+    results = read_json(old / "results.json")
+    assert run_cli(["compare", "--jobs", 1, "--resume", old]) == 0
+    assert read_json(old / "results.json") == results
+    assert "| actions | study |" in (old / "report.md").read_text(encoding="utf-8")

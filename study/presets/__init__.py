@@ -95,6 +95,7 @@ class ComparePreset:
     q_alpha_end: float = 0.4  #: Q's learning-rate floor (Table I)
     neat_node_prob: float = 0.2  #: NEAT's node add and node delete probabilities (Table II)
     neat_conn_prob: float = 0.5  #: NEAT's connection add and delete probabilities (Table II)
+    actions: str = "study"  #: car actions: "study" (the six STUDY_ACTIONS), "three" (THREE_ACTIONS)
 
 
 COMPARE_BOUNDS = {

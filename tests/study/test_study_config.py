@@ -120,6 +120,7 @@ def test_a_resolved_config_round_trips_through_its_toml_file(tmp_path):
         validation_episodes=3, curve_points=4, curve_first=0.05, curve_episodes=2,
         q_epsilon_start=0.7, q_epsilon_end=0.01, q_alpha_start=0.6, q_alpha_end=0.2,
         neat_node_prob=0.1, neat_conn_prob=0.3,
+        actions="three",
     )  # fmt: skip
     settings = CompareSettings(preset="paper", seed=4, tracks="bundled",
                                maps=("map2_curves", "map1_loop"), train_on="rotate")  # fmt: skip

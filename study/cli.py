@@ -162,6 +162,11 @@ def build_parser() -> argparse.ArgumentParser:
     v.add_argument("--report-dir", type=Path, default=None, help="also copy the report here")
     v.set_defaults(func=cmd_sensitivity)
 
+    m = sub.add_parser("summary", help="one conclusion from several study folders")
+    m.add_argument("folders", type=Path, nargs="+", help="`study compare`/`sensitivity` folders")
+    m.add_argument("--out", type=Path, required=True, help="folder for summary.md and its figure")
+    m.set_defaults(func=cmd_summary)
+
     r = sub.add_parser("report", help="rebuild a comparison's report from its run folder")
     r.add_argument("run_dir", type=Path, help="the folder of a `study compare` run")
     r.add_argument("--out", type=Path, default=None, help="write the report here instead")
@@ -352,6 +357,14 @@ def cmd_sensitivity(args) -> int:
     from study.sensitivity import run_sensitivity
 
     return run_sensitivity(args)
+
+
+def cmd_summary(args) -> int:
+    from study.compare import this_command
+    from study.summary import write_summary
+
+    print(f"summary: {write_summary(args.folders, args.out, this_command(args))}")
+    return 0
 
 
 def cmd_report(args) -> int:

@@ -1,0 +1,260 @@
+"""``study summary``: one conclusion from several finished studies, each verdict from its
+intervals.
+
+A comparison at one budget, on one track set, with one tuning, answers one question. This
+command reads several study folders (``study compare`` and ``study sensitivity`` runs) and
+writes what they say together:
+
+- per comparison, the verdict over its training tracks and, when it has them, on its held-out
+  tracks (the difference of means NEAT - Q-learning with its 95 % CI, ``study.stats.verdict``),
+  and which map aspects separate the learners (``study.aspects``);
+- the *budget sweep*: every comparison's budget-point tests (``curve.csv``, ``study.anytime``)
+  over all its training tracks, on one log axis of environment steps: each learner's IQM with
+  its 95 % band, and at each point the verdict its interval supports, so the reader sees which
+  learner is ahead at which budget and where the verdict changes;
+- per sensitivity study, whether the base's verdict survives the variants.
+
+Implements: the statistics-and-report issue, "report the same measures at several budgets on
+one x axis (100k, 300k, 1M, 3M and the paper's budget); which learner is ahead is a function
+of budget: show where the lines cross, with CIs", and "the conclusion follows from those
+intervals".
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from study.presets import ComparePreset
+from study.report import COLOR, LABEL, LEARNERS, MIN_SEEDS
+from study.runs import RunFolderError, read_run_info
+
+
+@dataclass(frozen=True)
+class Comparison:
+    """A finished (or partial) ``study compare`` folder, read back."""
+
+    name: str
+    folder: Path
+    preset: ComparePreset
+    labels: list[str]  # the runs' training labels (maps, or ["rotate"])
+    heldout: list[str]
+    results: list[dict[str, Any]]
+    command: str
+
+
+def read_comparison(folder: Path, name: str | None = None) -> Comparison:
+    """A ``study compare`` folder's settings and every finished run's result."""
+    from study.compare import make_jobs
+
+    folder = Path(folder)
+    info = read_run_info(folder)
+    preset = ComparePreset(**info["preset"])
+    maps, heldout = info.get("maps", []), info.get("heldout", [])
+    jobs = make_jobs(folder, maps, preset, info.get("args", {}).get("seed") or 0,
+                     heldout=heldout, rotate=info.get("rotate", False))  # fmt: skip
+    results = [json.loads((Path(j["out"]) / "result.json").read_text()) for j in jobs
+               if (Path(j["out"]) / "result.json").is_file()]  # fmt: skip
+    if not results:
+        raise RunFolderError(f"{folder}: no run has finished yet: there is nothing to summarise")
+    labels = list(dict.fromkeys(j["map"] for j in jobs))
+    command = " ".join(["study", *info.get("argv", [])])
+    return Comparison(name or folder.name, folder, preset, labels, heldout, results, command)
+
+
+@dataclass(frozen=True)
+class BudgetPoint:
+    """One budget point of a comparison, over all its training tracks."""
+
+    budget: int
+    iqm: dict[str, Any]  # learner -> stats.Interval
+    difference: Any  # stats.Interval of mean(NEAT) - mean(Q-learning)
+
+    @property
+    def winner(self) -> int:
+        d = self.difference
+        return 1 if d.low > 0 else -1 if d.high < 0 else 0
+
+
+AHEAD = {1: "NEAT ahead", -1: "Q-learning ahead", 0: "not distinguishable"}
+
+
+def budget_sweep(c: Comparison, reps: int = 1000) -> list[BudgetPoint]:
+    """The comparison's budget points shared by both learners, each with both IQMs and the
+    difference of means over the seeds and training tracks (the validated reading); empty
+    when fewer than ``MIN_SEEDS`` seeds have curves."""
+    from study import stats
+    from study.report import anytime_scores, panel_scores
+
+    curves = anytime_scores(c.folder, c.results)
+    series = {learner: panel_scores(curves, learner, c.labels) for learner in LEARNERS}
+    shared = sorted(set(series["neat"][0]) & set(series["qlearn"][0]))
+    if not shared or min(series[k][1].shape[1] for k in LEARNERS) < MIN_SEEDS:
+        return []
+    pick = {k: [series[k][0].index(b) for b in shared] for k in LEARNERS}
+    bands = {k: stats.iqm_intervals(series[k][1][pick[k]], reps=reps) for k in LEARNERS}
+    points = []
+    for i, budget in enumerate(shared):
+        neat, q = series["neat"][1][pick["neat"][i]], series["qlearn"][1][pick["qlearn"][i]]
+        diff = stats.mean_difference(neat, q, reps=reps)
+        points.append(BudgetPoint(budget, {k: bands[k][i] for k in LEARNERS}, diff))
+    return points
+
+
+def crossings(points: list[BudgetPoint]) -> list[str]:
+    """Where the verdict changes along the budget points, in words."""
+    if not points:
+        return []
+    said = [f"{AHEAD[points[0].winner]} at {points[0].budget:,} steps"]
+    for before, after in zip(points, points[1:]):
+        if after.winner != before.winner:
+            said.append(f"{AHEAD[after.winner]} from {after.budget:,}")
+    if len(said) == 1:
+        return [f"{AHEAD[points[0].winner]} at every budget point ({points[0].budget:,} to "
+                f"{points[-1].budget:,} steps)"]  # fmt: skip
+    return [", then ".join(said) + f" (last point {points[-1].budget:,})"]
+
+
+def comparison_lines(c: Comparison) -> list[str]:
+    """The comparison's verdicts: over its training tracks, on its held-out tracks, along
+    its budget points, and which aspects separate the learners."""
+    from study.aspects import compare_aspects, separation_summary
+    from study.report import interval_lines, score_arrays, training_phrase
+
+    budget = f"{c.preset.step_budget:,} environment steps per run"
+    where = f"over {training_phrase(c.labels, c.results)}"
+    lines = interval_lines(score_arrays(c.results, c.labels), where, budget)[:1]
+    if c.heldout:
+        held = score_arrays(c.results, c.heldout, part="cross")
+        lines += interval_lines(held, f"on the {len(c.heldout)} held-out tracks", budget)[:1]
+    sweep = crossings(budget_sweep(c))
+    if sweep:
+        lines.append("Along the budget points: " + sweep[0] + ".")
+    lines += separation_summary(compare_aspects(c.results))
+    return lines
+
+
+def sensitivity_lines(folder: Path) -> list[str]:
+    """A sensitivity study's conclusion (``study.sensitivity``)."""
+    from study import sensitivity
+    from study.compare import training_tracks
+
+    design = sensitivity.read_design(folder / sensitivity.DESIGN_NAME)
+    s = design.base.settings
+    maps_text = s.maps if isinstance(s.maps, str) else ",".join(s.maps)
+    maps, heldout, rotate = training_tracks(s.tracks, maps_text, s.train_on)
+    results = []
+    for job in sensitivity.design_jobs(folder, design, maps, heldout, rotate):
+        path = Path(job["out"]) / "result.json"
+        if path.is_file():
+            results.append({**json.loads(path.read_text()), "study": job["study"]})
+    labels = sensitivity.labels(maps, rotate)
+    found = sensitivity.outcomes(design, results, labels)
+    budget = f"{design.base.preset.step_budget:,} environment steps per run"
+    return [*sensitivity.conclusion_lines(found, labels, budget),
+            sensitivity.tuning_budget_line(design)]  # fmt: skip
+
+
+def write_summary(folders: list[Path], out: Path, command: str = "") -> Path:
+    """``<out>/summary.md`` and ``fig_budgets.png`` from the study folders."""
+    from study.runs import write_atomic
+
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    comparisons, lines = [], []
+    for folder in map(Path, folders):
+        kind = read_run_info(folder).get("command")
+        if kind == "compare":
+            c = read_comparison(folder)
+            comparisons.append(c)
+            planned = 2 * len(c.labels) * c.preset.seeds
+            lines += [f"### {c.name}", "",
+                      f"`{c.command}`: {len(c.results)} of {planned} runs, "
+                      f"{c.preset.step_budget:,} environment steps per run, NEAT fitness "
+                      f"`{c.preset.neat_fitness}`, Q-learning reward `{c.preset.q_reward}`.",
+                      "", *[f"- {s}" for s in comparison_lines(c)], ""]  # fmt: skip
+        elif kind == "sensitivity":
+            lines += [f"### {folder.name} (sensitivity)", "",
+                      *[f"- {s}" for s in sensitivity_lines(folder)], ""]  # fmt: skip
+        else:
+            raise RunFolderError(f"{folder}: not a `study compare` or `study sensitivity` run "
+                                 f"(run.json says {kind!r})")  # fmt: skip
+    sweeps = {c.name: budget_sweep(c) for c in comparisons}
+    table = _sweep_table(sweeps)
+    figure = _sweep_figure(sweeps, out / "fig_budgets.png") if any(sweeps.values()) else None
+    text = [
+        "# What the studies say together",
+        "",
+        "Each verdict below is computed from its study's runs: a learner is named better only "
+        "where the 95 % stratified-bootstrap interval of the difference of mean scores "
+        "(NEAT - Q-learning) excludes 0; otherwise the two are not distinguishable there."
+        + (f" Made with `{command}`." if command else ""),
+        "",
+        "## Per study",
+        "",
+        *lines,
+    ]
+    if table:
+        text += [
+            "## The budget sweep",
+            "",
+            "Every comparison's agents were tested at fixed budget points during training "
+            "(the validated reading, over all its training tracks). Which learner is ahead is "
+            "a function of the budget, and of the preset: the studies differ in more than the "
+            "budget (population, signals), which the table's first column names.",
+            "",
+            *([f"![score at each budget point, every study]({figure.name})", ""] if figure else []),
+            *table,
+            "",
+        ]
+    path = out / "summary.md"
+    write_atomic(path, "\n".join(text))
+    return path
+
+
+def _sweep_table(sweeps: dict[str, list[BudgetPoint]]) -> list[str]:
+    rows = [(name, p) for name, points in sweeps.items() for p in points]
+    if not rows:
+        return []
+    head = ["| study | env steps | NEAT IQM | Q-learning IQM | NEAT - Q (mean) | verdict |",
+            "|---|---|---|---|---|---|"]  # fmt: skip
+    return head + [
+        f"| {name} | {p.budget:,} | {p.iqm['neat'].fmt(3)} | {p.iqm['qlearn'].fmt(3)} "
+        f"| {p.difference.fmt(3)} | {AHEAD[p.winner]} |"
+        for name, p in rows
+    ]
+
+
+def _sweep_figure(sweeps: dict[str, list[BudgetPoint]], path: Path) -> Path:
+    """Every comparison's IQM per learner against environment steps (log axis), with 95 %
+    bands; one line style per study."""
+    import matplotlib.pyplot as plt
+
+    from study.figures import save_figure
+    from study.report import _log_steps_axis
+
+    styles = ["-", "--", ":", "-."]
+    fig, ax = plt.subplots(figsize=(8, 4.6))
+    budgets: list[int] = []
+    for k, (name, points) in enumerate(sweeps.items()):
+        if not points:
+            continue
+        xs = [p.budget for p in points]
+        budgets += xs
+        for learner in LEARNERS:
+            iv = [p.iqm[learner] for p in points]
+            ax.plot(xs, [i.value for i in iv], styles[k % len(styles)], marker=".",
+                    color=COLOR[learner], label=f"{LABEL[learner]}, {name}")  # fmt: skip
+            ax.fill_between(xs, [i.low for i in iv], [i.high for i in iv], color=COLOR[learner],
+                            alpha=0.15, linewidth=0)  # fmt: skip
+    ax.axhline(1.0, color="tab:red", linestyle="--", linewidth=1, label="ceiling")
+    _log_steps_axis(ax, budgets)
+    ax.set(xlabel="environment steps per run (log scale)",
+           ylabel="test score, IQM over seeds and tracks (1 = ceiling)")  # fmt: skip
+    ax.set_ylim(bottom=min(0.0, ax.get_ylim()[0]))
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8, loc="lower right")
+    fig.tight_layout()
+    return save_figure(fig, path)

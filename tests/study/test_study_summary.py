@@ -1,0 +1,107 @@
+"""``study summary``: verdicts read from study folders, and the budget sweep's verdict per budget
+point, which flips exactly where the synthetic curves cross."""
+
+import csv
+import json
+from dataclasses import asdict
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from study.presets import COMPARE_PRESETS
+from study.stats import Interval
+from study.summary import AHEAD, BudgetPoint, budget_sweep, crossings, read_comparison
+from tests.study.study_helpers import run_cli
+
+pytest.importorskip("rliable")
+
+BUDGETS = [1000, 10_000, 100_000]
+SEEDS = 6
+
+
+def point(budget, low, high):
+    return BudgetPoint(budget, {}, Interval((low + high) / 2, low, high))
+
+
+def test_crossings_name_each_budget_where_the_verdict_changes():
+    points = [point(1000, 0.1, 0.3), point(10_000, -0.1, 0.2), point(100_000, -0.4, -0.2)]
+    assert crossings(points) == [
+        "NEAT ahead at 1,000 steps, then not distinguishable from 10,000, then Q-learning "
+        "ahead from 100,000 (last point 100,000)"
+    ]
+    assert crossings([point(1000, 0.1, 0.3), point(5000, 0.2, 0.4)]) == [
+        "NEAT ahead at every budget point (1,000 to 5,000 steps)"
+    ]
+    assert crossings([]) == []
+
+
+def fake_compare(folder: Path, neat: dict[int, float], q: dict[int, float]) -> Path:
+    """A `study compare` folder of one map whose runs' budget-point scores are ``neat`` and
+    ``q`` (budget -> mean score) plus seed noise, as the real runs write them."""
+    preset = COMPARE_PRESETS["quick"]
+    preset = type(preset)(**{**asdict(preset), "seeds": SEEDS, "step_budget": BUDGETS[-1]})
+    folder.mkdir(parents=True)
+    info = {
+        "command": "compare", "argv": ["compare", "--out", str(folder)], "preset": asdict(preset),
+        "maps": ["map1_loop"], "heldout": [], "args": {"seed": 0},
+    }  # fmt: skip
+    (folder / "run.json").write_text(json.dumps(info))
+    rng = np.random.default_rng(0)
+    for learner, curve in (("neat", neat), ("qlearn", q)):
+        for seed in range(SEEDS):
+            run = folder / "runs" / f"{learner}-map1_loop-s{seed}"
+            run.mkdir(parents=True)
+            scores = {b: curve[b] + rng.normal(0, 0.02) for b in BUDGETS}
+            final = scores[BUDGETS[-1]]
+            test = {"mean_score": final, "success_rate": 1.0, "crash_rate": 0.0}
+            result = {
+                "learner": learner, "map": "map1_loop", "train": ["map1_loop"], "seed": seed,
+                "test": test, "tracks": {"map1_loop": test}, "cross": {},
+            }  # fmt: skip
+            (run / "result.json").write_text(json.dumps(result))
+            with open(run / "curve.csv", "w", newline="") as fh:
+                w = csv.DictWriter(fh, ["budget", "reading", "track", "episode", "score"])
+                w.writeheader()
+                for b, s in scores.items():
+                    for reading in ("validated", "last"):
+                        w.writerow({"budget": b, "reading": reading, "track": "map1_loop",
+                                    "episode": 0, "score": s})  # fmt: skip
+    return folder
+
+
+def test_the_sweep_verdict_flips_where_the_curves_cross(tmp_path):
+    folder = fake_compare(tmp_path / "cmp", neat={1000: 0.8, 10_000: 0.5, 100_000: 0.5},
+                          q={1000: 0.1, 10_000: 0.5, 100_000: 0.9})  # fmt: skip
+    points = budget_sweep(read_comparison(folder), reps=300)
+    assert [p.budget for p in points] == BUDGETS
+    assert [AHEAD[p.winner] for p in points] == [
+        "NEAT ahead", "not distinguishable", "Q-learning ahead"]  # fmt: skip
+    assert points[0].iqm["neat"].value == pytest.approx(0.8, abs=0.05)
+
+
+def test_the_summary_states_each_studys_verdict_and_its_sweep(tmp_path):
+    ahead = fake_compare(tmp_path / "ahead", neat={b: 0.9 for b in BUDGETS},
+                         q={1000: 0.1, 10_000: 0.3, 100_000: 0.5})  # fmt: skip
+    tie = fake_compare(tmp_path / "tie", neat={b: 0.6 for b in BUDGETS},
+                       q={b: 0.6 for b in BUDGETS})  # fmt: skip
+    out = tmp_path / "summary"
+    assert run_cli(["summary", ahead, tie, "--out", out]) == 0
+    text = (out / "summary.md").read_text()
+    ahead_part = text.split("### ahead")[1].split("###")[0]
+    tie_part = text.split("### tie")[1].split("## The budget sweep")[0]
+    assert "- NEAT is better than Q-learning over the 1 training maps" in ahead_part
+    assert "NEAT ahead at every budget point (1,000 to 100,000 steps)" in ahead_part
+    assert "are not distinguishable over the 1 training maps" in tie_part
+    assert "| ahead | 100,000 |" in text and "| tie | 1,000 |" in text
+    assert (out / "fig_budgets.png").stat().st_size > 1000
+
+
+def test_a_folder_that_is_no_study_is_refused(tmp_path):
+    from study.runs import RunFolderError
+    from study.summary import write_summary
+
+    (tmp_path / "x").mkdir()
+    (tmp_path / "x" / "run.json").write_text(json.dumps({"command": "neat"}))
+    with pytest.raises(RunFolderError, match="not a `study compare` or `study sensitivity`"):
+        write_summary([tmp_path / "x"], tmp_path / "out")

@@ -71,6 +71,7 @@ class BudgetPoint:
     budget: int
     iqm: dict[str, Any]  # learner -> stats.Interval
     difference: Any  # stats.Interval of mean(NEAT) - mean(Q-learning)
+    source: str = "budget points"  #: or "final tests" (a study made before curve.csv)
 
     @property
     def winner(self) -> int:
@@ -89,6 +90,8 @@ def budget_sweep(c: Comparison, reps: int = 1000) -> list[BudgetPoint]:
     from study.report import anytime_scores, panel_scores
 
     curves = anytime_scores(c.folder, c.results)
+    if not curves:  # a study made before the budget points: its final tests, at its budget
+        return final_point(c, reps)
     series = {learner: panel_scores(curves, learner, c.labels) for learner in LEARNERS}
     shared = sorted(set(series["neat"][0]) & set(series["qlearn"][0]))
     if not shared or min(series[k][1].shape[1] for k in LEARNERS) < MIN_SEEDS:
@@ -101,6 +104,20 @@ def budget_sweep(c: Comparison, reps: int = 1000) -> list[BudgetPoint]:
         diff = stats.mean_difference(neat, q, reps=reps)
         points.append(BudgetPoint(budget, {k: bands[k][i] for k in LEARNERS}, diff))
     return points
+
+
+def final_point(c: Comparison, reps: int = 1000) -> list[BudgetPoint]:
+    """The comparison's final tests as its one budget point, at its step budget (for a study
+    whose runs wrote no ``curve.csv``); empty with fewer than ``MIN_SEEDS`` seeds."""
+    from study import stats
+    from study.report import score_arrays
+
+    scores = score_arrays(c.results, c.labels)
+    if min(len(v) for v in scores.values()) < MIN_SEEDS:
+        return []
+    iqm = {k: stats.iqm_intervals(scores[k][None], reps=reps)[0] for k in LEARNERS}
+    diff = stats.mean_difference(scores["neat"], scores["qlearn"], reps=reps)
+    return [BudgetPoint(c.preset.step_budget, iqm, diff, source="final tests")]
 
 
 def crossings(points: list[BudgetPoint]) -> list[str]:
@@ -201,7 +218,8 @@ def write_summary(folders: list[Path], out: Path, command: str = "") -> Path:
             "## The budget sweep",
             "",
             "Every comparison's agents were tested at fixed budget points during training "
-            "(the validated reading, over all its training tracks). Which learner is ahead is "
+            "(the validated reading, over all its training tracks; a study made before the "
+            "budget points gives its final tests, at its budget). Which learner is ahead is "
             "a function of the budget, and of the preset: the studies differ in more than the "
             "budget (population, signals), which the table's first column names.",
             "",
@@ -218,11 +236,13 @@ def _sweep_table(sweeps: dict[str, list[BudgetPoint]]) -> list[str]:
     rows = [(name, p) for name, points in sweeps.items() for p in points]
     if not rows:
         return []
-    head = ["| study | env steps | NEAT IQM | Q-learning IQM | NEAT - Q (mean) | verdict |",
-            "|---|---|---|---|---|---|"]  # fmt: skip
+    head = [
+        "| study | env steps | NEAT IQM | Q-learning IQM | NEAT - Q (mean) | verdict | from |",
+        "|---|---|---|---|---|---|---|",
+    ]
     return head + [
         f"| {name} | {p.budget:,} | {p.iqm['neat'].fmt(3)} | {p.iqm['qlearn'].fmt(3)} "
-        f"| {p.difference.fmt(3)} | {AHEAD[p.winner]} |"
+        f"| {p.difference.fmt(3)} | {AHEAD[p.winner]} | {p.source} |"
         for name, p in rows
     ]
 
@@ -245,8 +265,15 @@ def _sweep_figure(sweeps: dict[str, list[BudgetPoint]], path: Path) -> Path:
         budgets += xs
         for learner in LEARNERS:
             iv = [p.iqm[learner] for p in points]
+            label = f"{LABEL[learner]}, {name}"
+            if len(points) == 1:  # one point (final tests only): its interval as an error bar
+                nudge = 0.92 if learner == "neat" else 1.08  # side by side on the log axis
+                ax.errorbar([xs[0] * nudge], [iv[0].value], yerr=[[iv[0].value - iv[0].low],
+                            [iv[0].high - iv[0].value]], fmt="s", capsize=4,
+                            color=COLOR[learner], label=label)  # fmt: skip
+                continue
             ax.plot(xs, [i.value for i in iv], styles[k % len(styles)], marker=".",
-                    color=COLOR[learner], label=f"{LABEL[learner]}, {name}")  # fmt: skip
+                    color=COLOR[learner], label=label)  # fmt: skip
             ax.fill_between(xs, [i.low for i in iv], [i.high for i in iv], color=COLOR[learner],
                             alpha=0.15, linewidth=0)  # fmt: skip
     ax.axhline(1.0, color="tab:red", linestyle="--", linewidth=1, label="ceiling")

@@ -105,3 +105,14 @@ def test_a_folder_that_is_no_study_is_refused(tmp_path):
     (tmp_path / "x" / "run.json").write_text(json.dumps({"command": "neat"}))
     with pytest.raises(RunFolderError, match="not a `study compare` or `study sensitivity`"):
         write_summary([tmp_path / "x"], tmp_path / "out")
+
+
+def test_a_study_without_budget_points_gives_its_final_tests_at_its_budget(tmp_path):
+    folder = fake_compare(tmp_path / "old", neat={b: 0.9 for b in BUDGETS},
+                          q={b: 0.2 for b in BUDGETS})  # fmt: skip
+    for curve in folder.rglob("curve.csv"):
+        curve.unlink()
+    (only,) = budget_sweep(read_comparison(folder), reps=300)
+    assert (only.budget, only.source, AHEAD[only.winner]) == (BUDGETS[-1], "final tests",
+                                                               "NEAT ahead")  # fmt: skip
+    assert only.iqm["qlearn"].value == pytest.approx(0.2, abs=0.05)

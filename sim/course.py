@@ -12,6 +12,7 @@ from __future__ import annotations
 import hashlib
 import math
 import multiprocessing
+import os
 from collections.abc import Sequence
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
@@ -29,7 +30,14 @@ from sim.spaces import Box
 from sim.track import Track, load_track
 
 _CACHE: dict[tuple, Course] = {}
-_CACHE_LIMIT = 8
+"""The courses built in this process, least recently used first (``Course.build``)."""
+
+CACHE_MB_VARIABLE = "NEATQ_COURSE_CACHE_MB"
+DEFAULT_CACHE_MB = 4096
+"""How many MB of courses one process keeps (``NEATQ_COURSE_CACHE_MB`` changes it): a 1920 x
+1080 map's course is about 300 MB, so the default holds the 11 tracks of the ``aspects`` set
+or the 12 of the challenge set, which every run of a comparison tests on in turn (a smaller
+cache evicts each course just before it is needed again)."""
 
 ARC_REACH = 100.0
 """Pixels within this distance of the centre line get their arc length directly; farther road
@@ -37,6 +45,35 @@ pixels get it spread from their neighbours (``sim.centreline.fill_unmapped``).""
 
 FORMAT_VERSION = 1
 """Version of the cached clearance and arc-length tables; part of their cache key."""
+
+
+def cache_limit_bytes() -> int:
+    """The course cache's size limit, from ``NEATQ_COURSE_CACHE_MB`` (a clear error when it
+    is not a non-negative number)."""
+    text = os.environ.get(CACHE_MB_VARIABLE, "")
+    if not text.strip():
+        return DEFAULT_CACHE_MB * 2**20
+    try:
+        mb = float(text)
+    except ValueError:
+        mb = -1.0
+    if not mb >= 0:  # also refuses nan
+        raise ValueError(f"{CACHE_MB_VARIABLE}={text!r}: give a size in MB, a number >= 0")
+    return int(mb * 2**20)
+
+
+def course_bytes(course: Course) -> int:
+    """The memory a course's tables take."""
+    return int(course.radar.lengths.nbytes + course.clearance.nbytes + course.arc.nbytes)
+
+
+def keep(key: tuple, course: Course) -> None:
+    """Cache ``course`` as the most recently used, evicting the least recently used ones
+    until the cache is within ``cache_limit_bytes`` (the newest is kept whatever its size)."""
+    _CACHE[key] = course
+    limit = cache_limit_bytes()
+    while len(_CACHE) > 1 and sum(course_bytes(c) for c in _CACHE.values()) > limit:
+        _CACHE.pop(next(iter(_CACHE)))
 
 
 @dataclass(frozen=True, eq=False)
@@ -76,6 +113,7 @@ class Course:
         geometry = (track.start, track.checkpoints, track.finish_line, track.centre_line)
         key = (_wall_digest(track.wall), *geometry, params)
         if radar_table is None and key in _CACHE:
+            _CACHE[key] = _CACHE.pop(key)  # now the most recently used
             return _CACHE[key]
         kinematics = Kinematics.of(params)
         radar = radar_table or RadarTable.for_track(
@@ -89,9 +127,7 @@ class Course:
         tables = (clearance, radar, centre, arc, length, finish, checkpoint_arc)
         course = cls(track, params, kinematics, *tables)
         if radar_table is None:
-            while len(_CACHE) >= _CACHE_LIMIT:
-                _CACHE.pop(next(iter(_CACHE)))
-            _CACHE[key] = course
+            keep(key, course)
         return course
 
     @cached_property

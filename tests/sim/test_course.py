@@ -133,3 +133,31 @@ def test_warm_tables_builds_nothing_with_the_cache_off(oval_path, monkeypatch, c
 def test_warm_tables_raises_a_worker_error(tmp_path, cache_in):
     with pytest.raises(sim.TrackError):
         course.warm_tables([str(tmp_path / "missing.json"), "map1_loop"], jobs=2)
+
+
+def test_the_course_cache_keeps_the_recently_used_courses_within_its_size(
+    oval, cache_in, monkeypatch
+):
+    """Least recently used out: a comparison that tests every run on each of its tracks in
+    turn finds them all in the cache when they fit (a first-in-first-out cache evicted each
+    one just before it was needed again)."""
+    params = [CarParams(max_speed=m) for m in (18, 20, 22)]
+    size = course.course_bytes(Course.build(oval, params[0]))
+    course._CACHE.clear()
+    monkeypatch.setenv(course.CACHE_MB_VARIABLE, str(3.5 * size / 2**20))  # room for three
+    built = [Course.build(oval, p) for p in params]
+    for _ in range(2):  # cycling through three tracks: every build is a hit
+        assert [Course.build(oval, p) for p in params] == built
+    monkeypatch.setenv(course.CACHE_MB_VARIABLE, str(2.5 * size / 2**20))  # room for two
+    Course.build(oval, params[1])  # params[0] is now the least recently used
+    Course.build(oval, CarParams(max_speed=24))
+    assert Course.build(oval, params[1]) is built[1]
+    assert Course.build(oval, params[2]) is not built[2]  # evicted with params[0]
+    assert len(course._CACHE) == 2
+
+
+@pytest.mark.parametrize("value", ["lots", "-5", "nan"])
+def test_a_bad_course_cache_size_is_refused_naming_the_variable(oval, cache_in, monkeypatch, value):
+    monkeypatch.setenv(course.CACHE_MB_VARIABLE, value)
+    with pytest.raises(ValueError, match="NEATQ_COURSE_CACHE_MB"):
+        Course.build(oval)

@@ -107,6 +107,28 @@ class History:
         self.alphas.append(record.alpha)
         self.infos.append(dict(record.info))
 
+    def extend(self, records: Sequence[EpisodeRecord]) -> None:
+        """Adds several episodes at once, as ``append`` adds each (one column at a time).
+
+        Raises:
+            QLearnError: The records are not the next episodes, in order (naming the first
+                that is out of place); nothing is added then.
+        """
+        expected = self.first_episode + len(self)
+        for k, record in enumerate(records):
+            if record.episode != expected + k:
+                raise QLearnError(
+                    f"episode {record.episode} does not follow this History, whose next "
+                    f"episode is {expected + k}"
+                )
+        self.returns += [float(r.total_reward) for r in records]
+        self.lengths += [int(r.length) for r in records]
+        self.terminated += [bool(r.terminated) for r in records]
+        self.truncated += [bool(r.truncated) for r in records]
+        self.epsilons += [r.epsilon for r in records]
+        self.alphas += [r.alpha for r in records]
+        self.infos += [dict(r.info) for r in records]
+
     def __len__(self) -> int:
         return len(self.returns)
 

@@ -203,18 +203,6 @@ def _record(episode: int, epsilon: float, alpha: float, f: list, i: list) -> Epi
     )  # fmt: skip
 
 
-def _extend(history: History, records: list[EpisodeRecord]) -> None:
-    """``history.append`` of every record, column by column (the records are the trainer's
-    own: their info dicts are not shared)."""
-    history.returns += [r.total_reward for r in records]
-    history.lengths += [r.length for r in records]
-    history.terminated += [r.terminated for r in records]
-    history.truncated += [r.truncated for r in records]
-    history.epsilons += [r.epsilon for r in records]
-    history.alphas += [r.alpha for r in records]
-    history.infos += [r.info for r in records]
-
-
 class FusedQTrainer:
     """K ``QLearner``s trained on one track by the fused kernel.
 
@@ -330,7 +318,7 @@ class FusedQTrainer:
         added to ``self.histories``, and the exception propagates.
         """
         todo = [episodes] * len(self.learners) if isinstance(episodes, int) else list(episodes)
-        self.histories = [History() for _ in self.learners]
+        self.histories = [History(first_episode=s.agent.episodes_trained) for s in self.learners]
         self.records = [[] for _ in self.learners]
         stop = threading.Event()
         running: dict[Future, int] = {}
@@ -339,7 +327,7 @@ class FusedQTrainer:
             records = self.learners[k].finish_unit(future.result())
             todo[k] -= len(records)
             self.records[k] += records
-            _extend(self.histories[k], records)
+            self.histories[k].extend(records)
             return records
 
         with ThreadPoolExecutor(max_workers=self.threads) as pool:

@@ -135,3 +135,17 @@ def test_json_round_trip_keeps_the_first_episode(tmp_path):
     h = History.from_rows([EpisodeRecord(5, 1.0, 2, True, False, 0.1, 0.2).to_row(())])
     back = History.from_json(h.to_json(tmp_path / "h.json"))
     assert back.first_episode == 5 and back.record(0).episode == 5
+
+
+def test_extend_adds_the_next_episodes_as_append_does_and_refuses_a_gap_whole():
+    def rec(e):
+        return EpisodeRecord(e, float(e), e + 1, e % 2 == 0, False, 0.5, 0.1, {"laps": e})
+
+    one_by_one, at_once = History(first_episode=5), History(first_episode=5)
+    for e in range(5, 9):
+        one_by_one.append(rec(e))
+    at_once.extend([rec(e) for e in range(5, 9)])
+    assert list(at_once.records()) == list(one_by_one.records())
+    with pytest.raises(QLearnError, match="episode 11 does not follow .* next episode is 10"):
+        at_once.extend([rec(9), rec(11)])
+    assert len(at_once) == 4  # nothing of the refused batch was added

@@ -91,6 +91,7 @@ def assert_same_learner(a: QLearner, b: QLearner) -> None:
 
 
 def assert_same_history(h, g) -> None:
+    assert h.first_episode == g.first_episode
     assert h.returns == g.returns
     assert h.lengths == g.lengths
     assert (h.terminated, h.truncated) == (g.terminated, g.truncated)
@@ -207,8 +208,10 @@ def test_two_calls_and_a_saved_learner_continue_like_one_straight_run(ring, tmp_
     assert_same_learner(resumed, straight[0][0])
     assert first.returns + rest.returns == straight[1][0].returns
     loaded = QLearner.load(tmp_path / "q.npz")  # and the fused trainer continues it too
-    FusedQTrainer(ring, [loaded], max_steps=200, reward="progress").train(60)
+    (continued,) = FusedQTrainer(ring, [loaded], max_steps=200, reward="progress").train(60)
     assert_same_learner(loaded, straight[0][0])
+    assert_same_history(continued, rest)  # numbered from episode 40, as the reference's
+    assert continued.first_episode == 40
 
 
 def test_a_callback_sees_every_unit_and_can_stop_a_learner(ring):

@@ -50,6 +50,16 @@ from sim.spaces import Discrete
 from sim.track import Track
 
 
+def near_box_mask(box: tuple[float, float, float, float], width: int, height: int) -> np.ndarray:
+    """Flat mask of the pixels ``(x, y)`` with a point inside ``box`` = (x0, x1, y0, y1): the
+    cars whose centre is on one of them may cross the finish line this step."""
+    near = np.zeros((height, width), dtype=bool)
+    x0, x1 = max(0, int(np.floor(box[0]))), max(0, int(np.floor(box[1])) + 1)
+    y0, y1 = max(0, int(np.floor(box[2]))), max(0, int(np.floor(box[3])) + 1)
+    near[y0:y1, x0:x1] = True
+    return near.reshape(-1)
+
+
 class BatchRace:
     """N independent cars on one track (see ``RaceEnv`` for the rules of one car).
 
@@ -158,33 +168,34 @@ class BatchRace:
         reach = p.max_speed  # a car's centre moves at most this far in a step
         box = (min(px, qx) - reach, max(px, qx) + reach, min(py, qy) - reach, max(py, qy) + reach)
         self._finish_box = box
-        # the same tables, packed as sim.batch_kernel.advance takes them (its column and entry
-        # names: SPEED, CLEAR_PLANE, RADAR_PLANES; CP_X, ...; HALF, ...; WIDTH, ...)
-        motions = np.column_stack([speed, self._clear_plane, self._radar_planes])
+        self._kernel_tables = self._packed_tables()
+        self._info_tables = InfoTables(self._half, p.turn_step, self._heading_of, self._speed_of)
+        self._near_finish = near_box_mask(box, self._w, self._h)
+
+    def _packed_tables(self) -> tuple[np.ndarray, ...]:
+        """The step's tables packed as ``sim.batch_kernel.advance`` takes them, in its order
+        and with its column and entry names (``SPEED``, ``CLEAR_PLANE``, ``RADAR_PLANES``;
+        ``CP_X``, ...; ``HALF``, ...; ``WIDTH``, ...)."""
+        motions = np.column_stack([self._speed_of, self._clear_plane, self._radar_planes])
         moves = np.column_stack([self._move_x, self._move_y]).astype(float)
-        cp_table = np.column_stack([self._cp_x, self._cp_y, self._cp_r2, self._cp_arc])
-        finish, rewards = (px, py, qx, qy), (CHECKPOINT_REWARD, FINISH_REWARD, CRASH_PENALTY)
-        length = self.course.lap_length
-        geometry = np.array([self._half, self._max_x, self._max_y, length, *finish, *box, *rewards])
+        checkpoints = np.column_stack([self._cp_x, self._cp_y, self._cp_r2, self._cp_arc])
+        (px, py), (qx, qy) = self.course.finish
+        rewards = (CHECKPOINT_REWARD, FINISH_REWARD, CRASH_PENALTY)
+        car = (self._half, self._max_x, self._max_y, self.course.lap_length)
+        geometry = np.array([*car, px, py, qx, qy, *self._finish_box, *rewards])
         limits = (self.max_laps or 0, self.max_steps, self._reward_id)
         settings = np.array([self._w, int(self._swept), self._n_cp, *limits], dtype=np.int64)
-        big = (self._clear_flat, self.radar.flat, self._arc_flat)
-        cp_table = cp_table.astype(float)
-        self._kernel_tables = (
+        return (
             self._next_motion,
             motions,
             moves,
-            *big,
-            cp_table,
+            self._clear_flat,
+            self.radar.flat,
+            self._arc_flat,
+            checkpoints.astype(float),
             geometry,
             settings,
         )
-        self._info_tables = InfoTables(self._half, p.turn_step, self._heading_of, self._speed_of)
-        near = np.zeros((self._h, self._w), dtype=bool)  # pixels with a point inside the box
-        x0, x1 = max(0, int(np.floor(box[0]))), max(0, int(np.floor(box[1])) + 1)
-        y0, y1 = max(0, int(np.floor(box[2]))), max(0, int(np.floor(box[3])) + 1)
-        near[y0:y1, x0:x1] = True
-        self._near_finish = near.reshape(-1)
 
     # -- the vector-env API ------------------------------------------------------------------
     def reset(self, seed: int | None = None, options: dict[str, Any] | None = None):

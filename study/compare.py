@@ -294,7 +294,7 @@ def run_compare(args) -> int:
         f"({executor_name}) -> {out}",
         flush=True,
     )
-    _warm_radar_tables(maps + heldout)
+    warm_radar_tables(maps + heldout)
     progress = Progress(len(jobs), "compare")
     progress.resumed_at(sum((Path(job["out"]) / "result.json").is_file() for job in jobs))
     results: list[dict[str, Any]] = [{} for _ in jobs]
@@ -302,7 +302,7 @@ def run_compare(args) -> int:
     for count, (i, result) in enumerate(executor.run(run_one, jobs), start=1):
         results[i] = result
         clock.save()
-        progress.update(count, _line(result))
+        progress.update(count, result_line(result))
     write_json(out / "results.json", results)
     baseline = baseline_results(maps + heldout, preset, args.seed)
     write_json(out / "baseline.json", baseline)
@@ -419,7 +419,7 @@ def baseline_results(maps: list[str], preset: ComparePreset, seed: int) -> dict[
     }  # fmt: skip
 
 
-def _warm_radar_tables(maps: list[str]) -> None:
+def warm_radar_tables(maps: list[str]) -> None:
     """Put each map's cached tables in the disk cache before workers start, two maps at a
     time in worker processes (``sim.course.warm_tables``), so that the cache serves every
     worker."""
@@ -428,7 +428,8 @@ def _warm_radar_tables(maps: list[str]) -> None:
     warm_tables(maps, jobs=min(2, os.cpu_count() or 1))
 
 
-def _line(r: dict) -> str:
+def result_line(r: dict) -> str:
+    """One line of progress: a finished run and its test summary."""
     return (
         f"{r['learner']:6s} {r['map']:12s} seed {r['seed']}: score {r['test']['mean_score']:.2f}, "
         f"success {r['test']['success_rate']:.2f}, crash rate {r['test']['crash_rate']:.2f}"

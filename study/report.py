@@ -492,7 +492,7 @@ def panel_scores(curves: dict, learner: str, labels: list[str]) -> tuple[list[in
     return budgets, x.reshape(len(budgets), len(seeds), len(labels))
 
 
-def _log_steps_axis(ax, budgets: list[int]) -> None:
+def log_steps_axis(ax, budgets: list[int]) -> None:
     """Log x axis of environment steps labelled 10k / 100k / 1M (1-2-5 steps within one
     decade), so tick labels never crowd one another."""
     from matplotlib.ticker import FixedLocator, FuncFormatter, NullFormatter
@@ -558,7 +558,7 @@ def _anytime_figure(source: Path, results, maps, baseline, path: Path) -> Path |
         if walls:
             ax.axhline(statistics.fmean(walls), color="black", linestyle="-.", linewidth=1)
         if budgets_seen:
-            _log_steps_axis(ax, budgets_seen)
+            log_steps_axis(ax, budgets_seen)
         ax.set(title=panel, xlabel="environment steps (log scale)")
         ax.grid(alpha=0.3, which="major")
     for ax in axes[:, 0]:

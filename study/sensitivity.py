@@ -200,7 +200,7 @@ def design_jobs(out: Path, design: Design, maps, heldout, rotate) -> list[dict[s
 def run_sensitivity(args) -> int:
     """The ``study sensitivity`` command: the design read (``--config``, or the recorded one
     on ``--resume``), its runs executed, the report written."""
-    from study.compare import _line, _warm_radar_tables, run_one, this_command, training_tracks
+    from study.compare import result_line, run_one, this_command, training_tracks, warm_radar_tables
     from study.executors import make_executor
     from study.runs import (
         Progress,
@@ -225,14 +225,14 @@ def run_sensitivity(args) -> int:
         write_run_info(out, "sensitivity", vars(args))
         write_atomic(out / DESIGN_NAME, design.to_toml(this_command(args)))
     s = design.base.settings
-    maps, heldout, rotate = training_tracks(s.tracks, _maps_text(s.maps), s.train_on)
+    maps, heldout, rotate = training_tracks(s.tracks, maps_text(s.maps), s.train_on)
     jobs = design_jobs(out, design, maps, heldout, rotate)
     workers = args.jobs or min(2, os.cpu_count() or 1)
     executor = make_executor(args.executor, workers, getattr(args, "ray_address", None))
     print(f"sensitivity: {len(design.studies)} comparisons (base + {len(design.variants)} "
           f"variants) on {len(maps)} maps, {design.base.preset.seeds} seeds = {len(jobs)} runs, "
           f"{executor.workers} workers -> {out}", flush=True)  # fmt: skip
-    _warm_radar_tables(maps + heldout)
+    warm_radar_tables(maps + heldout)
     progress = Progress(len(jobs), "sensitivity")
     progress.resumed_at(sum((Path(job["out"]) / "result.json").is_file() for job in jobs))
     results: list[dict[str, Any]] = [{} for _ in jobs]
@@ -240,7 +240,7 @@ def run_sensitivity(args) -> int:
     for count, (i, result) in enumerate(executor.run(run_one, jobs), start=1):
         results[i] = {**result, "study": jobs[i]["study"]}
         clock.save()
-        progress.update(count, f"{jobs[i]['study']}: {_line(result)}")
+        progress.update(count, f"{jobs[i]['study']}: {result_line(result)}")
     write_json(out / "results.json", results)
     clock.save()
     report = write_sensitivity_report(out, design, results, labels(maps, rotate),
@@ -251,7 +251,8 @@ def run_sensitivity(args) -> int:
     return 0
 
 
-def _maps_text(maps: str | tuple[str, ...]) -> str:
+def maps_text(maps: str | tuple[str, ...]) -> str:
+    """A config's ``maps`` as ``--maps`` takes it: ``"all"`` or comma-separated names."""
     return maps if isinstance(maps, str) else ",".join(maps)
 
 
@@ -273,7 +274,7 @@ def report_from_folder(out: Path, target: Path | None = None) -> Path:
         raise RunFolderError(f"{out}: not a `study sensitivity` run")
     design = read_design(out / DESIGN_NAME)
     s = design.base.settings
-    maps, heldout, rotate = training_tracks(s.tracks, _maps_text(s.maps), s.train_on)
+    maps, heldout, rotate = training_tracks(s.tracks, maps_text(s.maps), s.train_on)
     results = []
     for job in design_jobs(out, design, maps, heldout, rotate):
         path = Path(job["out"]) / "result.json"

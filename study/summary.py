@@ -160,8 +160,7 @@ def sensitivity_lines(folder: Path) -> list[str]:
 
     design = sensitivity.read_design(folder / sensitivity.DESIGN_NAME)
     s = design.base.settings
-    maps_text = s.maps if isinstance(s.maps, str) else ",".join(s.maps)
-    maps, heldout, rotate = training_tracks(s.tracks, maps_text, s.train_on)
+    maps, heldout, rotate = training_tracks(s.tracks, sensitivity.maps_text(s.maps), s.train_on)
     results = []
     for job in sensitivity.design_jobs(folder, design, maps, heldout, rotate):
         path = Path(job["out"]) / "result.json"
@@ -253,7 +252,7 @@ def _sweep_figure(sweeps: dict[str, list[BudgetPoint]], path: Path) -> Path:
     import matplotlib.pyplot as plt
 
     from study.figures import save_figure
-    from study.report import _log_steps_axis
+    from study.report import log_steps_axis
 
     styles = ["-", "--", ":", "-."]
     fig, ax = plt.subplots(figsize=(8, 4.6))
@@ -277,7 +276,7 @@ def _sweep_figure(sweeps: dict[str, list[BudgetPoint]], path: Path) -> Path:
             ax.fill_between(xs, [i.low for i in iv], [i.high for i in iv], color=COLOR[learner],
                             alpha=0.15, linewidth=0)  # fmt: skip
     ax.axhline(1.0, color="tab:red", linestyle="--", linewidth=1, label="ceiling")
-    _log_steps_axis(ax, budgets)
+    log_steps_axis(ax, budgets)
     ax.set(xlabel="environment steps per run (log scale)",
            ylabel="test score, IQM over seeds and tracks (1 = ceiling)")  # fmt: skip
     ax.set_ylim(bottom=min(0.0, ax.get_ylim()[0]))

@@ -178,7 +178,7 @@ def test_compare_tracks_aspects_trains_on_each_aspects_track(tmp_path, monkeypat
         raise KeyboardInterrupt  # stop before any training
 
     monkeypatch.setattr(study.compare, "run_one", record)
-    monkeypatch.setattr(study.compare, "_warm_radar_tables", lambda maps: None)
+    monkeypatch.setattr(study.compare, "warm_radar_tables", lambda maps: None)
     argv = ["compare", "--tracks", "aspects", "--seeds", "1", "--jobs", "1"]
     assert run_cli([*argv, "--out", tmp_path / "c"]) == 130
     info = (tmp_path / "c" / "run.json").read_text()

@@ -147,16 +147,22 @@ def _train_neat(tracks, out: Path, preset: ComparePreset, seed: int, plan: Curve
 def _train_q(tracks, out: Path, preset: ComparePreset, seed: int, plan: CurvePlan):
     """Train; the agents of both readings: the best-validated table and the last one. The
     schedules run by environment steps, reaching their floors at ``q_decay_fraction`` of the
-    step budget (``study.q_run.budget_decay_steps``). The table has one column per action of
-    the plan's set."""
+    step budget (``study.q_run.budget_decay_steps``), or, with ``q_decay_over = "episodes"``,
+    by episodes, at that fraction of the ``q_episodes`` cap (Table I's reading). The table
+    has one column per action of the plan's set."""
     from qlearn import QLearner
     from study.agents import q_agent
     from study.anytime import BEST_TABLE
     from study.q_run import budget_decay_steps, preset_qconfig, run_qlearning
 
+    by_budget = preset.q_decay_over == "budget"  # else over q_episodes (decay_steps 0)
+    decay_steps = (
+        budget_decay_steps(preset.step_budget, preset.q_decay_fraction) if by_budget else 0
+    )
     cfg = preset_qconfig(
         "paper", train_episodes=preset.q_episodes, test_episodes=1, max_steps=preset.max_steps,
-        decay_steps=budget_decay_steps(preset.step_budget, preset.q_decay_fraction), seed=seed,
+        decay_steps=decay_steps, decay_fraction=None if by_budget else preset.q_decay_fraction,
+        seed=seed,
         epsilon_start=preset.q_epsilon_start, epsilon_end=preset.q_epsilon_end,
         alpha_start=preset.q_alpha_start, alpha_end=preset.q_alpha_end,
     )  # fmt: skip

@@ -40,6 +40,11 @@ TRACK_SETS = ("bundled", "challenge", "aspects")
 """The track sets ``tracks`` (``--tracks``) names: the bundled maps, the challenge set, or the
 aspects set (one map aspect varied at a time)."""
 
+Q_DECAY_OVER = ("budget", "episodes")
+"""What Q-learning's ``q_decay_fraction`` is a fraction of: the step budget (environment
+steps; equal steps for both learners) or the episode cap ``q_episodes`` (Table I's reading,
+for a comparison at the study's own episode and generation counts)."""
+
 CONFIG_NAME = "compare.toml"
 """The resolved config in a study folder, beside ``run.json``."""
 
@@ -93,6 +98,7 @@ def key_choices() -> dict[str, tuple[str, ...]]:
         "train_on": ("each", "rotate"),
         "neat_fitness": tuple(FITNESS_FUNCTIONS),
         "q_reward": tuple(sorted(REWARDS)),
+        "q_decay_over": Q_DECAY_OVER,
         "actions": tuple(ACTION_SETS),
     }
 

@@ -89,6 +89,7 @@ class ComparePreset:
     curve_episodes: int = 3  #: test episodes per training track at each budget point
     # the learners' most influential hyper-parameters (study sensitivity varies them); the
     # defaults are the study's Tables I and II
+    q_decay_over: str = "budget"  #: q_decay_fraction of "budget" (env steps) or of "episodes"
     q_epsilon_start: float = 0.8  #: Q's exploration rate at the start (Table I)
     q_epsilon_end: float = 0.001  #: Q's exploration floor (Table I)
     q_alpha_start: float = 0.8  #: Q's learning rate at the start (Table I)

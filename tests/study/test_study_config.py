@@ -118,7 +118,8 @@ def test_a_resolved_config_round_trips_through_its_toml_file(tmp_path):
         jitter=2.5, max_steps=321, neat_pop=17, neat_max_generations=9, q_episodes=77,
         q_decay_fraction=0.25, neat_fitness="distance", q_reward="flat_crash", laps=2,
         validation_episodes=3, curve_points=4, curve_first=0.05, curve_episodes=2,
-        q_epsilon_start=0.7, q_epsilon_end=0.01, q_alpha_start=0.6, q_alpha_end=0.2,
+        q_decay_over="episodes", q_epsilon_start=0.7, q_epsilon_end=0.01, q_alpha_start=0.6,
+        q_alpha_end=0.2,
         neat_node_prob=0.1, neat_conn_prob=0.3,
         actions="three",
     )  # fmt: skip
@@ -361,3 +362,35 @@ def test_a_schedule_floor_above_its_start_is_refused_before_any_run(tmp_path):
         resolve_config({}, path)
     with pytest.raises(ConfigFileError, match="q_alpha_end"):
         resolve_config({}, write(tmp_path / "d.toml", "q_alpha_end = 0.9\n"))
+
+
+@pytest.mark.slow
+def test_q_schedules_can_decay_over_the_episode_cap_instead_of_the_budget(tmp_path):
+    """``q_decay_over = "episodes"``: the floors come at ``q_decay_fraction`` of ``q_episodes``
+    (Table I's reading), although the step budget is far from spent."""
+    from qlearn import QLearner
+    from tests.study.study_helpers import run_cli
+
+    path = write(tmp_path / "c.toml", 'maps = ["map1_loop"]\nseeds = 1\nstep_budget = 10000000\n'
+                 "q_episodes = 6\nneat_max_generations = 1\nneat_pop = 4\nmax_steps = 200\n"
+                 "test_episodes = 1\ncurve_points = 1\nvalidation_episodes = 1\n"
+                 'q_decay_over = "episodes"\nq_decay_fraction = 0.5\n')  # fmt: skip
+    assert run_cli(["compare", "--config", path, "--jobs", 1, "--out", tmp_path / "o"]) == 0
+    learner = QLearner.load(tmp_path / "o" / "runs" / "qlearn-map1_loop-s0" / "qtable.npz")
+    assert learner.episodes_trained == 6
+    assert (learner.epsilon, learner.alpha) == (0.001, 0.4)  # Table I's floors, reached
+    qconfig = learner.metadata["qconfig"]
+    assert (qconfig["decay_steps"], qconfig["decay_fraction"]) == (0, 0.5)
+    with pytest.raises(Exception, match="q_decay_over"):
+        from study.compare_config import read_config_file
+
+        read_config_file(write(tmp_path / "d.toml", 'q_decay_over = "steps"\n'))
+
+
+@pytest.mark.parametrize("path", sorted((Path(__file__).parents[2] / "examples").glob("*.toml")),
+                         ids=lambda p: p.name)  # fmt: skip
+def test_every_example_config_file_resolves_and_says_how_to_run_it(path):
+    from study.compare_config import resolve_config
+
+    assert resolve_config({}, path).preset.seeds >= 1
+    assert "study compare --config examples/" + path.name in path.read_text()

@@ -19,6 +19,7 @@ Implements: the statistics of the report (issue: rliable aggregates, P(improveme
 
 from __future__ import annotations
 
+from contextlib import contextmanager
 from dataclasses import dataclass
 
 import numpy as np
@@ -60,10 +61,11 @@ def aggregates(scores: dict[str, np.ndarray], reps: int = DEFAULT_REPS, seed: in
     def both(x):
         return np.array([metrics.aggregate_iqm(x), metrics.aggregate_mean(x)])
 
-    point, ci = library.get_interval_estimates(
-        _finite(scores), both, reps=reps, confidence_interval_size=CONFIDENCE,
-        random_state=np.random.RandomState(seed),
-    )  # fmt: skip
+    with seeded_draws(seed):
+        point, ci = library.get_interval_estimates(
+            _finite(scores), both, reps=reps, confidence_interval_size=CONFIDENCE,
+            random_state=np.random.RandomState(seed),
+        )  # fmt: skip
     return {
         k: {
             "iqm": Interval(float(point[k][0]), float(ci[k][0, 0]), float(ci[k][1, 0])),
@@ -117,22 +119,38 @@ def _percentile_interval(point: float, boot: np.ndarray) -> Interval:
 
 
 def mean_difference(x: np.ndarray, y: np.ndarray, reps: int = DEFAULT_REPS, seed: int = 0):
-    """mean(X) - mean(Y) over runs and tasks, with its 95 % CI: the percentile bootstrap of
-    rliable's ``StratifiedIndependentBootstrap`` (the runs of X and of Y resampled
-    independently, task by task), computed with numpy from ``seed``.
+    """mean(X) - mean(Y) over runs and tasks, with its 95 % stratified-bootstrap CI (rliable
+    resamples the runs of X and of Y independently, task by task; ``seeded_draws``)."""
+    library, _ = _rliable()
 
-    Not rliable's own call: its ``StratifiedIndependentBootstrap`` draws its indices from
-    numpy's global random state (``np.random.choice``), ignoring the ``random_state`` it is
-    given, so the same scores gave a different interval on each call, and a verdict near 0
-    could flip when a report was rebuilt. The bounds agree with rliable's to within bootstrap
-    noise (tested).
+    def diff(a, b):
+        return np.mean(a) - np.mean(b)
+
+    with seeded_draws(seed):
+        point, ci = library.get_interval_estimates(
+            {"x-y": (_finite1(x), _finite1(y))}, diff, reps=reps,
+            confidence_interval_size=CONFIDENCE, random_state=np.random.RandomState(seed),
+        )  # fmt: skip
+    return Interval(float(point["x-y"]), float(ci["x-y"][0, 0]), float(ci["x-y"][1, 0]))
+
+
+@contextmanager
+def seeded_draws(seed: int):
+    """Make rliable's bootstrap draws a function of ``seed``, leaving the caller's random
+    state as it was.
+
+    rliable's ``StratifiedBootstrap`` and ``StratifiedIndependentBootstrap`` draw their
+    indices with ``np.random.choice``, from numpy's global random state, whatever
+    ``random_state`` they are given: the same scores gave another interval on each call, so a
+    verdict near 0 could flip when a report was rebuilt. Inside this block the global state
+    is seeded with ``seed``; it is restored after.
     """
-    x, y = _finite1(x), _finite1(y)
-    rng = np.random.default_rng(seed)
-    xb = _resample_runs(x, reps, rng)
-    yb = _resample_runs(y, reps, rng)
-    point = float(np.mean(x) - np.mean(y))
-    return _percentile_interval(point, xb.mean(axis=(1, 2)) - yb.mean(axis=(1, 2)))
+    saved = np.random.get_state()
+    np.random.seed(seed)
+    try:
+        yield
+    finally:
+        np.random.set_state(saved)
 
 
 def performance_profile(scores: dict[str, np.ndarray], thresholds: np.ndarray,

@@ -120,23 +120,15 @@ def test_performance_profile_is_rliables_score_distribution_and_interval():
     assert np.all(np.abs(high - ref_ci["x"][1]) <= 0.25 * width + 1e-9)
 
 
-@pytest.mark.parametrize(("x_mean", "y_mean", "m"), [(0.5, 0.5, 10), (0.7, 0.4, 6)])
-def test_mean_difference_is_rliables_interval_of_the_difference(x_mean, y_mean, m):
-    x, y = runs(x_mean, n=10, tasks=3, sd=0.1, seed=7), runs(y_mean, n=m, tasks=3, sd=0.1, seed=8)
-    ours = mean_difference(x, y, reps=2000)
-    np.random.seed(0)  # rliable's StratifiedIndependentBootstrap draws from the global state
-    point, ci = rliable_interval(lambda a, b: np.mean(a) - np.mean(b), x, y)
-    assert ours.value == pytest.approx(float(point), abs=1e-12)
-    width = float(ci[1] - ci[0]) if ci.ndim == 1 else float(ci[1, 0] - ci[0, 0])
-    low, high = (ci[0], ci[1]) if ci.ndim == 1 else (ci[0, 0], ci[1, 0])
-    assert ours.low == pytest.approx(float(low), abs=0.25 * width)
-    assert ours.high == pytest.approx(float(high), abs=0.25 * width)
-
-
-def test_mean_difference_is_the_same_on_every_call_whatever_numpys_global_state():
+def test_mean_difference_and_aggregates_are_the_same_on_every_call_whatever_numpys_state():
+    """rliable draws from numpy's global random state: each call seeds it (and restores the
+    caller's), so a rebuilt report states the same intervals."""
     x, y = runs(0.8, n=5, tasks=2, seed=9), runs(0.6, n=5, tasks=2, seed=10)
-    first = mean_difference(x, y, reps=500)
+    first, agg = mean_difference(x, y, reps=500), aggregates({"x": x}, reps=500)
     np.random.seed(123)
     np.random.random(17)
+    caller = np.random.get_state()[1].copy()
     assert mean_difference(x, y, reps=500) == first
+    assert aggregates({"x": x}, reps=500) == agg
+    assert np.array_equal(np.random.get_state()[1], caller)  # the caller's state is untouched
     assert mean_difference(x, y, reps=500, seed=1) != first

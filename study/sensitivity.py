@@ -315,9 +315,6 @@ def outcomes(design: Design, results: list[dict], maps: list[str],
              reps: int | None = None) -> list[Outcome]:  # fmt: skip
     """Each comparison's summary (``Outcome``), from the runs of ``results`` (``reps``
     bootstrap draws per interval: ``study.stats.DEFAULT_REPS`` unless given)."""
-    from study import stats
-    from study.report import MIN_SEEDS, score_arrays
-
     by_study: dict[str, list[dict]] = {}
     for r in results:
         by_study.setdefault(r["study"], []).append(r)
@@ -325,21 +322,48 @@ def outcomes(design: Design, results: list[dict], maps: list[str],
     for study in design.studies:
         runs = [r for r in by_study.get(study.name, []) if r["learner"] in study.learners]
         runs += [r for r in by_study.get("base", []) if r["learner"] not in study.learners]
-        scores = score_arrays(runs, maps)
-        seeds = min(len(v) for v in scores.values())
-        if seeds < MIN_SEEDS:
-            found.append(Outcome(study, seeds, {}, None, []))
-            continue
-        draws = reps or stats.DEFAULT_REPS
-        agg = stats.aggregates(scores, reps=draws)
-        diff = stats.mean_difference(scores["neat"], scores["qlearn"], reps=draws)
-        per_map = []
-        for j in range(len(maps)):
-            d = stats.mean_difference(scores["neat"][:, j], scores["qlearn"][:, j], reps=draws)
-            per_map.append(1 if d.low > 0 else -1 if d.high < 0 else 0)
-        iqm = {learner: agg[learner]["iqm"] for learner in scores}
-        found.append(Outcome(study, seeds, iqm, diff, per_map))
+        found.append(summarise(study, runs, maps, reps))
     return found
+
+
+def summarise(study: Variant, runs: list[dict], maps: list[str], reps: int | None = None):
+    """The ``Outcome`` of one comparison's runs (both learners'): IQMs, the difference of
+    means and its verdict, the verdicts per map; no intervals below ``MIN_SEEDS`` seeds."""
+    from study import stats
+    from study.report import MIN_SEEDS, score_arrays
+
+    scores = score_arrays(runs, maps)
+    seeds = min(len(v) for v in scores.values())
+    if seeds < MIN_SEEDS:
+        return Outcome(study, seeds, {}, None, [])
+    draws = reps or stats.DEFAULT_REPS
+    agg = stats.aggregates(scores, reps=draws)
+    diff = stats.mean_difference(scores["neat"], scores["qlearn"], reps=draws)
+    per_map = []
+    for j in range(len(maps)):
+        d = stats.mean_difference(scores["neat"][:, j], scores["qlearn"][:, j], reps=draws)
+        per_map.append(1 if d.low > 0 else -1 if d.high < 0 else 0)
+    return Outcome(study, seeds, {k: agg[k]["iqm"] for k in scores}, diff, per_map)
+
+
+def best_tuned(found: list[Outcome], results: list[dict], maps: list[str],
+               reps: int | None = None) -> Outcome | None:  # fmt: skip
+    """Each learner at its best setting: of the base and that learner's own ``tuning``
+    variants, the one where its IQM is highest; the two learners' runs at those settings
+    compared. The settings are picked on the same test runs, which favours both alike."""
+    judged = [o for o in found if o.difference is not None]
+    picks: dict[str, Variant] = {}
+    for learner in ("neat", "qlearn"):
+        own = [o for o in judged if o.study.group == "base"
+               or (o.study.group == "tuning" and o.study.learners == (learner,))]  # fmt: skip
+        if not own:
+            return None
+        picks[learner] = max(own, key=lambda o: o.iqm[learner].value).study
+    runs = [r for r in results if r["study"] == picks[r["learner"]].name]
+    changes = {**picks["neat"].changes, **picks["qlearn"].changes}
+    name = "+".join(dict.fromkeys(p.name for p in picks.values()))
+    study = Variant(name, "best", changes, picks["neat"].preset)
+    return summarise(study, runs, maps, reps)
 
 
 def tuning_budget_line(design: Design) -> str:
@@ -354,6 +378,17 @@ def tuning_budget_line(design: Design) -> str:
         return f"Tuning budget: {said} alternative settings: the same for both learners."
     return (f"Tuning budget: {said} alternative settings: NOT the same for both learners, so "
             "the tuning favours the learner with more.")  # fmt: skip
+
+
+def best_tuned_line(best: Outcome | None) -> list[str]:
+    """The sentence on both learners at their best tuning, if it can be said."""
+    if best is None or best.difference is None:
+        return []
+    neat, q = best.study.name.split("+")[0], best.study.name.split("+")[-1]
+    return [f"Each learner at its best tuning (NEAT: `{neat}`, Q-learning: `{q}`; picked on "
+            f"these same test runs, which favours both alike): {VERDICTS[best.winner]} "
+            f"(difference {best.difference.fmt(3)}; IQM NEAT {best.iqm['neat'].fmt(3)}, "
+            f"Q-learning {best.iqm['qlearn'].fmt(3)})."]  # fmt: skip
 
 
 def conclusion_lines(found: list[Outcome], maps: list[str], budget: str) -> list[str]:
@@ -398,6 +433,7 @@ def write_sensitivity_report(out: Path, design: Design, results: list[dict], map
         "## Conclusion",
         "",
         *[f"- {line}" for line in conclusion_lines(found, maps, budget)],
+        *[f"- {line}" for line in best_tuned_line(best_tuned(found, results, maps))],
         f"- {tuning_budget_line(design)}",
         "",
         "![the difference NEAT - Q-learning in each comparison](fig_sensitivity.png)",

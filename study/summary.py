@@ -169,8 +169,9 @@ def sensitivity_lines(folder: Path) -> list[str]:
     labels = sensitivity.labels(maps, rotate)
     found = sensitivity.outcomes(design, results, labels)
     budget = f"{design.base.preset.step_budget:,} environment steps per run"
+    best = sensitivity.best_tuned(found, results, labels)
     return [*sensitivity.conclusion_lines(found, labels, budget),
-            sensitivity.tuning_budget_line(design)]  # fmt: skip
+            *sensitivity.best_tuned_line(best), sensitivity.tuning_budget_line(design)]  # fmt: skip
 
 
 def write_summary(folders: list[Path], out: Path, command: str = "") -> Path:

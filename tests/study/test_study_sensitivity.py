@@ -12,6 +12,8 @@ from study.sensitivity import (
     DEFAULT_DESIGN,
     Design,
     Variant,
+    best_tuned,
+    best_tuned_line,
     conclusion_lines,
     design_jobs,
     learners_of,
@@ -172,3 +174,21 @@ def test_a_tiny_study_runs_reports_rebuilds_and_resumes(tmp_path):
     stamps = {p: p.stat().st_mtime_ns for p in out.rglob("result.json")}
     assert run_cli(["sensitivity", "--jobs", "1", "--resume", out]) == 0
     assert {p: p.stat().st_mtime_ns for p in out.rglob("result.json")} == stamps
+
+
+def test_each_learner_at_its_best_tuning_is_compared_on_those_runs():
+    from study.presets import COMPARE_PRESETS
+
+    preset = COMPARE_PRESETS["quick"]
+    design = Design(read_design(DEFAULT_DESIGN).base,
+                    [Variant("v", "tuning", {"q_alpha_end": 0.1}, preset),
+                     Variant("n", "tuning", {"neat_pop": 9}, preset)])  # fmt: skip
+    results = (synthetic("base", "neat", HIGH) + synthetic("base", "qlearn", LOW)
+               + synthetic("v", "qlearn", [x + 0.1 for x in HIGH])
+               + synthetic("n", "neat", [x - 0.5 for x in HIGH]))  # fmt: skip
+    found = outcomes(design, results, ["m"], reps=300)
+    best = best_tuned(found, results, ["m"], reps=300)
+    (line,) = best_tuned_line(best)
+    assert line.startswith("Each learner at its best tuning (NEAT: `base`, Q-learning: `v`;")
+    assert "Q-learning better" in line
+    assert best.iqm["qlearn"].value > 0.95 and best.iqm["neat"].value > 0.9

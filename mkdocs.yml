@@ -28,10 +28,13 @@ nav:
   - From the papers to the code: paper-map.md
   - Contracts: CONTRACTS.md
   - Reports:
+      - All the studies together: report/summary.md
       - The comparison (progress signals): report/report.md
       - The study's own signals: report-study/report.md
       - The paper's budget, 10 seeds: report-paper/report.md
       - The challenge set: report-challenge/report.md
+      - Map aspects one at a time: report-aspects/report.md
+      - Does the conclusion depend on tuning?: report-sensitivity/report.md
 
 exclude_docs: |
   tutorials/run.py

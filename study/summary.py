@@ -124,6 +124,9 @@ def crossings(points: list[BudgetPoint]) -> list[str]:
     """Where the verdict changes along the budget points, in words."""
     if not points:
         return []
+    if len(points) == 1:
+        p = points[0]
+        return [f"{AHEAD[p.winner]} at its one point, {p.budget:,} steps ({p.source})"]
     said = [f"{AHEAD[points[0].winner]} at {points[0].budget:,} steps"]
     for before, after in zip(points, points[1:]):
         if after.winner != before.winner:
@@ -193,7 +196,7 @@ def write_summary(folders: list[Path], out: Path, command: str = "") -> Path:
                       f"`{c.preset.neat_fitness}`, Q-learning reward `{c.preset.q_reward}`.",
                       "", *[f"- {s}" for s in comparison_lines(c)], ""]  # fmt: skip
         elif kind == "sensitivity":
-            lines += [f"### {folder.name} (sensitivity)", "",
+            lines += [f"### {folder.name} (a `study sensitivity` run)", "",
                       *[f"- {s}" for s in sensitivity_lines(folder)], ""]  # fmt: skip
         else:
             raise RunFolderError(f"{folder}: not a `study compare` or `study sensitivity` run "

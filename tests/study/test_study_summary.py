@@ -34,6 +34,9 @@ def test_crossings_name_each_budget_where_the_verdict_changes():
         "NEAT ahead at every budget point (1,000 to 5,000 steps)"
     ]
     assert crossings([]) == []
+    assert crossings([point(20_000_000, -0.1, 0.1)]) == [
+        "not distinguishable at its one point, 20,000,000 steps (budget points)"
+    ]
 
 
 def fake_compare(folder: Path, neat: dict[int, float], q: dict[int, float]) -> Path:

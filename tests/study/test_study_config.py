@@ -14,7 +14,12 @@ from study.cli import build_parser
 from study.presets import COMPARE_PRESETS
 
 ROOT = Path(__file__).resolve().parents[2]
-COMMITTED_REPORTS = sorted(ROOT.glob("docs/report*/report.md"))
+COMMITTED_REPORTS = sorted(
+    p for p in ROOT.glob("docs/report*/report.md") if "made with `study compare" in p.read_text()
+)
+SENSITIVITY_REPORTS = sorted(
+    p for p in ROOT.glob("docs/report*/report.md") if "`study sensitivity" in p.read_text()
+)
 FLAG_FIELDS = {  # the `study compare` options that set a ComparePreset field
     "seeds": "seeds",
     "budget": "step_budget",
@@ -34,18 +39,41 @@ def stated_command_and_settings(report: Path) -> tuple[list[str], dict[str, str]
 
 
 def test_the_committed_reports_are_there_to_check_against():
-    assert len(COMMITTED_REPORTS) >= 3
+    assert len(COMMITTED_REPORTS) >= 3 and SENSITIVITY_REPORTS
+
+
+@pytest.mark.parametrize("report", SENSITIVITY_REPORTS, ids=lambda p: p.parent.name)
+def test_each_committed_sensitivity_report_states_its_designs_base(report):
+    """A committed sensitivity report made by the shipped design (``study sensitivity``
+    without ``--config``): its base's settings table is the shipped design's base, resolved."""
+    from study.sensitivity import DEFAULT_DESIGN, read_design
+
+    text = report.read_text(encoding="utf-8")
+    assert "--config" not in re.search(r"made with `(study sensitivity[^`]*)`", text).group(1)
+    section = text.split("## Settings of the base", 1)[1].split("\n## ", 1)[0]
+    rows = dict(re.findall(r"^\| (\w+) \| ([^|]+) \|$", section, flags=re.MULTILINE))
+    rows.pop("key")
+    base = read_design(DEFAULT_DESIGN).base.values()
+    assert rows == {k: str(v) for k, v in base.items()}
+    for name in [v.name for v in read_design(DEFAULT_DESIGN).variants]:
+        assert f"| {name} |" in text  # every variant of the design has its row
 
 
 @pytest.mark.parametrize("report", COMMITTED_REPORTS, ids=lambda p: p.parent.name)
 def test_each_committed_report_is_remade_by_its_command(report):
     """The preset its command names, with the command's overrides, is the report's table (on
     the settings the table lists: a field added after the report was made is not in it)."""
+    import tomllib
+
     argv, table = stated_command_and_settings(report)
     args = build_parser().parse_args(argv)
     given = {field: getattr(args, flag) for flag, field in FLAG_FIELDS.items()}
+    filed = tomllib.loads((ROOT / args.config).read_text()) if args.config else {}
+    preset = COMPARE_PRESETS[args.preset or filed.get("preset", "quick")]
+    fields_of = asdict(preset)
     preset = replace(
-        COMPARE_PRESETS[args.preset or "quick"],
+        preset,
+        **{k: type(fields_of[k])(v) for k, v in filed.items() if k in fields_of},
         **{k: v for k, v in given.items() if v is not None},
     )
     assert set(table) <= set(asdict(preset)) and len(table) >= 14
@@ -104,7 +132,8 @@ def test_the_config_resolver_remakes_each_committed_reports_settings(report):
     from study.compare_config import cli_values, resolve_config
 
     argv, table = stated_command_and_settings(report)
-    config = resolve_config(cli_values(build_parser().parse_args(argv)))
+    args = build_parser().parse_args(argv)
+    config = resolve_config(cli_values(args), ROOT / args.config if args.config else None)
     stated = {k: str(v) for k, v in asdict(config.preset).items() if k in table}
     assert set(table) <= set(asdict(config.preset)) and stated == table
 

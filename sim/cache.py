@@ -64,15 +64,25 @@ def max_bytes() -> int:
     Raises:
         ValueError: the variable is set to something other than a non-negative number.
     """
-    raw = os.environ.get("NEATQ_CACHE_MAX_MB")
+    return megabytes_from_env("NEATQ_CACHE_MAX_MB", DEFAULT_MAX_MB)
+
+
+def megabytes_from_env(variable: str, default_mb: float) -> int:
+    """A size limit in bytes: the environment ``variable`` read as megabytes, ``default_mb``
+    when it is unset or blank.
+
+    Raises:
+        ValueError: naming the variable and its value, when that is not a number >= 0.
+    """
+    raw = os.environ.get(variable)
     if raw is None or raw.strip() == "":
-        return DEFAULT_MAX_MB * 1024 * 1024
+        return int(default_mb * 1024 * 1024)
     try:
         mb = float(raw)
     except ValueError:
         mb = -1.0
     if not mb >= 0:  # also rejects nan
-        raise ValueError(f"NEATQ_CACHE_MAX_MB must be a non-negative number of MB, got {raw!r}")
+        raise ValueError(f"{variable} must be a non-negative number of MB, got {raw!r}")
     return int(mb * 1024 * 1024)
 
 

@@ -12,7 +12,6 @@ from __future__ import annotations
 import hashlib
 import math
 import multiprocessing
-import os
 from collections.abc import Sequence
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
@@ -48,18 +47,9 @@ FORMAT_VERSION = 1
 
 
 def cache_limit_bytes() -> int:
-    """The course cache's size limit, from ``NEATQ_COURSE_CACHE_MB`` (a clear error when it
-    is not a non-negative number)."""
-    text = os.environ.get(CACHE_MB_VARIABLE, "")
-    if not text.strip():
-        return DEFAULT_CACHE_MB * 2**20
-    try:
-        mb = float(text)
-    except ValueError:
-        mb = -1.0
-    if not mb >= 0:  # also refuses nan
-        raise ValueError(f"{CACHE_MB_VARIABLE}={text!r}: give a size in MB, a number >= 0")
-    return int(mb * 2**20)
+    """The course cache's size limit, from ``NEATQ_COURSE_CACHE_MB`` (``sim.cache``'s reading
+    of a size in MB: a clear error when it is not a non-negative number)."""
+    return cache.megabytes_from_env(CACHE_MB_VARIABLE, DEFAULT_CACHE_MB)
 
 
 def course_bytes(course: Course) -> int:

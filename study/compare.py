@@ -24,7 +24,7 @@ from __future__ import annotations
 import json
 import os
 import sys
-from dataclasses import MISSING, asdict, fields
+from dataclasses import MISSING, asdict, dataclass, fields
 from pathlib import Path
 from typing import Any
 
@@ -287,28 +287,16 @@ def run_compare(args) -> int:
                        heldout=heldout, rotate=rotate)  # fmt: skip
         write_atomic(out / CONFIG_NAME, config.to_toml(started_with(out)))
     jobs = make_jobs(out, maps, preset, first_seed=args.seed, heldout=heldout, rotate=rotate)
-    from study.executors import make_executor
-
-    executor_name = getattr(args, "executor", "local") or "local"
-    workers = args.jobs or (min(2, os.cpu_count() or 1) if executor_name == "local" else None)
-    executor = make_executor(executor_name, workers, getattr(args, "ray_address", None))
+    executor = run_executor(args)
     print(
         f"compare: {len(maps)} training maps{' (rotating)' if rotate else ''}"
         f"{f' + {len(heldout)} held-out' if heldout else ''}, {preset.seeds} seeds, "
         f"2 learners = {len(jobs)} runs, "
         f"{preset.step_budget:,} env steps each, {executor.workers} workers "
-        f"({executor_name}) -> {out}",
+        f"({args.executor or 'local'}) -> {out}",
         flush=True,
     )
-    warm_radar_tables(maps + heldout)
-    progress = Progress(len(jobs), "compare")
-    progress.resumed_at(sum((Path(job["out"]) / "result.json").is_file() for job in jobs))
-    results: list[dict[str, Any]] = [{} for _ in jobs]
-    clock = StudyClock(out)
-    for count, (i, result) in enumerate(executor.run(run_one, jobs), start=1):
-        results[i] = result
-        clock.save()
-        progress.update(count, result_line(result))
+    results, clock = execute_runs(executor, jobs, out, "compare", maps + heldout)
     write_json(out / "results.json", results)
     baseline = baseline_results(maps + heldout, preset, args.seed)
     write_json(out / "baseline.json", baseline)
@@ -325,11 +313,70 @@ def run_compare(args) -> int:
     return 0
 
 
-def report_from_folder(out: Path, target: Path | None = None) -> Path:
-    """Rebuild the report of a comparison from its run folder, without training: from
-    ``results.json``, or, for a partial study, from every finished run's ``result.json``.
-    The wall follower's yardstick is read from ``baseline.json`` or measured again."""
-    from study.report import write_report
+def run_executor(args):
+    """The executor of a command's runs (``study.executors``): ``--executor`` (local by
+    default) with ``--jobs`` workers (local default: up to 2) and ``--ray-address``."""
+    from study.executors import make_executor
+
+    name = getattr(args, "executor", "local") or "local"
+    workers = args.jobs or (min(2, os.cpu_count() or 1) if name == "local" else None)
+    return make_executor(name, workers, getattr(args, "ray_address", None))
+
+
+def execute_runs(
+    executor, jobs: list[dict[str, Any]], out: Path, label: str, tracks: list[str], line=None
+) -> tuple[list[dict[str, Any]], StudyClock]:
+    """Every job through ``run_one`` on ``executor`` (a finished run is read back, not
+    retrained), after warming the ``tracks``' disk caches; a progress line per finished run
+    (``line(job, result)``, else ``result_line``) and the study's wall time saved after each
+    (``StudyClock``). The results come back in the jobs' order."""
+    warm_radar_tables(tracks)
+    progress = Progress(len(jobs), label)
+    progress.resumed_at(sum((Path(job["out"]) / "result.json").is_file() for job in jobs))
+    results: list[dict[str, Any]] = [{} for _ in jobs]
+    clock = StudyClock(out)
+    for count, (i, result) in enumerate(executor.run(run_one, jobs), start=1):
+        results[i] = result
+        clock.save()
+        progress.update(count, line(jobs[i], result) if line else result_line(result))
+    return results, clock
+
+
+@dataclass(frozen=True)
+class StudyFolder:
+    """A ``study compare`` folder read back: its recorded settings, its planned runs and the
+    results of those that finished."""
+
+    out: Path
+    info: dict[str, Any]  #: its run.json
+    preset: ComparePreset
+    maps: list[str]  #: the training tracks
+    heldout: list[str]
+    jobs: list[dict[str, Any]]  #: every planned run (``make_jobs``)
+    results: list[dict[str, Any]]  #: the finished runs' ``result.json``, in the jobs' order
+
+    @property
+    def name(self) -> str:
+        return self.out.name
+
+    @property
+    def labels(self) -> list[str]:
+        """The runs' training labels: the maps, or ``["rotate"]``."""
+        return list(dict.fromkeys(job["map"] for job in self.jobs))
+
+    @property
+    def command(self) -> str:
+        """The command line that started the study."""
+        return " ".join(["study", *self.info.get("argv", [])])
+
+
+def read_study_folder(out: Path, what: str = "read") -> StudyFolder:
+    """A comparison's folder, its finished runs' results read from their ``result.json``.
+
+    Raises:
+        RunFolderError: ``out`` is not a ``study compare`` folder, or no run has finished
+            (nothing to ``what``).
+    """
     from study.runs import RunFolderError
 
     out = Path(out)
@@ -347,20 +394,29 @@ def report_from_folder(out: Path, target: Path | None = None) -> Path:
         if (Path(job["out"]) / "result.json").is_file()
     ]
     if not results:
-        raise RunFolderError(f"{out}: no run has finished yet: there is nothing to report")
+        raise RunFolderError(f"{out}: no run has finished yet: there is nothing to {what}")
+    return StudyFolder(out, info, preset, maps, heldout, jobs, results)
+
+
+def report_from_folder(out: Path, target: Path | None = None) -> Path:
+    """Rebuild the report of a comparison from its run folder, without training: from
+    ``results.json``, or, for a partial study, from every finished run's ``result.json``.
+    The wall follower's yardstick is read from ``baseline.json`` or measured again."""
+    from study.report import write_report
+
+    study = read_study_folder(out, "report")
+    out, preset, jobs = study.out, study.preset, study.jobs
     baseline_path = out / "baseline.json"
     if baseline_path.is_file():
         baseline = json.loads(baseline_path.read_text())
     else:
-        baseline = baseline_results(maps + heldout, preset, jobs[0]["seed"])
+        baseline = baseline_results(study.maps + study.heldout, preset, jobs[0]["seed"])
         write_json(baseline_path, baseline)
-    labels = list(dict.fromkeys(job["map"] for job in jobs))
-    command = " ".join(["study", *info.get("argv", [])])
     times = read_wall_times(out)
-    report = write_report(target or out, results, preset, labels, sum(times) if times else None,
-                          command, baseline=baseline, heldout=heldout, planned=len(jobs),
-                          runs_from=out, invocations=len(times),
-                          config_toml=read_config_text(out))  # fmt: skip
+    report = write_report(target or out, study.results, preset, study.labels,
+                          sum(times) if times else None, study.command, baseline=baseline,
+                          heldout=study.heldout, planned=len(jobs), runs_from=out,
+                          invocations=len(times), config_toml=read_config_text(out))  # fmt: skip
     return report
 
 

@@ -388,12 +388,6 @@ def _pct(fraction: float) -> str:
     return f"{100 * fraction:.3g} %"
 
 
-def _winner(diff) -> int:
-    """+1 (NEAT better), -1 (Q-learning better) or 0 (not distinguishable) from an interval of
-    mean(NEAT) - mean(Q-learning)."""
-    return 1 if diff.low > 0 else -1 if diff.high < 0 else 0
-
-
 def reading_lines(results: list[dict], maps: list[str], preset) -> list[str]:
     """The section on the two readings of the final agents: how each is chosen, a table of
     both readings' scores (IQM and mean with 95 % CIs, ``study.stats.aggregates``) and whether
@@ -452,7 +446,7 @@ def reading_lines(results: list[dict], maps: list[str], preset) -> list[str]:
         return lines
     last = stats.verdict(verdicts["last"], "NEAT", "Q-learning", f"{where} (last reading)",
                          budget)  # fmt: skip
-    same = _winner(verdicts["validated"]) == _winner(verdicts["last"])
+    same = verdicts["validated"].sign() == verdicts["last"].sign()
     lines.append(
         ("The conclusion does not change with the last reading: " if same
          else "**The conclusion changes with the last reading:** ") + last

@@ -30,7 +30,6 @@ learners the same tuning budget", and its fairness checks (rewards, action sets,
 
 from __future__ import annotations
 
-import os
 from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
 from typing import Any
@@ -200,11 +199,14 @@ def design_jobs(out: Path, design: Design, maps, heldout, rotate) -> list[dict[s
 def run_sensitivity(args) -> int:
     """The ``study sensitivity`` command: the design read (``--config``, or the recorded one
     on ``--resume``), its runs executed, the report written."""
-    from study.compare import result_line, run_one, this_command, training_tracks, warm_radar_tables
-    from study.executors import make_executor
+    from study.compare import (
+        execute_runs,
+        result_line,
+        run_executor,
+        this_command,
+        training_tracks,
+    )
     from study.runs import (
-        Progress,
-        StudyClock,
         copy_report,
         default_run_dir,
         prepare_run_dir,
@@ -227,20 +229,13 @@ def run_sensitivity(args) -> int:
     s = design.base.settings
     maps, heldout, rotate = training_tracks(s.tracks, maps_text(s.maps), s.train_on)
     jobs = design_jobs(out, design, maps, heldout, rotate)
-    workers = args.jobs or min(2, os.cpu_count() or 1)
-    executor = make_executor(args.executor, workers, getattr(args, "ray_address", None))
+    executor = run_executor(args)
     print(f"sensitivity: {len(design.studies)} comparisons (base + {len(design.variants)} "
           f"variants) on {len(maps)} maps, {design.base.preset.seeds} seeds = {len(jobs)} runs, "
           f"{executor.workers} workers -> {out}", flush=True)  # fmt: skip
-    warm_radar_tables(maps + heldout)
-    progress = Progress(len(jobs), "sensitivity")
-    progress.resumed_at(sum((Path(job["out"]) / "result.json").is_file() for job in jobs))
-    results: list[dict[str, Any]] = [{} for _ in jobs]
-    clock = StudyClock(out)
-    for count, (i, result) in enumerate(executor.run(run_one, jobs), start=1):
-        results[i] = {**result, "study": jobs[i]["study"]}
-        clock.save()
-        progress.update(count, f"{jobs[i]['study']}: {result_line(result)}")
+    ran, clock = execute_runs(executor, jobs, out, "sensitivity", maps + heldout,
+                              lambda job, r: f"{job['study']}: {result_line(r)}")  # fmt: skip
+    results = [{**r, "study": job["study"]} for job, r in zip(jobs, ran)]
     write_json(out / "results.json", results)
     clock.save()
     report = write_sensitivity_report(out, design, results, labels(maps, rotate),
@@ -261,13 +256,18 @@ def labels(maps: list[str], rotate: bool) -> list[str]:
     return ["rotate"] if rotate else list(maps)
 
 
-def report_from_folder(out: Path, target: Path | None = None) -> Path:
-    """Rebuild a sensitivity report from its folder without training: every finished run's
-    ``result.json`` (a partial study is reported as far as it got)."""
+def read_study(out: Path, what: str = "report") -> tuple[Design, list[str], list[dict]]:
+    """A sensitivity folder read back: its recorded design, the runs' training labels, and
+    every finished run's ``result.json`` (with its ``study``), in the design's order.
+
+    Raises:
+        RunFolderError: ``out`` is not a ``study sensitivity`` folder, or no run has finished
+            (nothing to ``what``).
+    """
     import json
 
     from study.compare import training_tracks
-    from study.runs import RunFolderError, read_run_info, read_wall_times
+    from study.runs import RunFolderError, read_run_info
 
     out = Path(out)
     if read_run_info(out).get("command") != "sensitivity":
@@ -281,11 +281,20 @@ def report_from_folder(out: Path, target: Path | None = None) -> Path:
         if path.is_file():
             results.append({**json.loads(path.read_text()), "study": job["study"]})
     if not results:
-        raise RunFolderError(f"{out}: no run has finished yet: there is nothing to report")
+        raise RunFolderError(f"{out}: no run has finished yet: there is nothing to {what}")
+    return design, labels(maps, rotate), results
+
+
+def report_from_folder(out: Path, target: Path | None = None) -> Path:
+    """Rebuild a sensitivity report from its folder without training (a partial study is
+    reported as far as it got)."""
+    from study.runs import read_run_info, read_wall_times
+
+    design, maps, results = read_study(out)
     command = " ".join(["study", *read_run_info(out).get("argv", [])])
     times = read_wall_times(out)
-    return write_sensitivity_report(target or out, design, results, labels(maps, rotate),
-                                    command, sum(times) if times else None)  # fmt: skip
+    return write_sensitivity_report(target or out, design, results, maps, command,
+                                    sum(times) if times else None)  # fmt: skip
 
 
 # -- the report --------------------------------------------------------------------------------
@@ -303,9 +312,7 @@ class Outcome:
     @property
     def winner(self) -> int:
         """+1 NEAT better, -1 Q-learning better, 0 not distinguishable (or too few seeds)."""
-        if self.difference is None:
-            return 0
-        return 1 if self.difference.low > 0 else -1 if self.difference.high < 0 else 0
+        return 0 if self.difference is None else self.difference.sign()
 
 
 VERDICTS = {1: "NEAT better", -1: "Q-learning better", 0: "not distinguishable"}
@@ -342,7 +349,7 @@ def summarise(study: Variant, runs: list[dict], maps: list[str], reps: int | Non
     per_map = []
     for j in range(len(maps)):
         d = stats.mean_difference(scores["neat"][:, j], scores["qlearn"][:, j], reps=draws)
-        per_map.append(1 if d.low > 0 else -1 if d.high < 0 else 0)
+        per_map.append(d.sign())
     return Outcome(study, seeds, {k: agg[k]["iqm"] for k in scores}, diff, per_map)
 
 
@@ -412,6 +419,16 @@ def conclusion_lines(found: list[Outcome], maps: list[str], budget: str) -> list
     return lines
 
 
+def study_conclusion(design: Design, found: list[Outcome], results: list[dict],
+                     maps: list[str]) -> list[str]:  # fmt: skip
+    """The conclusion of a sensitivity study: the base's verdict and the variants that keep or
+    change it, both learners at their best tuning, and the tuning budget."""
+    budget = f"{design.base.preset.step_budget:,} environment steps per run"
+    best = best_tuned(found, results, maps)
+    return [*conclusion_lines(found, maps, budget), *best_tuned_line(best),
+            tuning_budget_line(design)]  # fmt: skip
+
+
 def write_sensitivity_report(out: Path, design: Design, results: list[dict], maps: list[str],
                              command: str, seconds: float | None) -> Path:  # fmt: skip
     """``<out>/report.md`` and ``fig_sensitivity.png``."""
@@ -420,7 +437,6 @@ def write_sensitivity_report(out: Path, design: Design, results: list[dict], map
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     found = outcomes(design, results, maps)
-    budget = f"{design.base.preset.step_budget:,} environment steps per run"
     planned = sum(len(s.learners) for s in design.studies) * len(maps) * design.base.preset.seeds
     made = f" in {seconds:.0f} s of wall time" if seconds is not None else ""
     lines = [
@@ -432,9 +448,7 @@ def write_sensitivity_report(out: Path, design: Design, results: list[dict], map
         "",
         "## Conclusion",
         "",
-        *[f"- {line}" for line in conclusion_lines(found, maps, budget)],
-        *[f"- {line}" for line in best_tuned_line(best_tuned(found, results, maps))],
-        f"- {tuning_budget_line(design)}",
+        *[f"- {line}" for line in study_conclusion(design, found, results, maps)],
         "",
         "![the difference NEAT - Q-learning in each comparison](fig_sensitivity.png)",
         "",

@@ -49,6 +49,11 @@ class Interval:
     def excludes(self, x: float) -> bool:
         return self.low > x or self.high < x
 
+    def sign(self) -> int:
+        """+1 when the whole interval is above 0, -1 when below, 0 when it includes 0 (for a
+        difference of means: which side is better, or not distinguishable)."""
+        return 1 if self.low > 0 else -1 if self.high < 0 else 0
+
     def fmt(self, digits: int = 2) -> str:
         return f"{self.value:.{digits}f} [{self.low:.{digits}f}, {self.high:.{digits}f}]"
 

@@ -22,46 +22,19 @@ intervals".
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from study.presets import ComparePreset
+from study.compare import StudyFolder as Comparison
+from study.compare import read_study_folder
 from study.report import COLOR, LABEL, LEARNERS, MIN_SEEDS
 from study.runs import RunFolderError, read_run_info
 
 
-@dataclass(frozen=True)
-class Comparison:
-    """A finished (or partial) ``study compare`` folder, read back."""
-
-    name: str
-    folder: Path
-    preset: ComparePreset
-    labels: list[str]  # the runs' training labels (maps, or ["rotate"])
-    heldout: list[str]
-    results: list[dict[str, Any]]
-    command: str
-
-
-def read_comparison(folder: Path, name: str | None = None) -> Comparison:
-    """A ``study compare`` folder's settings and every finished run's result."""
-    from study.compare import make_jobs
-
-    folder = Path(folder)
-    info = read_run_info(folder)
-    preset = ComparePreset(**info["preset"])
-    maps, heldout = info.get("maps", []), info.get("heldout", [])
-    jobs = make_jobs(folder, maps, preset, info.get("args", {}).get("seed") or 0,
-                     heldout=heldout, rotate=info.get("rotate", False))  # fmt: skip
-    results = [json.loads((Path(j["out"]) / "result.json").read_text()) for j in jobs
-               if (Path(j["out"]) / "result.json").is_file()]  # fmt: skip
-    if not results:
-        raise RunFolderError(f"{folder}: no run has finished yet: there is nothing to summarise")
-    labels = list(dict.fromkeys(j["map"] for j in jobs))
-    command = " ".join(["study", *info.get("argv", [])])
-    return Comparison(name or folder.name, folder, preset, labels, heldout, results, command)
+def read_comparison(folder: Path) -> Comparison:
+    """A ``study compare`` folder and its finished runs (``study.compare.read_study_folder``)."""
+    return read_study_folder(folder, "summarise")
 
 
 @dataclass(frozen=True)
@@ -75,8 +48,8 @@ class BudgetPoint:
 
     @property
     def winner(self) -> int:
-        d = self.difference
-        return 1 if d.low > 0 else -1 if d.high < 0 else 0
+        """+1 NEAT ahead, -1 Q-learning ahead, 0 not distinguishable."""
+        return self.difference.sign()
 
 
 AHEAD = {1: "NEAT ahead", -1: "Q-learning ahead", 0: "not distinguishable"}
@@ -89,7 +62,7 @@ def budget_sweep(c: Comparison, reps: int = 1000) -> list[BudgetPoint]:
     from study import stats
     from study.report import anytime_scores, panel_scores
 
-    curves = anytime_scores(c.folder, c.results)
+    curves = anytime_scores(c.out, c.results)
     if not curves:  # a study made before the budget points: its final tests, at its budget
         return final_point(c, reps)
     series = {learner: panel_scores(curves, learner, c.labels) for learner in LEARNERS}
@@ -157,24 +130,12 @@ def comparison_lines(c: Comparison) -> list[str]:
 
 
 def sensitivity_lines(folder: Path) -> list[str]:
-    """A sensitivity study's conclusion (``study.sensitivity``)."""
+    """A sensitivity study's conclusion (``study.sensitivity.study_conclusion``)."""
     from study import sensitivity
-    from study.compare import training_tracks
 
-    design = sensitivity.read_design(folder / sensitivity.DESIGN_NAME)
-    s = design.base.settings
-    maps, heldout, rotate = training_tracks(s.tracks, sensitivity.maps_text(s.maps), s.train_on)
-    results = []
-    for job in sensitivity.design_jobs(folder, design, maps, heldout, rotate):
-        path = Path(job["out"]) / "result.json"
-        if path.is_file():
-            results.append({**json.loads(path.read_text()), "study": job["study"]})
-    labels = sensitivity.labels(maps, rotate)
+    design, labels, results = sensitivity.read_study(folder, "summarise")
     found = sensitivity.outcomes(design, results, labels)
-    budget = f"{design.base.preset.step_budget:,} environment steps per run"
-    best = sensitivity.best_tuned(found, results, labels)
-    return [*sensitivity.conclusion_lines(found, labels, budget),
-            *sensitivity.best_tuned_line(best), sensitivity.tuning_budget_line(design)]  # fmt: skip
+    return sensitivity.study_conclusion(design, found, results, labels)
 
 
 def write_summary(folders: list[Path], out: Path, command: str = "") -> Path:

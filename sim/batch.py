@@ -146,6 +146,8 @@ class BatchRace:
         turned = (heading[:, None] + turn) % p.n_headings
         sped = np.minimum(np.maximum(speed[:, None] + accel, p.min_speed), p.max_speed)
         self._next_motion = turned * n_speeds + sped  # [motion, action]
+        self._moves = np.array([int(a.moves) for a in self.actions], dtype=np.int64)
+        self._all_move = bool(self._moves.all())
         dx = np.array([d[0] for d in kin.dirs])
         dy = np.array([d[1] for d in kin.dirs])
         self._move_x, self._move_y = dx[heading] * speed, dy[heading] * speed
@@ -187,6 +189,7 @@ class BatchRace:
         settings = np.array([self._w, int(self._swept), self._n_cp, *limits], dtype=np.int64)
         return (
             self._next_motion,
+            self._moves,
             motions,
             moves,
             self._clear_flat,
@@ -356,13 +359,17 @@ class BatchRace:
         plane = self._clear_plane[motion]
         start = self._clear_flat[plane + self.pixel[i]]
         before_x, before_y = self.px[i], self.py[i]
-        px, py = before_x + self._move_x[motion], before_y + self._move_y[motion]
+        move_x, move_y = self._move_x[motion], self._move_y[motion]
+        speed = self._speed_of[motion]
+        if not self._all_move:  # turns on the spot (Action.moves False) cover no distance
+            moves = self._moves[a]
+            move_x, move_y, speed = move_x * moves, move_y * moves, speed * moves
+        px, py = before_x + move_x, before_y + move_y
         np.minimum(np.maximum(px, 0.0, out=px), self._max_x, out=px)
         np.minimum(np.maximum(py, 0.0, out=py), self._max_y, out=py)
         cx, cy = px + self._half, py + self._half
         pixel = cy.astype(np.int64) * self._w + cx.astype(np.int64)  # centres are >= 0: floor
         crashed = self._clear_flat[plane + pixel] == 0
-        speed = self._speed_of[motion]
         if self._swept:
             crashed |= start <= speed
         self._t += 1

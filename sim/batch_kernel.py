@@ -131,6 +131,7 @@ def advance(
     flag,
     radars,
     next_motion,
+    action_moves,
     motion_ints,
     motion_moves,
     clear_flat,
@@ -172,13 +173,16 @@ def advance(
         plane = motion_ints[m, CLEAR_PLANE]
         start = clear_flat[plane + whole[PIXEL, c]]
         bx, by = real[PX, c] + half, real[PY, c] + half
-        x = real[PX, c] + motion_moves[m, 0]
-        x = max_x if x > max_x else (0.0 if x < 0.0 else x)
-        y = real[PY, c] + motion_moves[m, 1]
-        y = max_y if y > max_y else (0.0 if y < 0.0 else y)
+        x, y = real[PX, c], real[PY, c]
+        speed = 0  # a turn on the spot (action_moves 0) covers no distance
+        if action_moves[actions[j]]:
+            x += motion_moves[m, 0]
+            x = max_x if x > max_x else (0.0 if x < 0.0 else x)
+            y += motion_moves[m, 1]
+            y = max_y if y > max_y else (0.0 if y < 0.0 else y)
+            speed = motion_ints[m, SPEED]
         cx, cy = x + half, y + half
         pix = int(cy) * width + int(cx)  # centres are >= 0: int() is floor
-        speed = motion_ints[m, SPEED]
         hit = clear_flat[plane + pix] == 0 or (swept > 0 and start <= speed)
         whole[MOTION, c], whole[PIXEL, c] = m, pix
         real[PX, c], real[PY, c] = x, y

@@ -241,11 +241,13 @@ class RaceEnv:
         apply_action(car, act, self.params)
         k = self._k()
         start_clear = self._clear_at(k, before)
-        move(car, self.kinematics.dirs[k], *self._size)
+        travel = car.speed if act.moves else 0  # a turn on the spot covers no distance
+        if act.moves:
+            move(car, self.kinematics.dirs[k], *self._size)
         self.steps += 1
         after = car.center
         end_clear = self._clear_at(k, after)
-        crashed = end_clear == 0 or (self._swept and start_clear <= car.speed)
+        crashed = end_clear == 0 or (self._swept and start_clear <= travel)
         car.alive = not crashed
         self.read_radars(after)
         self.trail.append(after)

@@ -163,6 +163,24 @@ def _load_q(path: Path) -> Agent:
     return q_agent(learner, None, path, actions)
 
 
+def _recorded_action_set(summary: Path) -> str | None:
+    """The action set a NEAT run's ``summary.json`` names (``study.neat_run``), or None: no
+    summary beside the genome, or one written before runs named their set.
+
+    Raises:
+        AgentFileError: the summary is not a JSON object.
+    """
+    if not summary.is_file():
+        return None
+    try:
+        data = json.loads(summary.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise AgentFileError(f"{summary}: not a readable run summary: {exc}") from exc
+    if not isinstance(data, dict):
+        raise AgentFileError(f"{summary}: a run summary is a JSON object")
+    return data.get(ACTION_SET_KEY)
+
+
 def _load_genome(path: Path) -> Agent:
     """A saved genome as an agent, with the NEAT config beside it (``config.ini``; else the
     paper preset's), whose outputs are its actions (``saved_action_set``)."""
@@ -172,7 +190,8 @@ def _load_genome(path: Path) -> Agent:
 
     config_path = path.with_name("config.ini")
     config = Config.from_file(config_path if config_path.is_file() else preset_config_path("paper"))
-    actions = saved_action_set(config.genome_config.num_outputs, str(path))
+    name = _recorded_action_set(path.with_name("summary.json"))
+    actions = saved_action_set(config.genome_config.num_outputs, str(path), name)
     try:
         genome = Genome.load(path, config)  # with the config: checks the genome's inputs/outputs
     except (ValueError, OSError, KeyError, json.JSONDecodeError) as exc:

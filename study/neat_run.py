@@ -31,7 +31,9 @@ from neatlite.population import Population
 from neatlite.reporting import BaseReporter
 from neatlite.stagnation import SPECIES_FITNESS
 from sim import MAX_STEPS, STUDY_ACTIONS, Action, Track
+from sim.actions import action_set_name
 from study import figures
+from study.agents import ACTION_SET_KEY
 from study.anytime import (  # noqa: F401  (VALIDATION_SEED_OFFSET: public here too)
     VALIDATION_SEED_OFFSET,
     BestChampion,
@@ -340,6 +342,7 @@ def run_neat(
         "train_seconds": sum(r.get("seconds", 0.0) for r in recorder.records),
         "nodes": len(final.nodes),
         "enabled_connections": sum(c.enabled for c in final.connections.values()),
+        ACTION_SET_KEY: action_set_name(actions),  # the genomes' outputs are these actions
     }
     if test_episodes:
         summary.update(

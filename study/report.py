@@ -593,13 +593,78 @@ def schedule_lines(preset) -> list[str]:
     """How Q-learning's schedules are tied to the step budget."""
     from study.q_run import budget_decay_steps
 
+    p = preset
+    table_i = (p.q_epsilon_start, p.q_epsilon_end, p.q_alpha_start, p.q_alpha_end) == (
+        0.8,
+        0.001,
+        0.8,
+        0.4,
+    )
+    values = (
+        f"Q-learning's epsilon ({p.q_epsilon_start:g} -> {p.q_epsilon_end:g}) and alpha "
+        f"({p.q_alpha_start:g} -> {p.q_alpha_end:g}), "
+        + ("Table I's values, " if table_i else "not Table I's values (0.8 -> 0.001, 0.8 -> 0.4), ")
+    )
+    if p.q_decay_over == "episodes":
+        return [
+            values + f"decay by episodes and reach their floors at {_pct(p.q_decay_fraction)} of "
+            f"the {p.q_episodes:,} episodes, then stay there (exponential form, set at the start "
+            "of each episode), as in `study qlearn`.",
+        ]
     return [
-        "Q-learning's epsilon (0.8 -> 0.001) and alpha (0.8 -> 0.4), Table I's values, decay "
-        f"by environment steps and reach their floors at {_pct(preset.q_decay_fraction)} of the "
-        f"step budget ({budget_decay_steps(preset.step_budget, preset.q_decay_fraction):,} "
-        "steps), then stay there (exponential form, "
-        "set at the start of each episode); `study qlearn` keeps the study's episode-based "
-        "schedule (floors at half of its 30,000 episodes).",
+        values + f"decay by environment steps and reach their floors at "
+        f"{_pct(p.q_decay_fraction)} of the step budget "
+        f"({budget_decay_steps(p.step_budget, p.q_decay_fraction):,} steps), then stay there "
+        "(exponential form, set at the start of each episode); `study qlearn` keeps the "
+        "study's episode-based schedule (floors at half of its 30,000 episodes).",
+    ]
+
+
+def readings_lines(preset) -> list[str]:
+    """Where the study can be read two ways: what it says, what this report ran, and the
+    ``--config`` key that runs the other reading (the study, Tables I-II and "Car
+    Configuration")."""
+    from sim.actions import action_set
+
+    actions = action_set(preset.actions)
+    pure_turns = [a for a in actions if a.turn and not a.accel]
+    turn = (
+        "turns on the spot"
+        if pure_turns and not any(a.moves for a in pure_turns)
+        else "moves its speed in px along the new heading"
+        if pure_turns
+        else "no pure turn in the set"
+    )
+    rows = [
+        (
+            "Table I: 10,000 test episodes; the text: 100",
+            f"{preset.test_episodes:,}",
+            "`test_episodes`",
+        ),
+        (
+            "epsilon's floor: Table I 0.001; the text 0.01",
+            f"{preset.q_epsilon_end:g}",
+            "`q_epsilon_end`",
+        ),
+        (
+            "six actions listed; the Q-table's shape names 3",
+            f"{len(actions)} (`{preset.actions}`)",
+            '`actions = "three"`',
+        ),
+        (
+            "a pure turn covers no distance",
+            f"a pure turn {turn}",
+            '`actions = "study_in_place"` (or `"three_in_place"`)',
+        ),
+        ("no top speed named", f"{TOP_SPEED} px per step", "`sim.CarParams.max_speed`"),
+    ]
+    return [
+        "Where the study can be read two ways, this report ran the reading below; the key "
+        "runs the other one (`study compare --config`):",
+        "",
+        "| the study | this report | key |",
+        "|---|---|---|",
+        *[f"| {said} | {ran} | {key} |" for said, ran, key in rows],
     ]
 
 
@@ -791,6 +856,8 @@ def write_report(
         "points, are not charged to the budgets. Wall times depend on the machine and its load.",
         "",
         *schedule_lines(preset),
+        "",
+        *readings_lines(preset),
         "",
         "## Results per training map (mean ± sd over seeds)",
         "",

@@ -188,12 +188,14 @@ def run_episode(c, lp, q, u, pos, epsilon, alpha, out_f, out_i):
         speed = min(max(speed + c.accel[a] * c.speed_step, c.min_speed), c.max_speed)
         k = angle // c.turn_step
         start_clear = clearance_at(c, k, bx, by)
-        px = min(max(px + c.dirs[k, 0] * speed, 0.0), c.max_x)
-        py = min(max(py + c.dirs[k, 1] * speed, 0.0), c.max_y)
-        distance += speed
+        travel = speed * c.moves[a]  # a turn on the spot covers no distance
+        if travel:
+            px = min(max(px + c.dirs[k, 0] * speed, 0.0), c.max_x)
+            py = min(max(py + c.dirs[k, 1] * speed, 0.0), c.max_y)
+        distance += travel
         t += 1
         cx, cy = px + c.half, py + c.half
-        crashed = clearance_at(c, k, cx, cy) == 0 or (c.swept and start_clear <= speed)
+        crashed = clearance_at(c, k, cx, cy) == 0 or (c.swept and start_clear <= travel)
         new_arc = arc_at(c, cx, cy, arc)  # RaceEnv._advance
         step_progress = wrapped_delta(arc, new_arc, c.lap_length)
         arc = new_arc

@@ -32,6 +32,7 @@ class KernelCourse(NamedTuple):
     radar_dirs: np.ndarray  # int64 [k, radar]: absolute direction of each radar at heading k
     turn: np.ndarray  # int64 [action]: heading change in turn steps (+1 left)
     accel: np.ndarray  # int64 [action]: speed change in speed steps
+    moves: np.ndarray  # int64 [action]: 1, or 0 for a turn on the spot (Action.moves)
     checkpoints: np.ndarray  # float64 [i, 3]: x, y, radius, in driving order
     checkpoint_arc: np.ndarray  # float64 [i]: lap progress needed for checkpoint i
     finish: np.ndarray  # float64 [4]: px, py, qx, qy, ordered so forward crossings are +
@@ -77,6 +78,7 @@ def kernel_course(env: RaceEnv) -> KernelCourse:
         radar_dirs=np.array(env.kinematics.radar_dirs, dtype=np.int64),
         turn=np.array([a.turn for a in env.actions], dtype=np.int64),
         accel=np.array([a.accel for a in env.actions], dtype=np.int64),
+        moves=np.array([int(a.moves) for a in env.actions], dtype=np.int64),
         checkpoints=np.array(
             [(c.x, c.y, c.radius) for c in track.checkpoints], dtype=np.float64
         ).reshape(-1, 3),

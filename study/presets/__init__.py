@@ -96,7 +96,9 @@ class ComparePreset:
     q_alpha_end: float = 0.4  #: Q's learning-rate floor (Table I)
     neat_node_prob: float = 0.2  #: NEAT's node add and node delete probabilities (Table II)
     neat_conn_prob: float = 0.5  #: NEAT's connection add and delete probabilities (Table II)
-    actions: str = "study"  #: car actions: "study" (the six STUDY_ACTIONS), "three" (THREE_ACTIONS)
+    #: car actions (sim.ACTION_SETS): "study" (the six STUDY_ACTIONS), "three" (THREE_ACTIONS),
+    #: "study_in_place" / "three_in_place" (pure turns on the spot: sim.actions.in_place)
+    actions: str = "study"
 
 
 COMPARE_BOUNDS = {

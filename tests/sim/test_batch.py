@@ -23,13 +23,14 @@ def noisy_policy(rng, noise):
     return act
 
 
-def drive_side_by_side(track, n, steps, max_laps=None, seed=0, compiled=False):
+def drive_side_by_side(track, n, steps, max_laps=None, seed=0, compiled=False, actions=None):
     """Step a BatchRace and n RaceEnvs with the same noisy wall follower; assert that every
     car's observation, reward, flags and info agree exactly at every step."""
     rng = np.random.default_rng(seed)
-    batch = sim.BatchRace(track, n, max_laps=max_laps, compiled=compiled)
+    actions = actions or sim.STUDY_ACTIONS
+    batch = sim.BatchRace(track, n, max_laps=max_laps, compiled=compiled, actions=actions)
     obs, _ = batch.reset()
-    envs = [sim.RaceEnv(track, max_laps=max_laps) for _ in range(n)]
+    envs = [sim.RaceEnv(track, max_laps=max_laps, actions=actions) for _ in range(n)]
     singles = [e.reset()[0] for e in envs]
     assert np.array_equal(np.stack(singles), obs)
     policy = noisy_policy(rng, noise=np.linspace(0.0, 0.5, n))
@@ -65,6 +66,22 @@ def test_batch_agrees_with_race_env_when_cars_finish_their_laps(oval, compiled):
     info, done = drive_side_by_side(oval, 24, 500, max_laps=2, seed=1, compiled=compiled)
     assert info["finished"].sum() >= 2 and info["crashed"].sum() >= 2
     assert (info["laps"][info["finished"]] == 2).all() and done[info["finished"]].all()
+
+
+@pytest.mark.parametrize("compiled", STEPS)
+def test_turns_on_the_spot_agree_with_race_env(oval, compiled):
+    """The study's "a pure turn covers no distance" (``sim.actions.in_place``): the batch's
+    numpy and compiled steps keep such a car where it is, as RaceEnv does."""
+    actions = sim.ACTION_SETS["study_in_place"]
+    info, done = drive_side_by_side(oval, 16, 300, seed=2, compiled=compiled, actions=actions)
+    assert done.any() and info["laps"].max() >= 1  # cars crashed and lapped
+    batch = sim.BatchRace(oval, 2, actions=actions, compiled=compiled)
+    batch.reset()
+    before = batch.px.copy(), batch.py.copy(), batch.distance.copy()
+    batch.step([1, 0])  # car 0 turns left on the spot, car 1 speeds up
+    assert batch.px[0] == before[0][0] and batch.py[0] == before[1][0]
+    assert batch.distance[0] == before[2][0] and batch.distance[1] > before[2][1]
+    assert batch.heading[0] == (batch.heading[1] + 1) % (360 // 15)
 
 
 STATE = "px py heading speed distance laps next_checkpoint checkpoints steps progress".split()

@@ -103,6 +103,22 @@ def test_action_outside_set_is_rejected(oval):
     env.step(np.int64(1))  # numpy ints are fine
 
 
+def test_a_pure_turn_in_place_covers_no_distance(oval):
+    """``"study_in_place"``: the study's pure turn changes the heading and keeps the car (and
+    its speed) where it is; the turns that speed up still move."""
+    moving, still = sim.RaceEnv(oval), sim.RaceEnv(oval, actions=sim.ACTION_SETS["study_in_place"])
+    moving.reset(), still.reset()
+    start = still.car.center
+    moving.step(1), still.step(1)  # turn left
+    assert still.car.center == start and still.car.distance == 0.0
+    assert still.car.angle == moving.car.angle and still.car.speed == moving.car.speed
+    assert moving.car.center != start and moving.car.distance == moving.car.speed
+    still.step(4)  # turn left and speed up: moves
+    assert still.car.center != start and still.car.distance == still.car.speed == 12
+    assert [a.moves for a in still.actions] == [True, False, False, True, True, True]
+    assert sim.ACTION_SETS["three_in_place"][1] == sim.THREE_ACTIONS[1]  # straight moves
+
+
 def test_reward_functions():
     assert study_reward(1, 0, False, 123.0) == 10.0
     assert study_reward(1, 1, False, 123.0) == 60.0

@@ -1,6 +1,7 @@
 """The car's action set as a comparison setting (``actions``: ``sim.actions.ACTION_SETS``): a
-study with ``actions = "three"`` trains and tests both learners on three actions, records it,
-and its saved agents play, race and load as three-action agents."""
+study with ``actions = "three_in_place"`` (three actions, the pure turns on the spot: the
+study's "a pure turn covers no distance") trains and tests both learners on that set, records
+it, and its saved agents play, race and load as agents of that set."""
 
 import json
 import re
@@ -25,8 +26,9 @@ test_episodes = 2
 cross_episodes = 1
 neat_pop = 10
 max_steps = 300
-actions = "three"
+actions = "three_in_place"
 """
+SET = ACTION_SETS["three_in_place"]
 
 
 def write(path, text: str):
@@ -35,11 +37,16 @@ def write(path, text: str):
 
 
 def test_the_named_action_sets_are_the_study_s_six_and_the_three():
-    assert ACTION_SETS == {"study": STUDY_ACTIONS, "three": THREE_ACTIONS}
+    assert list(ACTION_SETS) == ["study", "three", "study_in_place", "three_in_place"]
+    assert ACTION_SETS["study"] == STUDY_ACTIONS and ACTION_SETS["three"] == THREE_ACTIONS
+    for name in ("study", "three"):  # the same actions, the pure turns made turns on the spot
+        moved, still = ACTION_SETS[name], ACTION_SETS[f"{name}_in_place"]
+        assert [(a.turn, a.accel) for a in moved] == [(a.turn, a.accel) for a in still]
+        assert [a.moves for a in still] == [not (a.turn and not a.accel) for a in moved]
     assert sim.ACTION_SETS is ACTION_SETS
     assert action_set("three") is THREE_ACTIONS and action_set_name(list(THREE_ACTIONS)) == "three"
     assert action_set_name(THREE_ACTIONS[:2]) is None
-    with pytest.raises(ValueError, match="unknown action set 'four'; known: study, three"):
+    with pytest.raises(ValueError, match="unknown action set 'four'; known: study, three, "):
         action_set("four")
 
 
@@ -69,7 +76,7 @@ def test_a_bad_action_set_in_a_config_file_is_refused_naming_the_key(tmp_path, c
 
 @pytest.fixture(scope="module")
 def three_study(tmp_path_factory):
-    """A finished tiny ``study compare --config`` with ``actions = "three"``."""
+    """A finished tiny ``study compare --config`` with ``actions = "three_in_place"``."""
     folder = tmp_path_factory.mktemp("three")
     out = folder / "cmp"
     argv = ["compare", "--config", write(folder / "three.toml", THREE), "--jobs", 1, "--out", out]
@@ -91,8 +98,8 @@ def test_a_three_action_study_trains_both_learners_on_three_actions(three_study)
     for name in ("qtable.npz", "qtable_best.npz"):
         table = QLearner.load(q_run / name)
         assert table.q.shape == STUDY_STATE.state_shape + (3,)
-        assert table.action_names == [a.name for a in THREE_ACTIONS]
-        assert table.metadata["action_set"] == "three"
+        assert table.action_names == [a.name for a in SET]
+        assert table.metadata["action_set"] == "three_in_place"
     neat_run = run_folder(three_study, "neat")
     config = Config.from_file(neat_run / "config.ini")
     assert config.genome_config.num_outputs == 3
@@ -111,7 +118,7 @@ def test_a_three_action_study_tests_its_agents_driving_three_actions(three_study
         assert len([r for r in rows if r["reading"] == "validated"]) == 2  # test_episodes
         # the oracle: the saved agent driven on a car of three actions gives the same episodes
         agent = load_agent(run / ("qtable_best.npz" if learner == "qlearn" else "best_genome.json"))
-        assert agent.actions == THREE_ACTIONS
+        assert agent.actions == SET  # NEAT's from its summary.json: THREE_ACTIONS has 3 too
         again = run_episodes(agent, sim.load_track("map1_loop"), 2, jitter=10.0, seed=0)
         validated = [r for r in rows if r["reading"] == "validated"]
         assert [float(r["score"]) for r in validated] == [e.score for e in again]
@@ -123,9 +130,12 @@ def test_a_three_action_study_tests_its_agents_driving_three_actions(three_study
 def test_a_three_action_study_records_and_reports_its_action_set(three_study, tmp_path):
     from study.compare import report_from_folder
 
-    assert 'actions = "three"' in (three_study / "compare.toml").read_text(encoding="utf-8")
-    assert read_json(three_study / "run.json")["preset"]["actions"] == "three"
-    assert "| actions | three |" in (three_study / "report.md").read_text(encoding="utf-8")
+    text = (three_study / "compare.toml").read_text(encoding="utf-8")
+    assert 'actions = "three_in_place"' in text
+    assert read_json(three_study / "run.json")["preset"]["actions"] == "three_in_place"
+    report = (three_study / "report.md").read_text(encoding="utf-8")
+    assert "| actions | three_in_place |" in report
+    assert "| a pure turn covers no distance | a pure turn turns on the spot |" in report
     # a folder made before the setting existed (no `actions` in its run.json) reports six
     old = tmp_path / "old"
     shutil.copytree(three_study, old)
@@ -151,7 +161,7 @@ def test_study_play_drives_a_three_action_agent_with_three_actions(
     assert m and m.group(1) == learner
     # the oracle: the agent stepped by hand on a RaceEnv of three actions
     agent = load_agent(run)
-    env = sim.RaceEnv("map1_loop", actions=THREE_ACTIONS, max_steps=steps)
+    env = sim.RaceEnv("map1_loop", actions=SET, max_steps=steps)
     obs, info = env.reset()
     done = False
     while not done:
@@ -201,7 +211,7 @@ def test_a_saved_table_drives_the_action_set_it_was_trained_on(tmp_path):
     "actions, metadata, needle",
     [(THREE_ACTIONS[:2], {}, "2 actions are no action set the car drives"),
      (STUDY_ACTIONS, {"action_set": "three"}, "6 actions (three) are no action set"),
-     (THREE_ACTIONS, {"action_set": "four"}, "unknown action set 'four'; known: study, three")],
+     (THREE_ACTIONS, {"action_set": "four"}, "unknown action set 'four'; known: study, three,")],
 )  # fmt: skip
 def test_a_table_of_no_known_action_set_is_refused_naming_it(actions, metadata, needle, tmp_path):
     path = saved_table(tmp_path / "t.npz", actions, **metadata)
@@ -235,7 +245,7 @@ def test_a_folder_made_before_the_setting_still_resumes(three_study, tmp_path):
     shutil.copytree(three_study, old)
     info = read_json(old / "run.json")
     del info["preset"]["actions"]
-    config = write(tmp_path / "six.toml", THREE.replace('actions = "three"\n', ""))
+    config = write(tmp_path / "six.toml", THREE.replace('actions = "three_in_place"\n', ""))
     info["args"]["config"] = str(config)  # the file it was made with, before `actions`
     (old / "run.json").write_text(json.dumps(info), encoding="utf-8")
     (old / "compare.toml").unlink()
@@ -243,3 +253,34 @@ def test_a_folder_made_before_the_setting_still_resumes(three_study, tmp_path):
     assert run_cli(["compare", "--jobs", 1, "--resume", old]) == 0
     assert read_json(old / "results.json") == results
     assert "| actions | study |" in (old / "report.md").read_text(encoding="utf-8")
+
+
+def saved_genome(folder, summary: str | None):
+    """A genome of the paper preset's six outputs, with ``summary`` as its summary.json."""
+    from neatlite import Population
+    from neatlite.config import Config
+    from study.presets import preset_config_path
+
+    folder.mkdir()
+    config = Config.from_file(preset_config_path("paper"))
+    next(iter(Population(config, seed=0).population.values())).save(folder / "best_genome.json")
+    if summary is not None:
+        (folder / "summary.json").write_text(summary, encoding="utf-8")
+    return folder / "best_genome.json"
+
+
+def test_a_saved_genome_drives_the_action_set_its_run_summary_names(tmp_path):
+    """Six outputs fit two sets (``study`` and ``study_in_place``): the run's summary.json
+    says which; a genome without one (saved before runs named their set) drives the six."""
+    named = saved_genome(tmp_path / "named", json.dumps({"action_set": "study_in_place"}))
+    assert load_agent(named).actions == ACTION_SETS["study_in_place"]
+    assert load_agent(saved_genome(tmp_path / "none", None)).actions == STUDY_ACTIONS
+    old = saved_genome(tmp_path / "old", json.dumps({"generations": 3}))
+    assert load_agent(old).actions == STUDY_ACTIONS
+    wrong = saved_genome(tmp_path / "wrong", json.dumps({"action_set": "three"}))
+    with pytest.raises(AgentFileError, match="6 actions \\(three\\) are no action set"):
+        load_agent(wrong)
+    for text in ("{not json", "[1, 2]"):
+        bad = saved_genome(tmp_path / f"bad{len(text)}", text)
+        with pytest.raises(AgentFileError, match=re.escape(str(bad.with_name("summary.json")))):
+            load_agent(bad)

@@ -192,6 +192,19 @@ def test_the_three_action_set_equals_the_reference(ring):
     assert max(i["laps"] for h in ref[1] for i in h.infos) >= 1  # the premise: laps happened
 
 
+@pytest.mark.parametrize("name", ["study_in_place", "three_in_place"])
+def test_turns_on_the_spot_equal_the_reference(ring, name):
+    """The study's "a pure turn covers no distance" (``actions = "study_in_place"``)."""
+    actions = sim.ACTION_SETS[name]
+    cfg = QConfig(train_episodes=150, max_steps=200, decay_fraction=0.3)
+    ref = reference(ring, [cfg] * 2, [0, 1], "study", 150, actions=actions)
+    got = fused(ring, [cfg] * 2, [0, 1], "study", 150, unit=40, actions=actions)
+    assert_same_runs(ref, got)
+    moving = STUDY_ACTIONS if name == "study_in_place" else THREE_ACTIONS
+    other = reference(ring, [cfg], [0], "study", 150, actions=moving)
+    assert other[1][0].returns != ref[1][0].returns  # the premise: turning on the spot mattered
+
+
 # --- resuming ----------------------------------------------------------------------------------
 
 

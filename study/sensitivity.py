@@ -181,6 +181,27 @@ def _variant(name: str, group: str, changes: dict, base: ComparePreset, source: 
     return Variant(name, group, checked, preset)
 
 
+def extended_design(recorded: Design, new: Design, source: Path) -> Design:
+    """``new``, a design that keeps the ``recorded`` one's base and variants and adds variants
+    (``study sensitivity --resume DIR --config NEW``: the added variants run, the rest is
+    skipped as finished).
+
+    Raises:
+        ConfigFileError: ``new`` changes the base, or drops or changes a recorded variant.
+    """
+    if new.base != recorded.base:
+        raise ConfigFileError(f"{source}: --config changes the base comparison; a resumed study "
+                              "keeps its base (extend it with variants only)")  # fmt: skip
+    kept = {v.name: v for v in new.variants}
+    for variant in recorded.variants:
+        if kept.get(variant.name) != variant:
+            what = "drops" if variant.name not in kept else "changes"
+            raise ConfigFileError(f"{source}: --config {what} the recorded variant "
+                                  f"{variant.name!r}; a resumed study keeps its variants "
+                                  "(extend it with new ones only)")  # fmt: skip
+    return new
+
+
 # -- running -----------------------------------------------------------------------------------
 def design_jobs(out: Path, design: Design, maps, heldout, rotate) -> list[dict[str, Any]]:
     """Every run of the design: the base's runs of both learners, each variant's runs of the
@@ -217,10 +238,10 @@ def run_sensitivity(args) -> int:
 
     if args.resume is not None:
         out = prepare_run_dir(args.resume, resume=True, command="sensitivity")
-        if args.config is not None:
-            raise ValueError(f"--resume {out}: a resumed study keeps its design "
-                             f"({out / DESIGN_NAME}); leave out --config")  # fmt: skip
         design = read_design(out / DESIGN_NAME)
+        if args.config is not None:  # extend the study: the new design adds variants only
+            design = extended_design(design, read_design(args.config), out / DESIGN_NAME)
+            write_atomic(out / DESIGN_NAME, design.to_toml(this_command(args)))
     else:
         design = read_design(args.config or DEFAULT_DESIGN)
         out = prepare_run_dir(args.out or default_run_dir("sensitivity", "design", None))

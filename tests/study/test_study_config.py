@@ -45,11 +45,15 @@ def test_the_committed_reports_are_there_to_check_against():
 @pytest.mark.parametrize("report", SENSITIVITY_REPORTS, ids=lambda p: p.parent.name)
 def test_each_committed_sensitivity_report_states_its_designs_base(report):
     """A committed sensitivity report made by the shipped design (``study sensitivity``
-    without ``--config``): its base's settings table is the shipped design's base, resolved."""
+    without ``--config``, or extended to it with ``--resume DIR --config`` the shipped file):
+    its base's settings table is the shipped design's base, resolved, and it has a row for
+    every variant of the shipped design."""
     from study.sensitivity import DEFAULT_DESIGN, read_design
 
     text = report.read_text(encoding="utf-8")
-    assert "--config" not in re.search(r"made with `(study sensitivity[^`]*)`", text).group(1)
+    argv = shlex.split(re.search(r"made with `study (sensitivity[^`]*)`", text).group(1))
+    if "--config" in argv:
+        assert argv[argv.index("--config") + 1].endswith("study/presets/sensitivity.toml")
     section = text.split("## Settings of the base", 1)[1].split("\n## ", 1)[0]
     rows = dict(re.findall(r"^\| (\w+) \| ([^|]+) \|$", section, flags=re.MULTILINE))
     rows.pop("key")

@@ -175,6 +175,42 @@ def test_a_tiny_study_runs_reports_rebuilds_and_resumes(tmp_path):
     assert run_cli(["sensitivity", "--jobs", "1", "--resume", out]) == 0
     assert {p: p.stat().st_mtime_ns for p in out.rglob("result.json")} == stamps
 
+    # extended with a variant: only its runs are made, the recorded ones are kept
+    added = '[ablations.spot]\nactions = "study_in_place"\n'
+    more = design_file(tmp_path, path.read_text()[len(BASE) :] + added)
+    assert run_cli(["sensitivity", "--config", more, "--jobs", "1", "--resume", out]) == 0
+    again = {p: p.stat().st_mtime_ns for p in out.rglob("result.json")}
+    assert {p: again[p] for p in stamps} == stamps and len(again) == len(stamps) + 2
+    assert "[ablations.spot]" in (out / "sensitivity.toml").read_text()
+    assert "| spot | actions = 'study_in_place' |" in (out / "report.md").read_text()
+
+
+@pytest.mark.parametrize(
+    "extra, message",
+    [("", "drops the recorded variant 'q'"),
+     ("[tuning.q]\nq_decay_fraction = 0.4\n", "changes the recorded variant 'q'")],
+)  # fmt: skip
+def test_extending_a_study_keeps_its_base_and_variants(tmp_path, extra, message):
+    from study.sensitivity import extended_design
+
+    recorded = read_design(design_file(tmp_path, "[tuning.q]\nq_decay_fraction = 0.3\n"))
+    new = read_design(design_file(tmp_path, extra + "[tuning.n]\nneat_pop = 20\n"))
+    with pytest.raises(ConfigFileError, match=re.escape(message)):
+        extended_design(recorded, new, tmp_path / "sensitivity.toml")
+    grown = read_design(design_file(tmp_path, "[tuning.q]\nq_decay_fraction = 0.3\n"
+                                              "[tuning.n]\nneat_pop = 20\n"))  # fmt: skip
+    assert [v.name for v in extended_design(recorded, grown, tmp_path).variants] == ["q", "n"]
+
+
+def test_extending_a_study_refuses_another_base(tmp_path):
+    from study.sensitivity import extended_design
+
+    recorded = read_design(design_file(tmp_path, "[tuning.q]\nq_decay_fraction = 0.3\n"))
+    path = design_file(tmp_path, "[tuning.q]\nq_decay_fraction = 0.3\n")
+    path.write_text(path.read_text().replace("seeds = 1", "seeds = 2"))
+    with pytest.raises(ConfigFileError, match="changes the base comparison"):
+        extended_design(recorded, read_design(path), tmp_path / "sensitivity.toml")
+
 
 def test_each_learner_at_its_best_tuning_is_compared_on_those_runs():
     from study.presets import COMPARE_PRESETS

@@ -22,7 +22,7 @@ intervals".
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -45,11 +45,19 @@ class BudgetPoint:
     iqm: dict[str, Any]  # learner -> stats.Interval
     difference: Any  # stats.Interval of mean(NEAT) - mean(Q-learning)
     source: str = "budget points"  #: or "final tests" (a study made before curve.csv)
+    #: learner -> (runs that had ended before this point, runs): those runs stopped at their
+    #: episode or generation cap, and the point tests their final agents (``study.anytime``)
+    ended: dict[str, tuple[int, int]] = field(default_factory=dict)
 
     @property
     def winner(self) -> int:
         """+1 NEAT ahead, -1 Q-learning ahead, 0 not distinguishable."""
         return self.difference.sign()
+
+    def past_the_end(self, learner: str) -> bool:
+        """Had most of ``learner``'s runs ended before this point?"""
+        done, runs = self.ended.get(learner, (0, 0))
+        return runs > 0 and 2 * done > runs
 
 
 AHEAD = {1: "NEAT ahead", -1: "Q-learning ahead", 0: "not distinguishable"}
@@ -71,12 +79,32 @@ def budget_sweep(c: Comparison, reps: int = 1000) -> list[BudgetPoint]:
         return []
     pick = {k: [series[k][0].index(b) for b in shared] for k in LEARNERS}
     bands = {k: stats.iqm_intervals(series[k][1][pick[k]], reps=reps) for k in LEARNERS}
+    ended = runs_ended(c)
     points = []
     for i, budget in enumerate(shared):
         neat, q = series["neat"][1][pick["neat"][i]], series["qlearn"][1][pick["qlearn"][i]]
         diff = stats.mean_difference(neat, q, reps=reps)
-        points.append(BudgetPoint(budget, {k: bands[k][i] for k in LEARNERS}, diff))
+        done = {k: ended[k][budget] for k in LEARNERS if budget in ended.get(k, {})}
+        points.append(BudgetPoint(budget, {k: bands[k][i] for k in LEARNERS}, diff, ended=done))
     return points
+
+
+def runs_ended(c: Comparison) -> dict[str, dict[int, tuple[int, int]]]:
+    """Per learner and budget point: how many runs had ended before the point (their
+    ``curve.csv`` row was tested after fewer steps than the point's: the run stopped at its
+    episode or generation cap), of how many runs were tested there."""
+    from study.anytime import CURVE_FILE, read_curve
+    from study.runs import job_dir
+
+    out: dict[str, dict[int, tuple[int, int]]] = {}
+    for r in c.results:
+        rows = read_curve(job_dir(c.out, r["learner"], r["map"], r["seed"]) / CURVE_FILE)
+        short = {row["budget"]: row.get("env_steps", row["budget"]) < row["budget"] for row in rows}
+        counts = out.setdefault(r["learner"], {})
+        for budget, ended in short.items():
+            done, runs = counts.get(budget, (0, 0))
+            counts[budget] = (done + ended, runs + 1)
+    return out
 
 
 def final_point(c: Comparison, reps: int = 1000) -> list[BudgetPoint]:
@@ -183,7 +211,10 @@ def write_summary(folders: list[Path], out: Path, command: str = "") -> Path:
             "",
             "Every comparison's agents were tested at fixed budget points during training "
             "(the validated reading, over all its training tracks; a study made before the "
-            "budget points gives its final tests, at its budget). Which learner is ahead is "
+            "budget points gives its final tests, at its budget). A run that stopped at its "
+            "episode or generation cap before a point is tested there with its final agent "
+            "(the last column counts them; hollow circles in the figure mark points where most "
+            "of a learner's runs had ended). Which learner is ahead is "
             "a function of the budget, and of the preset: the studies differ in more than the "
             "budget (population, signals), which the table's first column names.",
             "",
@@ -201,14 +232,21 @@ def _sweep_table(sweeps: dict[str, list[BudgetPoint]]) -> list[str]:
     if not rows:
         return []
     head = [
-        "| study | env steps | NEAT IQM | Q-learning IQM | NEAT - Q (mean) | verdict | from |",
-        "|---|---|---|---|---|---|---|",
+        "| study | env steps | NEAT IQM | Q-learning IQM | NEAT - Q (mean) | verdict | from "
+        "| runs ended before |",
+        "|---|---|---|---|---|---|---|---|",
     ]
     return head + [
         f"| {name} | {p.budget:,} | {p.iqm['neat'].fmt(3)} | {p.iqm['qlearn'].fmt(3)} "
-        f"| {p.difference.fmt(3)} | {AHEAD[p.winner]} | {p.source} |"
+        f"| {p.difference.fmt(3)} | {AHEAD[p.winner]} | {p.source} | {_ended_cell(p)} |"
         for name, p in rows
     ]
+
+
+def _ended_cell(p: BudgetPoint) -> str:
+    """``NEAT 60/60, Q-learning 0/60``: the runs that had ended before the point, or ``-``."""
+    cells = [f"{LABEL[k]} {p.ended[k][0]}/{p.ended[k][1]}" for k in LEARNERS if k in p.ended]
+    return ", ".join(cells) if any(p.ended[k][0] for k in p.ended) else "-"
 
 
 def _sweep_figure(sweeps: dict[str, list[BudgetPoint]], path: Path) -> Path:
@@ -222,6 +260,7 @@ def _sweep_figure(sweeps: dict[str, list[BudgetPoint]], path: Path) -> Path:
     styles = ["-", "--", ":", "-."]
     fig, ax = plt.subplots(figsize=(8, 4.6))
     budgets: list[int] = []
+    ended_drawn = False
     for k, (name, points) in enumerate(sweeps.items()):
         if not points:
             continue
@@ -238,9 +277,17 @@ def _sweep_figure(sweeps: dict[str, list[BudgetPoint]], path: Path) -> Path:
                 continue
             ax.plot(xs, [i.value for i in iv], styles[k % len(styles)], marker=".",
                     color=COLOR[learner], label=label)  # fmt: skip
+            past = [(p.budget, p.iqm[learner].value) for p in points if p.past_the_end(learner)]
+            if past:  # most runs had ended: the point tests their final agents
+                ax.plot(*zip(*past), "o", markerfacecolor="none", markersize=8,
+                        color=COLOR[learner])  # fmt: skip
+                ended_drawn = True
             ax.fill_between(xs, [i.low for i in iv], [i.high for i in iv], color=COLOR[learner],
                             alpha=0.15, linewidth=0)  # fmt: skip
     ax.axhline(1.0, color="tab:red", linestyle="--", linewidth=1, label="ceiling")
+    if ended_drawn:
+        ax.plot([], [], "o", markerfacecolor="none", color="gray",
+                label="most runs had ended: final agents")  # fmt: skip
     log_steps_axis(ax, budgets)
     ax.set(xlabel="environment steps per run (log scale)",
            ylabel="test score, IQM over seeds and tracks (1 = ceiling)")  # fmt: skip

@@ -39,9 +39,10 @@ def test_crossings_name_each_budget_where_the_verdict_changes():
     ]
 
 
-def fake_compare(folder: Path, neat: dict[int, float], q: dict[int, float]) -> Path:
+def fake_compare(folder: Path, neat: dict[int, float], q: dict[int, float], q_end=None) -> Path:
     """A `study compare` folder of one map whose runs' budget-point scores are ``neat`` and
-    ``q`` (budget -> mean score) plus seed noise, as the real runs write them."""
+    ``q`` (budget -> mean score) plus seed noise, as the real runs write them; with ``q_end``,
+    Q-learning's runs stopped (their episode cap) after that many steps."""
     preset = COMPARE_PRESETS["quick"]
     preset = type(preset)(**{**asdict(preset), "seeds": SEEDS, "step_budget": BUDGETS[-1]})
     folder.mkdir(parents=True)
@@ -64,12 +65,14 @@ def fake_compare(folder: Path, neat: dict[int, float], q: dict[int, float]) -> P
             }  # fmt: skip
             (run / "result.json").write_text(json.dumps(result))
             with open(run / "curve.csv", "w", newline="") as fh:
-                w = csv.DictWriter(fh, ["budget", "reading", "track", "episode", "score"])
+                w = csv.DictWriter(fh, ["budget", "env_steps", "reading", "track", "episode",
+                                        "score"])  # fmt: skip
                 w.writeheader()
                 for b, s in scores.items():
+                    steps = min(b, q_end) if learner == "qlearn" and q_end else b + 7
                     for reading in ("validated", "last"):
-                        w.writerow({"budget": b, "reading": reading, "track": "map1_loop",
-                                    "episode": 0, "score": s})  # fmt: skip
+                        w.writerow({"budget": b, "env_steps": steps, "reading": reading,
+                                    "track": "map1_loop", "episode": 0, "score": s})  # fmt: skip
     return folder
 
 
@@ -119,3 +122,22 @@ def test_a_study_without_budget_points_gives_its_final_tests_at_its_budget(tmp_p
     assert (only.budget, only.source, AHEAD[only.winner]) == (BUDGETS[-1], "final tests",
                                                                "NEAT ahead")  # fmt: skip
     assert only.iqm["qlearn"].value == pytest.approx(0.2, abs=0.05)
+
+
+def test_points_past_the_runs_end_are_counted_and_marked(tmp_path):
+    """Q-learning's runs stopped at 20,000 steps: the 100,000-step point tests their final
+    agents, and the summary says so (table column, hollow circles in the figure)."""
+    from study.summary import runs_ended, write_summary
+
+    curve = {1000: 0.5, 10_000: 0.6, 100_000: 0.7}
+    folder = fake_compare(tmp_path / "cmp", neat=curve, q=curve, q_end=20_000)
+    ended = runs_ended(read_comparison(folder))
+    assert ended["qlearn"] == {1000: (0, SEEDS), 10_000: (0, SEEDS), 100_000: (SEEDS, SEEDS)}
+    assert ended["neat"] == {b: (0, SEEDS) for b in BUDGETS}
+    points = budget_sweep(read_comparison(folder), reps=200)
+    assert [p.past_the_end("qlearn") for p in points] == [False, False, True]
+    assert not any(p.past_the_end("neat") for p in points)
+    text = write_summary([folder], tmp_path / "out").read_text()
+    rows = [r for r in text.splitlines() if r.startswith("| cmp |")]
+    assert rows[-1].endswith(f"| NEAT 0/{SEEDS}, Q-learning {SEEDS}/{SEEDS} |")
+    assert rows[0].endswith("| - |")

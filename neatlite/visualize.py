@@ -4,14 +4,16 @@
   in between at their depth; edge width grows with ``|weight|``, green for positive and red
   for negative weights, disabled connections dashed.
 * :func:`plot_stats`: best and mean fitness per generation, with a band of ±1 standard
-  deviation around the mean.
+  deviation around the mean (or any of the three alone).
 * :func:`plot_species`: a stackplot of species sizes per generation.
+* :func:`plot_species_fitness`: each species' fitness over the generations it lived.
 
-The statistics object is a :class:`neatlite.reporting.StatisticsReporter` (or anything with
-``most_fit_genomes``, ``get_fitness_mean()``, ``get_fitness_stdev()`` and
-``get_species_sizes()``). Figures are built with ``matplotlib.figure.Figure`` (never
-``pyplot``), so drawing works headless and leaves no global state; files are written
-atomically.
+The statistics object is a :class:`neatlite.reporting.StatisticsReporter`, live or restored by
+``StatisticsReporter.from_dict`` (or anything with ``get_best_fitness()``,
+``get_fitness_mean()``, ``get_fitness_stdev()``, ``get_species_sizes()`` and
+``get_species_fitness()``; ``get_generations()`` and ``species_fitness_func`` are used when
+present). Figures are built with ``matplotlib.figure.Figure`` (never ``pyplot``), so drawing
+works headless and leaves no global state; files are written atomically.
 """
 
 from __future__ import annotations
@@ -186,40 +188,71 @@ def draw_net(
     return save_figure(fig, filename)
 
 
-def _generations(statistics) -> int:
-    count = len(statistics.most_fit_genomes)
+def _generation_axis(statistics) -> np.ndarray:
+    """The generation numbers to plot against (positions 0, 1, ... for an object without
+    ``get_generations()``)."""
+    count = len(statistics.get_best_fitness())
     if count == 0:
         raise PlotError("the statistics hold no generation yet; run the population first")
-    return count
+    numbers = getattr(statistics, "get_generations", None)
+    return np.array(numbers() if numbers is not None else range(count), dtype=float)
 
 
-def plot_stats(statistics, filename, ylog: bool = False) -> Path:
+FITNESS_CURVES = ("best", "mean", "stdev")
+"""What ``plot_stats`` can draw: best fitness, mean fitness, and the mean ± 1 sd band."""
+
+
+def plot_stats(
+    statistics,
+    filename,
+    ylog: bool = False,
+    curves: tuple[str, ...] = FITNESS_CURVES,
+    title: str = "Population fitness per generation",
+) -> Path:
     """Plot best and mean fitness per generation, and mean ± 1 standard deviation.
 
     Args:
         statistics: a StatisticsReporter (see the module docstring).
         filename: where to write; the extension chooses the format.
         ylog: use a symmetric-log y axis (fitness can be negative).
+        curves: which of ``FITNESS_CURVES`` to draw (the study draws best alone, best and
+            mean, and mean alone).
+        title: the figure's title.
 
     Returns:
         The path written.
 
-    Implements: the fitness curves of a NEAT run (best, mean and spread per generation).
+    Raises:
+        PlotError: no generation recorded, or ``curves`` names none or an unknown one.
+
+    Implements: the fitness curves of a NEAT run (best, mean and spread per generation), the
+    study's best, best-and-mean and mean fitness figures.
     """
-    generations = np.arange(_generations(statistics))
-    best = np.array([g.fitness for g in statistics.most_fit_genomes], dtype=float)
-    mean = np.array(statistics.get_fitness_mean(), dtype=float)
-    stdev = np.array(statistics.get_fitness_stdev(), dtype=float)
+    unknown = set(curves) - set(FITNESS_CURVES)
+    if unknown or not curves:
+        raise PlotError(f"curves {list(curves)}: choose one or more of {list(FITNESS_CURVES)}")
+    generations = _generation_axis(statistics)
     fig = Figure(figsize=(8, 5))
     ax = fig.add_subplot()
-    ax.fill_between(
-        generations, mean - stdev, mean + stdev, color="tab:blue", alpha=0.2, label="mean ± 1 sd"
-    )
-    ax.plot(generations, mean, color="tab:blue", label="mean")
-    ax.plot(generations, best, color="tab:red", label="best")
+    mean = np.array(statistics.get_fitness_mean(), dtype=float)
+    if "stdev" in curves:
+        stdev = np.array(statistics.get_fitness_stdev(), dtype=float)
+        ax.fill_between(
+            generations,
+            mean - stdev,
+            mean + stdev,
+            color="tab:blue",
+            alpha=0.2,
+            label="mean ± 1 sd",
+        )
+    if "mean" in curves:
+        ax.plot(generations, mean, color="tab:blue", label="mean")
+    if "best" in curves:
+        best = np.array(statistics.get_best_fitness(), dtype=float)
+        ax.plot(generations, best, color="tab:red", label="best")
     ax.set_xlabel("generation")
     ax.set_ylabel("fitness")
-    ax.set_title("Population fitness per generation")
+    ax.set_title(title)
     ax.grid(alpha=0.3)
     ax.legend(loc="best")
     if ylog:
@@ -227,29 +260,65 @@ def plot_stats(statistics, filename, ylog: bool = False) -> Path:
     return save_figure(fig, filename)
 
 
-def plot_species(statistics, filename) -> Path:
+def plot_species(statistics, filename, title: str = "Speciation") -> Path:
     """Stackplot of the size of every species per generation (0 where it does not exist).
 
     Args:
         statistics: a StatisticsReporter (see the module docstring).
         filename: where to write; the extension chooses the format.
+        title: the figure's title.
 
     Returns:
         The path written.
 
     Implements: the usual picture of NEAT speciation (sec. 3.3 of Stanley & Miikkulainen
-    2002): species sizes stacked over generations.
+    2002): species sizes stacked over generations; the study's species diversity figure.
     """
     sizes = statistics.get_species_sizes()
     if not sizes:
         raise PlotError("the statistics hold no generation yet; run the population first")
+    generations = _generation_axis(statistics)
     width = max(len(row) for row in sizes)
     table = np.array([list(row) + [0] * (width - len(row)) for row in sizes], dtype=float)
     fig = Figure(figsize=(8, 5))
     ax = fig.add_subplot()
-    ax.stackplot(np.arange(len(sizes)), table.T)
+    ax.stackplot(generations, table.T)
     ax.set_xlabel("generation")
     ax.set_ylabel("genomes per species")
-    ax.set_title("Speciation")
-    ax.set_xlim(0, max(len(sizes) - 1, 1))
+    ax.set_title(title)
+    ax.set_xlim(generations[0], max(generations[-1], generations[0] + 1))
+    return save_figure(fig, filename)
+
+
+def plot_species_fitness(statistics, filename, title: str = "Species fitness") -> Path:
+    """One line per species: its fitness in each generation it lived.
+
+    A species' fitness is ``statistics.get_species_fitness()`` (the run's
+    ``species_fitness_func`` of its members' fitnesses, named on the y axis); a species is
+    drawn only over the generations it existed in, with a dot per generation so that one
+    that lived a single generation shows too.
+
+    Args:
+        statistics: a StatisticsReporter (see the module docstring).
+        filename: where to write; the extension chooses the format.
+        title: the figure's title.
+
+    Returns:
+        The path written.
+
+    Implements: species fitness over generations, with species as in sec. 3.3 and species
+    fitness as in sec. 4.1 of Stanley & Miikkulainen (2002); the study's species fitness
+    figure.
+    """
+    generations = _generation_axis(statistics)
+    table = np.array(statistics.get_species_fitness(), dtype=float)
+    func = getattr(statistics, "species_fitness_func", "mean")
+    fig = Figure(figsize=(8, 5))
+    ax = fig.add_subplot()
+    for column in table.T:  # NaN (absent) leaves a gap: a line spans the generations it lived
+        ax.plot(generations, column, linewidth=1, marker=".", markersize=3)
+    ax.set_xlabel("generation")
+    ax.set_ylabel(f"species fitness ({func} of members)")
+    ax.set_title(title)
+    ax.grid(alpha=0.3)
     return save_figure(fig, filename)

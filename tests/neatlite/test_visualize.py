@@ -4,7 +4,15 @@ import numpy as np
 import pytest
 from matplotlib.image import imread
 
-from neatlite.visualize import PlotError, draw_net, layered_positions, plot_species, plot_stats
+from neatlite import visualize
+from neatlite.visualize import (
+    PlotError,
+    draw_net,
+    layered_positions,
+    plot_species,
+    plot_species_fitness,
+    plot_stats,
+)
 from tests.neatlite.phenotype_helpers import make_config, make_genome
 
 CONFIG = make_config(2, 1)
@@ -65,14 +73,32 @@ def test_layered_positions_put_every_edge_left_to_right():
 
 
 def fake_statistics(generations=12):
-    best = [SimpleNamespace(fitness=1.0 + 0.25 * g) for g in range(generations)]
     sizes = [[50, 50]] + [[40, 30, 30]] * 5 + [[0, 60, 20, 20]] * (generations - 6)
     return SimpleNamespace(
-        most_fit_genomes=best,
+        get_best_fitness=lambda: [1.0 + 0.25 * g for g in range(generations)],
         get_fitness_mean=lambda: [0.5 + 0.1 * g for g in range(generations)],
         get_fitness_stdev=lambda: [0.2] * generations,
         get_species_sizes=lambda: sizes,
+        get_species_fitness=lambda: [
+            [1.0 + g if size else np.nan for size in row] + [np.nan] * (4 - len(row))
+            for g, row in enumerate(sizes)
+        ],
+        species_fitness_func="max",
     )
+
+
+@pytest.fixture
+def drawn(monkeypatch):
+    """The figures the plot functions hand to ``save_figure``, in order."""
+    figures = []
+    original = visualize.save_figure
+
+    def keep(fig, filename):
+        figures.append(fig)
+        return original(fig, filename)
+
+    monkeypatch.setattr(visualize, "save_figure", keep)
+    return figures
 
 
 @pytest.mark.parametrize("ylog", [False, True])
@@ -110,3 +136,45 @@ def test_a_recurrent_genome_can_still_be_drawn(tmp_path):
     pos = layered_positions([-1, -2], [0], [3, 4], list(genome.connections))
     assert 0.0 < pos[3][0] < pos[0][0] and 0.0 < pos[4][0] < pos[0][0]
     read_png(draw_net(make_config(2, 1, feed_forward=False), genome, tmp_path / "rnn.png"))
+
+
+def test_plot_species_fitness_draws_each_species_over_the_generations_it_lived(tmp_path, drawn):
+    read_png(plot_species_fitness(fake_statistics(), tmp_path / "species_fitness.png"))
+    (ax,) = drawn[0].axes
+    assert ax.get_xlabel() == "generation"
+    assert ax.get_ylabel() == "species fitness (max of members)"
+    lines = ax.get_lines()
+    assert len(lines) == 4  # one per species
+    lived = [np.flatnonzero(np.isfinite(line.get_ydata())).tolist() for line in lines]
+    assert lived == [list(range(6)), list(range(12)), list(range(1, 12)), list(range(6, 12))]
+
+
+def test_plot_stats_draws_the_curves_asked_for(tmp_path, drawn):
+    plot_stats(fake_statistics(), tmp_path / "best.png", curves=("best",), title="Best")
+    plot_stats(fake_statistics(), tmp_path / "mean.png", curves=("mean",))
+    labels = [[line.get_label() for line in fig.axes[0].get_lines()] for fig in drawn]
+    assert labels == [["best"], ["mean"]]
+    assert drawn[0].axes[0].get_title() == "Best"
+    with pytest.raises(PlotError, match="curves"):
+        plot_stats(fake_statistics(), tmp_path / "x.png", curves=("worst",))
+
+
+def test_a_restored_statistics_reporter_plots_like_the_live_one(tmp_path, drawn):
+    from neatlite.config import Config, GenomeSection, NeatSection
+    from neatlite.population import Population
+    from neatlite.reporting import StatisticsReporter
+    from tests.neatlite.core_helpers import xor_eval_genomes
+
+    config = Config(neat=NeatSection(pop_size=20, fitness_threshold=1e9),
+                    genome=GenomeSection(num_inputs=2, num_outputs=1))  # fmt: skip
+    live = StatisticsReporter()
+    pop = Population(config, seed=3)
+    pop.add_reporter(live)
+    pop.run(xor_eval_genomes, 3)
+    restored = StatisticsReporter.from_dict(live.to_dict())
+    for stats in (live, restored):
+        for plot in (plot_stats, plot_species, plot_species_fitness):
+            plot(stats, tmp_path / "figure.png")
+    for before, after in zip(drawn[:3], drawn[3:], strict=True):
+        for a, b in zip(before.axes[0].get_lines(), after.axes[0].get_lines(), strict=True):
+            assert np.array_equal(a.get_xydata(), b.get_xydata(), equal_nan=True)

@@ -1,7 +1,9 @@
 """The study's figures, drawn with matplotlib from the records each run writes.
 
 NEAT: best fitness, best and mean fitness, mean fitness, species fitness, and species diversity
-(a stackplot of species sizes) over generations, plus a drawing of the best network.
+(a stackplot of species sizes) over generations, drawn by ``neatlite.visualize`` from a
+``neatlite.StatisticsReporter`` restored from the run's records, plus the validation score of
+each generation's champion and a drawing of the best network.
 The Q-learning figures are drawn by ``qlearn.plots`` (``History.plot_training`` and
 ``History.plot_inference``).
 """
@@ -13,6 +15,7 @@ from pathlib import Path
 import matplotlib.pyplot as plt
 import numpy as np
 
+from neatlite.reporting import StatisticsReporter
 from study.runs import write_atomic
 
 
@@ -26,34 +29,72 @@ def save_figure(fig, path: Path) -> Path:
     return write_atomic(path, buf.getvalue())
 
 
-def _series(records, key):
-    return [r["generation"] for r in records], [r[key] for r in records]
+NEAT_FITNESS_FIGURES = (
+    ("fitness_best.png", ("best",), "Best fitness"),
+    ("fitness_best_mean.png", ("best", "mean"), "Best and mean fitness"),
+    ("fitness_mean.png", ("mean",), "Mean fitness"),
+)
+"""The study's three fitness figures: file name, ``neatlite.visualize.plot_stats`` curves,
+title."""
 
 
-def neat_figures(records: list[dict], out: Path, yardstick: float | None = None) -> list[Path]:
-    """The five NEAT figures of the study, as PNGs in ``out``."""
+def neat_figures(
+    records: list[dict],
+    out: Path,
+    yardstick: float | None = None,
+    species_fitness_func: str = "max",
+) -> list[Path]:
+    """The NEAT figures of the study, as PNGs in ``out``: best, best and mean, and mean
+    fitness, the validation score (when the records have it), species fitness and species
+    diversity, over every generation of ``records`` (all of a resumed run's).
+
+    The fitness and species figures are ``neatlite.visualize``'s, drawn from a
+    ``StatisticsReporter`` restored from the records (``neat_statistics``);
+    ``species_fitness_func`` is the run's (Table II: max), named on the species fitness axis.
+
+    Implements: the study's NEAT figures (best, mean and species fitness, species diversity).
+    """
+    from neatlite import visualize
+
     if not records:
         return []
-    paths = []
-    gens, best = _series(records, "best_fitness")
-    _, mean = _series(records, "mean_fitness")
-    for name, curves, title in (
-        ("fitness_best.png", [("best", best)], "Best fitness"),
-        ("fitness_best_mean.png", [("best", best), ("mean", mean)], "Best and mean fitness"),
-        ("fitness_mean.png", [("mean", mean)], "Mean fitness"),
-    ):
-        fig, ax = plt.subplots(figsize=(6, 3.6))
-        for label, ys in curves:
-            ax.plot(gens, ys, label=label)
-        ax.set(xlabel="generation", ylabel="fitness", title=title)
-        ax.legend() if len(curves) > 1 else None
-        ax.grid(alpha=0.3)
-        paths.append(save_figure(fig, out / name))
+    stats = neat_statistics(records, species_fitness_func)
+    paths = [
+        visualize.plot_stats(stats, out / name, curves=curves, title=title)
+        for name, curves, title in NEAT_FITNESS_FIGURES
+    ]
     if any("validation_score" in r for r in records):
         paths.append(validation_curve(records, out / "validation_score.png", yardstick))
-    paths.append(_species_fitness(records, out / "species_fitness.png"))
-    paths.append(_species_sizes(records, out / "species_diversity.png"))
+    paths.append(visualize.plot_species_fitness(stats, out / "species_fitness.png"))
+    paths.append(
+        visualize.plot_species(
+            stats, out / "species_diversity.png", title="Species diversity (size per species)"
+        )
+    )
     return paths
+
+
+def neat_statistics(records: list[dict], species_fitness_func: str = "max") -> StatisticsReporter:
+    """A ``neatlite.StatisticsReporter`` restored from a run's generation records (it holds no
+    genomes and no median fitness: ``generations.json`` keeps neither)."""
+    return StatisticsReporter.from_dict(statistics_data(records, species_fitness_func))
+
+
+def statistics_data(records: list[dict], species_fitness_func: str = "max") -> dict:
+    """The plain data ``StatisticsReporter.from_dict`` reads, from the records of
+    ``generations.json`` (species ids there are strings; the median is not recorded)."""
+    ids = sorted({int(sid) for r in records for sid in r["species_sizes"]})
+    return {
+        "generation": [r["generation"] for r in records],
+        "best_fitness": [r["best_fitness"] for r in records],
+        "mean_fitness": [r["mean_fitness"] for r in records],
+        "stdev_fitness": [r["stdev_fitness"] for r in records],
+        "median_fitness": [None] * len(records),
+        "species_fitness_func": species_fitness_func,
+        "species_ids": ids,
+        "species_sizes": [[r["species_sizes"].get(str(i), 0) for i in ids] for r in records],
+        "species_fitness": [[r["species_fitness"].get(str(i)) for i in ids] for r in records],
+    }
 
 
 def validation_curve(records, path: Path, yardstick: float | None = None, title: str = "") -> Path:
@@ -74,32 +115,6 @@ def validation_curve(records, path: Path, yardstick: float | None = None, title:
            title=title or "Validation score of each generation's champion")  # fmt: skip
     ax.legend(fontsize=8, loc="lower right")
     ax.grid(alpha=0.3)
-    return save_figure(fig, path)
-
-
-def _species_ids(records) -> list[str]:
-    ids = {sid for r in records for sid in r["species_sizes"]}
-    return sorted(ids, key=int)
-
-
-def _species_fitness(records, path: Path) -> Path:
-    fig, ax = plt.subplots(figsize=(6, 3.6))
-    for sid in _species_ids(records):
-        gens = [r["generation"] for r in records if sid in r["species_fitness"]]
-        ys = [r["species_fitness"][sid] for r in records if sid in r["species_fitness"]]
-        ax.plot(gens, ys, linewidth=1)
-    ax.set(xlabel="generation", ylabel="best fitness in species", title="Species fitness")
-    ax.grid(alpha=0.3)
-    return save_figure(fig, path)
-
-
-def _species_sizes(records, path: Path) -> Path:
-    ids = _species_ids(records)
-    gens = [r["generation"] for r in records]
-    sizes = [[r["species_sizes"].get(sid, 0) for r in records] for sid in ids]
-    fig, ax = plt.subplots(figsize=(6, 3.6))
-    ax.stackplot(gens, sizes)
-    ax.set(xlabel="generation", ylabel="genomes", title="Species diversity (size per species)")
     return save_figure(fig, path)
 
 

@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import json
 import re
-import statistics
 import time
 from dataclasses import asdict
 from pathlib import Path
@@ -28,8 +27,7 @@ from neatlite.checkpoint import Checkpointer, restore_checkpoint
 from neatlite.config import Config
 from neatlite.genome import Genome
 from neatlite.population import Population
-from neatlite.reporting import BaseReporter
-from neatlite.stagnation import SPECIES_FITNESS
+from neatlite.reporting import BaseReporter, GenerationSummary
 from sim import MAX_STEPS, STUDY_ACTIONS, Action, Track
 from sim.actions import action_set_name
 from study import figures
@@ -54,7 +52,14 @@ from study.runs import Progress, write_atomic, write_csv, write_json
 
 class GenerationRecorder(BaseReporter):
     """Keeps one record per generation (the data of the study's NEAT figures) and writes it to
-    the run folder after every generation."""
+    the run folder after every generation.
+
+    The fitness and species numbers of a record are a ``neatlite.StatisticsReporter``'s
+    (``statistics``, fed every hook call; on resume restored from the records so far, so it
+    spans the whole run); the recorder adds the study's own: the generation's drive
+    (``study.neat_fitness.GenerationDrive``), ``best_ever_fitness``, ``seconds``, and each
+    generation's champion (``champions.jsonl``).
+    """
 
     def __init__(
         self,
@@ -62,10 +67,12 @@ class GenerationRecorder(BaseReporter):
         driver: NeatDriver,
         records: list[dict] | None = None,
         champions: list[dict] | None = None,
+        species_fitness_func: str = "max",
     ):
         self.out, self.driver = out, driver
         self.records: list[dict[str, Any]] = records or []
         self.champions: list[dict] = champions or []  # each generation's fittest genome
+        self.statistics = figures.neat_statistics(self.records, species_fitness_func)
         self._written: int | None = None  # champions already in champions.jsonl
         self.started = time.perf_counter()
         self.generation = 0
@@ -73,31 +80,13 @@ class GenerationRecorder(BaseReporter):
     def start_generation(self, generation: int) -> None:
         self.generation = generation
         self.started = time.perf_counter()
+        self.statistics.start_generation(generation)
 
     def post_evaluate(self, config, population, species_set, best_genome) -> None:
-        fits = [g.fitness for g in population.values()]
+        self.statistics.post_evaluate(config, population, species_set, best_genome)
         self.champions.append(best_genome.to_dict())
-        # a species' fitness as NEAT's stagnation and neatlite.StatisticsReporter take it:
-        # species_fitness_func of its members' fitnesses (Table II: max)
-        func = SPECIES_FITNESS[config.stagnation.species_fitness_func]
-        species = {
-            int(sid): (len(s.members), func([m.fitness for m in s.members.values()]))
-            for sid, s in species_set.species.items()
-        }
-        drive = self.driver.generations[-1]
-        self.records.append(
-            {
-                "generation": self.generation,
-                "best_fitness": max(fits),
-                "mean_fitness": statistics.fmean(fits),
-                "stdev_fitness": statistics.pstdev(fits),
-                "best_ever_fitness": best_genome.fitness,
-                "n_species": len(species),
-                "species_sizes": {str(k): v[0] for k, v in species.items()},
-                "species_fitness": {str(k): v[1] for k, v in species.items()},
-                **asdict(drive),
-            }
-        )
+        record = generation_record(self.statistics.summaries[-1], best_genome.fitness)
+        self.records.append({**record, **asdict(self.driver.generations[-1])})
 
     def end_generation(self, config, population, species_set) -> None:
         self.records[-1]["seconds"] = time.perf_counter() - self.started
@@ -125,6 +114,21 @@ class GenerationRecorder(BaseReporter):
             for r in self.records
         ]
         write_csv(self.out / "generations.csv", flat)
+
+
+def generation_record(summary: GenerationSummary, best_ever_fitness: float) -> dict[str, Any]:
+    """A ``generations.json`` record's fitness and species fields, from the generation's
+    ``neatlite`` summary (species ids as strings, as JSON keys are)."""
+    return {
+        "generation": summary.generation,
+        "best_fitness": summary.best,
+        "mean_fitness": summary.mean,
+        "stdev_fitness": summary.stdev,
+        "best_ever_fitness": best_ever_fitness,
+        "n_species": len(summary.species_sizes),
+        "species_sizes": {str(sid): n for sid, n in summary.species_sizes.items()},
+        "species_fitness": {str(sid): f for sid, f in summary.species_fitness.items()},
+    }
 
 
 class ProgressReporter(BaseReporter):
@@ -279,7 +283,8 @@ def run_neat(
     else:
         population = Population(config, seed=seed)
         write_atomic(out / "config.ini", config.to_ini())
-    recorder = GenerationRecorder(out, driver, records, champions)
+    func = config.stagnation.species_fitness_func
+    recorder = GenerationRecorder(out, driver, records, champions, species_fitness_func=func)
     population.add_reporter(recorder)
     population.add_reporter(PruningCheckpointer(out))
     if progress:
@@ -349,7 +354,7 @@ def run_neat(
             _test_best(final, config, tracks[0], test_episodes, test_jitter, seed, out, actions)
         )
     write_json(out / "summary.json", summary)
-    figures.neat_figures(recorder.records, out, yardstick=yardstick)
+    figures.neat_figures(recorder.records, out, yardstick=yardstick, species_fitness_func=func)
     figures.draw_network(config, final, out / "best_network.png")
     return summary
 

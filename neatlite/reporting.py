@@ -170,7 +170,9 @@ class GenerationSummary:
     """One generation's statistics, as ``StatisticsReporter`` takes them at ``post_evaluate``.
 
     Attributes:
-        generation: the population's generation number.
+        generation: the population's generation number, as ``start_generation`` announced
+            it (a reporter added to a population restored from a checkpoint counts from the
+            checkpoint's generation; one never told counts 0, 1, ...).
         best, mean, stdev, median: of the population's fitnesses (``stdev`` is the population
             standard deviation; ``median`` is ``None`` when the data it was restored from did
             not record it).

@@ -15,6 +15,7 @@ species diversity).
 from __future__ import annotations
 
 import json
+import math
 import re
 import time
 from dataclasses import asdict
@@ -85,7 +86,9 @@ class GenerationRecorder(BaseReporter):
     def post_evaluate(self, config, population, species_set, best_genome) -> None:
         self.statistics.post_evaluate(config, population, species_set, best_genome)
         self.champions.append(best_genome.to_dict())
-        record = generation_record(self.statistics.summaries[-1], best_genome.fitness)
+        before = self.records[-1]["best_ever_fitness"] if self.records else -math.inf
+        best_ever = max(before, best_genome.fitness)  # over the run so far, resumes included
+        record = generation_record(self.statistics.summaries[-1], best_ever)
         self.records.append({**record, **asdict(self.driver.generations[-1])})
 
     def end_generation(self, config, population, species_set) -> None:

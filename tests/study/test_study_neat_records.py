@@ -3,6 +3,7 @@
 figures are drawn from a reporter restored from them."""
 
 import json
+import math
 import statistics
 from dataclasses import dataclass, field
 
@@ -85,11 +86,14 @@ def test_records_are_the_statistics_of_the_population(tmp_path):
     assert max(len(s["species"]) for s in snapshot.seen) > 1  # species to tell apart
     members = [v for s in snapshot.seen for v in s["species"].values()]
     assert any(max(v) != statistics.fmean(v) for v in members)  # max, not the mean, is checked
+    best_ever = -math.inf
     for g, (record, seen) in enumerate(zip(recorder.records, snapshot.seen, strict=True)):
         fits = seen["fitnesses"]
+        best_ever = max(best_ever, *fits)
         assert list(record) == RECORD_KEYS
         assert record["generation"] == g
-        assert record["best_fitness"] == max(fits) == record["best_ever_fitness"] == seen["best"]
+        assert record["best_fitness"] == max(fits) == seen["best"]
+        assert record["best_ever_fitness"] == best_ever  # over all generations so far
         assert record["mean_fitness"] == statistics.fmean(fits)
         assert record["stdev_fitness"] == statistics.pstdev(fits)
         assert record["mean_fitness"] == pytest.approx(np.mean(fits), rel=1e-12)

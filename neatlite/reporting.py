@@ -301,7 +301,7 @@ class StatisticsReporter(BaseReporter):
                 f"the median fitness of generations {missing} was not in the data restored "
                 "by StatisticsReporter.from_dict"
             )
-        return [s.median for s in self.summaries]
+        return [s.median for s in self.summaries if s.median is not None]  # none missing
 
     def get_best_fitness(self) -> list[float]:
         return [s.best for s in self.summaries]
@@ -341,11 +341,14 @@ class StatisticsReporter(BaseReporter):
         ids = self._species_ids()
         return [[s.species_sizes.get(sid, 0) for sid in ids] for s in self.summaries]
 
-    def get_species_fitness(self, null_value: float | str | None = math.nan) -> list[list[float]]:
+    def get_species_fitness(
+        self, null_value: float | str | None = math.nan
+    ) -> list[list[float | str | None]]:
         """Per generation, each species' fitness: ``species_fitness_func`` of its members'
         fitnesses (``null_value`` when absent)."""
         ids = self._species_ids()
-        return [[s.species_fitness.get(sid, null_value) for sid in ids] for s in self.summaries]
+        fitness = [s.species_fitness for s in self.summaries]
+        return [[f[sid] if sid in f else null_value for sid in ids] for f in fitness]
 
     def to_dict(self) -> dict:
         """The summaries as plain data (JSON-ready; ``from_dict`` reads it back).

@@ -153,8 +153,30 @@ def comparison_lines(c: Comparison) -> list[str]:
     sweep = crossings(budget_sweep(c))
     if sweep:
         lines.append("Along the budget points: " + sweep[0] + ".")
+    lines += steps_used(c.results, c.preset.step_budget)
     lines += separation_summary(compare_aspects(c.results))
     return lines
+
+
+CAPS = {"neat": "its generation cap or fitness threshold", "qlearn": "its episode cap"}
+"""What ends a learner's run before its step budget."""
+
+
+def steps_used(results: list[dict], step_budget: int) -> list[str]:
+    """How the budget was read: each learner's mean environment steps per run, and how many
+    runs the step budget ended (the rest ended at ``CAPS``). Equal steps when the budget
+    ended every run; the paper's equal-episodes reading when the caps did."""
+    parts = []
+    for learner in LEARNERS:
+        steps = [r["env_steps"] for r in results if r["learner"] == learner and "env_steps" in r]
+        if not steps:
+            return []
+        by_budget = sum(s >= step_budget for s in steps)
+        parts.append(
+            f"{LABEL[learner]} {sum(steps) / len(steps):,.0f} on average ({by_budget} of "
+            f"{len(steps)} runs ended by the step budget, the rest by {CAPS[learner]})"
+        )
+    return [f"Environment steps per run: {'; '.join(parts)}."]
 
 
 def sensitivity_lines(folder: Path) -> list[str]:

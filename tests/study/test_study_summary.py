@@ -141,3 +141,17 @@ def test_points_past_the_runs_end_are_counted_and_marked(tmp_path):
     rows = [r for r in text.splitlines() if r.startswith("| cmp |")]
     assert rows[-1].endswith(f"| NEAT 0/{SEEDS}, Q-learning {SEEDS}/{SEEDS} |")
     assert rows[0].endswith("| - |")
+
+
+def test_the_steps_line_says_what_ended_the_runs():
+    from study.summary import steps_used
+
+    results = [{"learner": "neat", "env_steps": n} for n in (1000, 900)] + [
+        {"learner": "qlearn", "env_steps": n} for n in (1003, 1001)
+    ]
+    assert steps_used(results, 1000) == [
+        "Environment steps per run: NEAT 950 on average (1 of 2 runs ended by the step "
+        "budget, the rest by its generation cap or fitness threshold); Q-learning 1,002 on "
+        "average (2 of 2 runs ended by the step budget, the rest by its episode cap)."
+    ]
+    assert steps_used([{"learner": "neat"}], 1000) == []

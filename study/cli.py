@@ -141,6 +141,11 @@ def build_parser() -> argparse.ArgumentParser:
         help="Ray cluster address (default: $RAY_ADDRESS, else a local instance)",
     )
     c.add_argument("--report-dir", type=Path, default=None, help="also copy the report here")
+    c.add_argument(
+        "--reuse", type=Path, default=None, metavar="DIR",
+        help="copy DIR's finished runs that this comparison would make the same (a learner's "
+        "runs when only the other learner's keys differ) instead of training them again",
+    )  # fmt: skip
     _add_common(c)
     c.set_defaults(func=cmd_compare)
 

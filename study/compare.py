@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import json
 import os
+import shutil
 import sys
 from dataclasses import MISSING, asdict, dataclass, fields
 from pathlib import Path
@@ -33,6 +34,7 @@ from study.anytime import CurvePlan, budget_points
 from study.presets import COMPARE_PRESETS, ComparePreset  # noqa: F401  (public here too)
 from study.runs import (  # noqa: F401  (job_dir: public here too)
     Progress,
+    RunFolderError,
     StudyClock,
     apply_resume,
     copy_report,
@@ -287,6 +289,9 @@ def run_compare(args) -> int:
                        heldout=heldout, rotate=rotate)  # fmt: skip
         write_atomic(out / CONFIG_NAME, config.to_toml(started_with(out)))
     jobs = make_jobs(out, maps, preset, first_seed=args.seed, heldout=heldout, rotate=rotate)
+    if getattr(args, "reuse", None) is not None:
+        reused = reuse_runs(jobs, Path(args.reuse))
+        print(f"compare: {len(reused)} finished runs reused from {args.reuse}", flush=True)
     executor = run_executor(args)
     print(
         f"compare: {len(maps)} training maps{' (rotating)' if rotate else ''}"
@@ -311,6 +316,47 @@ def run_compare(args) -> int:
     if args.report_dir is not None:
         print(f"report copied to {copy_report(report, args.report_dir)}")
     return 0
+
+
+def reuse_runs(jobs: list[dict[str, Any]], source: Path) -> list[str]:
+    """Copy into their folders the finished runs of the comparison ``source`` that ``jobs``
+    would make the same, and return the run folders so filled.
+
+    A run is the same when its learner, training map, seed, training and test tracks are, and
+    its settings differ from the job's only in keys the learner does not read
+    (``study.sensitivity.learners_of``: ``q_*`` keys are Q-learning's, ``neat_*`` NEAT's; the
+    number of seeds changes no run). Runs are deterministic given their settings and seed, so
+    a reused run is the run this comparison would train. Each is copied to a temporary folder,
+    then renamed into place: an interrupted copy leaves no half run behind.
+
+    Raises:
+        RunFolderError: ``source`` is not a ``study compare`` folder.
+    """
+    from study.sensitivity import learners_of
+
+    info = read_run_info(source)
+    if info.get("command") != "compare":
+        raise RunFolderError(f"--reuse {source}: not a `study compare` folder")
+    theirs = {**preset_defaults(), **info.get("preset", {})}
+    reused = []
+    for job in jobs:
+        target = Path(job["out"])
+        found = job_dir(source, job["learner"], job["map"], job["seed"])
+        if target.exists() or not (found / "result.json").is_file():
+            continue
+        changed = [k for k, v in job["preset"].items() if k != "seeds" and theirs.get(k) != v]
+        result = json.loads((found / "result.json").read_text(encoding="utf-8"))
+        same_tracks = result.get("train") == job["train"] and set(result.get("cross", {})) == set(
+            job["test"]
+        )
+        if job["learner"] in learners_of(changed) or not same_tracks:
+            continue
+        partial = target.with_name(target.name + ".reusing")
+        shutil.rmtree(partial, ignore_errors=True)
+        shutil.copytree(found, partial)
+        os.replace(partial, target)
+        reused.append(str(target))
+    return reused
 
 
 def run_executor(args):

@@ -1,0 +1,69 @@
+"""``study compare --reuse DIR``: another comparison's finished runs that this one would make
+the same are copied, not retrained; a run whose learner reads a changed key is trained again,
+and the copy equals what training it again gives."""
+
+import pytest
+
+from tests.study.study_helpers import read_json, run_cli
+
+TINY = """\
+maps = ["map1_loop"]
+seeds = 1
+step_budget = 2000
+test_episodes = 2
+cross_episodes = 1
+neat_pop = 10
+max_steps = 300
+curve_points = 2
+validation_episodes = 1
+"""
+
+
+def compare(tmp_path, name, text, *extra):
+    config = tmp_path / f"{name}.toml"
+    config.write_text(text, encoding="utf-8")
+    out = tmp_path / name
+    assert run_cli(["compare", "--config", config, "--jobs", 1, "--out", out, *extra]) == 0
+    return out
+
+
+def untimed(value):
+    """``value`` without its wall-clock fields (``*seconds``), which no rerun repeats."""
+    if isinstance(value, dict):
+        return {k: untimed(v) for k, v in value.items() if "seconds" not in k}
+    if isinstance(value, list):
+        return [untimed(v) for v in value]
+    return value
+
+
+def run_files(run):
+    return {p.relative_to(run): p.read_bytes() for p in sorted(run.rglob("*")) if p.is_file()}
+
+
+@pytest.mark.slow
+def test_reuse_copies_the_runs_of_the_learner_whose_keys_did_not_change(tmp_path, capsys):
+    first = compare(tmp_path, "first", TINY)
+    neat, q = "runs/neat-map1_loop-s0", "runs/qlearn-map1_loop-s0"
+    other_q = TINY + "q_decay_fraction = 0.3\n"  # Q-learning's key: NEAT's runs are the same
+    second = compare(tmp_path, "second", other_q, "--reuse", first)
+    assert "1 finished runs reused" in capsys.readouterr().out
+    assert run_files(second / neat) == run_files(first / neat)  # copied
+    assert read_json(second / q / "qconfig.json") != read_json(first / q / "qconfig.json")
+    fresh = compare(tmp_path, "fresh", other_q)  # the oracle: the same study trained anew
+    for name in (f"{neat}/result.json", "results.json"):
+        assert untimed(read_json(fresh / name)) == untimed(read_json(second / name))
+    assert "--reuse" in (second / "report.md").read_text(encoding="utf-8")
+
+    both = compare(tmp_path, "both", TINY.replace("max_steps = 300", "max_steps = 250"),
+                   "--reuse", first)  # fmt: skip
+    assert "0 finished runs reused" in capsys.readouterr().out  # a key both learners read
+    assert read_json(both / neat / "result.json") != read_json(first / neat / "result.json")
+
+
+def test_reuse_names_a_folder_that_is_not_a_comparison(tmp_path, capsys):
+    config = tmp_path / "c.toml"
+    config.write_text(TINY, encoding="utf-8")
+    (tmp_path / "nothing").mkdir()
+    argv = ["compare", "--config", config, "--jobs", 1, "--out", tmp_path / "out"]
+    assert run_cli([*argv, "--reuse", tmp_path / "nothing"]) == 2
+    assert str(tmp_path / "nothing") in capsys.readouterr().err

@@ -151,7 +151,7 @@ def test_a_resolved_config_round_trips_through_its_toml_file(tmp_path):
         jitter=2.5, max_steps=321, neat_pop=17, neat_max_generations=9, q_episodes=77,
         q_decay_fraction=0.25, neat_fitness="distance", q_reward="flat_crash", laps=2,
         validation_episodes=3, curve_points=4, curve_first=0.05, curve_episodes=2,
-        q_decay_over="episodes", q_epsilon_start=0.7, q_epsilon_end=0.01, q_alpha_start=0.6,
+        q_decay_over="budget", q_epsilon_start=0.7, q_epsilon_end=0.01, q_alpha_start=0.6,
         q_alpha_end=0.2,
         neat_node_prob=0.1, neat_conn_prob=0.3,
         actions="three",

@@ -31,7 +31,8 @@ nav:
       - All the studies together: report/summary.md
       - The comparison (progress signals): report/report.md
       - The study's own signals: report-study/report.md
-      - The paper's budget, 10 seeds: report-paper/report.md
+      - "The paper's budgets: equal episodes (--preset paper)": report-paper/report.md
+      - "The paper's tables at equal steps": report-paper-steps/report.md
       - The challenge set: report-challenge/report.md
       - Map aspects one at a time: report-aspects/report.md
       - Does the conclusion depend on tuning?: report-sensitivity/report.md

@@ -65,12 +65,15 @@ class Variant:
         group: ``"base"``, or the group of the design file it came from (``GROUPS``).
         changes: the config keys it changes, with their values.
         preset: the base's budgets with the changes applied.
+        picks: for the comparison of both learners at their best tuning (``best_tuned``),
+            the study each learner's runs come from; empty otherwise.
     """
 
     name: str
     group: str
     changes: dict[str, Any]
     preset: ComparePreset
+    picks: dict[str, str] = field(default_factory=dict)
 
     @property
     def learners(self) -> tuple[str, ...]:
@@ -390,7 +393,8 @@ def best_tuned(found: list[Outcome], results: list[dict], maps: list[str],
     runs = [r for r in results if r["study"] == picks[r["learner"]].name]
     changes = {**picks["neat"].changes, **picks["qlearn"].changes}
     name = "+".join(dict.fromkeys(p.name for p in picks.values()))
-    study = Variant(name, "best", changes, picks["neat"].preset)
+    chosen = {learner: p.name for learner, p in picks.items()}
+    study = Variant(name, "best", changes, picks["neat"].preset, picks=chosen)
     return summarise(study, runs, maps, reps)
 
 
@@ -412,7 +416,7 @@ def best_tuned_line(best: Outcome | None) -> list[str]:
     """The sentence on both learners at their best tuning, if it can be said."""
     if best is None or best.difference is None:
         return []
-    neat, q = best.study.name.split("+")[0], best.study.name.split("+")[-1]
+    neat, q = best.study.picks["neat"], best.study.picks["qlearn"]
     return [f"Each learner at its best tuning (NEAT: `{neat}`, Q-learning: `{q}`; picked on "
             f"these same test runs, which favours both alike): {VERDICTS[best.winner]} "
             f"(difference {best.difference.fmt(3)}; IQM NEAT {best.iqm['neat'].fmt(3)}, "

@@ -226,5 +226,6 @@ def test_each_learner_at_its_best_tuning_is_compared_on_those_runs():
     best = best_tuned(found, results, ["m"], reps=300)
     (line,) = best_tuned_line(best)
     assert line.startswith("Each learner at its best tuning (NEAT: `base`, Q-learning: `v`;")
+    assert best.study.picks == {"neat": "base", "qlearn": "v"}
     assert "Q-learning better" in line
     assert best.iqm["qlearn"].value > 0.95 and best.iqm["neat"].value > 0.9

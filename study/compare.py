@@ -31,7 +31,7 @@ from typing import Any
 
 import sim
 from study.anytime import CurvePlan, budget_points
-from study.presets import COMPARE_PRESETS, ComparePreset  # noqa: F401  (public here too)
+from study.presets import COMPARE_PRESETS, ComparePreset, learners_of  # noqa: F401  (public here too)
 from study.runs import (  # noqa: F401  (job_dir: public here too)
     Progress,
     RunFolderError,
@@ -324,7 +324,7 @@ def reuse_runs(jobs: list[dict[str, Any]], source: Path) -> list[str]:
 
     A run is the same when its learner, training map, seed, training and test tracks are, and
     its settings differ from the job's only in keys the learner does not read
-    (``study.sensitivity.learners_of``: ``q_*`` keys are Q-learning's, ``neat_*`` NEAT's; the
+    (``study.presets.learners_of``: ``q_*`` keys are Q-learning's, ``neat_*`` NEAT's; the
     number of seeds changes no run). Runs are deterministic given their settings and seed, so
     a reused run is the run this comparison would train. Each is copied to a temporary folder,
     then renamed into place: an interrupted copy leaves no half run behind.
@@ -332,8 +332,6 @@ def reuse_runs(jobs: list[dict[str, Any]], source: Path) -> list[str]:
     Raises:
         RunFolderError: ``source`` is not a ``study compare`` folder.
     """
-    from study.sensitivity import learners_of
-
     info = read_run_info(source)
     if info.get("command") != "compare":
         raise RunFolderError(f"--reuse {source}: not a `study compare` folder")

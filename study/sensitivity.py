@@ -41,7 +41,7 @@ from study.compare_config import (
     check_schedules,
     resolve_config,
 )
-from study.presets import ComparePreset
+from study.presets import ComparePreset, learners_of
 from study.presets.config_files import ConfigFileError, read_toml, toml_lines
 from study.report import LABEL
 from study.runs import safe_name
@@ -83,20 +83,6 @@ class Variant:
     def describe(self) -> str:
         """The changes in words: ``q_decay_fraction = 0.3, q_alpha_end = 0.1``."""
         return ", ".join(f"{k} = {v!r}" for k, v in self.changes.items()) or "the base settings"
-
-
-def learners_of(keys) -> tuple[str, ...]:
-    """The learners a change of ``keys`` touches: ``q_*`` keys Q-learning's, ``neat_*``
-    NEAT's, and any other key (budgets, tests, the action set) both."""
-    touched: set[str] = set()
-    for key in keys:
-        if key.startswith("q_"):
-            touched.add("qlearn")
-        elif key.startswith("neat_"):
-            touched.add("neat")
-        else:
-            touched |= {"qlearn", "neat"}
-    return tuple(learner for learner in ("qlearn", "neat") if learner in touched)
 
 
 @dataclass(frozen=True)

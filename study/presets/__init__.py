@@ -157,3 +157,17 @@ COMPARE_PRESETS = {
 }
 """The comparison's presets by name, read from ``quick.toml`` and ``paper.toml`` beside this
 module (their one definition)."""
+
+
+def learners_of(keys) -> tuple[str, ...]:
+    """The learners a change of ``keys`` touches: ``q_*`` keys Q-learning's, ``neat_*``
+    NEAT's, and any other key (budgets, tests, the action set) both."""
+    touched: set[str] = set()
+    for key in keys:
+        if key.startswith("q_"):
+            touched.add("qlearn")
+        elif key.startswith("neat_"):
+            touched.add("neat")
+        else:
+            touched |= {"qlearn", "neat"}
+    return tuple(learner for learner in ("qlearn", "neat") if learner in touched)

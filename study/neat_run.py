@@ -134,6 +134,22 @@ def generation_record(summary: GenerationSummary, best_ever_fitness: float) -> d
     }
 
 
+# What a resume reads back from every record: the statistics' fields and the drive's measures.
+RECORD_KEYS = (
+    "generation",
+    "best_fitness",
+    "mean_fitness",
+    "stdev_fitness",
+    "species_sizes",
+    "species_fitness",
+    "env_steps",
+    "max_laps",
+    "first_lap_step",
+    "best_distance",
+    "steps",
+)
+
+
 class ProgressReporter(BaseReporter):
     def __init__(self, total: int, recorder: GenerationRecorder):
         self.progress, self.recorder = Progress(total, "neat"), recorder
@@ -449,7 +465,8 @@ def _read_records(out: Path) -> list[dict]:
     """The generation records of ``out/generations.json`` (none if there is no file).
 
     Raises:
-        RunFolderError: naming the file, when it is not a JSON list of records.
+        RunFolderError: naming the file, when it is not a JSON list of records, or naming the
+            record and the keys it lacks (a resume rebuilds the statistics from them).
     """
     from study.runs import RunFolderError, read_json_file
 
@@ -457,6 +474,13 @@ def _read_records(out: Path) -> list[dict]:
     records = read_json_file(path, "the generation records", missing=[])
     if not isinstance(records, list) or not all(isinstance(r, dict) for r in records):
         raise RunFolderError(f"{path}: must be a JSON list of generation records")
+    for i, record in enumerate(records):
+        missing = [k for k in RECORD_KEYS if k not in record]
+        if missing:
+            raise RunFolderError(
+                f"{path}: record {i} (generation {record.get('generation', '?')}) lacks "
+                f"{', '.join(missing)}; delete the run folder to start the run again"
+            )
     return records
 
 

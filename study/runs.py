@@ -349,9 +349,10 @@ class Progress:
             return
         elapsed = time.perf_counter() - self.start
         here = done - self.done_before
-        eta = elapsed / here * (self.total - done) if here > 0 else float("nan")
+        # no unit done in this process yet (only copied or resumed ones): no rate to go by
+        eta = f"{elapsed / here * (self.total - done):.0f}s" if here > 0 else "unknown"
         print(
-            f"[{self.label}] {done}/{self.total} {message}  elapsed {elapsed:.0f}s  eta {eta:.0f}s",
+            f"[{self.label}] {done}/{self.total} {message}  elapsed {elapsed:.0f}s  eta {eta}",
             file=self.file,
             flush=True,
         )

@@ -231,3 +231,21 @@ def test_a_resumed_run_rewrites_a_champions_file_torn_by_a_kill(tmp_path):
     recorder._append_champions()
     assert _read_champions(tmp_path) == [first, second, third]
     assert len(path.read_text().splitlines()) == 3
+
+
+def test_resume_names_a_record_that_lacks_a_key(tmp_path, capsys):
+    """A hand-edited ``generations.json`` whose record lost a key is an error that names the
+    file, the record and the key, not a bare KeyError; the run folder is left as it was."""
+    import json
+
+    out = tmp_path / "cut"
+    assert run_cli(["neat", *NEAT_ARGS, "--generations", "2", "--seed", "3", "--out", out]) == 0
+    records = read_json(out / "generations.json")
+    del records[1]["species_fitness"]
+    (out / "generations.json").write_text(json.dumps(records))
+    before = (out / "generations.json").read_bytes()
+    capsys.readouterr()
+    assert run_cli(["neat", "--generations", "3", "--resume", out]) == 2
+    err = capsys.readouterr().err
+    assert "generations.json" in err and "record 1" in err and "species_fitness" in err
+    assert (out / "generations.json").read_bytes() == before

@@ -96,6 +96,18 @@ def test_eta_after_a_resume_counts_only_the_work_done_since():
     assert 9.5 <= eta <= 11  # 5 units left at 2 s each (not 10 / 95 * 5 = 0.5 s)
 
 
+def test_eta_is_unknown_before_any_work_is_done_here():
+    """All units so far were copied or resumed: there is no rate, and the line says so
+    (not ``eta nans``)."""
+    import io
+
+    buf = io.StringIO()
+    progress = Progress(120, "compare", file=buf)
+    progress.resumed_at(10)
+    progress.update(10, "copied")
+    assert buf.getvalue().rstrip().endswith("eta unknown")
+
+
 def test_a_resumed_q_run_tells_its_progress_how_much_was_done_before(tmp_path):
     from qlearn import EpisodeRecord
     from study.q_run import TrainingLog, episode_row

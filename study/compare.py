@@ -376,13 +376,15 @@ def execute_runs(
     (``StudyClock``). The results come back in the jobs' order."""
     warm_radar_tables(tracks)
     progress = Progress(len(jobs), label)
-    progress.resumed_at(sum((Path(job["out"]) / "result.json").is_file() for job in jobs))
+    complete = {i for i, job in enumerate(jobs) if (Path(job["out"]) / "result.json").is_file()}
+    progress.expect_done(len(complete))
     results: list[dict[str, Any]] = [{} for _ in jobs]
     clock = StudyClock(out)
     for count, (i, result) in enumerate(executor.run(run_one, jobs), start=1):
         results[i] = result
         clock.save()
-        progress.update(count, line(jobs[i], result) if line else result_line(result))
+        message = line(jobs[i], result) if line else result_line(result)
+        progress.update(count, message, done=i in complete)
     return results, clock
 
 

@@ -329,30 +329,39 @@ class StudyClock:
 class Progress:
     """Prints a line every ``every`` units of work with the rate and an ETA.
 
-    The ETA is the time per unit of the work done in this process (since the start, or since
-    the resume: ``resumed_at``) times the units left; work done before a resume took no time
-    here and is not counted in the rate.
+    The ETA is the time per unit of the work done in this process times the units left to do
+    here. Units that take no time here are not counted in the rate: those finished before a
+    resume (``resumed_at``), and those that will be reported as they come but were done
+    already (``expect_done``: a study's complete or copied runs, reported with ``done=True``).
     """
 
     def __init__(self, total: int, label: str, every: int = 1, file=None):
         self.total, self.label, self.every = total, label, max(1, every)
         self.start = time.perf_counter()
         self.file = file or sys.stdout
-        self.done_before = 0  # units already done when this process started on the work
+        self.done_before = 0  # units that take no time in this process
+        self.done_seen = 0  # ... of which have been reported so far
 
     def resumed_at(self, done: int) -> None:
         """``done`` units were finished before this process started (a resumed run)."""
-        self.done_before = done
+        self.done_before = self.done_seen = done
 
-    def update(self, done: int, message: str = "") -> None:
-        if done % self.every and done != self.total:
+    def expect_done(self, n: int) -> None:
+        """``n`` units, done already, will be reported among the others (``update(done=True)``)."""
+        self.done_before += n
+
+    def update(self, count: int, message: str = "", done: bool = False) -> None:
+        """``count`` units are finished; ``done``: the last of them was done already."""
+        self.done_seen += done
+        if count % self.every and count != self.total:
             return
         elapsed = time.perf_counter() - self.start
-        here = done - self.done_before
+        here = count - self.done_seen  # units done in this process
+        left = self.total - self.done_before - here
         # no unit done in this process yet (only copied or resumed ones): no rate to go by
-        eta = f"{elapsed / here * (self.total - done):.0f}s" if here > 0 else "unknown"
+        eta = f"{elapsed / here * left:.0f}s" if here > 0 else "unknown"
         print(
-            f"[{self.label}] {done}/{self.total} {message}  elapsed {elapsed:.0f}s  eta {eta}",
+            f"[{self.label}] {count}/{self.total} {message}  elapsed {elapsed:.0f}s  eta {eta}",
             file=self.file,
             flush=True,
         )

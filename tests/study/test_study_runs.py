@@ -96,16 +96,23 @@ def test_eta_after_a_resume_counts_only_the_work_done_since():
     assert 9.5 <= eta <= 11  # 5 units left at 2 s each (not 10 / 95 * 5 = 0.5 s)
 
 
-def test_eta_is_unknown_before_any_work_is_done_here():
-    """All units so far were copied or resumed: there is no rate, and the line says so
-    (not ``eta nans``)."""
+def test_eta_counts_only_units_done_here_when_done_ones_come_mixed_in():
+    """A study's copied runs are reported as they come, among the ones it trains: they take
+    no time and leave the rate alone. Until a unit is done here, the ETA is unknown (not
+    ``nan``)."""
     import io
+    import time
 
     buf = io.StringIO()
-    progress = Progress(120, "compare", file=buf)
-    progress.resumed_at(10)
-    progress.update(10, "copied")
+    progress = Progress(10, "compare", file=buf)
+    progress.expect_done(4)  # 4 of the 10 runs are complete already
+    progress.update(1, "copied", done=True)
     assert buf.getvalue().rstrip().endswith("eta unknown")
+    progress.start = time.perf_counter() - 6.0
+    progress.update(2, "trained")  # 1 run trained here in 6 s
+    progress.update(3, "copied", done=True)
+    eta = float(buf.getvalue().splitlines()[-1].split("eta ")[1].rstrip("s"))
+    assert 29 <= eta <= 32  # 5 runs left to train at 6 s each; the 2 copied ones left cost 0
 
 
 def test_a_resumed_q_run_tells_its_progress_how_much_was_done_before(tmp_path):

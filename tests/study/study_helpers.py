@@ -8,6 +8,16 @@ from study.cli import main
 
 Q_ARGS = ["--episodes", "30", "--max-steps", "200", "--test-episodes", "2"]
 NEAT_ARGS = ["--pop", "10", "--max-steps", "200"]
+TINY_COMPARE = """\
+maps = ["map1_loop"]
+seeds = 1
+step_budget = 2000
+test_episodes = 2
+cross_episodes = 1
+neat_pop = 10
+max_steps = 300
+"""
+"""A ``study compare`` config file small enough for an end-to-end test (one map, one seed)."""
 
 
 def run_cli(argv: list) -> int:

@@ -4,19 +4,9 @@ and the copy equals what training it again gives."""
 
 import pytest
 
-from tests.study.study_helpers import read_json, run_cli
+from tests.study.study_helpers import TINY_COMPARE, read_json, run_cli
 
-TINY = """\
-maps = ["map1_loop"]
-seeds = 1
-step_budget = 2000
-test_episodes = 2
-cross_episodes = 1
-neat_pop = 10
-max_steps = 300
-curve_points = 2
-validation_episodes = 1
-"""
+TINY = TINY_COMPARE + "curve_points = 2\nvalidation_episodes = 1\n"
 
 
 def compare(tmp_path, name, text, *extra):

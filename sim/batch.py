@@ -261,7 +261,6 @@ class BatchRace:
         self.laps_gained = 0
         self._t = 0
         self._running = np.flatnonzero(self.alive)
-        self._moved = self._running[:0]
         self._events = np.empty((3, n), dtype=bool)
         self._still = np.empty(n, dtype=np.int64)
         self._scratch = (np.empty(n), np.empty((2, n), dtype=bool))  # for step_running
@@ -339,6 +338,30 @@ class BatchRace:
         else:
             self._advance(a)
 
+    def kernel_arguments(self) -> tuple[np.ndarray, ...]:
+        """The arrays ``sim.batch_kernel.advance`` takes after ``(running, actions, t)``: the
+        state blocks and radars, the tables, and the scratch outputs, in its order.
+
+        For a compiled driver that steps the running cars in its own loop (the NEAT
+        generation's, ``study.neat_drive_kernel``); it must then hand back the clock and the
+        running cars with ``kernel_stepped``. Needs ``compiled`` (the tables are the compiled
+        step's) and a ``reset()``.
+        """
+        self._check_reset()
+        if not self.compiled:
+            raise RuntimeError("kernel_arguments() needs a compiled BatchRace (numba)")
+        return (*self._kernel_state, *self._kernel_tables, self._events, self._still,
+                *self._scratch)  # fmt: skip
+
+    def kernel_stepped(self, t: int, running: np.ndarray, laps_gained: int) -> None:
+        """After a compiled driver's steps: the step count ``t`` is the environment's, the cars
+        ``running`` (ascending indices) are still driving, and ``laps_gained`` laps were
+        finished in the last step. ``running_index`` is a new array only when a car stopped."""
+        self._t = int(t)
+        if running.size != self._running.size:
+            self._running = running.copy()
+        self.laps_gained = int(laps_gained)
+
     # -- the mechanics, for the running cars at once ----------------------------------------
     def _check_reset(self) -> None:
         if not hasattr(self, "_running"):
@@ -351,7 +374,6 @@ class BatchRace:
         checkpoint and of those that finished a lap (lists)."""
         i = self._running
         self.laps_gained = 0
-        self._moved = i
         self.step_progress[:] = 0.0
         if i.size == 0:
             return np.zeros(0, bool), [], []
@@ -392,7 +414,6 @@ class BatchRace:
         (terminated and truncated, per car). Returns, for the cars that moved, whether each
         crashed, reached a checkpoint and finished a lap (boolean masks)."""
         i = self._running
-        self._moved = i
         self._t += 1
         state, tables = self._kernel_state, self._kernel_tables
         out = (self._events, self._still, reward, ends)  # whole arrays: one compiled signature

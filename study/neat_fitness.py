@@ -36,6 +36,7 @@ import numpy as np
 from neatlite.nn import BatchNetwork
 from neatlite.nn.decode import decode_genome
 from sim import MAX_STEPS, STUDY_ACTIONS, Action, BatchRace
+from study import neat_drive_kernel
 
 INPUT_SCALE = 30.0
 
@@ -135,6 +136,10 @@ class NeatDriver:
     one trajectory by heart. 0 keeps the track's start pose, as the study does.
 
     ``actions`` is the car's action set: a network's output i is its action i.
+
+    ``compiled``: run the steps whose actions are known in one compiled loop
+    (``study.neat_drive_kernel``; the same fitness and drive, bit for bit). None (the default)
+    uses it when numba is there; False keeps the Python loop, the reference.
     """
 
     track: object
@@ -145,6 +150,7 @@ class NeatDriver:
     start_jitter: float = 0.0
     seed: int = 0
     actions: tuple[Action, ...] = STUDY_ACTIONS
+    compiled: bool | None = None
     generations: list[GenerationDrive] = field(default_factory=list)
     _envs: dict[tuple, BatchRace] = field(default_factory=dict, repr=False)
     _memo: np.ndarray | None = field(default=None, repr=False)  # reused by each generation
@@ -193,9 +199,17 @@ class NeatDriver:
         env_steps, first_lap, t = 0, None, 0
         allowance = self.step_allowance
         running = env.running_index
+        kernel = self._kernel(env, networks, fitness, finish_step)
         while t < self.max_steps and running.size:
             if allowance is not None and env_steps >= allowance:
                 break
+            if kernel is not None:  # the steps whose actions are all known, compiled
+                t, env_steps, first_lap = kernel.run(t, running, env_steps, first_lap)
+                running = env.running_index
+                if kernel.status == neat_drive_kernel.UNKNOWN:
+                    networks.actions(running, env.radars)  # computes and keeps the new ones
+                if kernel.status != neat_drive_kernel.OFF_TABLE:
+                    continue  # the kernel takes the step (or the loop's tests end it)
             env.step_running(networks.actions(running, env.radars))
             env_steps += running.size
             fitness[running] += increment(env.distance[running], env.speed[running])
@@ -218,6 +232,57 @@ class NeatDriver:
             finished=int(env.finished.sum()),
         )
         return fitness, drive
+
+    def _kernel(self, env: BatchRace, networks: LiveNetworks, fitness, finish_step):
+        """The compiled loop for this generation's drive, or None for the Python loop alone
+        (``compiled`` False, numba or the compiled env missing, or no memo)."""
+        use = neat_drive_kernel.AVAILABLE if self.compiled is None else self.compiled
+        if not (use and env.compiled and networks.memo is not None):
+            return None
+        return KnownSteps(env, networks, self.fitness, self.max_steps, self.step_allowance,
+                          fitness, finish_step)  # fmt: skip
+
+
+class KnownSteps:
+    """One generation's calls of ``study.neat_drive_kernel.drive_known``: its fixed arguments,
+    its books, and the hand-over of the clock and the running cars to the ``BatchRace``."""
+
+    def __init__(self, env, networks, fitness_name, max_steps, allowance, fitness, finish_step):
+        self.env, self.networks = env, networks
+        levels = input_levels(env.params.radar_range)
+        n_cars = env.n_cars
+        self.running = np.empty(n_cars, dtype=np.int64)
+        self.actions = np.empty(n_cars, dtype=np.int64)
+        self.books = np.zeros(5, dtype=np.int64)
+        self.fixed = (
+            int(max_steps),
+            -1 if allowance is None else int(allowance),
+            networks.memo,
+            networks.combinations,
+            neat_drive_kernel.level_table(network_inputs, env.params.radar_range),
+            levels ** np.arange(networks.num_inputs, dtype=np.int64),
+            fitness,
+            neat_drive_kernel.FITNESS_IDS[fitness_name],
+            finish_step,
+        )
+        self.status = neat_drive_kernel.DONE
+
+    def run(self, t: int, running: np.ndarray, env_steps: int, first_lap: int | None):
+        """Run the known steps from step ``t`` with the cars ``running``; returns the new
+        ``t``, ``env_steps`` and ``first_lap`` (``status`` says why the kernel stopped)."""
+        k = neat_drive_kernel
+        books, n = self.books, running.size
+        books[k.T], books[k.N_RUNNING], books[k.ENV_STEPS] = t, n, env_steps
+        books[k.FIRST_LAP], books[k.LAPS_GAINED] = -1 if first_lap is None else first_lap, 0
+        self.running[:n] = running
+        self.status = k.drive_known(books, self.running, self.actions, *self.fixed,
+                                    *self.env.kernel_arguments())  # fmt: skip
+        stepped = books[k.T] > t
+        if stepped:
+            still = self.running[: books[k.N_RUNNING]]
+            self.env.kernel_stepped(int(books[k.T]), still, int(books[k.LAPS_GAINED]))
+        lap = int(books[k.FIRST_LAP])
+        return int(books[k.T]), int(books[k.ENV_STEPS]), None if lap < 0 else lap
 
 
 class LiveNetworks:
@@ -247,9 +312,9 @@ class LiveNetworks:
         gc = config.genome_config
         self.plans = [decode_genome(g, gc.input_keys, gc.output_keys) for g in _genomes(genomes)]
         self.num_inputs, self.num_outputs = len(gc.input_keys), len(gc.output_keys)
-        self._combinations = levels**self.num_inputs
+        self.combinations = levels**self.num_inputs
         self._code = float(levels) ** np.arange(self.num_inputs)  # exact for small whole numbers
-        size = len(self.plans) * self._combinations
+        size = len(self.plans) * self.combinations
         self.memo = None
         if size <= self.MEMO_BYTES and self.num_outputs < 128:
             self.memo = memo if memo is not None and memo.size == size else np.empty(size, np.int8)
@@ -260,7 +325,7 @@ class LiveNetworks:
         self.rows = rows
         self.batch = BatchNetwork([self.plans[i] for i in rows], self.num_inputs,
                                   self.num_outputs)  # fmt: skip
-        self._first = rows * self._combinations  # each row's first entry in the memo
+        self._first = rows * self.combinations  # each row's first entry in the memo
         self._for, self._pick = rows, slice(None)
 
     def actions(self, running: np.ndarray, radars: np.ndarray) -> np.ndarray:

@@ -112,6 +112,39 @@ def test_step_running_moves_the_cars_exactly_as_step(oval, compiled):
         b.step_running(np.zeros(n + 1, dtype=np.int64))
 
 
+@pytest.mark.skipif(not batch_kernel.AVAILABLE, reason="numba not installed")
+def test_a_driver_s_own_compiled_loop_hands_back_the_same_state(oval):
+    """A driver that calls ``batch_kernel.advance`` itself (``kernel_arguments``) and hands the
+    clock and running cars back (``kernel_stepped``) leaves the BatchRace as ``step_running``
+    does; then ``step_running`` carries on from there."""
+    n = 30
+    rng = np.random.default_rng(4)
+    a = sim.BatchRace(oval, n, max_laps=1, compiled=True)
+    b = sim.BatchRace(oval, n, max_laps=1, compiled=True)
+    a.reset()
+    b.reset()
+    policy = noisy_policy(rng, noise=np.linspace(0.0, 0.4, n))
+    arguments = b.kernel_arguments()
+    for t in range(1, 301):
+        actions = policy(a.radars)
+        a.step_running(actions[a.running_index])
+        if t <= 200:  # the driver's own loop
+            running = b.running_index.copy()
+            laps, n_still = batch_kernel.advance(running, actions[running], t, *arguments)
+            b.kernel_stepped(t, arguments[-3][:n_still], laps)  # still: the running cars
+        else:
+            b.step_running(actions[b.running_index])
+        for key in STATE:
+            assert np.array_equal(getattr(a, key), getattr(b, key)), key
+        assert np.array_equal(a.running_index, b.running_index)
+        assert a.laps_gained == b.laps_gained
+    assert not b.alive.all()
+    numpy_step = sim.BatchRace(oval, 2, compiled=False)
+    numpy_step.reset()
+    with pytest.raises(RuntimeError, match="compiled"):
+        numpy_step.kernel_arguments()
+
+
 def test_crashed_cars_stay_crashed_and_frozen(oval):
     batch = sim.BatchRace(oval, 3)
     batch.reset()

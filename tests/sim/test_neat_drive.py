@@ -8,6 +8,7 @@ import pytest
 
 from neatlite import Config, Population
 from neatlite.nn import BatchNetwork
+from study.neat_drive_kernel import AVAILABLE
 from study.neat_fitness import NeatDriver, fitness_function, network_inputs
 from study.neat_run import preset_config_path
 
@@ -40,23 +41,47 @@ def plain_drive(driver, env, genomes, config):
     return fitness, summary
 
 
+NEEDS_NUMBA = pytest.mark.skipif(not AVAILABLE, reason="numba not installed")
+COMPILED = [False, pytest.param(True, marks=NEEDS_NUMBA),
+            pytest.param("short table", marks=NEEDS_NUMBA)]  # fmt: skip
+"""The Python loop; the compiled loop of the steps whose actions are known; the compiled loop
+with a level table that stops short of a full 300 px reading, so that the Python loop takes
+the steps where a radar reads past it (the kernel's fallback)."""
+
+
+@pytest.mark.parametrize("compiled", COMPILED)
 @pytest.mark.parametrize(
     "fitness, allowance", [("study", None), ("progress", None), ("study", 9_000)]
 )
-def test_the_live_drive_equals_the_plain_drive(oval, fitness, allowance):
+def test_the_live_drive_equals_the_plain_drive(oval, fitness, allowance, compiled, monkeypatch):
+    if compiled == "short table":
+        from study import neat_drive_kernel
+
+        full = neat_drive_kernel.level_table
+        monkeypatch.setattr(neat_drive_kernel, "level_table", lambda f, r: full(f, r)[:300])
     config = Config.from_file(preset_config_path("paper"))
-    driver = NeatDriver(oval, max_steps=250, fitness=fitness, laps=1, step_allowance=allowance)
+    driver = NeatDriver(oval, max_steps=250, fitness=fitness, laps=1, step_allowance=allowance,
+                        compiled=compiled)  # fmt: skip
     population = Population(config, seed=5)
-    checked = {"stopped": 0, "laps": 0, "finished": 0}
+    checked = {"stopped": 0, "laps": 0, "finished": 0, "steps": 0, "python steps": 0}
     for _ in range(3):  # a few generations, so that some networks have hidden nodes
         genomes = list(population.population.items())
         expected, summary = plain_drive(driver, driver.env(len(genomes)), genomes, config)
+        env = driver.env(len(genomes))
+        python_step = env.step_running
+
+        def counted(actions, step=python_step):
+            checked["python steps"] += 1
+            return step(actions)
+
+        env.step_running = counted  # the steps the Python loop takes
         got, drive = driver.drive(genomes, config)
+        del env.step_running
+        checked["steps"] += drive.steps
         assert np.array_equal(got, expected)
         assert summary == (drive.env_steps, drive.max_laps, drive.first_lap_step,
                            drive.best_distance, drive.steps, drive.best_progress,
                            drive.finished)  # fmt: skip
-        env = driver.env(len(genomes))
         checked["stopped"] += int((~env.running).sum())
         checked["laps"] += drive.max_laps
         checked["finished"] += drive.finished
@@ -64,6 +89,12 @@ def test_the_live_drive_equals_the_plain_drive(oval, fitness, allowance):
     # the comparison covered cars that stopped, cars that lapped, and (progress) finishers
     assert checked["stopped"] > 0 and checked["laps"] > 0
     assert checked["finished"] > 0 or fitness != "progress"
+    if compiled is True:  # the compiled loop took every step
+        assert checked["python steps"] == 0 and checked["steps"] > 0
+    elif compiled:  # ... but those where a radar read past the short table
+        assert 0 < checked["python steps"] < checked["steps"]
+    else:
+        assert checked["python steps"] == checked["steps"]
 
 
 def test_kept_actions_follow_a_longer_radar():

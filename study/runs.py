@@ -36,6 +36,14 @@ def write_atomic(path: str | Path, data: str | bytes) -> Path:
 
 
 def write_json(path: str | Path, obj: Any) -> Path:
+    """``obj`` as JSON in ``path``, atomically: indented, except that a list of records (a
+    run's ``train.json``, ``generations.json``) has one record per line.
+
+    ``json.dumps`` with ``indent`` runs the pure-Python encoder; one compact record per line
+    runs the C one, five to ten times faster on a 30,000-episode log, and reads as well."""
+    if isinstance(obj, list) and obj and all(isinstance(item, dict) for item in obj):
+        lines = (json.dumps(item, default=_jsonable) for item in obj)
+        return write_atomic(path, "[\n" + ",\n".join(lines) + "\n]\n")
     return write_atomic(path, json.dumps(obj, indent=2, sort_keys=False, default=_jsonable) + "\n")
 
 

@@ -115,8 +115,12 @@ class QConfig:
                     f"QConfig.{name}: exponential decay needs {name} > 0, got "
                     f'{getattr(self, name)} (or use decay="linear")'
                 )
-        given = {"n_radars": n_radars, "buckets": buckets, "radar_low": radar_low,
-                 "radar_high": radar_high}  # fmt: skip
+        given = {
+            "n_radars": n_radars,
+            "buckets": buckets,
+            "radar_low": radar_low,
+            "radar_high": radar_high,
+        }
         object.__setattr__(self, "legacy_state_fields", _legacy_state(given))
 
     @classmethod

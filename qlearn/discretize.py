@@ -59,8 +59,9 @@ class Discretizer:
         self.high: tuple[float, ...] = tuple(high_a)
         self.shape: tuple[int, ...] = tuple(buckets_a)
         bounds = zip(self.low, self.high, self.shape, strict=True)
-        self._scale = tuple(n / (hi - lo) for lo, hi, n in bounds)
-        self._plan = tuple(zip(self.low, self._scale, (n - 1 for n in self.shape), strict=True))
+        self.scale: tuple[float, ...] = tuple(n / (hi - lo) for lo, hi, n in bounds)
+        """Buckets per unit of each dimension: ``n_j / (high_j - low_j)``."""
+        self._plan = tuple(zip(self.low, self.scale, (n - 1 for n in self.shape), strict=True))
 
     @property
     def edges(self) -> tuple[np.ndarray, ...]:
@@ -109,7 +110,7 @@ class Discretizer:
         if np.isnan(xs).any():
             row = int(np.argwhere(np.isnan(xs))[0, 0])
             raise ObservationError(f"batch row {row} holds NaN")
-        low, scale = np.array(self.low), np.array(self._scale)
+        low, scale = np.array(self.low), np.array(self.scale)
         idx = np.floor((np.clip(xs, -1e300, 1e300) - low) * scale)
         return np.clip(idx, 0, np.array(self.shape) - 1).astype(np.int64)
 

@@ -264,7 +264,7 @@ class BatchRace:
         self._events = np.empty((3, n), dtype=bool)
         self._still = np.empty(n, dtype=np.int64)
         self._scratch = (np.empty(n), np.empty((2, n), dtype=bool))  # for step_running
-        return self.radars.copy(), self._info()
+        return self.radars.copy(), self.info()
 
     @property
     def heading(self) -> np.ndarray:
@@ -323,7 +323,7 @@ class BatchRace:
                 raise ValueError(f"the reward function returned {r[~np.isfinite(r)][0]}")
             reward[moved] = r
         terminated, truncated = ends
-        return self.radars.copy(), reward, terminated, truncated, self._info()
+        return self.radars.copy(), reward, terminated, truncated, self.info()
 
     def step_running(self, actions) -> None:
         """Step only the running cars, ``actions[i]`` for car ``running_index[i]``: the fast
@@ -350,8 +350,8 @@ class BatchRace:
         self._check_reset()
         if not self.compiled:
             raise RuntimeError("kernel_arguments() needs a compiled BatchRace (numba)")
-        return (*self._kernel_state, *self._kernel_tables, self._events, self._still,
-                *self._scratch)  # fmt: skip
+        outputs = (self._events, self._still, *self._scratch)
+        return (*self._kernel_state, *self._kernel_tables, *outputs)
 
     def kernel_stepped(self, t: int, running: np.ndarray, laps_gained: int) -> None:
         """After a compiled driver's steps: the step count ``t`` is the environment's, the cars
@@ -498,7 +498,7 @@ class BatchRace:
             a = np.ascontiguousarray(a, dtype=np.int64)
         return a
 
-    def _info(self) -> BatchInfo:
+    def info(self) -> BatchInfo:
         """The info of the current state: a snapshot, its arrays computed when read."""
         snapshot = (self._real.copy(), self._whole.copy(), self._flag.copy())
         return BatchInfo(*snapshot, self._info_tables)

@@ -44,12 +44,13 @@ def atomic_path(path: str | os.PathLike, suffix: str | None = None) -> Iterator[
 
 
 def write_bytes_atomic(path: str | os.PathLike, data: bytes) -> Path:
+    """Write bytes to ``path`` atomically."""
     with atomic_path(path) as tmp, open(tmp, "wb") as fh:
         fh.write(data)
     return Path(path)
 
 
-def write_text_atomic(text: str, path: str | os.PathLike) -> Path:
+def write_text_atomic(path: str | os.PathLike, text: str) -> Path:
     """Write text (UTF-8, LF line ends) to ``path`` atomically."""
     with atomic_path(path) as tmp, open(tmp, "w", encoding="utf-8", newline="\n") as fh:
         fh.write(text)

@@ -5,7 +5,7 @@ with ``window=True`` it also shows the frame in a normal (never fullscreen) wind
 ``max_window_width``. pygame's display is initialised only for a window (``pygame.display.init``,
 not ``pygame.init``), so "rgb_array" rendering works headless.
 
-``save_png`` and ``save_gif`` write frames atomically (Pillow comes with matplotlib).
+``save_png`` and ``save_gif`` write frames atomically (with Pillow, a declared dependency).
 """
 
 from __future__ import annotations
@@ -51,7 +51,7 @@ class CarView:
 
 def batch_views(batch) -> list[CarView]:
     """CarViews of every car of a ``BatchRace``."""
-    info = batch._info()
+    info = batch.info()
     return [
         CarView((float(x), float(y)), int(a), batch.radars[i].tolist(), bool(alive))
         for i, (x, y, a, alive) in enumerate(zip(info["x"], info["y"], info["angle"], batch.alive))

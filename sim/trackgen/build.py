@@ -204,7 +204,7 @@ def write_track(track: GeneratedTrack, out_dir: str | Path) -> tuple[Path, Path]
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     png = save_png_atomic(track.surface, out / track.document["image"])
-    return png, write_text_atomic(format_document(track.document), out / f"{track.spec.name}.json")
+    return png, write_text_atomic(out / f"{track.spec.name}.json", format_document(track.document))
 
 
 def format_document(document: dict[str, Any]) -> str:

@@ -291,7 +291,7 @@ class FusedQTrainer:
         strides = np.array(agent.q.strides[:-1], dtype=np.int64) // agent.q.itemsize
         return kernel.LearnerParams(
             low=np.array(disc.low, dtype=np.float64),
-            scale=np.array(disc._scale, dtype=np.float64),
+            scale=np.array(disc.scale, dtype=np.float64),
             top=np.array([n - 1 for n in disc.shape], dtype=np.int64),
             strides=strides,
             gamma=float(agent.gamma),

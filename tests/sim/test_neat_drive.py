@@ -51,7 +51,8 @@ the steps where a radar reads past it (the kernel's fallback)."""
 
 @pytest.mark.parametrize("compiled", COMPILED)
 @pytest.mark.parametrize(
-    "fitness, allowance", [("study", None), ("progress", None), ("study", 9_000)]
+    "fitness, allowance",
+    [("study", None), ("progress", None), ("distance", None), ("study", 9_000)],
 )
 def test_the_live_drive_equals_the_plain_drive(oval, fitness, allowance, compiled, monkeypatch):
     if compiled == "short table":
@@ -114,3 +115,11 @@ def test_kept_actions_follow_a_longer_radar():
         radars = rng.integers(0, 501, size=(len(genomes), 5)).astype(np.float32)
         expected = np.argmax(reference.activate(network_inputs(radars)), axis=1)
         assert np.array_equal(live.actions(running, radars), expected)
+
+
+def test_the_kernel_computes_every_fitness_the_driver_knows():
+    from study.neat_drive_kernel import FITNESS_IDS
+    from study.neat_fitness import FITNESS_FUNCTIONS
+
+    assert set(FITNESS_IDS) == set(FITNESS_FUNCTIONS)
+    assert sorted(FITNESS_IDS.values()) == list(range(len(FITNESS_IDS)))

@@ -427,3 +427,13 @@ def test_every_example_config_file_resolves_and_says_how_to_run_it(path):
 
     assert resolve_config({}, path).preset.seeds >= 1
     assert "study compare --config examples/" + path.name in path.read_text()
+
+
+def test_table_i_s_episode_length_is_one_number_everywhere():
+    """Table I's 2000 steps per episode is written in ``sim`` (``MAX_STEPS``), in ``qlearn``
+    (``QConfig``, which may not import sim) and in the shipped compare presets: they agree."""
+    from qlearn import QConfig
+    from sim import MAX_STEPS
+
+    assert QConfig().max_steps == MAX_STEPS
+    assert {p.max_steps for p in COMPARE_PRESETS.values()} == {MAX_STEPS}

@@ -25,7 +25,8 @@ from sim.rewards import (
     study_reward,
     tutorial_copy_reward,
 )
-from sim.track import TRACK_SETS, Checkpoint, Pose, Track, list_tracks, load_track, track_sets
+from sim.track import TRACK_SETS, Checkpoint, Pose, Track, list_tracks, track_sets
+from sim.track_loading import load_track
 
 __all__ = [
     "ACTION_SETS",

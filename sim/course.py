@@ -26,7 +26,8 @@ from sim.footprint import build_clearance_table, build_crash_table, corner_clear
 from sim.laps import Segment, forward_finish_line
 from sim.radar import RadarTable, disk_cached
 from sim.spaces import Box
-from sim.track import Track, load_track
+from sim.track import Track
+from sim.track_loading import load_track
 
 _CACHE: dict[tuple, Course] = {}
 """The courses built in this process, least recently used first (``Course.build``)."""

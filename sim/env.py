@@ -24,7 +24,8 @@ from sim.laps import crosses_forwards, in_checkpoint
 from sim.radar import RadarTable
 from sim.rewards import REWARDS
 from sim.spaces import Discrete
-from sim.track import Track, load_track
+from sim.track import Track
+from sim.track_loading import load_track
 
 if TYPE_CHECKING:
     from sim.render import Renderer

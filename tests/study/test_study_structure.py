@@ -5,6 +5,8 @@ and modules import what they build on, never the other way round."""
 import ast
 from pathlib import Path
 
+import pytest
+
 ROOT = Path(__file__).resolve().parents[2]
 
 
@@ -13,19 +15,19 @@ def module_name(path: Path) -> str:
     return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
 
 
-def study_imports() -> dict[str, set[str]]:
-    """Module -> the study modules it imports anywhere in its body. ``from pkg import sub``
-    depends on the submodule ``pkg.sub`` when there is one, not on the package."""
-    files = {module_name(p): p for p in (ROOT / "study").rglob("*.py")}
+def study_imports(package: str = "study") -> dict[str, set[str]]:
+    """Module -> the modules of ``package`` it imports anywhere in its body. ``from pkg import
+    sub`` depends on the submodule ``pkg.sub`` when there is one, not on the package."""
+    files = {module_name(p): p for p in (ROOT / package).rglob("*.py")}
     graph = {}
     for name, path in files.items():
         deps = set()
         for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
-            if isinstance(node, ast.ImportFrom) and (node.module or "").startswith("study"):
+            if isinstance(node, ast.ImportFrom) and (node.module or "").startswith(package):
                 subs = {f"{node.module}.{a.name}" for a in node.names} & files.keys()
                 deps |= subs if len(subs) == len(node.names) else subs | {node.module}
             elif isinstance(node, ast.Import):
-                deps |= {a.name for a in node.names if a.name.startswith("study")}
+                deps |= {a.name for a in node.names if a.name.startswith(package)}
         graph[name] = (deps & files.keys()) - {name}
     return graph
 
@@ -65,3 +67,12 @@ def test_presets_are_a_leaf():
     graph = study_imports()
     assert graph["study.presets"] == {"study.presets.config_files"}
     assert graph["study.presets.config_files"] == set()
+
+
+@pytest.mark.parametrize("package", ["neatlite", "qlearn", "sim"])
+def test_no_library_has_an_import_cycle(package):
+    """The libraries too (``sim.track_loading`` sits above ``sim.track`` and
+    ``sim.trackcheck``, which needs ``Track``)."""
+    graph = study_imports(package)
+    assert len(graph) > 5
+    assert find_cycle(graph) is None

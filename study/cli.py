@@ -225,7 +225,7 @@ def cmd_qlearn(args) -> int:
     out = _run_dir(args, "qlearn", track.name)
     print(f"Q-learning on {track.name} -> {out}\n{cfg.table()}")
     summary = run_qlearning(
-        track, out, cfg=cfg, seed=args.seed, resume=args.resume is not None, reward=args.reward,
+        track, out, cfg=cfg, resume=args.resume is not None, reward=args.reward,
         save_every=args.save_every or 1000,
     )  # fmt: skip
     print(_format_summary(summary))
@@ -286,7 +286,6 @@ def _qlearn_seeds(args, track) -> int:
         track,
         outs,
         cfgs,
-        seeds,
         reward=args.reward,
         resume=resumed,
         save_every=args.save_every or 1000,

@@ -175,7 +175,6 @@ def _train_q(tracks, out: Path, preset: ComparePreset, seed: int, plan: CurvePla
             tracks[0],
             [out],
             [cfg],
-            [seed],
             reward=preset.q_reward,
             step_budget=preset.step_budget,
             progress=False,
@@ -185,7 +184,7 @@ def _train_q(tracks, out: Path, preset: ComparePreset, seed: int, plan: CurvePla
         )
     else:  # a rotating list of tracks: the reference trainer
         summary = run_qlearning(
-            tracks, out, cfg=cfg, seed=seed, step_budget=preset.step_budget, progress=False,
+            tracks, out, cfg=cfg, step_budget=preset.step_budget, progress=False,
             reward=preset.q_reward, curve=plan, actions=plan.actions,
         )  # fmt: skip
     return summary, {

@@ -178,7 +178,6 @@ def run_qlearning(
     out: Path,
     *,
     cfg: QConfig,
-    seed: int,
     step_budget: int | None = None,
     resume: bool = False,
     save_every: int = 1000,
@@ -189,7 +188,8 @@ def run_qlearning(
     state: RadarState | None = None,
     actions: tuple[Action, ...] = STUDY_ACTIONS,
 ) -> dict[str, Any]:
-    """Train and test the study's Q-learner on ``track``; all files go to ``out``.
+    """Train and test the study's Q-learner on ``track``; all files go to ``out``. The run's
+    seed is ``cfg.seed`` (the learner's random stream and the first training episode's).
 
     The car drives ``actions`` (the study's six by default; ``curve`` drives the same), the
     table has one column per action.
@@ -218,7 +218,7 @@ def run_qlearning(
     env = envs[0] if len(envs) == 1 else RotatingEnv(envs)
     state = RadarState.for_config(cfg) if state is None else state
     state_of = state.discretizer()  # 11 buckets of 20 px over [0, 220] for the study
-    agent, previous = start_learner(out, cfg, seed, resume, state, actions)
+    agent, previous = start_learner(out, cfg, resume, state, actions)
     if isinstance(env, RotatingEnv):  # the next episode drives on the track it would have
         env.index = agent.episodes_trained - 1
     remaining = cfg.train_episodes - agent.episodes_trained
@@ -234,7 +234,7 @@ def run_qlearning(
         with stop_at_boundary(f"stopping after this episode, then saving to {out} "
                               "(Ctrl-C again to stop now)") as stop:  # fmt: skip
             log.stop = stop
-            first_seed = None if agent.episodes_trained else seed
+            first_seed = None if agent.episodes_trained else cfg.seed
             train(env, agent, remaining, state_of=state_of, callback=log, seed=first_seed,
                   history=log.history)  # fmt: skip
         save_training(out, agent, log.rows())
@@ -247,10 +247,13 @@ def run_qlearning(
 
 
 def start_learner(
-    out: Path, cfg: QConfig, seed: int, resume: bool, state: RadarState | None = None,
+    out: Path,
+    cfg: QConfig,
+    resume: bool,
+    state: RadarState | None = None,
     actions: tuple[Action, ...] = STUDY_ACTIONS,
-) -> tuple[QLearner, list]:  # fmt: skip
-    """The run's learner (the saved one when resuming, else a fresh one for ``seed`` whose
+) -> tuple[QLearner, list]:
+    """The run's learner (the saved one when resuming, else a fresh one for ``cfg.seed`` whose
     table is over ``state``, the study's radar state by default, and ``actions``, whose
     name is recorded in its metadata: ``study.agents.ACTION_SET_KEY``) and the training rows
     logged so far; writes ``qconfig.json``."""
@@ -265,7 +268,7 @@ def start_learner(
         previous = _read_rows(out, agent.episodes_trained)
     else:
         names = [a.name for a in actions]
-        agent = cfg.make_learner(len(names), names, seed, discretizer=state.discretizer())
+        agent = cfg.make_learner(len(names), names, cfg.seed, discretizer=state.discretizer())
         agent.metadata["radar_state"] = state.to_dict()
         if action_set_name(actions) is not None:
             agent.metadata[ACTION_SET_KEY] = action_set_name(actions)

@@ -113,7 +113,6 @@ def train_q_batch(
     track: Track,
     outs: Sequence[Path],
     cfgs: Sequence[QConfig],
-    seeds: Sequence[int],
     *,
     reward: str = "study",
     step_budget: int | None = None,
@@ -126,9 +125,9 @@ def train_q_batch(
     curves: Sequence[CurvePlan | None] | None = None,
     actions: tuple[Action, ...] = STUDY_ACTIONS,
 ) -> list[dict[str, Any]]:
-    """Train and test one study Q-learner per (``outs[k]``, ``cfgs[k]``, ``seeds[k]``) on
-    ``track``, each as ``run_qlearning(track, outs[k], cfg=cfgs[k], seed=seeds[k], ...)``
-    would, all at once; returns their summaries.
+    """Train and test one study Q-learner per (``outs[k]``, ``cfgs[k]``) on ``track``, each
+    as ``run_qlearning(track, outs[k], cfg=cfgs[k], ...)`` would (its seed is
+    ``cfgs[k].seed``), all at once; returns their summaries.
 
     ``curves[k]`` (``study.anytime``) is run k's budget-point plan, as ``run_qlearning``'s
     ``curve``: units of work end at its points, where the table is validated and tested.
@@ -138,11 +137,11 @@ def train_q_batch(
     results, at the reference's speed).
 
     Raises:
-        ValueError: ``outs``, ``cfgs`` and ``seeds`` differ in length, a reward the fused
+        ValueError: ``outs`` and ``cfgs`` differ in length, a reward the fused
             kernel does not compute, or a plan driving other actions.
     """
-    if not len(outs) == len(cfgs) == len(seeds):
-        raise ValueError(f"{len(outs)} outs, {len(cfgs)} cfgs and {len(seeds)} seeds given")
+    if len(outs) != len(cfgs):
+        raise ValueError(f"{len(outs)} outs and {len(cfgs)} cfgs given")
     curves = list(curves) if curves is not None else [None] * len(outs)
     if len(curves) != len(outs):
         raise ValueError(f"{len(curves)} curve plans given for {len(outs)} runs")
@@ -153,16 +152,14 @@ def train_q_batch(
     if not HAVE_NUMBA:
         print("numba is not installed (pip install '.[fast]'): the runs train one by one")
         return [
-            run_qlearning(
-                track, out, cfg=cfg, seed=seed, save_every=save_every, curve=curve, **common
-            )  # fmt: skip
-            for out, cfg, seed, curve in zip(outs, cfgs, seeds, curves)
+            run_qlearning(track, out, cfg=cfg, save_every=save_every, curve=curve, **common)
+            for out, cfg, curve in zip(outs, cfgs, curves)
         ]
     outs = [Path(o) for o in outs]
     states = [RadarState.for_config(cfg) for cfg in cfgs]  # the study's, unless deprecated
     started = [
-        start_learner(out, cfg, seed, resume, state, actions)
-        for out, cfg, seed, state in zip(outs, cfgs, seeds, states)
+        start_learner(out, cfg, resume, state, actions)
+        for out, cfg, state in zip(outs, cfgs, states)
     ]
     agents = [agent for agent, _ in started]
     total = sum(cfg.train_episodes for cfg in cfgs)

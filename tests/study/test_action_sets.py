@@ -221,8 +221,8 @@ def test_the_q_trainers_agree_with_three_actions(tmp_path):
     common = dict(step_budget=3000, progress=False, reward="progress", actions=THREE_ACTIONS)
     (tmp_path / "ref").mkdir()
     (tmp_path / "fused").mkdir()
-    run_qlearning(track, tmp_path / "ref", cfg=cfg, seed=1, **common)
-    train_q_batch(track, [tmp_path / "fused"], [cfg], [1], threads=1, **common)
+    run_qlearning(track, tmp_path / "ref", cfg=cfg, **common)
+    train_q_batch(track, [tmp_path / "fused"], [cfg], threads=1, **common)
     for name in ("qtable.npz", "train.csv", "test.csv"):
         assert (tmp_path / "ref" / name).read_bytes() == (tmp_path / "fused" / name).read_bytes()
     assert QLearner.load(tmp_path / "ref" / "qtable.npz").q.shape[-1] == 3

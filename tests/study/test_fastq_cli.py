@@ -125,14 +125,14 @@ def test_ctrl_c_keeps_every_run_consistent_and_resume_ends_like_a_straight_run(
     track, outs, cfgs, seeds = batch_args(tmp_path, "cut")
     interrupt_after(monkeypatch, 3)
     with pytest.raises(KeyboardInterrupt):
-        train_q_batch(track, outs, cfgs, seeds, reward="progress", save_every=5, progress=False)
+        train_q_batch(track, outs, cfgs, reward="progress", save_every=5, progress=False)
     monkeypatch.undo()
     trained = [QLearner.load(out / "qtable.npz").episodes_trained for out in outs]
     assert max(trained) <= 20  # 3 units done and one more running at most, for either seed
     for out, n in zip(outs, trained):
         assert len(read_json(out / "train.json")) == n
         assert not (out / PARTIAL_ROWS).exists()
-    train_q_batch(track, outs, cfgs, seeds, reward="progress", resume=True, progress=False)
+    train_q_batch(track, outs, cfgs, reward="progress", resume=True, progress=False)
     for out, seed in zip(outs, seeds):
         assert_same_run_folder(out, batch / f"s{seed}")
 
@@ -143,7 +143,7 @@ def test_a_killed_batch_resumes_from_its_periodic_saves(batch, tmp_path, monkeyp
     monkeypatch.setattr(study.fastq.runs, "save_training", lambda *a: None)  # no final save
     with pytest.raises(KeyboardInterrupt):
         train_q_batch(
-            track, outs, cfgs, seeds, reward="progress", save_every=10, save_seconds=0,
+            track, outs, cfgs, reward="progress", save_every=10, save_seconds=0,
             progress=False,
         )  # fmt: skip
     monkeypatch.undo()
@@ -153,16 +153,16 @@ def test_a_killed_batch_resumes_from_its_periodic_saves(batch, tmp_path, monkeyp
         rows = [json.loads(line) for line in (out / PARTIAL_ROWS).read_text().splitlines()]
         assert len(rows) == QLearner.load(out / "qtable.npz").episodes_trained
         assert not (out / "train.json").exists()
-    train_q_batch(track, outs, cfgs, seeds, reward="progress", resume=True, progress=False)
+    train_q_batch(track, outs, cfgs, reward="progress", resume=True, progress=False)
     for out, seed in zip(outs, seeds):
         assert_same_run_folder(out, batch / f"s{seed}")
         assert not (out / PARTIAL_ROWS).exists()
 
 
-def test_outs_cfgs_and_seeds_must_pair_up(tmp_path):
-    track, outs, cfgs, seeds = batch_args(tmp_path, "bad")
-    with pytest.raises(ValueError, match="2 outs, 1 cfgs and 2 seeds"):
-        train_q_batch(track, outs, cfgs[:1], seeds)
+def test_outs_and_cfgs_must_pair_up(tmp_path):
+    track, outs, cfgs, _ = batch_args(tmp_path, "bad")
+    with pytest.raises(ValueError, match="2 outs and 1 cfgs"):
+        train_q_batch(track, outs, cfgs[:1])
 
 
 @pytest.mark.parametrize(

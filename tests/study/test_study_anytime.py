@@ -77,7 +77,7 @@ def q_straight(track, tmp_path_factory):
     cfg, plan = q_setup(track)
     out = tmp_path_factory.mktemp("q") / "run"
     out.mkdir()
-    summary = run_qlearning(track, out, cfg=cfg, seed=SEED, step_budget=BUDGET, progress=False,
+    summary = run_qlearning(track, out, cfg=cfg, step_budget=BUDGET, progress=False,
                             reward="progress", curve=plan)  # fmt: skip
     return out, summary
 
@@ -123,7 +123,7 @@ def test_q_curve_rows_are_the_test_drives_of_both_readings(track, q_straight):
 def test_the_curve_does_not_change_the_training(track, q_straight, tmp_path):
     out, _ = q_straight
     cfg, _ = q_setup(track)
-    run_qlearning(track, tmp_path, cfg=cfg, seed=SEED, step_budget=BUDGET, progress=False,
+    run_qlearning(track, tmp_path, cfg=cfg, step_budget=BUDGET, progress=False,
                   reward="progress")  # fmt: skip
     assert (tmp_path / "train.csv").read_bytes() == (out / "train.csv").read_bytes()
     assert np.array_equal(QLearner.load(tmp_path / "qtable.npz").q,
@@ -135,7 +135,7 @@ def test_the_fused_trainer_keeps_the_same_best_table_and_curve(track, q_straight
 
     out, summary = q_straight
     cfg, plan = q_setup(track)
-    (fused,) = train_q_batch(track, [tmp_path], [cfg], [SEED], reward="progress",
+    (fused,) = train_q_batch(track, [tmp_path], [cfg], reward="progress",
                              step_budget=BUDGET, progress=False, threads=1,
                              curves=[plan])  # fmt: skip
     for name in (BEST_TABLE, "qtable.npz", CURVE_FILE, "train.csv"):
@@ -179,10 +179,10 @@ def test_a_run_killed_after_a_points_commit_resumes_to_the_same_files(
 
     monkeypatch.setattr(study.q_run.TrainingLog, "commit", commit_then_die)
     with pytest.raises(Killed):
-        run_qlearning(track, tmp_path, cfg=cfg, seed=SEED, step_budget=BUDGET, progress=False,
+        run_qlearning(track, tmp_path, cfg=cfg, step_budget=BUDGET, progress=False,
                       reward="progress", curve=plan)  # fmt: skip
     monkeypatch.setattr(study.q_run.TrainingLog, "commit", original)
-    run_qlearning(track, tmp_path, cfg=cfg, seed=SEED, step_budget=BUDGET, progress=False,
+    run_qlearning(track, tmp_path, cfg=cfg, step_budget=BUDGET, progress=False,
                   reward="progress", curve=plan, resume=True)  # fmt: skip
     for name in (BEST_TABLE, "qtable.npz", CURVE_FILE, "train.csv", "test.csv"):
         assert (tmp_path / name).read_bytes() == (out / name).read_bytes(), name
@@ -202,7 +202,7 @@ def test_a_resume_without_the_best_table_it_needs_is_refused(track, q_straight, 
     table.metadata["anytime"] = {**table.metadata["anytime"], "best_env_steps": table.updates - 1}
     table.save(run / "qtable.npz")
     with pytest.raises(RunFolderError, match=BEST_TABLE):
-        run_qlearning(track, tmp_path / "run", cfg=cfg, seed=SEED, step_budget=BUDGET,
+        run_qlearning(track, tmp_path / "run", cfg=cfg, step_budget=BUDGET,
                       progress=False, reward="progress", curve=plan, resume=True)  # fmt: skip
 
 

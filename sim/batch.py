@@ -41,7 +41,7 @@ from sim.batch_info import BatchInfo, InfoTables
 from sim.car import MAX_STEPS, CarParams
 from sim.centreline import wrapped_delta
 from sim.course import Course
-from sim.env import as_track, check_max_laps, check_seed, check_start_pose, resolve_reward
+from sim.env_checks import as_track, check_max_laps, check_seed, check_start_pose, resolve_reward
 from sim.errors import ActionError
 from sim.laps import crosses_forwards
 from sim.radar import RadarTable

@@ -18,7 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
-from qlearn import BatchQLearner, LinearDecay, QLearner, evaluate, train, train_batch
+from qlearn import BatchQLearner, LinearDecay, QLearner, evaluate, plots, train, train_batch
 from qlearn.mdp import (
     GRID_ACTIONS,
     TabularEnv,
@@ -106,7 +106,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.out is not None:
         history.to_csv(args.out / "train.csv")
         history.to_json(args.out / "train.json")
-        history.plot_training(args.out / "train.png", window=max(1, args.episodes // 20))
+        plots.plot_training(history, args.out / "train.png", window=max(1, args.episodes // 20))
         agent.save(args.out / "agent.npz")
         print(f"wrote {args.out}/train.csv, train.json, train.png, agent.npz")
     return 0

@@ -25,7 +25,6 @@ from typing import Any
 
 import numpy as np
 
-from qlearn import plots
 from qlearn.errors import QLearnError
 from qlearn.fileio import atomic_write_text
 from qlearn.schedules import Schedule, schedule_to_dict
@@ -75,7 +74,8 @@ _ROW_FIELDS = ("episode", "return", "length", "terminated", "truncated", "epsilo
 
 @dataclass
 class History:
-    """Per-episode results of a run, with CSV/JSON export and the study's two plots."""
+    """Per-episode results of a run, with CSV/JSON export (``qlearn.plots`` draws the study's
+    two figures from it)."""
 
     returns: list[float] = field(default_factory=list)
     lengths: list[int] = field(default_factory=list)
@@ -267,16 +267,6 @@ class History:
         if len(lengths) != 1:
             raise QLearnError(f"{path}: History columns have different lengths {lengths}")
         return history
-
-    # --- plots ------------------------------------------------------------------------------
-
-    def plot_training(self, path: str | os.PathLike, window: int = 100, title: str = "") -> Path:
-        """Saves the study's training figure (``qlearn.plots.plot_training``)."""
-        return plots.plot_training(self, path, window, title)
-
-    def plot_inference(self, path: str | os.PathLike, title: str = "") -> Path:
-        """Saves the study's inference figure (``qlearn.plots.plot_inference``)."""
-        return plots.plot_inference(self, path, title)
 
 
 def run_meta(

@@ -25,7 +25,7 @@ from collections import deque
 from pathlib import Path
 from typing import Any
 
-from qlearn import History, QConfig, QLearner, train
+from qlearn import History, QConfig, QLearner, plots, train
 from sim import RaceEnv, Track
 from sim.actions import STUDY_ACTIONS, Action, action_set_name
 from study.anytime import BestTable, CurvePlan
@@ -349,12 +349,9 @@ def finish_qlearning(
                                  actions=actions)  # fmt: skip
     write_csv(out / "test.csv", test_rows)
     # the study's two figures, drawn by qlearn.plots
-    History(returns=[r["return"] for r in rows]).plot_training(
-        out / "train_reward.png", title=f"Q-learning on {track.name}"
-    )
-    History(returns=[r["return"] for r in test_rows]).plot_inference(
-        out / "test_reward.png", title=f"Inference on {track.name}"
-    )
+    train, test = (History(returns=[r["return"] for r in rs]) for rs in (rows, test_rows))
+    plots.plot_training(train, out / "train_reward.png", title=f"Q-learning on {track.name}")
+    plots.plot_inference(test, out / "test_reward.png", title=f"Inference on {track.name}")
     summary = {
         "episodes": len(rows),
         "env_steps": sum(r["length"] for r in rows),

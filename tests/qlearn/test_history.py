@@ -6,7 +6,7 @@ import json
 import numpy as np
 import pytest
 
-from qlearn import History, QLearnError
+from qlearn import History, QLearnError, plots
 from qlearn.history import EpisodeRecord
 
 
@@ -79,7 +79,11 @@ def test_from_json_rejects_broken_files(tmp_path):
 
 def test_plots_write_png_files(tmp_path):
     h = history_of(list(np.sin(np.arange(250) / 20)))
-    for path in (h.plot_training(tmp_path / "train.png"), h.plot_inference(tmp_path / "i.png")):
+    drawn = (
+        plots.plot_training(h, tmp_path / "train.png"),
+        plots.plot_inference(h, tmp_path / "i.png"),
+    )
+    for path in drawn:
         assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
         assert path.stat().st_size > 5000
     assert sorted(p.name for p in tmp_path.iterdir()) == ["i.png", "train.png"]

@@ -4,8 +4,8 @@ NEAT: best fitness, best and mean fitness, mean fitness, species fitness, and sp
 (a stackplot of species sizes) over generations, drawn by ``neatlite.visualize`` from a
 ``neatlite.StatisticsReporter`` restored from the run's records, plus the validation score of
 each generation's champion and a drawing of the best network.
-The Q-learning figures are drawn by ``qlearn.plots`` (``History.plot_training`` and
-``History.plot_inference``).
+The Q-learning figures are drawn by ``qlearn.plots`` (``plot_training`` and
+``plot_inference``).
 """
 
 from __future__ import annotations

@@ -88,6 +88,7 @@ def private_attribute_reads(path: Path) -> list[str]:
 
 
 @pytest.mark.parametrize("package", PACKAGES)
+@pytest.mark.slow
 def test_no_module_reads_a_private_attribute_of_another_object(package):
     for path in (ROOT / package).rglob("*.py"):
         bad = private_attribute_reads(path)

@@ -23,6 +23,8 @@ import configparser
 import re
 from pathlib import Path
 
+import pytest
+
 ROOT = Path(__file__).resolve().parents[1]
 MAP = ROOT / "docs" / "paper-map.md"
 
@@ -135,6 +137,7 @@ def test_the_map_cites_code_and_tests_in_quantity():
     assert len(code) >= 250 and len(tests) >= 150, (len(code), len(tests))
 
 
+@pytest.mark.slow
 def test_every_reference_names_an_existing_file_and_symbol():
     problems = [
         f"`{path}{'::' + symbol if symbol else ''}`: {problem}"

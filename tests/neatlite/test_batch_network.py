@@ -68,6 +68,7 @@ def one_by_one(genomes, config, inputs):
 
 @settings(max_examples=150, deadline=None)
 @given(population_and_inputs())
+@pytest.mark.slow
 def test_batch_equals_one_network_per_genome(case):
     config, genomes, inputs = case
     batch = BatchNetwork.create(genomes, config)

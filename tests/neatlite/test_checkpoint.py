@@ -222,6 +222,7 @@ def test_a_checkpoint_that_would_load_wrong_is_refused_naming_file_and_field(tmp
     assert str(info.value).startswith(f"{path}: ")
 
 
+@pytest.mark.slow
 def test_every_checkpoint_of_a_long_run_passes_the_checks(tmp_path):
     config = _config().replace(stagnation={"max_stagnation": 3}, neat={"reset_on_extinction": True})
     pop = Population(config, seed=3)

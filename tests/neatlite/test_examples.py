@@ -29,6 +29,7 @@ def load_example():
     return module
 
 
+@pytest.mark.slow
 def test_xor_example_solves_and_prints_the_winner(tmp_path):
     result = run_xor("--seed", "1", "--generations", "150", "--draw", str(tmp_path))
     assert result.returncode == 0, result.stdout + result.stderr
@@ -38,6 +39,7 @@ def test_xor_example_solves_and_prints_the_winner(tmp_path):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["fitness.png", "net.png", "species.png"]
 
 
+@pytest.mark.slow
 def test_xor_example_fails_loudly_when_the_budget_is_too_small():
     # generation 0 has no hidden node, and no single sigmoid unit computes XOR
     result = run_xor("--seed", "1", "--generations", "1")
@@ -45,6 +47,7 @@ def test_xor_example_fails_loudly_when_the_budget_is_too_small():
     assert "NOT solved" in result.stdout
 
 
+@pytest.mark.slow
 def test_batched_and_per_genome_fitness_are_identical():
     xor = load_example()
     config = Config.from_file(xor.CONFIG_PATH)
@@ -60,5 +63,6 @@ def test_batched_and_per_genome_fitness_are_identical():
 
 
 @pytest.mark.parametrize("bad", ["--generations", "--seed"])
+@pytest.mark.slow
 def test_xor_example_rejects_bad_arguments(bad):
     assert run_xor(bad, "many").returncode == 2

@@ -48,6 +48,7 @@ def _write_everything(folder) -> list:
     return sorted(folder.iterdir())
 
 
+@pytest.mark.slow
 def test_every_writer_gives_0644_under_umask_022(tmp_path, umask):
     umask(0o022)
     written = _write_everything(tmp_path)

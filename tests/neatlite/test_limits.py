@@ -53,6 +53,7 @@ def _checkpoint(tmp_path):
     return path
 
 
+@pytest.mark.slow
 def test_a_gzip_bomb_is_stopped_while_unzipping(tmp_path, monkeypatch):
     monkeypatch.setattr(limits, "MAX_CHECKPOINT_JSON_BYTES", 1 << 20)
     bomb = tmp_path / "bomb"

@@ -210,6 +210,7 @@ def test_any_mutation_sequence_keeps_the_invariants(ops, seed, hidden):
 
 
 @pytest.mark.parametrize("seed", range(4))
+@pytest.mark.slow
 def test_ten_thousand_random_mutations_stay_valid(seed):
     gc = small_config(node_add_prob=0.3, conn_add_prob=0.6, node_delete_prob=0.25,
                       conn_delete_prob=0.5, enabled_mutate_rate=0.05).genome  # fmt: skip

@@ -5,6 +5,8 @@ import pathlib
 import subprocess
 import sys
 
+import pytest
+
 import neatlite
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
@@ -22,6 +24,7 @@ def test_exported_names_exist():
             assert issubclass(getattr(neatlite, name), ValueError), name
 
 
+@pytest.mark.slow
 def test_import_needs_no_matplotlib_and_visualize_loads_on_demand():
     code = ("import sys, neatlite; assert 'matplotlib' not in sys.modules; "
             "assert callable(neatlite.visualize.draw_net)")  # fmt: skip

@@ -160,6 +160,7 @@ def test_reporter_hooks_in_order():
                    ("start", 1), ("evaluated", 30), ("end", 30)]  # fmt: skip
 
 
+@pytest.mark.slow
 def test_xor_is_solved_with_population_150():
     config = Config.from_string(XOR_INI)
     solved = 0

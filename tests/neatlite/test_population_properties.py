@@ -1,5 +1,6 @@
 """Property test: any valid configuration runs, and every genome it makes is valid."""
 
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -37,6 +38,7 @@ def weight_sum_fitness(genomes, config):
     threshold=st.floats(0.3, 4.0),
     target=st.sampled_from([None, 2, 5]),
 )
+@pytest.mark.slow
 def test_any_config_runs_and_keeps_genomes_valid(seed, mode, hidden, feed_forward, single,
                                                  surer, paper_distance, both, elitism,
                                                  min_species, threshold, target):  # fmt: skip

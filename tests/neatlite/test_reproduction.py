@@ -145,6 +145,7 @@ def test_mutate_only_fraction_is_the_share_of_single_parent_children():
 
 
 @pytest.mark.parametrize("rate, n", [(0.001, 200_000), (0.3, 20_000)])
+@pytest.mark.slow
 def test_interspecies_mating_rate_picks_a_mate_outside_the_species(rate, n):
     ranked = _ranked(1, 1.0, 0)
     others = [_ranked(10, 5.0, 1), _ranked(20, 9.0, 2)]

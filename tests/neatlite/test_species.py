@@ -3,6 +3,8 @@
 import dataclasses
 from pathlib import Path
 
+import pytest
+
 from neatlite.checkpoint import restore_checkpoint, save_checkpoint
 from neatlite.config import Config, SpeciesSetSection, StagnationSection
 from neatlite.population import Population
@@ -181,6 +183,7 @@ def _xor_history(config, seed, checkpoint_at=None, tmp_path=None):
     return history, sizes
 
 
+@pytest.mark.slow
 def test_both_assignment_rules_give_reproducible_resumable_and_different_runs(tmp_path):
     config = Config.from_file(XOR_CONFIG).replace(neat={"no_fitness_termination": True})
     assert config.species_set.species_assignment == "closest"

@@ -49,6 +49,7 @@ def test_draw_net_writes_a_png_with_both_edge_colours(tmp_path):
     assert list(tmp_path.iterdir()) == [path]  # no temporary file left behind
 
 
+@pytest.mark.slow
 def test_hiding_disabled_edges_and_pruning_change_the_picture(tmp_path):
     full = read_png(draw_net(CONFIG, sample_genome(), tmp_path / "full.png"))
     no_disabled = read_png(
@@ -102,6 +103,7 @@ def drawn(monkeypatch):
 
 
 @pytest.mark.parametrize("ylog", [False, True])
+@pytest.mark.slow
 def test_plot_stats_draws_best_and_mean(tmp_path, ylog):
     image = read_png(plot_stats(fake_statistics(), tmp_path / "stats.png", ylog=ylog))
     assert fraction(image, reddish) > 0.001  # the best curve
@@ -149,6 +151,7 @@ def test_plot_species_fitness_draws_each_species_over_the_generations_it_lived(t
     assert lived == [list(range(6)), list(range(12)), list(range(1, 12)), list(range(6, 12))]
 
 
+@pytest.mark.slow
 def test_plot_stats_draws_the_curves_asked_for(tmp_path, drawn):
     plot_stats(fake_statistics(), tmp_path / "best.png", curves=("best",), title="Best")
     plot_stats(fake_statistics(), tmp_path / "mean.png", curves=("mean",))
@@ -159,6 +162,7 @@ def test_plot_stats_draws_the_curves_asked_for(tmp_path, drawn):
         plot_stats(fake_statistics(), tmp_path / "x.png", curves=("worst",))
 
 
+@pytest.mark.slow
 def test_a_restored_statistics_reporter_plots_like_the_live_one(tmp_path, drawn):
     from neatlite.config import Config, GenomeSection, NeatSection
     from neatlite.population import Population

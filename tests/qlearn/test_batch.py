@@ -74,6 +74,7 @@ SAME = [{"alpha": 0.5, "gamma": 0.9, "epsilon": 0.3}] * K
 
 
 @pytest.mark.parametrize("case", sorted(CASES))
+@pytest.mark.slow
 def test_train_batch_equals_k_sequential_train_runs_bit_for_bit(case):
     mdp, env_max, loop_max = CASES[case]
     schedules = [{"epsilon": LinearDecay(0.9, 0.05, 25)}] * K
@@ -88,6 +89,7 @@ def test_train_batch_equals_k_sequential_train_runs_bit_for_bit(case):
 
 
 @pytest.mark.parametrize("case", ["stochastic", "cliff-max-steps"])
+@pytest.mark.slow
 def test_per_learner_hyperparameters_and_schedules_seeds_by_hyperparameters(case):
     mdp, env_max, loop_max = CASES[case]
     params = [
@@ -109,6 +111,7 @@ def test_per_learner_hyperparameters_and_schedules_seeds_by_hyperparameters(case
 
 
 @pytest.mark.parametrize("case", ["cliff", "cliff-max-steps"])
+@pytest.mark.slow
 def test_step_schedules_follow_each_learners_own_steps_as_train_does(case):
     """A schedule by environment steps (``StepDecay``) reads learner k's own step count at its
     episode starts; the learners' episodes differ in length, so their values part."""
@@ -152,6 +155,7 @@ def test_callback_stops_one_learner_and_sees_its_records():
         assert [e for j, e in seen if j == k] == list(range(len(histories[k])))
 
 
+@pytest.mark.slow
 def test_batch_methods_equal_qlearner_methods_step_by_step():
     shape, n_actions = (3, 4), 3  # a small table: ties and s' == s happen often
     params = {"alpha": 0.6, "gamma": 0.9, "epsilon": 0.25}
@@ -231,6 +235,7 @@ def test_batch_file_round_trip_and_per_learner_files(tmp_path):
     assert back.act(states).tolist() == batch.act(states).tolist()
 
 
+@pytest.mark.slow
 def test_train_30_save_load_train_30_equals_train_60(tmp_path):
     """Resume at an episode boundary: the random stream's state is saved with the tables."""
     mdp, env_max, loop_max = CASES["cliff-max-steps"]
@@ -247,6 +252,7 @@ def test_train_30_save_load_train_30_equals_train_60(tmp_path):
         assert resumed.learner(k).header() == straight.learner(k).header()
 
 
+@pytest.mark.slow
 def test_gymnasium_sync_vector_env_with_same_step_autoreset_matches_train():
     gym = pytest.importorskip("gymnasium")
     from gymnasium.vector import AutoresetMode, SyncVectorEnv

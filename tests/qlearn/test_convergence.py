@@ -49,6 +49,7 @@ def test_chain_eq_1_converges_exactly():
     assert_greedy_is_optimal(agent, q_star, ~mdp.terminal)
 
 
+@pytest.mark.slow
 def test_cliff_gridworld_converges_and_the_greedy_walk_is_optimal():
     mdp, gamma = cliff_gridworld(4, 12), 0.95
     agent = learn(mdp, gamma, episodes=800, max_steps=200, alpha=1.0)

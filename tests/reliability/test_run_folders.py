@@ -23,6 +23,7 @@ def test_two_runs_started_into_one_folder_never_both_run(tmp_path):
     assert json.loads((out / "qconfig.json").read_text())["seed"] == winner
 
 
+@pytest.mark.slow
 def test_resume_of_a_folder_in_use_is_refused_naming_the_lock(q_run, tmp_path, capsys):
     import shutil
 

@@ -66,6 +66,7 @@ def within(aspect, value, base):
     return abs(value - base) <= tolerance
 
 
+@pytest.mark.slow
 def test_the_set_is_named_and_listed_base_first():
     assert "aspects" in sim.TRACK_SETS and "aspects" in sim.track_sets()
     assert sim.list_tracks("aspects") == NAMES
@@ -74,6 +75,7 @@ def test_the_set_is_named_and_listed_base_first():
 
 
 @pytest.mark.parametrize("aspect", ASPECT_KEYS)
+@pytest.mark.slow
 def test_the_varied_aspect_moves_low_to_high_and_the_others_stay_at_the_base(aspect):
     low, base, high = (measured(f"asp_{aspect}_low"), measured("asp_base"),
                        measured(f"asp_{aspect}_high"))  # fmt: skip

@@ -67,6 +67,7 @@ def cache_in(tmp_path, monkeypatch):
     radar._MEMORY.clear()
 
 
+@pytest.mark.slow
 def test_course_tables_come_back_from_the_disk_cache(oval, cache_in):
     built = Course.build(oval)
     assert len(list(cache_in.glob("course-*.npz"))) == 1
@@ -80,6 +81,7 @@ def test_course_tables_come_back_from_the_disk_cache(oval, cache_in):
     assert not np.array_equal(other.clearance, built.clearance)
 
 
+@pytest.mark.slow
 def test_a_wrong_shape_course_file_is_rebuilt(oval, cache_in):
     built = Course.build(oval)
     (path,) = cache_in.glob("course-*.npz")
@@ -102,6 +104,7 @@ def test_every_road_pixel_of_the_oval_gets_an_arc_length(oval, cache_in):
 
 
 @pytest.mark.parametrize("jobs", [1, 2])
+@pytest.mark.slow
 def test_warm_tables_fills_the_disk_cache_for_later_builds(
     tmp_path, track_writer, cache_in, capsys, jobs
 ):
@@ -130,11 +133,13 @@ def test_warm_tables_builds_nothing_with_the_cache_off(oval_path, monkeypatch, c
     assert capsys.readouterr().err == ""
 
 
+@pytest.mark.slow
 def test_warm_tables_raises_a_worker_error(tmp_path, cache_in):
     with pytest.raises(sim.TrackError):
         course.warm_tables([str(tmp_path / "missing.json"), "map1_loop"], jobs=2)
 
 
+@pytest.mark.slow
 def test_the_course_cache_keeps_the_recently_used_courses_within_its_size(
     oval, cache_in, monkeypatch
 ):

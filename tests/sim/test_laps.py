@@ -21,6 +21,7 @@ def drive(env, policy, steps, **reset):
     return info
 
 
+@pytest.mark.slow
 def test_wall_follower_started_backwards_never_scores_a_lap_or_checkpoint():
     track = sim.load_track("map1_loop")
     s = track.start
@@ -124,6 +125,7 @@ def test_wrapped_delta_is_small_across_the_finish_line():
     assert wrapped_delta(np.array([100.0]), np.array([90.0]), 1000.0)[0] == pytest.approx(-10)
 
 
+@pytest.mark.slow
 def test_arc_length_map_matches_nearest_centre_line_point():
     track = sim.load_track("map2_curves")
     line = centre_line(track)

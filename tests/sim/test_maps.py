@@ -83,6 +83,7 @@ def test_bundled_maps_are_the_six_in_order():
 
 
 @pytest.mark.parametrize("name", NAMES)
+@pytest.mark.slow
 def test_start_checkpoints_and_finish_are_on_the_road(name):
     track, cells, _ = road_of(name)
     (x1, y1), (x2, y2) = track.finish_line
@@ -133,6 +134,7 @@ def test_walls_around_the_road_are_at_least_32_px_thick(name):
 
 
 @pytest.mark.parametrize("spec", BUNDLED_SPECS, ids=NAMES)
+@pytest.mark.slow
 def test_committed_maps_match_the_generator(spec):
     """The committed files are what ``python -m sim.trackgen --all`` makes now. The geometry is
     numpy only (exact); the painted walls may differ by a few edge pixels under another pygame's

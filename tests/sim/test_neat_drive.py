@@ -54,6 +54,7 @@ the steps where a radar reads past it (the kernel's fallback)."""
     "fitness, allowance",
     [("study", None), ("progress", None), ("distance", None), ("study", 9_000)],
 )
+@pytest.mark.slow
 def test_the_live_drive_equals_the_plain_drive(oval, fitness, allowance, compiled, monkeypatch):
     if compiled == "short table":
         from study import neat_drive_kernel

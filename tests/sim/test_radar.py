@@ -54,6 +54,7 @@ def test_edge_build_equals_the_sweep_on_random_walls(compiled):
 
 
 @pytest.mark.parametrize("compiled", BUILDS)
+@pytest.mark.slow
 def test_edge_build_equals_the_sweep_on_the_oval(oval, compiled):
     for k in range(24):
         expected = sweep_ray_lengths(oval.wall, 15 * k, 300)
@@ -190,6 +191,7 @@ def test_a_build_shows_a_progress_line_on_stderr(oval, cache_in, capsys):
 
 
 @pytest.mark.parametrize("name", sim.list_tracks())
+@pytest.mark.slow
 def test_bundled_map_radar_matches_reference(name):
     """On every bundled map the fast radar reads exactly what the get_at loop reads."""
     track = sim.load_track(name)

@@ -16,6 +16,7 @@ def narrow():
     return sim.load_track("map5_narrow")
 
 
+@pytest.mark.slow
 def test_compiled_radar_table_equals_numpy(narrow):
     """All 24 directions, sharing their edges as RadarTable.build does, and the table
     RadarTable.build fills plane by plane."""
@@ -30,6 +31,7 @@ def test_compiled_radar_table_equals_numpy(narrow):
     assert np.array_equal(radar.RadarTable.build(narrow.wall).lengths, np.stack(planes))
 
 
+@pytest.mark.slow
 def test_compiled_clearance_table_equals_numpy(narrow):
     """The whole swept table (body masks and first hits), and the body masks alone: every
     heading's mask is a real dilation (more wall than the map, not all of it)."""
@@ -62,6 +64,7 @@ def test_compiled_shifted_or_equals_numpy_on_random_masks():
         assert got.dtype == bool and np.array_equal(got, want)
 
 
+@pytest.mark.slow
 def test_compiled_arc_length_map_equals_numpy(narrow):
     line = centreline.centre_line(narrow)
     want = centreline.arc_length_map(line, narrow.width, narrow.height, 100.0, compiled=False)

@@ -58,6 +58,7 @@ def test_the_oval_passes_every_check(oval_path):
 
 
 @pytest.mark.parametrize("name", sim.list_tracks())
+@pytest.mark.slow
 def test_every_bundled_map_passes_every_check(name):
     track = sim.load_track(name)
     assert check_track(track, CORNERS) == [] and check_track(track, SWEPT) == []
@@ -226,6 +227,7 @@ def test_field_problems_are_all_reported_before_the_image_is_checked(track_write
     ]
 
 
+@pytest.mark.slow
 def test_check_command_prints_ok_with_a_summary_or_every_problem(
     track_writer, tmp_path, capsys, oval_path
 ):

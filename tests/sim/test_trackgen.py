@@ -173,6 +173,7 @@ def test_unknown_spec_field_is_named_with_the_file():
     corner_radius=st.sampled_from([60.0, 120.0, 300.0]),
     wave=st.sampled_from([0.0, 0.3]),
 )
+@pytest.mark.slow
 def test_any_seed_gives_a_drivable_track_or_a_named_error(seed, n_points, corner_radius, wave):
     try:
         spec = TrackSpec(

@@ -210,6 +210,7 @@ def test_a_table_of_no_known_action_set_is_refused_naming_it(actions, metadata, 
         load_agent(path)
 
 
+@pytest.mark.slow
 def test_the_q_trainers_agree_with_three_actions(tmp_path):
     """The study's reference trainer (``run_qlearning``) and the fused one (``train_q_batch``)
     make the same three-action run, file for file."""

@@ -119,6 +119,7 @@ def test_three_seeds_on_map1_loop_equal_the_reference_bit_for_bit():
     assert sum(sum(i["checkpoints"] for i in h.infos) for h in ref[1]) > 0  # rewards were paid
 
 
+@pytest.mark.slow
 def test_learners_with_their_own_alpha_epsilon_and_gamma_equal_the_reference():
     cfgs = [
         QConfig(max_steps=300, alpha_start=0.5, alpha_end=0.1, epsilon_start=0.3, gamma=0.9),
@@ -131,6 +132,7 @@ def test_learners_with_their_own_alpha_epsilon_and_gamma_equal_the_reference():
     assert len({h.returns[-1] for h in got[1]}) == 3  # the settings made a difference
 
 
+@pytest.mark.slow
 def test_schedules_by_environment_steps_equal_the_reference(ring):
     """``QConfig.decay_steps``: epsilon and alpha set from the steps done when each episode
     starts; the fused trainer computes them episode by episode, bit for bit."""
@@ -164,6 +166,7 @@ def test_stops_end_units_after_the_episode_that_reaches_each(ring):
 
 
 @pytest.mark.parametrize("reward", sorted(REWARDS))
+@pytest.mark.slow
 def test_every_reward_equals_the_reference_on_a_track_with_laps(ring, reward):
     cfg = QConfig(train_episodes=150, max_steps=200, decay_fraction=0.3)
     ref = reference(ring, [cfg] * 2, [0, 1], reward, 150)
@@ -182,6 +185,7 @@ def test_max_laps_ends_episodes_as_raceenv_does(ring):
     assert finished and all(i["laps"] == 1 for i in finished)  # episodes ended on their lap
 
 
+@pytest.mark.slow
 def test_the_three_action_set_equals_the_reference(ring):
     """``sim.THREE_ACTIONS`` (a study compare's ``actions = "three"``): tables of 3 actions."""
     cfg = QConfig(train_episodes=150, max_steps=200, decay_fraction=0.3)
@@ -193,6 +197,7 @@ def test_the_three_action_set_equals_the_reference(ring):
 
 
 @pytest.mark.parametrize("name", ["study_in_place", "three_in_place"])
+@pytest.mark.slow
 def test_turns_on_the_spot_equal_the_reference(ring, name):
     """The study's "a pure turn covers no distance" (``actions = "study_in_place"``)."""
     actions = sim.ACTION_SETS[name]
@@ -208,6 +213,7 @@ def test_turns_on_the_spot_equal_the_reference(ring, name):
 # --- resuming ----------------------------------------------------------------------------------
 
 
+@pytest.mark.slow
 def test_two_calls_and_a_saved_learner_continue_like_one_straight_run(ring, tmp_path):
     cfg = QConfig(train_episodes=100, max_steps=200, decay_fraction=0.5)
     straight = fused(ring, [cfg], [4], "progress", 100)
@@ -315,6 +321,7 @@ print("fallback ok")
 """
 
 
+@pytest.mark.slow
 def test_without_numba_the_same_kernel_runs_as_plain_python():
     tests = str(Path(__file__).parent)
     done = subprocess.run(

@@ -44,6 +44,7 @@ def assert_same_run_folder(a, b) -> None:
     assert qa.header() == qb.header()
 
 
+@pytest.mark.slow
 def test_each_seed_gets_a_complete_run_folder(batch):
     assert sorted(p.name for p in batch.iterdir()) == ["run.json", "s2", "s3"]
     for seed in (2, 3):
@@ -56,6 +57,7 @@ def test_each_seed_gets_a_complete_run_folder(batch):
     assert read_json(batch / "run.json")["args"]["seeds"] == 2
 
 
+@pytest.mark.slow
 def test_a_seed_folder_equals_the_single_run_of_that_seed(batch, q_run):
     assert_same_run_folder(batch / "s3", q_run)
 
@@ -64,6 +66,7 @@ def test_the_seeds_train_differently(batch):
     assert read_csv(batch / "s2" / "train.csv") != read_csv(batch / "s3" / "train.csv")
 
 
+@pytest.mark.slow
 def test_a_seed_folder_resumes_alone_with_the_reference_loop(batch, tmp_path):
     import shutil
 
@@ -75,6 +78,7 @@ def test_a_seed_folder_resumes_alone_with_the_reference_loop(batch, tmp_path):
     assert rows[:30] == read_csv(batch / "s3" / "train.csv")
 
 
+@pytest.mark.slow
 def test_resuming_a_finished_batch_trains_nothing(batch, tmp_path):
     import shutil
 
@@ -119,6 +123,7 @@ def interrupt_after(monkeypatch, units: int) -> None:
     monkeypatch.setattr(study.fastq.runs.BatchLog, "__call__", call)
 
 
+@pytest.mark.slow
 def test_ctrl_c_keeps_every_run_consistent_and_resume_ends_like_a_straight_run(
     batch, tmp_path, monkeypatch
 ):
@@ -137,6 +142,7 @@ def test_ctrl_c_keeps_every_run_consistent_and_resume_ends_like_a_straight_run(
         assert_same_run_folder(out, batch / f"s{seed}")
 
 
+@pytest.mark.slow
 def test_a_killed_batch_resumes_from_its_periodic_saves(batch, tmp_path, monkeypatch):
     track, outs, cfgs, seeds = batch_args(tmp_path, "killed")
     interrupt_after(monkeypatch, 3)

@@ -82,6 +82,7 @@ def q_straight(track, tmp_path_factory):
     return out, summary
 
 
+@pytest.mark.slow
 def test_q_keeps_the_table_with_the_best_validation_score_at_the_points(track, q_straight):
     out, summary = q_straight
     cfg, plan = q_setup(track)
@@ -120,6 +121,7 @@ def test_q_curve_rows_are_the_test_drives_of_both_readings(track, q_straight):
         assert [r["score"] for r in last if r["reading"] == reading] == [d.score for d in drives]
 
 
+@pytest.mark.slow
 def test_the_curve_does_not_change_the_training(track, q_straight, tmp_path):
     out, _ = q_straight
     cfg, _ = q_setup(track)
@@ -130,6 +132,7 @@ def test_the_curve_does_not_change_the_training(track, q_straight, tmp_path):
                           QLearner.load(out / "qtable.npz").q)  # fmt: skip
 
 
+@pytest.mark.slow
 def test_the_fused_trainer_keeps_the_same_best_table_and_curve(track, q_straight, tmp_path):
     from study.fastq.runs import train_q_batch
 
@@ -157,6 +160,7 @@ def improving_moments(out) -> list[int]:
 
 
 @pytest.mark.parametrize("which", ["first", "last"])
+@pytest.mark.slow
 def test_a_run_killed_after_a_points_commit_resumes_to_the_same_files(
     track, q_straight, tmp_path, monkeypatch, which
 ):
@@ -206,6 +210,7 @@ def test_a_resume_without_the_best_table_it_needs_is_refused(track, q_straight, 
                       progress=False, reward="progress", curve=plan, resume=True)  # fmt: skip
 
 
+@pytest.mark.slow
 def test_neat_tests_its_best_validated_champion_so_far_at_each_point(track, tmp_path):
     import json
 

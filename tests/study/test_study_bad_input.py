@@ -64,6 +64,7 @@ def test_existing_non_empty_out_is_never_overwritten(argv, tmp_path, capsys):
     assert (out / "notes.txt").read_text() == "keep me"
 
 
+@pytest.mark.slow
 def test_existing_empty_out_is_used(tmp_path):
     out = tmp_path / "empty"
     out.mkdir()
@@ -213,6 +214,7 @@ def _guard(monkeypatch, module: str, name: str) -> None:
     [("neat", "q_run", ("study.neat_run", "run_neat")),
      ("qlearn", "neat_run", ("study.q_run", "run_qlearning"))],
 )  # fmt: skip
+@pytest.mark.slow
 def test_resume_refuses_a_run_of_another_command(
     command, fixture, trainer, request, tmp_path, monkeypatch, capsys
 ):

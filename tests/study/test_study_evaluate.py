@@ -15,6 +15,7 @@ def envs():
 
 @pytest.mark.parametrize("jitter", [10.0, 60.0])
 @pytest.mark.parametrize("seed", [0, 1, 2])
+@pytest.mark.slow
 def test_poses_start_at_the_tracks_start_and_never_on_a_wall(envs, jitter, seed):
     for name, env in envs.items():
         poses = jittered_poses(env.course, 25, jitter, seed)

@@ -34,6 +34,7 @@ def straight4(tmp_path_factory):
     return out
 
 
+@pytest.mark.slow
 def test_config_ini_is_the_config_used(neat_run):
     config = Config.from_file(neat_run / "config.ini")
     assert config.neat.pop_size == 10
@@ -66,18 +67,21 @@ def test_figures_are_pngs(neat_run):
         assert (neat_run / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n", name
 
 
+@pytest.mark.slow
 def test_only_the_two_newest_checkpoints_are_kept(straight4):
     kept = sorted(p.name for p in straight4.glob("checkpoint-*"))
     assert kept == ["checkpoint-3", "checkpoint-4"]
     assert restore_checkpoint(straight4 / "checkpoint-4").generation == 4
 
 
+@pytest.mark.slow
 def test_same_seed_gives_the_same_fitness_curve(neat_run, tmp_path):
     out = tmp_path / "again"
     assert run_cli(["neat", *NEAT_ARGS, "--generations", "2", "--seed", "3", "--out", out]) == 0
     assert fitness_curve(out) == fitness_curve(neat_run)
 
 
+@pytest.mark.slow
 def test_bare_resume_continues_to_the_straight_runs_result(straight4, tmp_path):
     """Resumed with only --generations: the run keeps its own settings (pop, steps, seed)."""
     out = tmp_path / "cut"
@@ -93,6 +97,7 @@ def test_zero_generations_is_rejected(tmp_path):
     assert run_cli(["neat", *NEAT_ARGS, "--generations", "0", "--out", out]) == 2
 
 
+@pytest.mark.slow
 def test_ctrl_c_mid_run_then_resume_ends_like_the_straight_run(straight4, tmp_path, monkeypatch):
     import study.neat_fitness
 
@@ -114,6 +119,7 @@ def test_ctrl_c_mid_run_then_resume_ends_like_the_straight_run(straight4, tmp_pa
     assert read_json(out / "best_genome.json") == read_json(straight4 / "best_genome.json")
 
 
+@pytest.mark.slow
 def test_resumed_summary_counts_all_training_time(tmp_path, monkeypatch):
     """On a clock that advances one second per generation's drive and stands still otherwise,
     three generations take three seconds, however many of them came before the resume."""
@@ -138,6 +144,7 @@ def test_resumed_summary_counts_all_training_time(tmp_path, monkeypatch):
     assert read_json(out / "summary.json")["train_seconds"] == 3.0
 
 
+@pytest.mark.slow
 def test_ctrl_c_in_the_first_generation_then_resume_starts_over(neat_run, tmp_path, monkeypatch):
     import study.neat_fitness
 
@@ -233,6 +240,7 @@ def test_a_resumed_run_rewrites_a_champions_file_torn_by_a_kill(tmp_path):
     assert len(path.read_text().splitlines()) == 3
 
 
+@pytest.mark.slow
 def test_resume_names_a_record_that_lacks_a_key(tmp_path, capsys):
     """A hand-edited ``generations.json`` whose record lost a key is an error that names the
     file, the record and the key, not a bare KeyError; the run folder is left as it was."""

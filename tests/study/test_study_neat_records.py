@@ -130,6 +130,7 @@ def test_neat_statistics_restores_the_records_numbers(tmp_path):
     assert restored.species_fitness_func == "max"
 
 
+@pytest.mark.slow
 def test_neat_figures_writes_the_six_figures(tmp_path):
     recorder, _, _ = evolve(tmp_path / "run")
     records = [{**r, "validation_score": 0.1 * r["generation"]} for r in recorder.records]

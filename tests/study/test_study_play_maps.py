@@ -29,6 +29,7 @@ def drive_line(out: str) -> tuple[str, int, int]:
     ("agent", "kind"),
     [("q_dir", "qlearn"), ("q_npz", "qlearn"), ("neat_json", "neat"), ("neat_dir", "neat")],
 )
+@pytest.mark.slow
 def test_play_records_a_gif_of_the_agents_own_drive(agent, kind, q_run, neat_run, tmp_path, capsys):
     path = {
         "q_dir": q_run,
@@ -70,6 +71,7 @@ def test_maps_lists_all_six_with_their_aspects(capsys):
         assert values == [str(aspects[k]) for k in ASPECT_KEYS]
 
 
+@pytest.mark.slow
 def test_maps_preview_writes_a_png(tmp_path):
     sheet = tmp_path / "sheet" / "maps.png"
     assert run_cli(["maps", "--preview", sheet]) == 0

@@ -55,11 +55,13 @@ def test_csvs_have_one_row_per_episode_and_summary_matches_them(q_run):
     assert summary["test_mean_return"] == pytest.approx(mean_test)
 
 
+@pytest.mark.slow
 def test_same_seed_gives_identical_train_csv(q_run, tmp_path):
     assert run_cli(["qlearn", *Q_ARGS, "--seed", "3", "--out", tmp_path / "again"]) == 0
     assert (tmp_path / "again" / "train.csv").read_bytes() == (q_run / "train.csv").read_bytes()
 
 
+@pytest.mark.slow
 def test_another_seed_gives_another_training(q_run, tmp_path):
     assert run_cli(["qlearn", *Q_ARGS, "--seed", "4", "--out", tmp_path / "other"]) == 0
     assert (tmp_path / "other" / "train.csv").read_bytes() != (q_run / "train.csv").read_bytes()
@@ -73,6 +75,7 @@ def finished_copy(tmp_path):
     return out
 
 
+@pytest.mark.slow
 def test_resume_of_finished_run_with_its_arguments_trains_nothing(finished_copy):
     before = (finished_copy / "train.csv").read_bytes()
     table = QLearner.load(finished_copy / "qtable.npz").q.copy()
@@ -83,6 +86,7 @@ def test_resume_of_finished_run_with_its_arguments_trains_nothing(finished_copy)
     assert np.array_equal(again.q, table)
 
 
+@pytest.mark.slow
 def test_bare_resume_of_finished_run_trains_nothing(finished_copy):
     before = folder_state(finished_copy)["train.csv"]
     assert run_cli(["qlearn", "--resume", finished_copy]) == 0
@@ -138,6 +142,7 @@ def test_ctrl_c_keeps_the_training_log(interrupted):
     assert [int(r["episode"]) for r in read_csv(out / "train.csv")] == list(range(12))
 
 
+@pytest.mark.slow
 def test_resume_after_ctrl_c_ends_like_a_straight_run(q_run, interrupted):
     out, _, _ = interrupted
     assert run_cli(["qlearn", *Q_ARGS, "--seed", "3", "--resume", out]) == 0
@@ -146,6 +151,7 @@ def test_resume_after_ctrl_c_ends_like_a_straight_run(q_run, interrupted):
     assert np.array_equal(QLearner.load(out / "qtable.npz").q, straight)
 
 
+@pytest.mark.slow
 def test_resume_after_ctrl_c_trains_only_the_rest(interrupted, monkeypatch):
     out, _, _ = interrupted
     seen = _count_episodes(monkeypatch)
@@ -153,6 +159,7 @@ def test_resume_after_ctrl_c_trains_only_the_rest(interrupted, monkeypatch):
     assert seen == list(range(12, 30))
 
 
+@pytest.mark.slow
 def test_resume_with_more_episodes_appends_them(finished_copy):
     first = read_csv(finished_copy / "train.csv")
     args = ["--episodes", "45", "--max-steps", "200", "--test-episodes", "2"]
@@ -164,12 +171,14 @@ def test_resume_with_more_episodes_appends_them(finished_copy):
     assert read_json(finished_copy / "summary.json")["episodes"] == 45
 
 
+@pytest.mark.slow
 def test_resume_with_more_episodes_updates_qconfig(finished_copy):
     args = ["--episodes", "45", "--max-steps", "200", "--test-episodes", "2"]
     assert run_cli(["qlearn", *args, "--seed", "3", "--resume", finished_copy]) == 0
     assert read_json(finished_copy / "qconfig.json")["train_episodes"] == 45
 
 
+@pytest.mark.slow
 def test_extended_run_follows_the_schedules_its_qconfig_describes(tmp_path):
     from qlearn import QConfig
 
@@ -187,6 +196,7 @@ def test_extended_run_follows_the_schedules_its_qconfig_describes(tmp_path):
         assert float(r["alpha"]) == pytest.approx(alpha(k)), k
 
 
+@pytest.mark.slow
 def test_resumed_summary_keeps_the_first_lap_and_the_training_time(tmp_path):
     out = tmp_path / "lapped"
     assert run_cli(["qlearn", "--episodes", "100", "--test-episodes", "1", "--out", out]) == 0
@@ -199,6 +209,7 @@ def test_resumed_summary_keeps_the_first_lap_and_the_training_time(tmp_path):
     assert again["train_seconds"] >= first["train_seconds"]
 
 
+@pytest.mark.slow
 def test_resume_with_fewer_episodes_says_what_is_wrong(finished_copy, capsys):
     before = (finished_copy / "train.csv").read_bytes()
     code = run_cli(["qlearn", "--episodes", "5", "--resume", finished_copy])

@@ -27,6 +27,7 @@ def slow_q_agent():
     return q_agent(learner, cfg)
 
 
+@pytest.mark.slow
 def test_race_records_a_gif_of_every_fourth_step_and_prints_each_agents_laps(
     q_run, neat_run, tmp_path, capsys
 ):

@@ -59,6 +59,7 @@ def test_study_buckets_are_int_d_over_20_capped_at_10(reading, bucket):
     buckets=st.integers(2, 15),
     data=st.data(),
 )
+@pytest.mark.slow
 def test_any_config_state_agrees_with_the_batch_transform(low, span, buckets, data):
     """The per-step path (plain Python) and the batch path (numpy floor) give one state."""
     discretizer = RadarState(radar_low=low, radar_high=low + span, buckets=buckets).discretizer()
@@ -148,6 +149,7 @@ def test_an_old_table_plays(recwarn):
     assert agent.act_batch(obs).tolist() == expected
 
 
+@pytest.mark.slow
 def test_an_old_run_folder_resumes(tmp_path, recwarn):
     folder = _old_copy(tmp_path)
     assert run_cli(["qlearn", "--episodes", "5", "--resume", folder]) == 0

@@ -139,6 +139,7 @@ def test_no_lapped_seed_gives_no_first_lap_mean():
     assert table[("qlearn", "m2")]["first_lap_steps"] == (50.0, 0.0)  # the one seed that lapped
 
 
+@pytest.mark.slow
 def test_runs_on_a_rotating_list_are_described_as_such():
     """``--train-on rotate`` gives one label, "rotate": the sentences name the list's tracks,
     not "1 training maps"."""
@@ -150,6 +151,7 @@ def test_runs_on_a_rotating_list_are_described_as_such():
     assert not any("1 training maps" in line for line in lines)
 
 
+@pytest.mark.slow
 def test_a_study_in_which_nothing_laps_is_still_reported(tmp_path):
     """Issue 11: "a study in which nothing laps is a result": no lap, no success, every test
     episode a crash, and the report with all its figures is written all the same."""

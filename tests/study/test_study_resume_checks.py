@@ -4,6 +4,8 @@ file that does not belong (issue 11, item 4)."""
 import re
 import shutil
 
+import pytest
+
 from qlearn import QLearner
 from sim.actions import STUDY_ACTIONS
 from study.q_run import preset_qconfig
@@ -67,6 +69,7 @@ def test_a_q_table_that_records_no_settings_is_refused(q_run, tmp_path, capsys):
              str(folder / "qtable.npz"), "recorded qconfig is 'absent'")  # fmt: skip
 
 
+@pytest.mark.slow
 def test_the_run_s_own_table_resumes(q_run, tmp_path):
     folder = _copy(q_run, tmp_path)
     assert run_cli(["qlearn", "--resume", folder, *MORE_Q]) == 0

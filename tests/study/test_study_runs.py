@@ -146,6 +146,7 @@ def test_run_json_that_is_not_an_object_is_a_named_error(content, tmp_path, caps
     assert str(tmp_path / "run.json") in err and "JSON object" in err
 
 
+@pytest.mark.slow
 def test_the_run_lock_is_released_when_the_command_ends(tmp_path):
     from study import runlock
 

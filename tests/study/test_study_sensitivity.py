@@ -118,6 +118,7 @@ HIGH = [0.9, 0.95, 1.0, 0.92, 0.97, 0.93]
 LOW = [0.2, 0.3, 0.25, 0.1, 0.35, 0.28]
 
 
+@pytest.mark.slow
 def test_the_conclusion_says_the_verdict_holds_when_the_variant_agrees():
     lines = verdicts_of(HIGH, LOW, [x + 0.05 for x in LOW])
     assert lines[0].startswith("Base: NEAT better over the 1 map (m)")
@@ -125,12 +126,14 @@ def test_the_conclusion_says_the_verdict_holds_when_the_variant_agrees():
     assert len(lines) == 2
 
 
+@pytest.mark.slow
 def test_the_conclusion_names_the_variant_that_flips_the_verdict():
     lines = verdicts_of(HIGH, LOW, [x + 0.1 for x in HIGH])
     assert lines[1] == "The base's verdict holds in 0 of 1 variants."
     assert lines[2].startswith("It changes under `v` (q_alpha_end = 0.1): Q-learning better")
 
 
+@pytest.mark.slow
 def test_a_variant_that_closes_the_gap_is_not_distinguishable():
     lines = verdicts_of(HIGH, LOW, [0.93, 0.94, 0.96, 0.91, 0.98, 0.95])
     assert "It changes under `v`" in lines[2] and "not distinguishable" in lines[2]
@@ -212,6 +215,7 @@ def test_extending_a_study_refuses_another_base(tmp_path):
         extended_design(recorded, read_design(path), tmp_path / "sensitivity.toml")
 
 
+@pytest.mark.slow
 def test_each_learner_at_its_best_tuning_is_compared_on_those_runs():
     from study.presets import COMPARE_PRESETS
 

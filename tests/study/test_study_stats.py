@@ -12,6 +12,7 @@ def runs(mean, n=10, tasks=3, sd=0.05, seed=0):
     return np.clip(np.random.default_rng(seed).normal(mean, sd, (n, tasks)), 0, 1)
 
 
+@pytest.mark.slow
 def test_intervals_contain_the_point_and_shrink_with_more_runs():
     few = aggregates({"a": runs(0.5, n=4)})["a"]["iqm"]
     many = aggregates({"a": runs(0.5, n=40)})["a"]["iqm"]
@@ -55,6 +56,7 @@ def test_a_run_without_a_result_is_an_error_not_a_silent_gap():
         aggregates({"a": bad})
 
 
+@pytest.mark.slow
 def test_iqm_intervals_give_rliables_iqm_and_a_band_like_its_interval():
     from rliable import metrics
 
@@ -88,6 +90,7 @@ def rliable_interval(func, *arrays, reps=2000):
 @pytest.mark.parametrize(
     ("x_mean", "y_mean", "m"), [(0.5, 0.5, 10), (0.55, 0.5, 7), (0.9, 0.2, 10)]
 )
+@pytest.mark.slow
 def test_probability_of_improvement_is_rliables_statistic_and_interval(x_mean, y_mean, m):
     from rliable import metrics
 
@@ -106,6 +109,7 @@ def test_ties_count_half_in_the_probability_of_improvement():
     assert improvement(same + 0.1, same, reps=50).value == 1.0
 
 
+@pytest.mark.slow
 def test_performance_profile_is_rliables_score_distribution_and_interval():
     from rliable import library
 
@@ -120,6 +124,7 @@ def test_performance_profile_is_rliables_score_distribution_and_interval():
     assert np.all(np.abs(high - ref_ci["x"][1]) <= 0.25 * width + 1e-9)
 
 
+@pytest.mark.slow
 def test_mean_difference_and_aggregates_are_the_same_on_every_call_whatever_numpys_state():
     """rliable draws from numpy's global random state: each call seeds it (and restores the
     caller's), so a rebuilt report states the same intervals."""

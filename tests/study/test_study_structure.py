@@ -70,6 +70,7 @@ def test_presets_are_a_leaf():
 
 
 @pytest.mark.parametrize("package", ["neatlite", "qlearn", "sim"])
+@pytest.mark.slow
 def test_no_library_has_an_import_cycle(package):
     """The libraries too (``sim.track_loading`` sits above ``sim.track`` and
     ``sim.trackcheck``, which needs ``Track``)."""

@@ -86,6 +86,7 @@ def test_the_sweep_verdict_flips_where_the_curves_cross(tmp_path):
     assert points[0].iqm["neat"].value == pytest.approx(0.8, abs=0.05)
 
 
+@pytest.mark.slow
 def test_the_summary_states_each_studys_verdict_and_its_sweep(tmp_path):
     ahead = fake_compare(tmp_path / "ahead", neat={b: 0.9 for b in BUDGETS},
                          q={1000: 0.1, 10_000: 0.3, 100_000: 0.5})  # fmt: skip
@@ -124,6 +125,7 @@ def test_a_study_without_budget_points_gives_its_final_tests_at_its_budget(tmp_p
     assert only.iqm["qlearn"].value == pytest.approx(0.2, abs=0.05)
 
 
+@pytest.mark.slow
 def test_points_past_the_runs_end_are_counted_and_marked(tmp_path):
     """Q-learning's runs stopped at 20,000 steps: the 100,000-step point tests their final
     agents, and the summary says so (table column, hollow circles in the figure)."""

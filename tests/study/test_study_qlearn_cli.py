@@ -125,7 +125,13 @@ def interrupted(tmp_path, monkeypatch, capsys):
     """A 30-episode run stopped by Ctrl-C after 12 episodes: (folder, exit code, stderr)."""
     out = tmp_path / "cut"
     _interrupt_after(monkeypatch, 12)
-    code = run_cli(["qlearn", *Q_ARGS, "--seed", "3", "--out", out])
+    # pytest run as a background job inherits SIGINT ignored, and the Ctrl-C would never
+    # arrive: this process gets Python's own handler while the run lasts
+    before = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        code = run_cli(["qlearn", *Q_ARGS, "--seed", "3", "--out", out])
+    finally:
+        signal.signal(signal.SIGINT, before)
     monkeypatch.undo()
     return out, code, capsys.readouterr().err
 

@@ -76,8 +76,11 @@ def test_iqm_intervals_give_rliables_iqm_and_a_band_like_its_interval():
         iqm_intervals(runs(0.5))
 
 
-def rliable_interval(func, *arrays, reps=2000):
-    """rliable's own point estimate and 95 % percentile interval of ``func`` (the reference)."""
+def rliable_interval(func, *arrays, reps=500):
+    """rliable's own point estimate and 95 % percentile interval of ``func`` (the reference).
+
+    500 draws: rliable runs one SciPy test per task and draw, about 5 ms each; at 500 draws our
+    bounds and rliable's differ by under a tenth of the interval's width in these cases."""
     from rliable import library
 
     point, ci = library.get_interval_estimates(
@@ -95,7 +98,7 @@ def test_probability_of_improvement_is_rliables_statistic_and_interval(x_mean, y
     from rliable import metrics
 
     x, y = runs(x_mean, n=10, tasks=3, sd=0.1, seed=4), runs(y_mean, n=m, tasks=3, sd=0.1, seed=5)
-    ours = improvement(x, y, reps=2000)
+    ours = improvement(x, y, reps=500)
     point, ci = rliable_interval(metrics.probability_of_improvement, x, y)
     assert ours.value == pytest.approx(float(point), abs=1e-12)  # the same statistic
     width = max(float(ci[1, 0] - ci[0, 0]), 0.02)

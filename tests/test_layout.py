@@ -25,6 +25,7 @@ def imported_roots(path: Path) -> set[str]:
 
 
 @pytest.mark.parametrize("package", sorted(FORBIDDEN))
+@pytest.mark.slow
 def test_package_imports_respect_layering(package):
     files = list((ROOT / package).rglob("*.py"))
     assert files, f"{package}/ has no modules"
@@ -52,6 +53,7 @@ PACKAGES = ("neatlite", "qlearn", "sim", "study")
 
 
 @pytest.mark.parametrize("package", PACKAGES)
+@pytest.mark.slow
 def test_no_module_imports_a_private_name_of_another(package):
     for path in (ROOT / package).rglob("*.py"):
         bad = private_imports(path)

@@ -163,6 +163,7 @@ MIXED_CONFIG = Config(genome=MIXED)
 
 @settings(max_examples=40, deadline=None)
 @given(seed=st.integers(0, 2**32 - 1), rounds=st.integers(0, 25))
+@pytest.mark.slow
 def test_batch_equals_one_network_per_genome_on_mutated_genomes(seed, rounds):
     rng = np.random.default_rng(seed)
     tracker = InnovationTracker(0, MIXED.num_outputs)

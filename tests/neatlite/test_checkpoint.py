@@ -36,6 +36,7 @@ def _state(pop):
     )
 
 
+@pytest.mark.slow
 def test_resumed_run_ends_where_the_uninterrupted_run_ends(tmp_path):
     straight = Population(_config(), seed=8)
     straight.run(xor_eval_genomes, 12)

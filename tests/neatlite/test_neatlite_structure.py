@@ -11,6 +11,8 @@ from __future__ import annotations
 import ast
 from pathlib import Path
 
+import pytest
+
 PACKAGE = Path(__file__).resolve().parents[2] / "neatlite"
 
 
@@ -129,16 +131,19 @@ def hidden_habits(modules: dict[str, ast.Module]) -> list[str]:
     return problems
 
 
+@pytest.mark.slow
 def test_neatlite_has_no_import_cycle():
     graph = imports(parse_package(PACKAGE), "neatlite")
     assert len(graph) > 25 and "neatlite.graphs" in graph["neatlite.genome"]
     assert find_import_cycle(graph) is None
 
 
+@pytest.mark.slow
 def test_no_neatlite_module_uses_a_private_name_of_another():
     assert private_uses(parse_package(PACKAGE), "neatlite") == []
 
 
+@pytest.mark.slow
 def test_neatlite_has_none_of_the_hiding_habits():
     assert hidden_habits(parse_package(PACKAGE)) == []
 

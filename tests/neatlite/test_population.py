@@ -22,6 +22,7 @@ def _fingerprint(pop):
     return [(k, g.to_dict()) for k, g in pop.population.items()], pop.rng.bit_generator.state
 
 
+@pytest.mark.slow
 def test_same_seed_same_run_bit_for_bit():
     a, b = Population(_config(), seed=5), Population(_config(), seed=5)
     wa, wb = a.run(xor_eval_genomes, 6), b.run(xor_eval_genomes, 6)

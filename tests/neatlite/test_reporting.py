@@ -108,6 +108,7 @@ def same(a, b) -> bool:
     return json.dumps(a) == json.dumps(b)
 
 
+@pytest.mark.slow
 def test_from_dict_of_to_dict_gives_the_same_statistics(xor_stats, tmp_path):
     assert len(xor_stats.summaries) == 6 and len(xor_stats._species_ids()) > 1
     xor_stats.save_json(tmp_path / "stats.json")

@@ -130,6 +130,7 @@ def test_choose_parents_defaults_are_two_parents_from_the_own_pool():
         assert choose_parents(ranked, [other], rc, rng_a) == select_parents(ranked, 0.5, rng_b)
 
 
+@pytest.mark.slow
 def test_mutate_only_fraction_is_the_share_of_single_parent_children():
     ranked = _ranked(1, 1.0, 0)
     rng = np.random.default_rng(1)

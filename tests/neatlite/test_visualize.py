@@ -41,6 +41,7 @@ def reddish(r, g, b):
     return (r > g + 0.3) & (r > b + 0.3)
 
 
+@pytest.mark.slow
 def test_draw_net_writes_a_png_with_both_edge_colours(tmp_path):
     path = draw_net(CONFIG, sample_genome(), tmp_path / "net.png", node_names={-1: "x1"})
     image = read_png(path)
@@ -110,6 +111,7 @@ def test_plot_stats_draws_best_and_mean(tmp_path, ylog):
     assert len(np.unique(image.reshape(-1, 3), axis=0)) > 20
 
 
+@pytest.mark.slow
 def test_plot_species_draws_a_stack(tmp_path):
     image = read_png(plot_species(fake_statistics(), tmp_path / "species.png"))
     coloured = fraction(
@@ -131,6 +133,7 @@ def test_empty_statistics_and_missing_extension_are_clear_errors(tmp_path):
         plot_species(fake_statistics(), tmp_path / "species")
 
 
+@pytest.mark.slow
 def test_a_recurrent_genome_can_still_be_drawn(tmp_path):
     genome = make_genome(
         1, hidden=[3, 4], links=[(-1, 3, 1.0), (3, 4, 1.0), (4, 3, -1.0)] + [(4, 0, 1.0)]
@@ -140,6 +143,7 @@ def test_a_recurrent_genome_can_still_be_drawn(tmp_path):
     read_png(draw_net(make_config(2, 1, feed_forward=False), genome, tmp_path / "rnn.png"))
 
 
+@pytest.mark.slow
 def test_plot_species_fitness_draws_each_species_over_the_generations_it_lived(tmp_path, drawn):
     read_png(plot_species_fitness(fake_statistics(), tmp_path / "species_fitness.png"))
     (ax,) = drawn[0].axes

@@ -129,6 +129,7 @@ def test_step_schedules_follow_each_learners_own_steps_as_train_does(case):
         assert h.alphas == [s["alpha"](t) for t in starts]
 
 
+@pytest.mark.slow
 def test_learners_with_different_episode_counts_stop_at_their_own_boundary():
     mdp, env_max, loop_max = CASES["cliff-max-steps"]
     episodes = [5, 30, 0, 12]
@@ -138,6 +139,7 @@ def test_learners_with_different_episode_counts_stop_at_their_own_boundary():
     assert [len(h) for h in batch_histories] == episodes
 
 
+@pytest.mark.slow
 def test_callback_stops_one_learner_and_sees_its_records():
     mdp, env_max, _ = CASES["cliff"]
     seen = []
@@ -203,6 +205,7 @@ def test_update_returns_the_td_errors_of_qlearner_update():
     assert all(np.array_equal(batch.q[k], a.q) for k, a in enumerate(agents))
 
 
+@pytest.mark.slow
 def test_from_learners_and_learner_round_trip_and_continue_identically():
     mdp, env_max, _ = CASES["cliff"]
     agents, _ = sequential(mdp, env_max, None, 20, SAME)

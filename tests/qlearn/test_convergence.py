@@ -73,6 +73,7 @@ def test_random_stochastic_mdp_converges_within_tolerance():
     assert_greedy_is_optimal(agent, q_star, np.ones(mdp.n_states, dtype=bool))
 
 
+@pytest.mark.slow
 def test_constant_large_alpha_on_the_stochastic_mdp_does_not_settle():
     # Contrast for the test above: without a decaying alpha the error stays large, so the
     # tolerance there is a real property of the schedule, not of the MDP.

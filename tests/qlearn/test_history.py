@@ -77,6 +77,7 @@ def test_from_json_rejects_broken_files(tmp_path):
         History.from_json(tmp_path / "h.json")
 
 
+@pytest.mark.slow
 def test_plots_write_png_files(tmp_path):
     h = history_of(list(np.sin(np.arange(250) / 20)))
     drawn = (

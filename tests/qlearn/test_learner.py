@@ -92,6 +92,7 @@ def _run(agent, n=3000, fused=False):
     return actions
 
 
+@pytest.mark.slow
 def test_same_seed_same_run_bit_for_bit_and_different_seed_differs():
     def fresh(seed):
         return QLearner(STUDY_SHAPE, 6, alpha=0.5, gamma=0.99, epsilon=0.3, seed=seed)
@@ -102,6 +103,7 @@ def test_same_seed_same_run_bit_for_bit_and_different_seed_differs():
     assert ra != rc
 
 
+@pytest.mark.slow
 def test_step_update_equals_update_then_act_bit_for_bit():
     def fresh():
         return QLearner(STUDY_SHAPE, 6, alpha=0.5, gamma=0.99, epsilon=0.3, seed=3)

@@ -29,6 +29,7 @@ def imported_modules(path: Path) -> set[str]:
     return names
 
 
+@pytest.mark.slow
 def test_qlearn_imports_only_numpy_stdlib_and_itself():
     for path in PACKAGE.glob("*.py"):
         allowed = (

@@ -8,6 +8,8 @@ cycle bridged by a lazy import is still a cycle.
 import ast
 from pathlib import Path
 
+import pytest
+
 import qlearn
 
 PACKAGE = Path(qlearn.__file__).parent
@@ -77,6 +79,7 @@ def test_qlearn_has_no_import_cycle():
     assert find_cycle(graph) is None, find_cycle(graph)
 
 
+@pytest.mark.slow
 def test_no_module_imports_a_private_name_or_a_private_module():
     for name, tree in modules().items():
         for module, imported in qlearn_imports(tree):
@@ -99,6 +102,7 @@ def test_no_private_attribute_of_another_object_is_read():
                 )
 
 
+@pytest.mark.slow
 def test_no_lambda_properties_and_no_conditional_expression_statements():
     for name, tree in modules().items():
         for node in ast.walk(tree):
@@ -117,6 +121,7 @@ def test_no_lambda_properties_and_no_conditional_expression_statements():
                 )
 
 
+@pytest.mark.slow
 def test_one_buffered_uniform_helper_and_one_atomic_write_helper():
     for name, tree in modules().items():
         calls = {ast.unparse(n.func) for n in ast.walk(tree) if isinstance(n, ast.Call)}

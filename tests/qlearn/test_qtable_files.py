@@ -51,6 +51,7 @@ def test_round_trip_keeps_table_parameters_and_metadata(tmp_path):
     assert (back.episodes_trained, back.updates) == (17, 200)
 
 
+@pytest.mark.slow
 def test_loaded_learner_continues_the_random_sequence_bit_for_bit(tmp_path):
     agent = trained_agent()
     agent.save(tmp_path / "a.npz")
@@ -199,6 +200,7 @@ def test_an_npz_bomb_is_refused_before_any_allocation(tmp_path):
         QLearner.load(bomb)
 
 
+@pytest.mark.slow
 def test_a_real_compressed_bomb_is_refused_without_reading_it(tmp_path, monkeypatch):
     import tracemalloc
 

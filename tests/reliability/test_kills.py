@@ -20,8 +20,17 @@ pytestmark = pytest.mark.slow
 NEAT_ARGS = ["--generations", 8, "--pop", 10, "--max-steps", 150, "--seed", 3]
 COMPARE_ARGS = ["--maps", "map1_loop", "--seeds", 1, "--budget", 2000, "--test-episodes", 1,
                 "--jobs", 1]  # fmt: skip
-NEAT_DELAYS = np.random.default_rng(21).uniform(0.0, 4.0, size=5).round(3).tolist()
-COMPARE_DELAYS = np.random.default_rng(22).uniform(0.0, 8.0, size=5).round(3).tolist()
+
+
+def stratified_delays(seed: int, span: float, n: int = 3) -> list[float]:
+    """``n`` seeded random moments in ``[0, span)`` s, one in each ``n``-th of it: an early, a
+    middle and a late kill, each at a random point of its part."""
+    rng = np.random.default_rng(seed)
+    return [round((k + rng.uniform()) * span / n, 3) for k in range(n)]
+
+
+NEAT_DELAYS = stratified_delays(21, 4.0)
+COMPARE_DELAYS = stratified_delays(22, 8.0)
 
 
 def untimed(path):

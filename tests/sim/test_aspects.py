@@ -89,6 +89,7 @@ def test_the_varied_aspect_moves_low_to_high_and_the_others_stay_at_the_base(asp
 
 
 @pytest.mark.parametrize("name", NAMES)
+@pytest.mark.slow
 def test_the_json_states_the_family_the_varied_aspect_and_the_measured_aspects(name):
     doc = sidecar(name)
     family = doc["generator"]["family"]
@@ -108,6 +109,7 @@ def test_the_json_states_the_family_the_varied_aspect_and_the_measured_aspects(n
 
 
 @pytest.mark.parametrize("row", [0, 8])  # the base, and turn sharpness high
+@pytest.mark.slow
 def test_committed_files_are_regenerated_byte_for_byte(tmp_path, row):
     track = aspect_track(*aspect_designs()[row])
     png, json_path = write_track(track, tmp_path)
@@ -153,6 +155,7 @@ def test_a_distance_too_short_for_the_turns_is_refused_naming_the_straights():
         Design(distance=2500.0).half_lap()
 
 
+@pytest.mark.slow
 def test_the_command_writes_the_set_and_its_preview(tmp_path, monkeypatch, capsys):
     import sim.trackgen.cli as cli
 

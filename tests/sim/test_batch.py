@@ -52,6 +52,7 @@ def drive_side_by_side(track, n, steps, max_laps=None, seed=0, compiled=False, a
 
 
 @pytest.mark.parametrize("compiled", STEPS)
+@pytest.mark.slow
 def test_batch_agrees_with_race_env_car_for_car(oval, compiled):
     info, done = drive_side_by_side(oval, 24, 300, compiled=compiled)
     # the test means something only if cars both crashed and lapped along the way
@@ -61,6 +62,7 @@ def test_batch_agrees_with_race_env_car_for_car(oval, compiled):
 
 
 @pytest.mark.parametrize("compiled", STEPS)
+@pytest.mark.slow
 def test_batch_agrees_with_race_env_when_cars_finish_their_laps(oval, compiled):
     """With max_laps, cars that finish stop (terminated, reward 0, frozen) like crashed ones."""
     info, done = drive_side_by_side(oval, 24, 500, max_laps=2, seed=1, compiled=compiled)
@@ -69,6 +71,7 @@ def test_batch_agrees_with_race_env_when_cars_finish_their_laps(oval, compiled):
 
 
 @pytest.mark.parametrize("compiled", STEPS)
+@pytest.mark.slow
 def test_turns_on_the_spot_agree_with_race_env(oval, compiled):
     """The study's "a pure turn covers no distance" (``sim.actions.in_place``): the batch's
     numpy and compiled steps keep such a car where it is, as RaceEnv does."""
@@ -89,6 +92,7 @@ STATE += "lap_progress lap_time alive finished radars".split()
 
 
 @pytest.mark.parametrize("compiled", STEPS)
+@pytest.mark.slow
 def test_step_running_moves_the_cars_exactly_as_step(oval, compiled):
     """step_running (with either step) against the numpy step."""
     n = 30
@@ -293,6 +297,7 @@ def test_compiled_step_equals_numpy_step_bit_for_bit(oval, reward):
     assert a.finished.any() and not a.alive.all() and truncated.any()  # all three endings
 
 
+@pytest.mark.slow
 def test_kernel_rewards_are_sim_rewards():
     """batch_kernel.reward_of gives what sim.rewards gives, for every reward and event."""
     r = sim.rewards

@@ -34,6 +34,7 @@ def fill_by_whole_map_rolls(arc, wall, max_rounds=2000):
     return arc
 
 
+@pytest.mark.slow
 def test_fill_equals_the_whole_map_rule_on_random_maps():
     rng = np.random.default_rng(5)
     for _ in range(200):
@@ -94,6 +95,7 @@ def test_a_wrong_shape_course_file_is_rebuilt(oval, cache_in):
     assert np.array_equal(rebuilt.clearance, built.clearance)
 
 
+@pytest.mark.slow
 def test_every_road_pixel_of_the_oval_gets_an_arc_length(oval, cache_in):
     """The oval's ring is wider than ARC_REACH in places, so the fill has work to do there."""
     near = arc_length_map(centre_line(oval), oval.width, oval.height, course.ARC_REACH)

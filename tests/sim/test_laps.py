@@ -32,6 +32,7 @@ def test_wall_follower_started_backwards_never_scores_a_lap_or_checkpoint():
     assert info["progress"] < -3 * Course.build(track).lap_length  # three laps the wrong way
 
 
+@pytest.mark.slow
 def test_forward_laps_count_and_progress_adds_up_to_the_lap_length():
     track = sim.load_track("map1_loop")
     env = sim.RaceEnv(track, max_steps=4000, max_laps=2)

@@ -94,6 +94,7 @@ def test_start_checkpoints_and_finish_are_on_the_road(name):
 
 
 @pytest.mark.parametrize("name", NAMES)
+@pytest.mark.slow
 def test_car_fits_at_the_start_and_can_drive_ahead(name):
     track, _, _ = road_of(name)
     s = track.start
@@ -105,6 +106,7 @@ def test_car_fits_at_the_start_and_can_drive_ahead(name):
 
 
 @pytest.mark.parametrize("name", NAMES)
+@pytest.mark.slow
 def test_checkpoints_ahead_of_start_and_behind_finish(name):
     track, _, _ = road_of(name)
     s, first, last = track.start, track.checkpoints[0], track.checkpoints[-1]

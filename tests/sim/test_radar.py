@@ -37,6 +37,7 @@ BUILDS = [
 
 
 @pytest.mark.parametrize("compiled", BUILDS)
+@pytest.mark.slow
 def test_edge_build_equals_the_sweep_on_random_walls(compiled):
     """Every pixel, every direction: walls of random density touching the map's edges (so rays
     leave the map too), ranges shorter and longer than the map; the directions of one wall
@@ -86,6 +87,7 @@ def cache_in(tmp_path, monkeypatch):
     radar._MEMORY.clear()
 
 
+@pytest.mark.slow
 def test_disk_cache_round_trip(oval, cache_in):
     built = RadarTable.for_track(oval.wall, cache=True)
     (path,) = cache_in.glob("radar-*.npz")

@@ -86,6 +86,7 @@ def test_compiled_builds_need_numba(monkeypatch):
     assert radar.build_ray_lengths(wall, 0, 5)[0, 0] == 5  # numpy, by default without numba
 
 
+@pytest.mark.slow
 def test_compiled_first_hits_into_a_strided_plane(narrow):
     """A plane that is not contiguous (every other column of a wider array) gets the same
     lengths as a contiguous one."""

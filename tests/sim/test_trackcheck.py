@@ -128,6 +128,7 @@ def test_aspects_must_be_numbers(track_writer, tmp_path):
     assert "got 'lots'" in found[0][1] and "whole number, got 2.5" in found[1][1]
 
 
+@pytest.mark.slow
 def test_absent_aspects_are_measured_from_the_centre_line_and_walls(tmp_path):
     path = edit(bundled_copy(tmp_path), aspects=None)
     measured, bundled = sim.load_track(path).aspects, sim.load_track("map1_loop").aspects
@@ -159,6 +160,7 @@ def thin_island_track(track_writer, tmp_path):
     )
 
 
+@pytest.mark.slow
 def test_thin_walls_are_a_problem_only_for_the_corner_test(track_writer, tmp_path):
     path = thin_island_track(track_writer, tmp_path)
     [(where, message)] = problems_of(path, CORNERS)
@@ -175,6 +177,7 @@ def test_the_step_reach_is_the_top_speed_plus_the_turn():
     assert corner_step_reach(CarParams(max_speed=30)) > 30
 
 
+@pytest.mark.slow
 def test_a_reversed_centre_line_is_named(tmp_path):
     path = bundled_copy(tmp_path)
     data = json.loads(path.read_text())

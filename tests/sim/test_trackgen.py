@@ -103,6 +103,7 @@ def test_rounded_rectangle_track_matches_its_geometry(tmp_path):
     assert line[:, 1].min() == pytest.approx(100, abs=0.1)
 
 
+@pytest.mark.slow
 def test_same_seed_same_files_and_other_seed_other_track(tmp_path):
     spec = TrackSpec(name="rnd", seed=5, n_points=7, corner_radius=150, **SMALL)
     paths = [write_track(generate_track(spec), tmp_path / d) for d in ("a", "b")]
@@ -112,6 +113,7 @@ def test_same_seed_same_files_and_other_seed_other_track(tmp_path):
     assert other.document["checkpoints"] != json.loads(paths[0][1].read_text())["checkpoints"]
 
 
+@pytest.mark.slow
 def test_written_track_loads_and_keeps_its_spec(tmp_path):
     spec = TrackSpec(name="mine", seed=2, n_points=6, corner_radius=120, **SMALL)
     track = generate_track(spec)
@@ -125,6 +127,7 @@ def test_written_track_loads_and_keeps_its_spec(tmp_path):
     assert spec_from_dict(data["generator"]["spec"]) == spec
 
 
+@pytest.mark.slow
 def test_cli_writes_a_users_track(tmp_path, capsys):
     spec_file = tmp_path / "spec.json"
     spec_file.write_text(json.dumps({"name": "user", "seed": 1, "n_points": 6, **SMALL}))

@@ -261,6 +261,7 @@ def saved_genome(folder, summary: str | None):
     return folder / "best_genome.json"
 
 
+@pytest.mark.slow
 def test_a_saved_genome_drives_the_action_set_its_run_summary_names(tmp_path):
     """Six outputs fit two sets (``study`` and ``study_in_place``): the run's summary.json
     says which; a genome without one (saved before runs named their set) drives the six."""

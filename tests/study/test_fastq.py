@@ -175,6 +175,7 @@ def test_every_reward_equals_the_reference_on_a_track_with_laps(ring, reward):
     assert max(i["laps"] for h in ref[1] for i in h.infos) >= 1  # the premise: laps happened
 
 
+@pytest.mark.slow
 def test_max_laps_ends_episodes_as_raceenv_does(ring):
     cfg = QConfig(train_episodes=120, max_steps=200, decay_fraction=0.3)
     ref = reference(ring, [cfg], [2], "progress", 120, max_laps=1)

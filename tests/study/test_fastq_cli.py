@@ -18,7 +18,7 @@ WALL_TIMES = ("train_seconds", "first_lap_seconds")
 
 
 @pytest.fixture(scope="module")
-def batch(tmp_path_factory):
+def two_seed_batch(tmp_path_factory):
     """``study qlearn --seeds 2 --seed 2`` with the budget of the ``q_run`` fixture (seed 3)."""
     out = tmp_path_factory.mktemp("batch") / "run"
     assert run_cli(["qlearn", *Q_ARGS, "--seed", "2", "--seeds", "2", "--out", out]) == 0
@@ -45,51 +45,54 @@ def assert_same_run_folder(a, b) -> None:
 
 
 @pytest.mark.slow
-def test_each_seed_gets_a_complete_run_folder(batch):
-    assert sorted(p.name for p in batch.iterdir()) == ["run.json", "s2", "s3"]
+def test_each_seed_gets_a_complete_run_folder(two_seed_batch):
+    assert sorted(p.name for p in two_seed_batch.iterdir()) == ["run.json", "s2", "s3"]
     for seed in (2, 3):
-        info = read_json(batch / f"s{seed}" / "run.json")
+        info = read_json(two_seed_batch / f"s{seed}" / "run.json")
         assert (info["command"], info["args"]["seed"], info["args"]["seeds"]) == (
             "qlearn",
             seed,
             None,
         )
-    assert read_json(batch / "run.json")["args"]["seeds"] == 2
+    assert read_json(two_seed_batch / "run.json")["args"]["seeds"] == 2
 
 
 @pytest.mark.slow
-def test_a_seed_folder_equals_the_single_run_of_that_seed(batch, q_run):
-    assert_same_run_folder(batch / "s3", q_run)
-
-
-def test_the_seeds_train_differently(batch):
-    assert read_csv(batch / "s2" / "train.csv") != read_csv(batch / "s3" / "train.csv")
+def test_a_seed_folder_equals_the_single_run_of_that_seed(two_seed_batch, q_run):
+    assert_same_run_folder(two_seed_batch / "s3", q_run)
 
 
 @pytest.mark.slow
-def test_a_seed_folder_resumes_alone_with_the_reference_loop(batch, tmp_path):
+def test_the_seeds_train_differently(two_seed_batch):
+    s2, s3 = (read_csv(two_seed_batch / s / "train.csv") for s in ("s2", "s3"))
+    assert s2 != s3
+
+
+@pytest.mark.slow
+def test_a_seed_folder_resumes_alone_with_the_reference_loop(two_seed_batch, tmp_path):
     import shutil
 
     folder = tmp_path / "s3"
-    shutil.copytree(batch / "s3", folder)
+    shutil.copytree(two_seed_batch / "s3", folder)
     assert run_cli(["qlearn", "--resume", folder, "--episodes", "35"]) == 0
     rows = read_csv(folder / "train.csv")
     assert [int(r["episode"]) for r in rows] == list(range(35))
-    assert rows[:30] == read_csv(batch / "s3" / "train.csv")
+    assert rows[:30] == read_csv(two_seed_batch / "s3" / "train.csv")
 
 
 @pytest.mark.slow
-def test_resuming_a_finished_batch_trains_nothing(batch, tmp_path):
+def test_resuming_a_finished_batch_trains_nothing(two_seed_batch, tmp_path):
     import shutil
 
     copy = tmp_path / "batch"
-    shutil.copytree(batch, copy)
+    shutil.copytree(two_seed_batch, copy)
     before = (copy / "s2" / "train.csv").read_bytes()
     assert run_cli(["qlearn", "--resume", copy]) == 0
     assert (copy / "s2" / "train.csv").read_bytes() == before
     assert QLearner.load(copy / "s2" / "qtable.npz").episodes_trained == 30
 
 
+@pytest.mark.slow
 def test_seeds_on_a_single_run_folder_is_refused(q_run, capsys):
     assert run_cli(["qlearn", "--resume", q_run, "--seeds", "2"]) == 2
     assert "without --seeds" in capsys.readouterr().err
@@ -125,7 +128,7 @@ def interrupt_after(monkeypatch, units: int) -> None:
 
 @pytest.mark.slow
 def test_ctrl_c_keeps_every_run_consistent_and_resume_ends_like_a_straight_run(
-    batch, tmp_path, monkeypatch
+    two_seed_batch, tmp_path, monkeypatch
 ):
     track, outs, cfgs, seeds = batch_args(tmp_path, "cut")
     interrupt_after(monkeypatch, 3)
@@ -139,11 +142,11 @@ def test_ctrl_c_keeps_every_run_consistent_and_resume_ends_like_a_straight_run(
         assert not (out / PARTIAL_ROWS).exists()
     train_q_batch(track, outs, cfgs, reward="progress", resume=True, progress=False)
     for out, seed in zip(outs, seeds):
-        assert_same_run_folder(out, batch / f"s{seed}")
+        assert_same_run_folder(out, two_seed_batch / f"s{seed}")
 
 
 @pytest.mark.slow
-def test_a_killed_batch_resumes_from_its_periodic_saves(batch, tmp_path, monkeypatch):
+def test_a_killed_batch_resumes_from_its_periodic_saves(two_seed_batch, tmp_path, monkeypatch):
     track, outs, cfgs, seeds = batch_args(tmp_path, "killed")
     interrupt_after(monkeypatch, 3)
     monkeypatch.setattr(study.fastq.runs, "save_training", lambda *a: None)  # no final save
@@ -161,7 +164,7 @@ def test_a_killed_batch_resumes_from_its_periodic_saves(batch, tmp_path, monkeyp
         assert not (out / "train.json").exists()
     train_q_batch(track, outs, cfgs, reward="progress", resume=True, progress=False)
     for out, seed in zip(outs, seeds):
-        assert_same_run_folder(out, batch / f"s{seed}")
+        assert_same_run_folder(out, two_seed_batch / f"s{seed}")
         assert not (out / PARTIAL_ROWS).exists()
 
 
@@ -191,7 +194,7 @@ def test_a_resume_takes_its_rows_from_whichever_log_holds_them(
     assert _read_rows(tmp_path, 4) == rows[:kept]
 
 
-def test_a_seed_folder_in_use_stops_the_batch_from_resuming(batch, tmp_path, capsys):
+def test_a_seed_folder_in_use_stops_the_batch_from_resuming(two_seed_batch, tmp_path, capsys):
     """Each ``s<seed>/`` is locked by the batch that trains it: while another process holds
     one (say, ``study qlearn --resume <out>/s3`` running alone), the batch refuses to resume,
     naming that folder's lock, and writes nothing."""
@@ -201,7 +204,7 @@ def test_a_seed_folder_in_use_stops_the_batch_from_resuming(batch, tmp_path, cap
     from tests.reliability.children import hold_lock
 
     copy = tmp_path / "copy"
-    shutil.copytree(batch, copy)
+    shutil.copytree(two_seed_batch, copy)
     holder = hold_lock(copy / "s3")
     try:
         before = {

@@ -107,6 +107,7 @@ def test_q_keeps_the_table_with_the_best_validation_score_at_the_points(track, q
         assert {r["env_steps"] for r in at} == {snaps[i][0]} and snaps[i][0] >= point
 
 
+@pytest.mark.slow
 def test_q_curve_rows_are_the_test_drives_of_both_readings(track, q_straight):
     from study.agents import q_agent
     from study.evaluate import run_episodes

@@ -172,6 +172,7 @@ def _ini_with(tmp_path, key: str, value: str):
 
 
 @pytest.mark.parametrize(("key", "value"), [("num_inputs", "4"), ("num_outputs", "3")])
+@pytest.mark.slow
 def test_config_that_does_not_fit_the_car_is_rejected(key, value, tmp_path, capsys):
     ini = _ini_with(tmp_path, key, value)
     out = tmp_path / "n"

@@ -43,6 +43,7 @@ def test_the_committed_reports_are_there_to_check_against():
 
 
 @pytest.mark.parametrize("report", SENSITIVITY_REPORTS, ids=lambda p: p.parent.name)
+@pytest.mark.slow
 def test_each_committed_sensitivity_report_states_its_designs_base(report):
     """A committed sensitivity report made by the shipped design (``study sensitivity``
     without ``--config``, or extended to it with ``--resume DIR --config`` the shipped file):
@@ -142,6 +143,7 @@ def test_the_config_resolver_remakes_each_committed_reports_settings(report):
     assert set(table) <= set(asdict(config.preset)) and stated == table
 
 
+@pytest.mark.slow
 def test_a_resolved_config_round_trips_through_its_toml_file(tmp_path):
     """Every value changed from its default, written, read back: the same config."""
     from study.compare_config import CompareConfig, CompareSettings, resolve_config
@@ -206,6 +208,7 @@ def test_a_shipped_preset_file_is_a_config_file_that_gives_that_preset():
     assert resolve_config({}, PRESETS_DIR / "paper.toml").preset == COMPARE_PRESETS["paper"]
 
 
+@pytest.mark.slow
 def test_the_example_config_loads_and_says_what_it_changes():
     from study.compare_config import read_config_file, resolve_config
 

@@ -41,6 +41,7 @@ def test_config_ini_is_the_config_used(neat_run):
     assert (config.genome.num_inputs, config.genome.num_outputs) == (5, 6)
 
 
+@pytest.mark.slow
 def test_one_generation_record_per_generation(neat_run):
     records = read_json(neat_run / "generations.json")
     assert [r["generation"] for r in records] == [0, 1]

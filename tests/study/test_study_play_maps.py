@@ -52,6 +52,7 @@ def test_play_records_a_gif_of_the_agents_own_drive(agent, kind, q_run, neat_run
         assert im.size[0] > 0 and im.size[1] > 0
 
 
+@pytest.mark.slow
 def test_neat_genome_copied_without_its_config_still_plays(neat_run, tmp_path):
     """Away from its run folder a genome uses the paper preset's config (same 5 in, 6 out)."""
     lone = tmp_path / "best.json"
@@ -59,6 +60,7 @@ def test_neat_genome_copied_without_its_config_still_plays(neat_run, tmp_path):
     assert run_cli(["play", "--agent", lone, "--record", tmp_path / "x.gif", "--max-steps", 8]) == 0
 
 
+@pytest.mark.slow
 def test_maps_lists_all_six_with_their_aspects(capsys):
     assert run_cli(["maps"]) == 0
     lines = capsys.readouterr().out.splitlines()
@@ -98,6 +100,7 @@ def test_python_m_study_cli_runs_qlearn_in_a_subprocess(tmp_path):
 @pytest.mark.skipif(
     shutil.which("study") is None, reason="the study console script is not installed"
 )
+@pytest.mark.slow
 def test_console_script_fails_cleanly_on_a_bad_map(tmp_path):
     bad = _subprocess(["study", "neat", "--map", "nowhere", "--out", "n"], tmp_path)
     assert bad.returncode == 2

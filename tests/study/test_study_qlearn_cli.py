@@ -136,6 +136,7 @@ def interrupted(tmp_path, monkeypatch, capsys):
     return out, code, capsys.readouterr().err
 
 
+@pytest.mark.slow
 def test_ctrl_c_exits_130_and_keeps_the_trained_table(interrupted):
     out, code, err = interrupted
     assert code == 130
@@ -143,6 +144,7 @@ def test_ctrl_c_exits_130_and_keeps_the_trained_table(interrupted):
     assert QLearner.load(out / "qtable.npz").episodes_trained == 12
 
 
+@pytest.mark.slow
 def test_ctrl_c_keeps_the_training_log(interrupted):
     out, _, _ = interrupted
     assert [int(r["episode"]) for r in read_csv(out / "train.csv")] == list(range(12))

@@ -76,6 +76,7 @@ def solo_lap_time(track, max_steps):
     return info["laps"], info["lap_time"]
 
 
+@pytest.mark.slow
 def test_a_racer_laps_as_it_does_alone_and_the_legend_says_so():
     track = sim.load_track("map1_loop")
     laps, lap_time = solo_lap_time(track, 600)
@@ -90,6 +91,7 @@ def test_a_racer_laps_as_it_does_alone_and_the_legend_says_so():
     assert len(result.frames) == len(result.legends) == frame_count(result.steps, 100)
 
 
+@pytest.mark.slow
 def test_each_car_is_drawn_in_its_own_colour_where_it_is():
     track = sim.load_track("map1_loop")
     racers = [Racer("wall", wall_follower_agent(), CAR_COLORS[0]),

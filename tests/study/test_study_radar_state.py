@@ -35,6 +35,7 @@ radar_reading = st.one_of(st.sampled_from([0, 19, 20, 21, 199, 200, 219, 220, 22
 
 @settings(max_examples=150, deadline=None)
 @given(st.lists(radar_reading, min_size=5, max_size=5), st.sampled_from([np.float32, np.float64]))
+@pytest.mark.slow
 def test_study_state_of_radar_readings_is_int_d_over_20_capped_at_10(readings, dtype):
     """The Q copies' ``min(int(d / 20), 10)``, for every reading the simulator can give."""
     obs = np.array(readings, dtype=dtype)
@@ -159,6 +160,7 @@ def test_an_old_run_folder_resumes(tmp_path, recwarn):
     assert not [w for w in recwarn if issubclass(w.category, DeprecationWarning)]
 
 
+@pytest.mark.slow
 def test_resuming_an_old_table_with_another_discretisation_is_refused(tmp_path, capsys):
     """The old recorded qconfig's radar fields are checked: a foreign discretisation is
     refused naming the field, and nothing is written."""

@@ -36,6 +36,7 @@ def test_probability_of_improvement_is_near_one_half_for_equal_learners():
         (0.2, 0.7, "Q-learning is better than NEAT on m"),
     ],
 )
+@pytest.mark.slow
 def test_the_conclusion_sentence_flips_when_the_intervals_say_so(a_mean, b_mean, expected):
     diff = mean_difference(runs(a_mean, seed=3), runs(b_mean, seed=4))
     sentence = verdict(diff, "NEAT", "Q-learning", "on m", "1k steps")
@@ -49,6 +50,7 @@ def test_performance_profile_falls_from_one_to_zero():
     assert np.all(np.diff(prof) <= 0) and np.all(low <= prof) and np.all(prof <= high)
 
 
+@pytest.mark.slow
 def test_a_run_without_a_result_is_an_error_not_a_silent_gap():
     bad = runs(0.5)
     bad[0, 0] = np.nan

@@ -56,12 +56,14 @@ def test_the_checker_finds_a_cycle():
     assert find_cycle({"a": {"b"}, "b": set()}) is None
 
 
+@pytest.mark.slow
 def test_study_has_no_import_cycle():
     graph = study_imports()
     assert {"study.cli", "study.compare", "study.presets", "study.runs"} <= graph.keys()
     assert find_cycle(graph) is None
 
 
+@pytest.mark.slow
 def test_presets_are_a_leaf():
     """``study.presets`` imports nothing of ``study`` but its own TOML reader, a leaf too."""
     graph = study_imports()

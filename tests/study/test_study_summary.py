@@ -76,6 +76,7 @@ def fake_compare(folder: Path, neat: dict[int, float], q: dict[int, float], q_en
     return folder
 
 
+@pytest.mark.slow
 def test_the_sweep_verdict_flips_where_the_curves_cross(tmp_path):
     folder = fake_compare(tmp_path / "cmp", neat={1000: 0.8, 10_000: 0.5, 100_000: 0.5},
                           q={1000: 0.1, 10_000: 0.5, 100_000: 0.9})  # fmt: skip

@@ -17,15 +17,15 @@ import statistics
 import time
 
 import sim
-from neatlite import Config, Population
+from neatlite import Population
 from study.neat_drive_kernel import AVAILABLE
 from study.neat_fitness import NeatDriver
-from study.neat_run import preset_config_path
+from study.presets import preset_neat_config
 
 
 def one_run(track, generations: int, seed: int, compiled: bool) -> tuple[float, float, int]:
     """(wall s, CPU s, env steps) of one run."""
-    config = Config.from_file(preset_config_path("paper"))
+    config = preset_neat_config("paper")
     driver = NeatDriver(track, compiled=compiled)
     population = Population(config, seed=seed)
     wall, cpu = time.perf_counter(), time.process_time()

@@ -186,10 +186,10 @@ def _load_genome(path: Path) -> Agent:
     paper preset's), whose outputs are its actions (``saved_action_set``)."""
     from neatlite.config import Config
     from neatlite.genome import Genome
-    from study.presets import preset_config_path
+    from study.presets import preset_neat_config
 
     config_path = path.with_name("config.ini")
-    config = Config.from_file(config_path if config_path.is_file() else preset_config_path("paper"))
+    config = Config.from_file(config_path) if config_path.is_file() else preset_neat_config("paper")
     name = _recorded_action_set(path.with_name("summary.json"))
     actions = saved_action_set(config.genome_config.num_outputs, str(path), name)
     try:

@@ -299,7 +299,8 @@ def _qlearn_seeds(args, track) -> int:
 def cmd_neat(args) -> int:
     from neatlite.config import Config
     from study.neat_fitness import fitness_function
-    from study.neat_run import NEAT_GENERATIONS, preset_config_path, run_neat
+    from study.neat_run import NEAT_GENERATIONS, run_neat
+    from study.presets import preset_neat_config
 
     args = apply_resume(args)
     track = sim.load_track(args.map)
@@ -313,9 +314,7 @@ def cmd_neat(args) -> int:
                 "--pop cannot change it (start a new run instead)"
             )
     else:  # checked before the run folder exists, so a bad setting leaves nothing behind
-        config = Config.from_file(args.config or preset_config_path(args.preset))
-        if args.pop is not None:
-            config = config.replace(neat={"pop_size": args.pop})
+        config = preset_neat_config(args.preset, args.config, neat={"pop_size": args.pop})
     check_network_shape(config, args.config)
     out = _run_dir(args, "neat", track.name)
     generations = args.generations or NEAT_GENERATIONS[args.preset]

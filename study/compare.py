@@ -120,11 +120,12 @@ def curve_plan(tracks, preset: ComparePreset, seed: int) -> CurvePlan:
 def _train_neat(tracks, out: Path, preset: ComparePreset, seed: int, plan: CurvePlan):
     """Evolve; the agents of both readings: the best-validated champion and the last one.
     The networks have one output per action of the plan's set."""
-    from neatlite.config import Config
     from study.agents import neat_agent
-    from study.neat_run import preset_config_path, run_neat
+    from study.neat_run import run_neat
+    from study.presets import preset_neat_config
 
-    config = Config.from_file(preset_config_path("paper")).replace(
+    config = preset_neat_config(
+        "paper",
         neat={"pop_size": preset.neat_pop},
         genome={
             "num_outputs": len(plan.actions),

@@ -17,6 +17,7 @@ from dataclasses import MISSING, dataclass, fields, replace
 from pathlib import Path
 from typing import Any
 
+from neatlite.config import Config
 from qlearn import QConfig
 from study.presets.config_files import (
     Bounds,
@@ -37,6 +38,32 @@ def preset_config_path(preset: str) -> Path:
     if preset not in NEAT_PRESETS:
         raise ValueError(f"unknown NEAT preset {preset!r}; known: {', '.join(NEAT_PRESETS)}")
     return PRESETS_DIR / NEAT_PRESETS[preset]
+
+
+def preset_neat_config(
+    preset: str,
+    ini: str | Path | None = None,
+    **overrides: Mapping[str, Any] | None,
+) -> Config:
+    """A NEAT preset's ``Config`` (``paper``: Table II), read from the preset's INI file or
+    from ``ini`` instead when given, with the ``overrides`` that are not None applied.
+
+    ``overrides`` are per section as ``Config.replace`` takes them, e.g.
+    ``preset_neat_config("paper", neat={"pop_size": args.pop})``; a key whose value is None
+    (an option left out on the command line) keeps the file's value.
+
+    Raises:
+        ValueError: ``preset`` is not a NEAT preset (``ini`` not given).
+        neatlite.errors.ConfigError: the INI file cannot be used, or an override names an
+            unknown section or key.
+    """
+    config = Config.from_file(ini if ini is not None else preset_config_path(preset))
+    changes = {}
+    for section, updates in overrides.items():
+        given = {key: value for key, value in (updates or {}).items() if value is not None}
+        if given:
+            changes[section] = given
+    return config.replace(**changes) if changes else config
 
 
 # -- the learning signals of each preset -------------------------------------------------------

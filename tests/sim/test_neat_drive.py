@@ -6,11 +6,11 @@ population's networks and ``BatchRace.step`` at every step, fitness accumulated 
 import numpy as np
 import pytest
 
-from neatlite import Config, Population
+from neatlite import Population
 from neatlite.nn import BatchNetwork
 from study.neat_drive_kernel import AVAILABLE
 from study.neat_fitness import NeatDriver, fitness_function, network_inputs
-from study.neat_run import preset_config_path
+from study.presets import preset_neat_config
 
 
 def plain_drive(driver, env, genomes, config):
@@ -61,7 +61,7 @@ def test_the_live_drive_equals_the_plain_drive(oval, fitness, allowance, compile
 
         full = neat_drive_kernel.level_table
         monkeypatch.setattr(neat_drive_kernel, "level_table", lambda f, r: full(f, r)[:300])
-    config = Config.from_file(preset_config_path("paper"))
+    config = preset_neat_config("paper")
     driver = NeatDriver(oval, max_steps=250, fitness=fitness, laps=1, step_allowance=allowance,
                         compiled=compiled)  # fmt: skip
     population = Population(config, seed=5)
@@ -104,7 +104,7 @@ def test_kept_actions_follow_a_longer_radar():
     different inputs would share an entry and a network would reuse a wrong action."""
     from study.neat_fitness import LiveNetworks, input_levels
 
-    config = Config.from_file(preset_config_path("paper"))
+    config = preset_neat_config("paper")
     population = Population(config, seed=3)
     genomes = list(population.population.items())
     reference = BatchNetwork.create(genomes, config)

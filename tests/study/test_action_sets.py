@@ -250,11 +250,10 @@ def test_a_folder_made_before_the_setting_still_resumes(three_study, tmp_path):
 def saved_genome(folder, summary: str | None):
     """A genome of the paper preset's six outputs, with ``summary`` as its summary.json."""
     from neatlite import Population
-    from neatlite.config import Config
-    from study.presets import preset_config_path
+    from study.presets import preset_neat_config
 
     folder.mkdir()
-    config = Config.from_file(preset_config_path("paper"))
+    config = preset_neat_config("paper")
     next(iter(Population(config, seed=0).population.values())).save(folder / "best_genome.json")
     if summary is not None:
         (folder / "summary.json").write_text(summary, encoding="utf-8")

@@ -214,11 +214,11 @@ def test_a_resume_without_the_best_table_it_needs_is_refused(track, q_straight, 
 def test_neat_tests_its_best_validated_champion_so_far_at_each_point(track, tmp_path):
     import json
 
-    from neatlite.config import Config
     from neatlite.genome import Genome
-    from study.neat_run import champion_scores, preset_config_path, run_neat
+    from study.neat_run import champion_scores, run_neat
+    from study.presets import preset_neat_config
 
-    config = Config.from_file(preset_config_path("paper")).replace(neat={"pop_size": 12})
+    config = preset_neat_config("paper", neat={"pop_size": 12})
     plan = CurvePlan(points=tuple(budget_points(6000, 6, 0.05)), tracks=(track,), episodes=2,
                      validation_episodes=3, seed=SEED)  # fmt: skip
     summary = run_neat(track, tmp_path, config=config, generations=50, seed=SEED,

@@ -222,6 +222,24 @@ def test_table2_is_one_setting_in_two_forms():
     assert Config.from_file(preset_config_path("paper")) == study_table2()
 
 
+def test_the_neat_preset_config_applies_only_the_overrides_given(tmp_path):
+    """``study.presets.preset_neat_config`` is the one place a NEAT config is made from a
+    preset: the preset's INI file (or the ``--config`` one), with the overrides that are set;
+    an override left at None keeps the file's value, as ``preset_qconfig`` does."""
+    from study.presets import preset_config_path, preset_neat_config
+
+    quick = Config.from_file(preset_config_path("quick"))
+    assert preset_neat_config("quick") == quick
+    assert preset_neat_config("quick", neat={"pop_size": None}) == quick
+    bigger = preset_neat_config("quick", neat={"pop_size": 7}, genome={"conn_add_prob": 0.25})
+    assert bigger == quick.replace(neat={"pop_size": 7}, genome={"conn_add_prob": 0.25})
+    ini = tmp_path / "mine.ini"
+    ini.write_text(preset_config_path("paper").read_text(encoding="utf-8"), encoding="utf-8")
+    assert preset_neat_config("quick", ini) == Config.from_file(preset_config_path("paper"))
+    with pytest.raises(ValueError, match="unknown NEAT preset"):
+        preset_neat_config("huge")
+
+
 def test_a_resumed_run_rewrites_a_champions_file_torn_by_a_kill(tmp_path):
     """A kill inside the append leaves half a line; the resumed run (its champions restored
     from the checkpoint) must not append after it, which would glue two records together."""

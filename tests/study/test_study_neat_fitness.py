@@ -9,7 +9,7 @@ from neatlite.config import Config
 from neatlite.genome import Genome
 from neatlite.population import Population
 from study.neat_fitness import NeatDriver, genome_policy, network_inputs
-from study.neat_run import preset_config_path
+from study.presets import preset_neat_config
 
 MAX_STEPS = 200
 
@@ -78,7 +78,7 @@ def test_unknown_fitness_is_rejected_with_the_known_ones():
 
 
 def test_paper_preset_is_table_ii():
-    config = Config.from_file(preset_config_path("paper"))
+    config = preset_neat_config("paper")
     assert config.neat.pop_size == 200
     assert config.genome.activation_default == "tanh"
     assert config.genome.activation_mutate_rate == 0.02

@@ -15,6 +15,7 @@ import sim
 from sim import MAX_STEPS
 from sim.rewards import REWARDS as REWARD_NAMES
 from study.compare_config import TRACK_SETS
+from study.presets import DEFAULT_PRESET, PRESET_NAMES
 from study.runs import DEFAULTS, LEARNING_SIGNALS, apply_resume  # noqa: F401  (public here too)
 
 
@@ -36,9 +37,10 @@ def _add_common(p: argparse.ArgumentParser) -> None:
     p.add_argument("--seed", type=non_negative_int, default=None, help="seed of the run (0)")
     p.add_argument(
         "--preset",
-        choices=["paper", "quick"],
+        choices=PRESET_NAMES,
         default=None,
-        help="paper: the study's tables exactly; quick: a small budget (the default)",
+        help="paper: the study's tables exactly; quick: a small budget "
+        f"(default: {DEFAULT_PRESET})",
     )
     p.add_argument("--out", type=Path, default=None, help="run folder to create")
     p.add_argument("--resume", type=Path, default=None, metavar="DIR", help="continue this run")

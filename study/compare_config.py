@@ -25,7 +25,7 @@ from pathlib import Path
 from typing import Any
 
 import sim
-from study.presets import COMPARE_BOUNDS, COMPARE_PRESETS, ComparePreset
+from study.presets import COMPARE_BOUNDS, COMPARE_PRESETS, DEFAULT_PRESET, ComparePreset
 from study.presets.config_files import (
     Bounds,
     ConfigFileError,
@@ -53,7 +53,8 @@ CONFIG_NAME = "compare.toml"
 class CompareSettings:
     """What a comparison compares, beside its budgets (the ``ComparePreset``)."""
 
-    preset: str = "quick"  #: the preset the budgets start from (``study/presets/<name>.toml``)
+    #: the preset the budgets start from (``study/presets/<name>.toml``)
+    preset: str = DEFAULT_PRESET
     seed: int = 0  #: the first seed: runs use ``seed`` .. ``seed + seeds - 1``
     tracks: str = "bundled"  #: the track set (``TRACK_SETS``)
     maps: str | tuple[str, ...] = "all"  #: bundled maps trained on: "all" or a list of names
@@ -201,7 +202,8 @@ def resolve_config(
     """
     layers = [read_config_file(path) for path in (saved, config_file) if path is not None]
     layers.append(dict(cli))
-    name = next((layer["preset"] for layer in reversed(layers) if "preset" in layer), "quick")
+    named = (layer["preset"] for layer in reversed(layers) if "preset" in layer)
+    name = next(named, DEFAULT_PRESET)
     values = {**asdict(CompareSettings()), **asdict(COMPARE_PRESETS[name])}
     for layer in layers:
         values.update(layer)

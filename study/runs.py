@@ -22,7 +22,7 @@ from typing import Any
 
 from sim.fileio import write_bytes_atomic
 from study import runlock
-from study.presets import LEARNING_SIGNALS
+from study.presets import DEFAULT_PRESET, LEARNING_SIGNALS
 
 
 class RunFolderError(ValueError):
@@ -206,7 +206,13 @@ def job_dir(out: Path, learner: str, map_name: str, seed: int) -> Path:
     return out / "runs" / f"{learner}-{safe_name(map_name)}-s{seed}"
 
 
-DEFAULTS = {"seed": 0, "preset": "quick", "map": "map1_loop", "maps": "all", "tracks": "bundled"}
+DEFAULTS = {
+    "seed": 0,
+    "preset": DEFAULT_PRESET,
+    "map": "map1_loop",
+    "maps": "all",
+    "tracks": "bundled",
+}
 """Defaults applied after a ``--resume`` has filled in the run's own settings (options left
 out on the command line are None until then, so a resumed run keeps what it was started with)."""
 
@@ -229,7 +235,7 @@ def apply_resume(args) -> argparse.Namespace:
     for key, value in DEFAULTS.items():
         if hasattr(args, key) and getattr(args, key) is None:
             setattr(args, key, value)
-    fitness, reward = LEARNING_SIGNALS[getattr(args, "preset", None) or "quick"]
+    fitness, reward = LEARNING_SIGNALS[getattr(args, "preset", None) or DEFAULT_PRESET]
     if hasattr(args, "fitness") and args.fitness is None:
         args.fitness = fitness
     if hasattr(args, "reward") and args.reward is None:

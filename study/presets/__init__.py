@@ -27,6 +27,14 @@ from study.presets.config_files import (
     read_toml,
 )
 
+# -- the preset names ---------------------------------------------------------------------------
+PRESET_NAMES = ("paper", "quick")
+"""The presets, by name: every registry below (NEAT's INI files and generations, Q-learning's
+configs, the learning signals, the comparison's budgets) has one entry per name."""
+
+DEFAULT_PRESET = "quick"
+"""The preset of a command, or of a ``study compare`` config, that names none."""
+
 # -- NEAT (Table II): the INI files next to this module ----------------------------------------
 PRESETS_DIR = Path(__file__).resolve().parent
 NEAT_PRESETS = {"paper": "neat_paper.ini", "quick": "neat_quick.ini"}
@@ -178,10 +186,7 @@ def load_compare_preset(path: str | Path) -> ComparePreset:
     return compare_preset_from_table(read_toml(path), str(path))
 
 
-COMPARE_PRESET_NAMES = ("quick", "paper")
-COMPARE_PRESETS = {
-    name: load_compare_preset(PRESETS_DIR / f"{name}.toml") for name in COMPARE_PRESET_NAMES
-}
+COMPARE_PRESETS = {name: load_compare_preset(PRESETS_DIR / f"{name}.toml") for name in PRESET_NAMES}
 """The comparison's presets by name, read from ``quick.toml`` and ``paper.toml`` beside this
 module (their one definition)."""
 

@@ -77,3 +77,36 @@ def test_no_library_has_an_import_cycle(package):
     graph = study_imports(package)
     assert len(graph) > 5
     assert find_cycle(graph) is None
+
+
+def test_every_preset_registry_has_one_entry_per_preset_name():
+    """The preset names are ``study.presets.PRESET_NAMES``: each learner's registry, the
+    comparison's and the command line's ``--preset`` choices are exactly those names."""
+    from study import presets
+    from study.cli import build_parser
+
+    names = set(presets.PRESET_NAMES)
+    assert presets.DEFAULT_PRESET in names
+    for registry in (presets.NEAT_PRESETS, presets.NEAT_GENERATIONS, presets.Q_PRESETS,
+                     presets.LEARNING_SIGNALS, presets.COMPARE_PRESETS):  # fmt: skip
+        assert registry.keys() == names
+    parser = build_parser()
+    commands = next(a for a in parser._actions if a.dest == "command").choices
+    for command in ("qlearn", "neat", "compare"):
+        preset = next(a for a in commands[command]._actions if a.dest == "preset")
+        assert tuple(preset.choices) == presets.PRESET_NAMES
+
+
+def test_the_default_preset_is_written_only_in_study_presets():
+    """``DEFAULT_PRESET`` is its one definition: no other module of ``study`` spells the
+    default preset's name as a literal."""
+    from study.presets import DEFAULT_PRESET
+
+    spelled = [
+        f"{path.relative_to(ROOT)}:{node.lineno}"
+        for path in (ROOT / "study").rglob("*.py")
+        if (ROOT / "study" / "presets") not in path.parents
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8")))
+        if isinstance(node, ast.Constant) and node.value == DEFAULT_PRESET
+    ]
+    assert spelled == []

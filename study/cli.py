@@ -16,7 +16,7 @@ from sim import MAX_STEPS
 from sim.rewards import REWARDS as REWARD_NAMES
 from study.compare_config import TRACK_SETS
 from study.presets import DEFAULT_PRESET, PRESET_NAMES
-from study.runs import DEFAULTS, LEARNING_SIGNALS, apply_resume  # noqa: F401  (public here too)
+from study.runs import apply_resume
 
 
 def positive_int(text: str) -> int:
@@ -238,7 +238,8 @@ def cmd_qlearn(args) -> int:
 def _qconfig(args, seed: int, run: Path | None):
     """The QConfig of a Q-learning run: the resumed run's (``run``) or the preset's, with the
     command line's overrides."""
-    from study.q_run import preset_qconfig, resumed_qconfig
+    from study.presets import preset_qconfig
+    from study.q_run import resumed_qconfig
 
     overrides = {
         "train_episodes": args.episodes,
@@ -301,8 +302,8 @@ def _qlearn_seeds(args, track) -> int:
 def cmd_neat(args) -> int:
     from neatlite.config import Config
     from study.neat_fitness import fitness_function
-    from study.neat_run import NEAT_GENERATIONS, run_neat
-    from study.presets import preset_neat_config
+    from study.neat_run import run_neat
+    from study.presets import NEAT_GENERATIONS, preset_neat_config
 
     args = apply_resume(args)
     track = sim.load_track(args.map)

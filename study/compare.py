@@ -31,8 +31,8 @@ from typing import Any
 
 import sim
 from study.anytime import CurvePlan, budget_points
-from study.presets import COMPARE_PRESETS, ComparePreset, learners_of  # noqa: F401  (public here too)
-from study.runs import (  # noqa: F401  (job_dir: public here too)
+from study.presets import ComparePreset, learners_of
+from study.runs import (
     Progress,
     RunFolderError,
     StudyClock,
@@ -156,7 +156,8 @@ def _train_q(tracks, out: Path, preset: ComparePreset, seed: int, plan: CurvePla
     from qlearn import QLearner
     from study.agents import q_agent
     from study.anytime import BEST_TABLE
-    from study.q_run import budget_decay_steps, preset_qconfig, run_qlearning
+    from study.presets import preset_qconfig
+    from study.q_run import budget_decay_steps, run_qlearning
 
     by_budget = preset.q_decay_over == "budget"  # else over q_episodes (decay_steps 0)
     decay_steps = (

@@ -33,8 +33,7 @@ from sim import MAX_STEPS, STUDY_ACTIONS, Action, Track
 from sim.actions import action_set_name
 from study import figures
 from study.agents import ACTION_SET_KEY
-from study.anytime import (  # noqa: F401  (VALIDATION_SEED_OFFSET: public here too)
-    VALIDATION_SEED_OFFSET,
+from study.anytime import (
     BestChampion,
     CurvePlan,
     champion_scores,
@@ -42,12 +41,6 @@ from study.anytime import (  # noqa: F401  (VALIDATION_SEED_OFFSET: public here 
 )
 from study.measures import DEFAULT_LAPS
 from study.neat_fitness import GenerationDrive, NeatDriver, fitness_ceiling
-from study.presets import (  # noqa: F401  (public here too)
-    NEAT_GENERATIONS,
-    NEAT_PRESETS,
-    PRESETS_DIR,
-    preset_config_path,
-)
 from study.runs import Progress, write_atomic, write_csv, write_json
 
 

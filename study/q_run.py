@@ -29,7 +29,6 @@ from qlearn import History, QConfig, QLearner, plots, train
 from sim import RaceEnv, Track
 from sim.actions import STUDY_ACTIONS, Action, action_set_name
 from study.anytime import BestTable, CurvePlan
-from study.presets import Q_PRESETS, preset_qconfig  # noqa: F401  (public here too)
 from study.q_state import STATE_FIELDS, RadarState, recorded_state, split_settings
 from study.runs import Progress, RunFolderError, write_csv, write_json
 from study.stopping import StopRequest, stop_at_boundary

@@ -15,11 +15,12 @@ from dataclasses import asdict
 from pathlib import Path
 from typing import Any
 
+import matplotlib.pyplot as plt
 import numpy as np
 
 from sim.car import CarParams
 from study.aspects import compare_aspects, separation_summary
-from study.figures import plt, save_figure
+from study.figures import save_figure
 from study.runs import job_dir, write_atomic
 
 TOP_SPEED = CarParams().max_speed

@@ -26,7 +26,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from sim.batch_kernel import REWARD_IDS, reward_of  # noqa: F401 (REWARD_IDS: public here too)
+from sim.batch_kernel import reward_of
 from study.fastq.jit import njit
 
 RETURN, PROGRESS, DISTANCE = 0, 1, 2

@@ -31,6 +31,7 @@ from qlearn.rng import BufferedUniform, generator_from_state
 from qlearn.schedules import Schedule, resolve_schedule, schedule_at
 from sim import RaceEnv, Track
 from sim.actions import STUDY_ACTIONS, Action
+from sim.batch_kernel import REWARD_IDS, reward_of
 from sim.car import MAX_STEPS, CarParams
 from sim.rewards import CHECKPOINT_REWARD, CRASH_PENALTY, FINISH_REWARD, REWARDS
 from study.fastq import kernel
@@ -51,20 +52,20 @@ def reward_id(reward: str) -> int:
         ValueError: ``reward`` is not a name the kernel computes, or the kernel's formula no
             longer gives what ``sim.rewards`` gives.
     """
-    if not isinstance(reward, str) or reward not in kernel.REWARD_IDS:
+    if not isinstance(reward, str) or reward not in REWARD_IDS:
         raise ValueError(
-            f"the fused trainer computes the rewards {', '.join(kernel.REWARD_IDS)}; "
+            f"the fused trainer computes the rewards {', '.join(REWARD_IDS)}; "
             f"got {reward!r} (use qlearn.train with RaceEnv for any other)"
         )
-    rid, fn = kernel.REWARD_IDS[reward], REWARDS[reward]
+    rid, fn = REWARD_IDS[reward], REWARDS[reward]
     for cp, lap, crashed, distance, progress in _REWARD_PROBES:
         want = float(fn(cp, lap, crashed, distance, progress))
-        got = kernel.reward_of(rid, REWARD_VALUES, cp, lap, crashed, distance, progress)
+        got = reward_of(rid, REWARD_VALUES, cp, lap, crashed, distance, progress)
         if want != got:
             raise ValueError(
                 f"the fused kernel's {reward!r} reward gives {got} where sim.rewards gives "
                 f"{want} (checkpoint {cp}, lap {lap}, crashed {crashed}, distance {distance}, "
-                f"progress {progress}): update study/fastq/kernel.py:reward_of"
+                f"progress {progress}): update sim/batch_kernel.py:reward_of"
             )
     return rid
 
@@ -216,7 +217,7 @@ class FusedQTrainer:
         agents: The learners (tables of one shape; a Discretizer each, with one bucket
             dimension per radar). The trainer owns them while it trains.
         max_steps: Truncation per episode, for all learners or one per learner.
-        reward: A reward name the kernel computes (``kernel.REWARD_IDS``).
+        reward: A reward name the kernel computes (``sim.batch_kernel.REWARD_IDS``).
         params, actions: The car (``CarParams``) and its action set.
         max_laps: End an episode when the car has finished this many laps (``RaceEnv``'s).
         step_budget: Stop a learner after the episode in which its env steps (its

@@ -10,7 +10,8 @@ import study.fastq.runs
 from qlearn import QLearner
 from sim import load_track
 from study.fastq.runs import train_q_batch
-from study.q_run import PARTIAL_ROWS, preset_qconfig
+from study.presets import preset_qconfig
+from study.q_run import PARTIAL_ROWS
 from tests.study.study_helpers import Q_ARGS, read_csv, read_json, run_cli
 
 SAME_BYTES = ("train.csv", "test.csv", "qconfig.json", "train_reward.png", "test_reward.png")

@@ -13,6 +13,7 @@ from study.anytime import (
     CURVE_FILE,
     CurvePlan,
     budget_points,
+    champion_scores,
     greedy_policy,
     read_curve,
     validation_score,
@@ -215,7 +216,7 @@ def test_neat_tests_its_best_validated_champion_so_far_at_each_point(track, tmp_
     import json
 
     from neatlite.genome import Genome
-    from study.neat_run import champion_scores, run_neat
+    from study.neat_run import run_neat
     from study.presets import preset_neat_config
 
     config = preset_neat_config("paper", neat={"pop_size": 12})

@@ -206,7 +206,7 @@ def test_a_count_aspect_reads_as_a_number_of_sections_without_a_unit():
 def test_a_report_on_the_aspects_tracks_names_the_separating_aspects_in_its_conclusion(tmp_path):
     from dataclasses import replace
 
-    from study.compare import COMPARE_PRESETS
+    from study.presets import COMPARE_PRESETS
     from study.report import write_report
 
     names = {"w_low": "asp_track_width_low", "base": "asp_base", "w_high": "asp_track_width_high"}

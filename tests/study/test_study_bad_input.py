@@ -163,7 +163,7 @@ def test_zero_population_is_rejected_by_argparse(tmp_path, capsys):
 
 def _ini_with(tmp_path, key: str, value: str):
     """The quick preset with one key changed."""
-    from study.neat_run import preset_config_path
+    from study.presets import preset_config_path
 
     text = preset_config_path("quick").read_text(encoding="utf-8")
     path = tmp_path / f"{key}.ini"

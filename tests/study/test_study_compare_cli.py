@@ -182,7 +182,8 @@ def test_empty_map_list_is_rejected_before_any_work(tmp_path, capsys):
 
 
 def test_duplicate_maps_make_one_job_each(tmp_path):
-    from study.compare import COMPARE_PRESETS, make_jobs, resolve_maps
+    from study.compare import make_jobs, resolve_maps
+    from study.presets import COMPARE_PRESETS
 
     maps = resolve_maps("map1_loop, map2_curves,map1_loop")
     assert maps == ["map1_loop", "map2_curves"]

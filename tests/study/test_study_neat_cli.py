@@ -217,7 +217,7 @@ def test_table2_is_one_setting_in_two_forms():
     must be the same configuration, field for field."""
     from neatlite import Config
     from neatlite.presets import study_table2
-    from study.neat_run import preset_config_path
+    from study.presets import preset_config_path
 
     assert Config.from_file(preset_config_path("paper")) == study_table2()
 

@@ -6,9 +6,8 @@ from pathlib import Path
 
 import pytest
 
-from study.compare import job_dir
 from study.neat_run import checkpoints
-from study.runs import default_run_dir, safe_name
+from study.runs import default_run_dir, job_dir, safe_name
 from tests.study.study_helpers import run_cli
 
 MAP_JSON = Path(__file__).resolve().parents[2] / "maps" / "map1_loop.json"

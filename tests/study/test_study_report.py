@@ -5,7 +5,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from study.compare import COMPARE_PRESETS
+from study.presets import COMPARE_PRESETS
 from study.report import (
     aggregate,
     conclusion,

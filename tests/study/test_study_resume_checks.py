@@ -8,7 +8,7 @@ import pytest
 
 from qlearn import QLearner
 from sim.actions import STUDY_ACTIONS
-from study.q_run import preset_qconfig
+from study.presets import preset_qconfig
 from study.q_state import STUDY_STATE, RadarState
 from tests.study.study_helpers import folder_state, run_cli
 

@@ -7,6 +7,7 @@ from pathlib import Path
 
 import pytest
 
+from study.presets import learners_of
 from study.presets.config_files import ConfigFileError
 from study.sensitivity import (
     DEFAULT_DESIGN,
@@ -16,7 +17,6 @@ from study.sensitivity import (
     best_tuned_line,
     conclusion_lines,
     design_jobs,
-    learners_of,
     outcomes,
     read_design,
     tuning_budget_line,

@@ -110,3 +110,45 @@ def test_the_default_preset_is_written_only_in_study_presets():
         if isinstance(node, ast.Constant) and node.value == DEFAULT_PRESET
     ]
     assert spelled == []
+
+
+def top_level_names(path: Path) -> tuple[set[str], set[str]]:
+    """(names a module defines or declares public in ``__all__``, names it only imports) at
+    its top level, ``if``/``try`` blocks included."""
+    defined, imported = set(), set()
+    body = list(ast.parse(path.read_text(encoding="utf-8")).body)
+    while body:
+        node = body.pop()
+        if isinstance(node, ast.If | ast.Try):
+            body += node.body + node.orelse + getattr(node, "finalbody", [])
+            body += [s for h in getattr(node, "handlers", []) for s in h.body]
+        elif isinstance(node, ast.Import | ast.ImportFrom):
+            imported |= {(a.asname or a.name).split(".")[0] for a in node.names}
+        elif isinstance(node, ast.FunctionDef | ast.AsyncFunctionDef | ast.ClassDef):
+            defined.add(node.name)
+        elif isinstance(node, ast.Assign | ast.AnnAssign | ast.AugAssign):
+            targets = node.targets if isinstance(node, ast.Assign) else [node.target]
+            names = {n.id for t in targets for n in ast.walk(t) if isinstance(n, ast.Name)}
+            defined |= names
+            if "__all__" in names and isinstance(node.value, ast.List | ast.Tuple):
+                defined |= {e.value for e in node.value.elts if isinstance(e, ast.Constant)}
+    return defined, imported - defined
+
+
+def test_every_study_name_is_imported_from_its_home_module():
+    """A name of the application layer has one home: code imports it from the module that
+    defines it, never through another module that imports it too (a "public here too"
+    re-export). A package's ``__all__`` (``study.fastq``) is its declared interface."""
+    files = {module_name(p): p for p in (ROOT / "study").rglob("*.py")}
+    only_imported = {name: top_level_names(path)[1] for name, path in files.items()}
+    importers = [p for folder in ("study", "tests", "benchmarks", "examples")
+                 for p in (ROOT / folder).rglob("*.py")]  # fmt: skip
+    through = [
+        f"{path.relative_to(ROOT)}:{node.lineno}: {alias.name} from {node.module}"
+        for path in importers
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8")))
+        if isinstance(node, ast.ImportFrom) and node.module in files
+        for alias in node.names
+        if alias.name in only_imported[node.module] and f"{node.module}.{alias.name}" not in files
+    ]
+    assert through == []

@@ -36,13 +36,13 @@ import numpy as np
 
 from sim import STUDY_ACTIONS, Action, Track
 from sim.course import Course
-from study.evaluate import drive, jittered_poses
+from study.evaluate import TEST_JITTER, drive, jittered_poses
 from study.measures import DEFAULT_LAPS
 from study.runs import write_atomic, write_csv
 
 VALIDATION_SEED_OFFSET = 1_000_003
 """Validation poses are drawn from ``seed + VALIDATION_SEED_OFFSET``: never a test seed."""
-VALIDATION_JITTER = 10.0
+VALIDATION_JITTER = TEST_JITTER
 """Start-pose jitter of the validation episodes, px (as the test episodes')."""
 READINGS = ("validated", "last")
 """The two readings of a run's final agent, the report's main one first."""
@@ -106,7 +106,7 @@ class CurvePlan:
     tracks: tuple[Track, ...]
     episodes: int = 3
     validation_episodes: int = 5
-    jitter: float = 10.0
+    jitter: float = TEST_JITTER
     laps: int = DEFAULT_LAPS
     seed: int = 0
     actions: tuple[Action, ...] = STUDY_ACTIONS

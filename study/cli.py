@@ -16,6 +16,7 @@ from sim import MAX_STEPS
 from sim.rewards import REWARDS as REWARD_NAMES
 from study.compare_config import TRACK_SETS
 from study.presets import DEFAULT_PRESET, PRESET_NAMES
+from study.q_run import SAVE_EVERY
 from study.runs import apply_resume
 
 
@@ -64,7 +65,7 @@ def build_parser() -> argparse.ArgumentParser:
     )  # fmt: skip
     q.add_argument(
         "--save-every", type=positive_int, default=None, metavar="N",
-        help="save the table and the training log every N episodes (1000)",
+        help=f"save the table and the training log every N episodes ({SAVE_EVERY})",
     )  # fmt: skip
     q.add_argument(
         "--seeds", type=positive_int, default=None, metavar="N",
@@ -228,7 +229,7 @@ def cmd_qlearn(args) -> int:
     print(f"Q-learning on {track.name} -> {out}\n{cfg.table()}")
     summary = run_qlearning(
         track, out, cfg=cfg, resume=args.resume is not None, reward=args.reward,
-        save_every=args.save_every or 1000,
+        save_every=args.save_every or SAVE_EVERY,
     )  # fmt: skip
     print(_format_summary(summary))
     print(f"results in {out}")
@@ -291,7 +292,7 @@ def _qlearn_seeds(args, track) -> int:
         cfgs,
         reward=args.reward,
         resume=resumed,
-        save_every=args.save_every or 1000,
+        save_every=args.save_every or SAVE_EVERY,
     )
     for seed, folder, summary in zip(seeds, outs, summaries):
         print(f"seed {seed} ({folder}):\n{_format_summary(summary)}")

@@ -22,7 +22,18 @@ from sim import STUDY_ACTIONS, Action, BatchRace, Track
 from sim.course import Course
 from study.measures import DEFAULT_LAPS, EpisodeResult, episode_result, summarize, time_limit
 
-__all__ = ["EpisodeResult", "as_rows", "drive", "jittered_poses", "run_episodes", "summarize"]
+__all__ = [
+    "TEST_JITTER",
+    "EpisodeResult",
+    "as_rows",
+    "drive",
+    "jittered_poses",
+    "run_episodes",
+    "summarize",
+]
+
+TEST_JITTER = 10.0
+"""Start-pose jitter of a run's test episodes when none is given, px (``jittered_poses``)."""
 
 
 def jittered_poses(course: Course, episodes: int, jitter: float, seed: int) -> list[tuple]:

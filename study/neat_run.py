@@ -39,6 +39,7 @@ from study.anytime import (
     champion_scores,
     validation_poses,
 )
+from study.evaluate import TEST_JITTER
 from study.measures import DEFAULT_LAPS
 from study.neat_fitness import GenerationDrive, NeatDriver, fitness_ceiling
 from study.runs import Progress, write_atomic, write_csv, write_json
@@ -234,7 +235,7 @@ def run_neat(
     progress: bool = True,
     step_budget: int | None = None,
     test_episodes: int = 0,
-    test_jitter: float = 10.0,
+    test_jitter: float = TEST_JITTER,
     validation_episodes: int = 5,
     start_jitter: float | None = None,
     curve: CurvePlan | None = None,

@@ -29,9 +29,14 @@ from qlearn import History, QConfig, QLearner, plots, train
 from sim import RaceEnv, Track
 from sim.actions import STUDY_ACTIONS, Action, action_set_name
 from study.anytime import BestTable, CurvePlan
+from study.evaluate import TEST_JITTER
 from study.q_state import STATE_FIELDS, RadarState, recorded_state, split_settings
 from study.runs import Progress, RunFolderError, write_csv, write_json
 from study.stopping import StopRequest, stop_at_boundary
+
+SAVE_EVERY = 1000
+"""Episodes between two saves of a Q-learning run's table and training log when none is
+given (``study qlearn --save-every``)."""
 
 
 def resumed_qconfig(path: Path, **overrides) -> QConfig:
@@ -179,9 +184,9 @@ def run_qlearning(
     cfg: QConfig,
     step_budget: int | None = None,
     resume: bool = False,
-    save_every: int = 1000,
+    save_every: int = SAVE_EVERY,
     progress: bool = True,
-    test_jitter: float = 10.0,
+    test_jitter: float = TEST_JITTER,
     reward: str = "study",
     curve: CurvePlan | None = None,
     state: RadarState | None = None,

@@ -26,10 +26,12 @@ from typing import Any
 from qlearn import EpisodeRecord, QConfig, QLearner
 from sim import STUDY_ACTIONS, Action, Track
 from study.anytime import BestTable, CurvePlan
+from study.evaluate import TEST_JITTER
 from study.fastq.jit import HAVE_NUMBA
 from study.fastq.trainer import FusedQTrainer
 from study.q_run import (
     PARTIAL_ROWS,
+    SAVE_EVERY,
     episode_row,
     finish_qlearning,
     run_qlearning,
@@ -117,10 +119,10 @@ def train_q_batch(
     reward: str = "study",
     step_budget: int | None = None,
     resume: bool = False,
-    save_every: int = 1000,
+    save_every: int = SAVE_EVERY,
     save_seconds: float = 60.0,
     progress: bool = True,
-    test_jitter: float = 10.0,
+    test_jitter: float = TEST_JITTER,
     threads: int | None = None,
     curves: Sequence[CurvePlan | None] | None = None,
     actions: tuple[Action, ...] = STUDY_ACTIONS,

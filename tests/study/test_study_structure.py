@@ -3,6 +3,7 @@ concept has one owner (presets in ``study.presets``, run folders and resume in `
 and modules import what they build on, never the other way round."""
 
 import ast
+import inspect
 from pathlib import Path
 
 import pytest
@@ -152,3 +153,39 @@ def test_every_study_name_is_imported_from_its_home_module():
         if alias.name in only_imported[node.module] and f"{node.module}.{alias.name}" not in files
     ]
     assert through == []
+
+
+def literal_defaults(names: set[str]) -> list[str]:
+    """Where a parameter or dataclass field of ``study`` called one of ``names`` gets a
+    non-zero number as its default (0 means "none", not a restated default)."""
+    found = []
+    for path in (ROOT / "study").rglob("*.py"):
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            pairs = []
+            if isinstance(node, ast.FunctionDef | ast.AsyncFunctionDef):
+                args = node.args
+                positional = args.posonlyargs + args.args
+                pairs += zip(positional[len(positional) - len(args.defaults) :], args.defaults)
+                pairs += [(a, d) for a, d in zip(args.kwonlyargs, args.kw_defaults) if d]
+                pairs = [(a.arg, d) for a, d in pairs]
+            elif isinstance(node, ast.AnnAssign) and isinstance(node.target, ast.Name):
+                pairs = [(node.target.id, node.value)] if node.value is not None else []
+            found += [
+                f"{path.relative_to(ROOT)}:{default.lineno}: {name} = {default.value}"
+                for name, default in pairs
+                if name in names and isinstance(default, ast.Constant) and default.value
+            ]
+    return found
+
+
+def test_the_save_interval_and_the_test_jitter_are_named_once():
+    """``study.q_run.SAVE_EVERY`` and ``study.evaluate.TEST_JITTER`` are the defaults of
+    every ``save_every`` and test ``jitter`` in ``study``: none restates the number."""
+    from study.evaluate import TEST_JITTER
+    from study.fastq.runs import train_q_batch
+    from study.q_run import SAVE_EVERY, run_qlearning
+
+    assert literal_defaults({"save_every", "jitter", "test_jitter"}) == []
+    for run in (run_qlearning, train_q_batch):
+        defaults = {k: p.default for k, p in inspect.signature(run).parameters.items()}
+        assert (defaults["save_every"], defaults["test_jitter"]) == (SAVE_EVERY, TEST_JITTER)

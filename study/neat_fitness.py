@@ -36,6 +36,7 @@ import numpy as np
 from neatlite.nn import BatchNetwork
 from neatlite.nn.decode import decode_genome
 from sim import MAX_STEPS, STUDY_ACTIONS, Action, BatchRace
+from sim.env_checks import as_track
 from study import neat_drive_kernel
 
 INPUT_SCALE = 30.0
@@ -152,7 +153,7 @@ class NeatDriver:
     actions: tuple[Action, ...] = STUDY_ACTIONS
     compiled: bool | None = None
     generations: list[GenerationDrive] = field(default_factory=list)
-    _envs: dict[tuple, BatchRace] = field(default_factory=dict, repr=False)
+    _envs: list[BatchRace] = field(default_factory=list, repr=False)  # by car count and track
     _memo: np.ndarray | None = field(default=None, repr=False)  # reused by each generation
 
     def __post_init__(self) -> None:
@@ -160,13 +161,22 @@ class NeatDriver:
         self.tracks = list(self.track) if isinstance(self.track, list | tuple) else [self.track]
 
     def env(self, n_cars: int, track=None) -> BatchRace:
-        track = self.tracks[0] if track is None else track
-        key = (n_cars, id(track))
-        if key not in self._envs:
-            max_laps = self.laps if self.fitness == "progress" else None
-            self._envs[key] = BatchRace(track, n_cars, actions=self.actions,
-                                        max_steps=self.max_steps, max_laps=max_laps)  # fmt: skip
-        return self._envs[key]
+        """The ``BatchRace`` of ``n_cars`` cars on ``track`` (a Track or a map's name; the
+        first track by default), built on first use and kept.
+
+        A kept env is found again by its track's identity (``env.track is track``): the env
+        holds its track, so the object stays alive and no other track can be mistaken for it,
+        as one could under a key of ``id(track)``, which Python reuses once an object is gone.
+        """
+        track = as_track(self.tracks[0] if track is None else track)
+        for env in self._envs:
+            if env.n_cars == n_cars and env.track is track:
+                return env
+        max_laps = self.laps if self.fitness == "progress" else None
+        env = BatchRace(track, n_cars, actions=self.actions, max_steps=self.max_steps,
+                        max_laps=max_laps)  # fmt: skip
+        self._envs.append(env)
+        return env
 
     def __call__(self, genomes, config) -> None:
         fitness, drive = self.drive(genomes, config)

@@ -88,3 +88,20 @@ def test_paper_preset_is_table_ii():
     assert config.stagnation.species_elitism == 1
     assert config.stagnation.species_fitness_func == "max"
     assert config.reproduction.elitism == 2
+
+
+def test_a_kept_env_is_found_by_its_tracks_identity_not_its_id(monkeypatch):
+    """Python reuses an object's ``id`` once the object is gone, so a cache keyed by
+    ``id(track)`` could hand a new track another track's env. Here every ``id`` in
+    ``study.neat_fitness`` is the same number, as a reused one would be: the driver must
+    still give each track its own env, and the same env again for the same track."""
+    import study.neat_fitness
+
+    monkeypatch.setattr(study.neat_fitness, "id", lambda obj: 0, raising=False)
+    loop, curves = sim.load_track("map1_loop"), sim.load_track("map2_curves")
+    driver = NeatDriver([loop, curves], max_steps=MAX_STEPS)
+    first = driver.env(4)
+    assert first.track is loop
+    assert driver.env(4, curves).track is curves
+    assert driver.env(4, loop) is first and driver.env(4, "map1_loop") is first
+    assert driver.env(5, loop) is not first and driver.env(5, loop).n_cars == 5

@@ -22,6 +22,8 @@ Implements: the study's NEAT evaluation loop (a generation's drive, fitness eq. 
 
 from __future__ import annotations
 
+import inspect
+
 import numpy as np
 
 from sim.batch_kernel import DISTANCE, FINISHED, MOTION, SPEED, advance
@@ -37,6 +39,17 @@ DONE, UNKNOWN, ALLOWANCE, OFF_TABLE = 0, 1, 2, 3
 """Why ``drive_known`` returned: the generation is over (every car stopped or ``max_steps``), a
 running car needs its network (an input not in the memo), the step allowance is spent, or a
 radar reads past the level table (the Python loop then takes the step)."""
+
+ADVANCE_ARRAYS = tuple(inspect.signature(getattr(advance, "py_func", advance)).parameters)[3:]
+"""The names of the arrays ``sim.batch_kernel.advance`` takes after ``(running, actions, t)``,
+in its order: those of ``BatchRace.kernel_arguments()``, read from ``advance`` itself."""
+
+AT_REAL, AT_WHOLE, AT_FLAG, AT_RADARS, AT_MOTION_INTS, AT_STILL = (
+    ADVANCE_ARRAYS.index(name)
+    for name in ("real", "whole", "flag", "radars", "motion_ints", "still")
+)
+"""The positions in ``BatchRace.kernel_arguments()`` of the arrays ``drive_known`` reads too
+(``sim.batch_kernel``'s ``REAL``, ``WHOLE`` and ``FLAG`` are rows of the first three)."""
 
 T, N_RUNNING, ENV_STEPS, FIRST_LAP, LAPS_GAINED = range(5)
 """Entries of the loop's integer books, ``books``: the step count, the number of running cars
@@ -70,32 +83,18 @@ def drive_known(
     fitness,
     fitness_id,
     finish_step,
-    real,
-    whole,
-    flag,
-    radars,
-    next_motion,
-    action_moves,
-    motion_ints,
-    motion_moves,
-    clear_flat,
-    radar_flat,
-    arc_flat,
-    cps,
-    geometry,
-    settings,
-    events,
-    still,
-    reward,
-    ends,
+    arrays,
 ):
     """Step the running cars ``running[:books[N_RUNNING]]`` while every one's action is in
     ``memo`` (car ``c``'s action for input code ``k`` at ``c * combinations + k``, -1 when
     unknown), updating ``books`` (see ``T``, ...), ``running``, ``fitness`` and ``finish_step``
     as ``NeatDriver.drive``'s loop does. ``allowance`` < 0 means none. An input code is
     ``sum_r level_of[radar_r] * powers[r]`` (``network_inputs`` and its code in ``LiveNetworks``).
-    The arrays after ``finish_step`` are ``BatchRace.kernel_arguments()``. Returns ``DONE``,
-    ``UNKNOWN`` (before the step that needs a network) or ``ALLOWANCE``."""
+    ``arrays`` is ``BatchRace.kernel_arguments()``, the tuple that follows ``(running,
+    actions, t)`` in ``advance``'s call. Returns ``DONE``, ``UNKNOWN`` (before the step that
+    needs a network), ``ALLOWANCE`` or ``OFF_TABLE``."""
+    real, whole, flag = arrays[AT_REAL], arrays[AT_WHOLE], arrays[AT_FLAG]
+    radars, motion_ints, still = arrays[AT_RADARS], arrays[AT_MOTION_INTS], arrays[AT_STILL]
     n_radars = radars.shape[1]
     n_levels = level_of.shape[0]
     while books[T] < max_steps and books[N_RUNNING] > 0:
@@ -116,10 +115,7 @@ def drive_known(
             actions[j] = a
         books[T] += 1
         t = books[T]
-        laps, n_still = advance(running[:n], actions[:n], t, real, whole, flag, radars,
-                                next_motion, action_moves, motion_ints, motion_moves, clear_flat,
-                                radar_flat, arc_flat, cps, geometry, settings, events, still,
-                                reward, ends)  # fmt: skip
+        laps, n_still = advance(running[:n], actions[:n], t, *arrays)
         books[ENV_STEPS] += n
         for j in range(n):
             c = running[j]

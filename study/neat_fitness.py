@@ -286,7 +286,7 @@ class KnownSteps:
         books[k.FIRST_LAP], books[k.LAPS_GAINED] = -1 if first_lap is None else first_lap, 0
         self.running[:n] = running
         self.status = k.drive_known(books, self.running, self.actions, *self.fixed,
-                                    *self.env.kernel_arguments())  # fmt: skip
+                                    self.env.kernel_arguments())  # fmt: skip
         stepped = books[k.T] > t
         if stepped:
             still = self.running[: books[k.N_RUNNING]]

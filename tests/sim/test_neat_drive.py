@@ -124,3 +124,20 @@ def test_the_kernel_computes_every_fitness_the_driver_knows():
 
     assert set(FITNESS_IDS) == set(FITNESS_FUNCTIONS)
     assert sorted(FITNESS_IDS.values()) == list(range(len(FITNESS_IDS)))
+
+
+@pytest.mark.skipif(not AVAILABLE, reason="numba not installed")
+def test_the_kernel_reads_its_arrays_where_kernel_arguments_puts_them(oval):
+    """``drive_known`` takes ``BatchRace.kernel_arguments()`` as one tuple and finds the
+    arrays it reads itself by their names in ``advance``'s signature."""
+    import sim
+    from study import neat_drive_kernel as k
+
+    env = sim.BatchRace(oval, 3, compiled=True)
+    env.reset()
+    arrays = env.kernel_arguments()
+    assert len(arrays) == len(k.ADVANCE_ARRAYS)
+    assert k.ADVANCE_ARRAYS[:4] == ("real", "whole", "flag", "radars")
+    assert arrays[k.AT_RADARS] is env.radars and arrays[k.AT_STILL] is env._still
+    assert np.shares_memory(arrays[k.AT_FLAG], env.finished)
+    assert np.shares_memory(arrays[k.AT_REAL], env.distance)

@@ -10,13 +10,13 @@ Implements: the study, "Simulator" (a track is an image with a sidecar of what i
 
 from __future__ import annotations
 
-import json
 from dataclasses import replace
 from pathlib import Path
 
 from sim import trackcheck
 from sim.car import CarParams
 from sim.errors import TrackError
+from sim.fileio import read_json
 from sim.track import GEOMETRY_KEYS, Track, parse_track_fields, read_wall_mask, resolve_track_json
 
 _LOADED: dict[tuple, tuple[tuple, Track]] = {}
@@ -63,12 +63,7 @@ def _file_stamp(path: Path | None) -> tuple[int, int] | None:
 
 def _load_track_file(json_path: Path, params: CarParams | None) -> Track:
     """``load_track`` without the cache."""
-    try:
-        data = json.loads(json_path.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError) as exc:
-        raise TrackError(f"{json_path}: cannot read track file: {exc}") from exc
-    except json.JSONDecodeError as exc:
-        raise TrackError(f"{json_path}: not valid JSON: {exc}") from exc
+    data = read_json(json_path, "track file")
     spec, problems = parse_track_fields(data)
     wall = None
     if spec.get("image") is not None and spec.get("wall_color") is not None:

@@ -19,13 +19,13 @@ Implements: the study, "Maps" (tracks varied by their five aspects), as generato
 
 from __future__ import annotations
 
-import json
 import math
 from dataclasses import asdict, dataclass, fields
 from pathlib import Path
 from typing import Any
 
 from sim.errors import TrackError
+from sim.fileio import read_json
 
 MIN_WALL_THICKNESS = 32.0
 """Corners move up to ~28 px per step at top speed; thinner walls let cars tunnel through."""
@@ -203,10 +203,4 @@ def spec_from_dict(data: Any, source: str | Path = "<spec>") -> TrackSpec:
 def load_spec(path: str | Path) -> TrackSpec:
     """Read a track spec from a JSON file (see ``maps/README.md``, "Your own generated track")."""
     path = Path(path)
-    try:
-        data = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError) as exc:
-        raise TrackSpecError(f"{path}: cannot read track spec: {exc}") from exc
-    except json.JSONDecodeError as exc:
-        raise TrackSpecError(f"{path}: not valid JSON: {exc}") from exc
-    return spec_from_dict(data, path)
+    return spec_from_dict(read_json(path, "track spec", TrackSpecError), path)

@@ -53,6 +53,43 @@ def test_invalid_json_names_the_file(tmp_path):
         sim.load_track(bad)
 
 
+@pytest.mark.parametrize("reader", ["track", "spec"])
+def test_the_json_files_of_sim_are_read_with_one_rule(tmp_path, reader):
+    """A track sidecar and a track spec are read by ``sim.fileio.read_json``: the same errors
+    (their own classes), naming the file and what is wrong with it."""
+    from sim.trackgen.spec import TrackSpecError, load_spec
+
+    load, error, what = {
+        "track": (sim.load_track, sim.TrackError, "track file"),
+        "spec": (load_spec, TrackSpecError, "track spec"),
+    }[reader]
+    bad = tmp_path / "bad.json"
+    bad.write_text('{"name": "x",\n "width": }', encoding="utf-8")
+    with pytest.raises(error, match=r"bad\.json: not valid JSON: .*line 2 column 11"):
+        load(bad)
+    bad.write_bytes(b'{"name": "\xff"}')
+    with pytest.raises(error, match=rf"bad\.json: cannot read {what}: .*utf-8"):
+        load(bad)
+
+
+def test_only_sim_fileio_parses_json():
+    """``read_json`` is the simulator's one JSON reader: no other module of ``sim`` parses a
+    JSON file with its own error handling."""
+    import ast
+    from pathlib import Path
+
+    root = Path(sim.__file__).parent
+    parsing = [
+        f"{path.relative_to(root)}:{node.lineno}"
+        for path in root.rglob("*.py")
+        if path.name != "fileio.py"
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8")))
+        if isinstance(node, ast.Attribute) and node.attr in ("load", "loads")
+        and isinstance(node.value, ast.Name) and node.value.id == "json"
+    ]  # fmt: skip
+    assert parsing == []
+
+
 def test_missing_field(oval_path):
     _rewrite(oval_path, checkpoints=None)
     with pytest.raises(sim.TrackError, match=r"missing field\(s\) \['checkpoints'\]"):

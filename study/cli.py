@@ -15,7 +15,9 @@ import sim
 from sim import MAX_STEPS
 from sim.rewards import REWARDS as REWARD_NAMES
 from study.compare_config import TRACK_SETS
-from study.runs import DEFAULTS, LEARNING_SIGNALS, apply_resume  # noqa: F401  (public here too)
+from study.presets import DEFAULT_PRESET, PRESET_NAMES
+from study.q_run import SAVE_EVERY
+from study.runs import apply_resume
 
 
 def positive_int(text: str) -> int:
@@ -36,9 +38,10 @@ def _add_common(p: argparse.ArgumentParser) -> None:
     p.add_argument("--seed", type=non_negative_int, default=None, help="seed of the run (0)")
     p.add_argument(
         "--preset",
-        choices=["paper", "quick"],
+        choices=PRESET_NAMES,
         default=None,
-        help="paper: the study's tables exactly; quick: a small budget (the default)",
+        help="paper: the study's tables exactly; quick: a small budget "
+        f"(default: {DEFAULT_PRESET})",
     )
     p.add_argument("--out", type=Path, default=None, help="run folder to create")
     p.add_argument("--resume", type=Path, default=None, metavar="DIR", help="continue this run")
@@ -62,7 +65,7 @@ def build_parser() -> argparse.ArgumentParser:
     )  # fmt: skip
     q.add_argument(
         "--save-every", type=positive_int, default=None, metavar="N",
-        help="save the table and the training log every N episodes (1000)",
+        help=f"save the table and the training log every N episodes ({SAVE_EVERY})",
     )  # fmt: skip
     q.add_argument(
         "--seeds", type=positive_int, default=None, metavar="N",
@@ -226,7 +229,7 @@ def cmd_qlearn(args) -> int:
     print(f"Q-learning on {track.name} -> {out}\n{cfg.table()}")
     summary = run_qlearning(
         track, out, cfg=cfg, resume=args.resume is not None, reward=args.reward,
-        save_every=args.save_every or 1000,
+        save_every=args.save_every or SAVE_EVERY,
     )  # fmt: skip
     print(_format_summary(summary))
     print(f"results in {out}")
@@ -236,7 +239,8 @@ def cmd_qlearn(args) -> int:
 def _qconfig(args, seed: int, run: Path | None):
     """The QConfig of a Q-learning run: the resumed run's (``run``) or the preset's, with the
     command line's overrides."""
-    from study.q_run import preset_qconfig, resumed_qconfig
+    from study.presets import preset_qconfig
+    from study.q_run import resumed_qconfig
 
     overrides = {
         "train_episodes": args.episodes,
@@ -288,7 +292,7 @@ def _qlearn_seeds(args, track) -> int:
         cfgs,
         reward=args.reward,
         resume=resumed,
-        save_every=args.save_every or 1000,
+        save_every=args.save_every or SAVE_EVERY,
     )
     for seed, folder, summary in zip(seeds, outs, summaries):
         print(f"seed {seed} ({folder}):\n{_format_summary(summary)}")
@@ -299,7 +303,8 @@ def _qlearn_seeds(args, track) -> int:
 def cmd_neat(args) -> int:
     from neatlite.config import Config
     from study.neat_fitness import fitness_function
-    from study.neat_run import NEAT_GENERATIONS, preset_config_path, run_neat
+    from study.neat_run import run_neat
+    from study.presets import NEAT_GENERATIONS, preset_neat_config
 
     args = apply_resume(args)
     track = sim.load_track(args.map)
@@ -313,9 +318,7 @@ def cmd_neat(args) -> int:
                 "--pop cannot change it (start a new run instead)"
             )
     else:  # checked before the run folder exists, so a bad setting leaves nothing behind
-        config = Config.from_file(args.config or preset_config_path(args.preset))
-        if args.pop is not None:
-            config = config.replace(neat={"pop_size": args.pop})
+        config = preset_neat_config(args.preset, args.config, neat={"pop_size": args.pop})
     check_network_shape(config, args.config)
     out = _run_dir(args, "neat", track.name)
     generations = args.generations or NEAT_GENERATIONS[args.preset]

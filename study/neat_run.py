@@ -33,21 +33,15 @@ from sim import MAX_STEPS, STUDY_ACTIONS, Action, Track
 from sim.actions import action_set_name
 from study import figures
 from study.agents import ACTION_SET_KEY
-from study.anytime import (  # noqa: F401  (VALIDATION_SEED_OFFSET: public here too)
-    VALIDATION_SEED_OFFSET,
+from study.anytime import (
     BestChampion,
     CurvePlan,
     champion_scores,
     validation_poses,
 )
+from study.evaluate import TEST_JITTER
 from study.measures import DEFAULT_LAPS
 from study.neat_fitness import GenerationDrive, NeatDriver, fitness_ceiling
-from study.presets import (  # noqa: F401  (public here too)
-    NEAT_GENERATIONS,
-    NEAT_PRESETS,
-    PRESETS_DIR,
-    preset_config_path,
-)
 from study.runs import Progress, write_atomic, write_csv, write_json
 
 
@@ -241,7 +235,7 @@ def run_neat(
     progress: bool = True,
     step_budget: int | None = None,
     test_episodes: int = 0,
-    test_jitter: float = 10.0,
+    test_jitter: float = TEST_JITTER,
     validation_episodes: int = 5,
     start_jitter: float | None = None,
     curve: CurvePlan | None = None,

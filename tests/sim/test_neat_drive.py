@@ -6,11 +6,11 @@ population's networks and ``BatchRace.step`` at every step, fitness accumulated 
 import numpy as np
 import pytest
 
-from neatlite import Config, Population
+from neatlite import Population
 from neatlite.nn import BatchNetwork
 from study.neat_drive_kernel import AVAILABLE
 from study.neat_fitness import NeatDriver, fitness_function, network_inputs
-from study.neat_run import preset_config_path
+from study.presets import preset_neat_config
 
 
 def plain_drive(driver, env, genomes, config):
@@ -61,7 +61,7 @@ def test_the_live_drive_equals_the_plain_drive(oval, fitness, allowance, compile
 
         full = neat_drive_kernel.level_table
         monkeypatch.setattr(neat_drive_kernel, "level_table", lambda f, r: full(f, r)[:300])
-    config = Config.from_file(preset_config_path("paper"))
+    config = preset_neat_config("paper")
     driver = NeatDriver(oval, max_steps=250, fitness=fitness, laps=1, step_allowance=allowance,
                         compiled=compiled)  # fmt: skip
     population = Population(config, seed=5)
@@ -104,7 +104,7 @@ def test_kept_actions_follow_a_longer_radar():
     different inputs would share an entry and a network would reuse a wrong action."""
     from study.neat_fitness import LiveNetworks, input_levels
 
-    config = Config.from_file(preset_config_path("paper"))
+    config = preset_neat_config("paper")
     population = Population(config, seed=3)
     genomes = list(population.population.items())
     reference = BatchNetwork.create(genomes, config)
@@ -124,3 +124,20 @@ def test_the_kernel_computes_every_fitness_the_driver_knows():
 
     assert set(FITNESS_IDS) == set(FITNESS_FUNCTIONS)
     assert sorted(FITNESS_IDS.values()) == list(range(len(FITNESS_IDS)))
+
+
+@pytest.mark.skipif(not AVAILABLE, reason="numba not installed")
+def test_the_kernel_reads_its_arrays_where_kernel_arguments_puts_them(oval):
+    """``drive_known`` takes ``BatchRace.kernel_arguments()`` as one tuple and finds the
+    arrays it reads itself by their names in ``advance``'s signature."""
+    import sim
+    from study import neat_drive_kernel as k
+
+    env = sim.BatchRace(oval, 3, compiled=True)
+    env.reset()
+    arrays = env.kernel_arguments()
+    assert len(arrays) == len(k.ADVANCE_ARRAYS)
+    assert k.ADVANCE_ARRAYS[:4] == ("real", "whole", "flag", "radars")
+    assert arrays[k.AT_RADARS] is env.radars and arrays[k.AT_STILL] is env._still
+    assert np.shares_memory(arrays[k.AT_FLAG], env.finished)
+    assert np.shares_memory(arrays[k.AT_REAL], env.distance)

@@ -3,6 +3,7 @@ concept has one owner (presets in ``study.presets``, run folders and resume in `
 and modules import what they build on, never the other way round."""
 
 import ast
+import inspect
 from pathlib import Path
 
 import pytest
@@ -79,3 +80,114 @@ def test_no_library_has_an_import_cycle(package):
     graph = study_imports(package)
     assert len(graph) > 5
     assert find_cycle(graph) is None
+
+
+def test_every_preset_registry_has_one_entry_per_preset_name():
+    """The preset names are ``study.presets.PRESET_NAMES``: each learner's registry, the
+    comparison's and the command line's ``--preset`` choices are exactly those names."""
+    from study import presets
+    from study.cli import build_parser
+
+    names = set(presets.PRESET_NAMES)
+    assert presets.DEFAULT_PRESET in names
+    for registry in (presets.NEAT_PRESETS, presets.NEAT_GENERATIONS, presets.Q_PRESETS,
+                     presets.LEARNING_SIGNALS, presets.COMPARE_PRESETS):  # fmt: skip
+        assert registry.keys() == names
+    parser = build_parser()
+    commands = next(a for a in parser._actions if a.dest == "command").choices
+    for command in ("qlearn", "neat", "compare"):
+        preset = next(a for a in commands[command]._actions if a.dest == "preset")
+        assert tuple(preset.choices) == presets.PRESET_NAMES
+
+
+def test_the_default_preset_is_written_only_in_study_presets():
+    """``DEFAULT_PRESET`` is its one definition: no other module of ``study`` spells the
+    default preset's name as a literal."""
+    from study.presets import DEFAULT_PRESET
+
+    spelled = [
+        f"{path.relative_to(ROOT)}:{node.lineno}"
+        for path in (ROOT / "study").rglob("*.py")
+        if (ROOT / "study" / "presets") not in path.parents
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8")))
+        if isinstance(node, ast.Constant) and node.value == DEFAULT_PRESET
+    ]
+    assert spelled == []
+
+
+def top_level_names(path: Path) -> tuple[set[str], set[str]]:
+    """(names a module defines or declares public in ``__all__``, names it only imports) at
+    its top level, ``if``/``try`` blocks included."""
+    defined, imported = set(), set()
+    body = list(ast.parse(path.read_text(encoding="utf-8")).body)
+    while body:
+        node = body.pop()
+        if isinstance(node, ast.If | ast.Try):
+            body += node.body + node.orelse + getattr(node, "finalbody", [])
+            body += [s for h in getattr(node, "handlers", []) for s in h.body]
+        elif isinstance(node, ast.Import | ast.ImportFrom):
+            imported |= {(a.asname or a.name).split(".")[0] for a in node.names}
+        elif isinstance(node, ast.FunctionDef | ast.AsyncFunctionDef | ast.ClassDef):
+            defined.add(node.name)
+        elif isinstance(node, ast.Assign | ast.AnnAssign | ast.AugAssign):
+            targets = node.targets if isinstance(node, ast.Assign) else [node.target]
+            names = {n.id for t in targets for n in ast.walk(t) if isinstance(n, ast.Name)}
+            defined |= names
+            if "__all__" in names and isinstance(node.value, ast.List | ast.Tuple):
+                defined |= {e.value for e in node.value.elts if isinstance(e, ast.Constant)}
+    return defined, imported - defined
+
+
+def test_every_study_name_is_imported_from_its_home_module():
+    """A name of the application layer has one home: code imports it from the module that
+    defines it, never through another module that imports it too (a "public here too"
+    re-export). A package's ``__all__`` (``study.fastq``) is its declared interface."""
+    files = {module_name(p): p for p in (ROOT / "study").rglob("*.py")}
+    only_imported = {name: top_level_names(path)[1] for name, path in files.items()}
+    importers = [p for folder in ("study", "tests", "benchmarks", "examples")
+                 for p in (ROOT / folder).rglob("*.py")]  # fmt: skip
+    through = [
+        f"{path.relative_to(ROOT)}:{node.lineno}: {alias.name} from {node.module}"
+        for path in importers
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8")))
+        if isinstance(node, ast.ImportFrom) and node.module in files
+        for alias in node.names
+        if alias.name in only_imported[node.module] and f"{node.module}.{alias.name}" not in files
+    ]
+    assert through == []
+
+
+def literal_defaults(names: set[str]) -> list[str]:
+    """Where a parameter or dataclass field of ``study`` called one of ``names`` gets a
+    non-zero number as its default (0 means "none", not a restated default)."""
+    found = []
+    for path in (ROOT / "study").rglob("*.py"):
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            pairs = []
+            if isinstance(node, ast.FunctionDef | ast.AsyncFunctionDef):
+                args = node.args
+                positional = args.posonlyargs + args.args
+                pairs += zip(positional[len(positional) - len(args.defaults) :], args.defaults)
+                pairs += [(a, d) for a, d in zip(args.kwonlyargs, args.kw_defaults) if d]
+                pairs = [(a.arg, d) for a, d in pairs]
+            elif isinstance(node, ast.AnnAssign) and isinstance(node.target, ast.Name):
+                pairs = [(node.target.id, node.value)] if node.value is not None else []
+            found += [
+                f"{path.relative_to(ROOT)}:{default.lineno}: {name} = {default.value}"
+                for name, default in pairs
+                if name in names and isinstance(default, ast.Constant) and default.value
+            ]
+    return found
+
+
+def test_the_save_interval_and_the_test_jitter_are_named_once():
+    """``study.q_run.SAVE_EVERY`` and ``study.evaluate.TEST_JITTER`` are the defaults of
+    every ``save_every`` and test ``jitter`` in ``study``: none restates the number."""
+    from study.evaluate import TEST_JITTER
+    from study.fastq.runs import train_q_batch
+    from study.q_run import SAVE_EVERY, run_qlearning
+
+    assert literal_defaults({"save_every", "jitter", "test_jitter"}) == []
+    for run in (run_qlearning, train_q_batch):
+        defaults = {k: p.default for k, p in inspect.signature(run).parameters.items()}
+        assert (defaults["save_every"], defaults["test_jitter"]) == (SAVE_EVERY, TEST_JITTER)

@@ -17,7 +17,7 @@ from sim.rewards import REWARDS as REWARD_NAMES
 from study.compare_config import TRACK_SETS
 from study.presets import DEFAULT_PRESET, PRESET_NAMES
 from study.q_run import SAVE_EVERY
-from study.runs import apply_resume
+from study.runs import apply_resume, draws_figures
 
 
 def positive_int(text: str) -> int:
@@ -47,6 +47,13 @@ def _add_common(p: argparse.ArgumentParser) -> None:
     p.add_argument("--resume", type=Path, default=None, metavar="DIR", help="continue this run")
 
 
+def _add_figures_switch(p: argparse.ArgumentParser, flag: str, what: str) -> None:
+    """``flag`` sets ``figures`` to False (None when not given, so that ``--resume`` keeps
+    the run's own choice; ``draws_figures`` reads it)."""
+    p.add_argument(flag, dest="figures", action="store_const", const=False, default=None,
+                   help=f"do not draw {what}; every other file is the same")  # fmt: skip
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="study",
@@ -72,6 +79,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="train N seeds (--seed .. --seed + N - 1) at once with the fused trainer "
         "(numba); one run folder each, s<seed>/ inside the run folder",
     )  # fmt: skip
+    _add_figures_switch(q, "--no-figures", "the two reward figures")
     _add_common(q)
     q.set_defaults(func=cmd_qlearn)
 
@@ -90,6 +98,7 @@ def build_parser() -> argparse.ArgumentParser:
         "--test-episodes", type=non_negative_int, default=None,
         help="test drives of the best genome (10; 0 for none)",
     )  # fmt: skip
+    _add_figures_switch(n, "--no-figures", "the fitness, species and network figures")
     _add_common(n)
     n.set_defaults(func=cmd_neat)
 
@@ -149,6 +158,11 @@ def build_parser() -> argparse.ArgumentParser:
         help="copy DIR's finished runs that this comparison would make the same (a learner's "
         "runs when only the other learner's keys differ) instead of training them again",
     )  # fmt: skip
+    _add_figures_switch(
+        c,
+        "--no-run-figures",
+        "each run's own figures (config key run_figures; the report draws its own)",
+    )
     _add_common(c)
     c.set_defaults(func=cmd_compare)
 
@@ -229,7 +243,7 @@ def cmd_qlearn(args) -> int:
     print(f"Q-learning on {track.name} -> {out}\n{cfg.table()}")
     summary = run_qlearning(
         track, out, cfg=cfg, resume=args.resume is not None, reward=args.reward,
-        save_every=args.save_every or SAVE_EVERY,
+        save_every=args.save_every or SAVE_EVERY, draw_figures=draws_figures(args),
     )  # fmt: skip
     print(_format_summary(summary))
     print(f"results in {out}")
@@ -293,6 +307,7 @@ def _qlearn_seeds(args, track) -> int:
         reward=args.reward,
         resume=resumed,
         save_every=args.save_every or SAVE_EVERY,
+        draw_figures=draws_figures(args),
     )
     for seed, folder, summary in zip(seeds, outs, summaries):
         print(f"seed {seed} ({folder}):\n{_format_summary(summary)}")
@@ -334,6 +349,7 @@ def cmd_neat(args) -> int:
         fitness=args.fitness,
         resume=args.resume is not None,
         test_episodes=10 if args.test_episodes is None else args.test_episodes,
+        draw_figures=draws_figures(args),
     )
     print(_format_summary(summary))
     print(f"results in {out}")

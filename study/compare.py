@@ -61,10 +61,11 @@ def run_one(job: dict[str, Any]) -> dict[str, Any]:
     out.mkdir(parents=True, exist_ok=True)
     train = [sim.load_track(name) for name in job["train"]]
     plan = curve_plan(train, preset, job["seed"])
+    draw = job.get("figures", True)  # a job of an older study has no such key
     if job["learner"] == "neat":
-        summary, agents = _train_neat(train, out, preset, job["seed"], plan)
+        summary, agents = _train_neat(train, out, preset, job["seed"], plan, draw)
     else:
-        summary, agents = _train_q(train, out, preset, job["seed"], plan)
+        summary, agents = _train_q(train, out, preset, job["seed"], plan, draw)
     from study.evaluate import as_rows, run_episodes, summarize
 
     rows, readings = [], {}
@@ -117,7 +118,8 @@ def curve_plan(tracks, preset: ComparePreset, seed: int) -> CurvePlan:
                      laps=preset.laps, seed=seed, actions=action_set(preset.actions))  # fmt: skip
 
 
-def _train_neat(tracks, out: Path, preset: ComparePreset, seed: int, plan: CurvePlan):
+def _train_neat(tracks, out: Path, preset: ComparePreset, seed: int, plan: CurvePlan,
+                draw_figures: bool = True):  # fmt: skip
     """Evolve; the agents of both readings: the best-validated champion and the last one.
     The networks have one output per action of the plan's set."""
     from study.agents import neat_agent
@@ -138,6 +140,7 @@ def _train_neat(tracks, out: Path, preset: ComparePreset, seed: int, plan: Curve
         max_steps=preset.max_steps, progress=False, step_budget=preset.step_budget,
         fitness=preset.neat_fitness, laps=preset.laps,
         validation_episodes=preset.validation_episodes, curve=plan, actions=plan.actions,
+        draw_figures=draw_figures,
     )  # fmt: skip
     from neatlite.genome import Genome
 
@@ -147,7 +150,8 @@ def _train_neat(tracks, out: Path, preset: ComparePreset, seed: int, plan: Curve
     }
 
 
-def _train_q(tracks, out: Path, preset: ComparePreset, seed: int, plan: CurvePlan):
+def _train_q(tracks, out: Path, preset: ComparePreset, seed: int, plan: CurvePlan,
+             draw_figures: bool = True):  # fmt: skip
     """Train; the agents of both readings: the best-validated table and the last one. The
     schedules run by environment steps, reaching their floors at ``q_decay_fraction`` of the
     step budget (``study.q_run.budget_decay_steps``), or, with ``q_decay_over = "episodes"``,
@@ -183,11 +187,12 @@ def _train_q(tracks, out: Path, preset: ComparePreset, seed: int, plan: CurvePla
             threads=1,
             curves=[plan],
             actions=plan.actions,
+            draw_figures=draw_figures,
         )
     else:  # a rotating list of tracks: the reference trainer
         summary = run_qlearning(
             tracks, out, cfg=cfg, step_budget=preset.step_budget, progress=False,
-            reward=preset.q_reward, curve=plan, actions=plan.actions,
+            reward=preset.q_reward, curve=plan, actions=plan.actions, draw_figures=draw_figures,
         )  # fmt: skip
     return summary, {
         reading: q_agent(QLearner.load(out / name), cfg, actions=plan.actions)
@@ -197,11 +202,12 @@ def _train_q(tracks, out: Path, preset: ComparePreset, seed: int, plan: CurvePla
 
 def make_jobs(
     out: Path, maps: list[str], preset: ComparePreset, first_seed: int = 0,
-    heldout: list[str] | None = None, rotate: bool = False,
+    heldout: list[str] | None = None, rotate: bool = False, draw_figures: bool = True,
 ) -> list[dict[str, Any]]:  # fmt: skip
     """One job per training map (or, with ``rotate``, one for the rotating list of all of
     them), seed (``first_seed`` .. ``first_seed + seeds - 1``) and learner. Each job is tested on
-    its training map(s), on the other training maps, and on the ``heldout`` tracks."""
+    its training map(s), on the other training maps, and on the ``heldout`` tracks; its run
+    draws its own figures unless not ``draw_figures`` (the report draws its own either way)."""
     heldout = heldout or []
     plans = [("rotate", maps)] if rotate else [(name, [name]) for name in maps]
     jobs = []
@@ -218,6 +224,7 @@ def make_jobs(
                         "seed": seed,
                         "preset": asdict(preset),
                         "out": str(job_dir(out, learner, label, seed)),
+                        "figures": draw_figures,
                     }
                 )
     return jobs
@@ -289,7 +296,8 @@ def run_compare(args) -> int:
         write_run_info(out, "compare", vars(args), preset=asdict(preset), maps=maps,
                        heldout=heldout, rotate=rotate)  # fmt: skip
         write_atomic(out / CONFIG_NAME, config.to_toml(started_with(out)))
-    jobs = make_jobs(out, maps, preset, first_seed=args.seed, heldout=heldout, rotate=rotate)
+    jobs = make_jobs(out, maps, preset, first_seed=args.seed, heldout=heldout, rotate=rotate,
+                     draw_figures=settings.run_figures)  # fmt: skip
     if getattr(args, "reuse", None) is not None:
         reused = reuse_runs(jobs, Path(args.reuse))
         print(f"compare: {len(reused)} finished runs reused from {args.reuse}", flush=True)

@@ -59,6 +59,8 @@ class CompareSettings:
     tracks: str = "bundled"  #: the track set (``TRACK_SETS``)
     maps: str | tuple[str, ...] = "all"  #: bundled maps trained on: "all" or a list of names
     train_on: str | None = None  #: "each" map alone, or "rotate" through all (the set's default)
+    #: each run draws its own figures (false: ``--no-run-figures``; the report draws its own)
+    run_figures: bool = True
 
 
 CLI_OPTIONS = {  # config key -> the `study compare` option (argparse dest) that sets it
@@ -72,6 +74,7 @@ CLI_OPTIONS = {  # config key -> the `study compare` option (argparse dest) that
     "test_episodes": "test_episodes",
     "neat_fitness": "neat_fitness",
     "q_reward": "q_reward",
+    "run_figures": "figures",
 }
 """The config keys that command-line options set, and those options' names."""
 

@@ -240,6 +240,7 @@ def run_neat(
     start_jitter: float | None = None,
     curve: CurvePlan | None = None,
     actions: tuple[Action, ...] = STUDY_ACTIONS,
+    draw_figures: bool = True,
 ) -> dict[str, Any]:
     """Evolve drivers for ``track`` (or a rotating list of tracks, one per generation); returns
     a summary and leaves all files in ``out``.
@@ -267,6 +268,9 @@ def run_neat(
 
     The cars drive ``actions`` (the study's six by default; ``curve`` drives the same): the
     config's ``num_outputs`` must be their number, one output per action.
+
+    ``draw_figures`` false leaves out the figures (the PNGs of the records and of the final
+    network); every other file is the same.
 
     Raises:
         ValueError: the config's outputs are not one per action, or ``curve`` drives others.
@@ -367,8 +371,9 @@ def run_neat(
             _test_best(final, config, tracks[0], test_episodes, test_jitter, seed, out, actions)
         )
     write_json(out / "summary.json", summary)
-    figures.neat_figures(recorder.records, out, yardstick=yardstick, species_fitness_func=func)
-    figures.draw_network(config, final, out / "best_network.png")
+    if draw_figures:
+        figures.neat_figures(recorder.records, out, yardstick=yardstick, species_fitness_func=func)
+        figures.draw_network(config, final, out / "best_network.png")
     return summary
 
 

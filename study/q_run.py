@@ -191,6 +191,7 @@ def run_qlearning(
     curve: CurvePlan | None = None,
     state: RadarState | None = None,
     actions: tuple[Action, ...] = STUDY_ACTIONS,
+    draw_figures: bool = True,
 ) -> dict[str, Any]:
     """Train and test the study's Q-learner on ``track``; all files go to ``out``. The run's
     seed is ``cfg.seed`` (the learner's random stream and the first training episode's).
@@ -213,6 +214,8 @@ def run_qlearning(
     then from start poses jittered by up to ``test_jitter`` px and 15 degrees
     (``study.evaluate``): from one pose, a greedy table in a deterministic simulator would
     repeat one drive 100 times.
+
+    ``draw_figures`` false leaves out the two figures; every other file is the same.
     """
     tracks = list(track) if isinstance(track, list | tuple) else [track]
     actions = tuple(actions)
@@ -247,7 +250,7 @@ def run_qlearning(
     if log.keeper is not None:  # points the run ended before: its final agents there
         log.keeper.after(agent, log.commit, final=True)
     return finish_qlearning(out, agent, cfg, tracks[0], log.rows(), test_jitter, reward,
-                            log.keeper, actions)  # fmt: skip
+                            log.keeper, actions, draw_figures)  # fmt: skip
 
 
 def start_learner(
@@ -343,19 +346,20 @@ def save_training(out: Path, agent: QLearner, rows: list[dict]) -> None:
 def finish_qlearning(
     out: Path, agent: QLearner, cfg: QConfig, track: Track, rows: list[dict],
     test_jitter: float, reward: str, keeper: BestTable | None = None,
-    actions: tuple[Action, ...] = STUDY_ACTIONS,
+    actions: tuple[Action, ...] = STUDY_ACTIONS, draw_figures: bool = True,
 ) -> dict[str, Any]:  # fmt: skip
-    """The greedy test drives (on ``actions``), the study's two figures and ``summary.json`` of
-    a trained run (with ``keeper``, also the best-validated table's score and when it was
-    taken)."""
+    """The greedy test drives (on ``actions``), the study's two figures (unless not
+    ``draw_figures``) and ``summary.json`` of a trained run (with ``keeper``, also the
+    best-validated table's score and when it was taken)."""
     train_seconds = rows[-1].get("seconds", 0.0) if rows else 0.0
     test_rows = greedy_test_rows(agent, cfg, track, jitter=test_jitter, reward=reward,
                                  actions=actions)  # fmt: skip
     write_csv(out / "test.csv", test_rows)
     # the study's two figures, drawn by qlearn.plots
-    train, test = (History(returns=[r["return"] for r in rs]) for rs in (rows, test_rows))
-    plots.plot_training(train, out / "train_reward.png", title=f"Q-learning on {track.name}")
-    plots.plot_inference(test, out / "test_reward.png", title=f"Inference on {track.name}")
+    if draw_figures:
+        train, test = (History(returns=[r["return"] for r in rs]) for rs in (rows, test_rows))
+        plots.plot_training(train, out / "train_reward.png", title=f"Q-learning on {track.name}")
+        plots.plot_inference(test, out / "test_reward.png", title=f"Inference on {track.name}")
     summary = {
         "episodes": len(rows),
         "env_steps": sum(r["length"] for r in rows),

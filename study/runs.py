@@ -243,6 +243,13 @@ def apply_resume(args) -> argparse.Namespace:
     return args
 
 
+def draws_figures(args) -> bool:
+    """Does this command draw its runs' figures? Yes unless ``--no-figures`` (or, for
+    ``study compare``, ``--no-run-figures``) was given, now or when the run started (its
+    ``run.json``; ``apply_resume`` fills it in)."""
+    return getattr(args, "figures", None) is not False
+
+
 def write_run_info(out: Path, command: str, args: Mapping[str, Any], **extra: Any) -> Path:
     info = {
         "command": command,

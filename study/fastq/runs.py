@@ -126,6 +126,7 @@ def train_q_batch(
     threads: int | None = None,
     curves: Sequence[CurvePlan | None] | None = None,
     actions: tuple[Action, ...] = STUDY_ACTIONS,
+    draw_figures: bool = True,
 ) -> list[dict[str, Any]]:
     """Train and test one study Q-learner per (``outs[k]``, ``cfgs[k]``) on ``track``, each
     as ``run_qlearning(track, outs[k], cfg=cfgs[k], ...)`` would (its seed is
@@ -133,7 +134,8 @@ def train_q_batch(
 
     ``curves[k]`` (``study.anytime``) is run k's budget-point plan, as ``run_qlearning``'s
     ``curve``: units of work end at its points, where the table is validated and tested.
-    Every run drives ``actions`` (``run_qlearning``'s).
+    Every run drives ``actions`` and draws its figures unless not ``draw_figures``
+    (``run_qlearning``'s).
 
     Without numba the runs are made one after another by ``run_qlearning`` itself (the same
     results, at the reference's speed).
@@ -150,7 +152,8 @@ def train_q_batch(
     if any(plan is not None and plan.actions != tuple(actions) for plan in curves):
         raise ValueError("a budget-point plan drives other actions than the runs")
     common = dict(step_budget=step_budget, resume=resume, progress=progress,
-                  test_jitter=test_jitter, reward=reward, actions=tuple(actions))  # fmt: skip
+                  test_jitter=test_jitter, reward=reward, actions=tuple(actions),
+                  draw_figures=draw_figures)  # fmt: skip
     if not HAVE_NUMBA:
         print("numba is not installed (pip install '.[fast]'): the runs train one by one")
         return [
@@ -188,6 +191,8 @@ def train_q_batch(
         if keeper is not None:
             keeper.after(agents[k], lambda a, k=k: save_training(outs[k], a, log.rows[k]), True)
     return [
-        finish_qlearning(out, agent, cfg, track, rows, test_jitter, reward, keeper, actions)
+        finish_qlearning(
+            out, agent, cfg, track, rows, test_jitter, reward, keeper, actions, draw_figures
+        )
         for out, agent, cfg, rows, keeper in zip(outs, agents, cfgs, log.rows, log.keepers)
     ]

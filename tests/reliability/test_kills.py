@@ -1,7 +1,8 @@
 """``study neat`` and ``study compare`` killed with SIGKILL at seeded random moments, then
 resumed, end with the same files as a run never stopped: byte for byte, except the wall times
 they record (fields naming seconds, ``wall_time.json``, the report) and ``run.json`` (which
-records the resume) (issue 11, done-when 2)."""
+records the resume) (issue 11, done-when 2). The runs draw no figures of their own (the
+report draws its own): every other file is compared."""
 
 import csv
 import io
@@ -17,9 +18,9 @@ from tests.study.study_helpers import run_cli
 
 pytestmark = pytest.mark.slow
 
-NEAT_ARGS = ["--generations", 8, "--pop", 10, "--max-steps", 150, "--seed", 3]
+NEAT_ARGS = ["--generations", 8, "--pop", 10, "--max-steps", 150, "--seed", 3, "--no-figures"]
 COMPARE_ARGS = ["--maps", "map1_loop", "--seeds", 1, "--budget", 2000, "--test-episodes", 1,
-                "--jobs", 1]  # fmt: skip
+                "--jobs", 1, "--no-run-figures"]  # fmt: skip
 
 
 def stratified_delays(seed: int, span: float, n: int = 3) -> list[float]:

@@ -16,8 +16,10 @@ test_episodes = 2
 cross_episodes = 1
 neat_pop = 10
 max_steps = 300
+run_figures = false
 """
-"""A ``study compare`` config file small enough for an end-to-end test (one map, one seed)."""
+"""A ``study compare`` config file small enough for an end-to-end test (one map, one seed),
+without the runs' own figures (the report draws its own)."""
 
 
 def run_cli(argv: list) -> int:

@@ -11,7 +11,7 @@ from pathlib import Path
 import pytest
 
 from study.cli import build_parser
-from study.presets import COMPARE_PRESETS
+from study.presets import COMPARE_PRESETS, ComparePreset
 
 ROOT = Path(__file__).resolve().parents[2]
 COMMITTED_REPORTS = sorted(
@@ -38,6 +38,16 @@ def stated_command_and_settings(report: Path) -> tuple[list[str], dict[str, str]
     return shlex.split(command), {k: v.strip() for k, v in rows if k != "setting"}
 
 
+def setting_defaults() -> dict[str, str]:
+    """The default of every config key that has one, as a report's table writes it."""
+    from dataclasses import MISSING, fields
+
+    from study.compare_config import CompareSettings
+
+    both = [*fields(CompareSettings), *fields(ComparePreset)]
+    return {f.name: str(f.default) for f in both if f.default is not MISSING}
+
+
 def test_the_committed_reports_are_there_to_check_against():
     assert len(COMMITTED_REPORTS) >= 3 and SENSITIVITY_REPORTS
 
@@ -58,8 +68,10 @@ def test_each_committed_sensitivity_report_states_its_designs_base(report):
     section = text.split("## Settings of the base", 1)[1].split("\n## ", 1)[0]
     rows = dict(re.findall(r"^\| (\w+) \| ([^|]+) \|$", section, flags=re.MULTILINE))
     rows.pop("key")
-    base = read_design(DEFAULT_DESIGN).base.values()
-    assert rows == {k: str(v) for k, v in base.items()}
+    base = {k: str(v) for k, v in read_design(DEFAULT_DESIGN).base.values().items()}
+    added = {k: base[k] for k in base.keys() - rows.keys()}  # keys added since it was made
+    assert added == {k: v for k, v in setting_defaults().items() if k in added}
+    assert rows == {k: v for k, v in base.items() if k in rows}
     for name in [v.name for v in read_design(DEFAULT_DESIGN).variants]:
         assert f"| {name} |" in text  # every variant of the design has its row
 

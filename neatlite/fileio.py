@@ -5,9 +5,12 @@ Every file neatlite writes (configs, genomes, checkpoints, statistics, figures) 
 to disk, and the temporary file is renamed over the target with ``os.replace``. A reader sees
 the old file or the whole new one, never half of one, and a crash leaves the old file intact.
 
-The temporary file is created with mode ``0o666`` and the process umask applies, exactly as for
-a plain ``open(path, "w")``: under the usual umask 022 the file is ``rw-r--r--`` (0644).
-(``tempfile.mkstemp`` would make it private, 0600, and every renamed file with it.)
+The temporary file ``.{name}.{8 random characters}.tmp`` is created with mode ``0o666`` and the
+process umask applies, exactly as for a plain ``open(path, "w")``: under the usual umask 022 the
+file is ``rw-r--r--`` (0644). (``tempfile.mkstemp`` would make it private, 0600, and every
+renamed file with it.) ``qlearn.fileio`` and ``sim.fileio`` follow the same rule with the same
+``(path, data)`` functions (the libraries share no module; tests/test_fileio.py holds the three
+to it).
 
 Reading goes the other way, in bounded steps, each raising ``FileReadError`` (the file name
 first in its message) that the callers turn into their own error: ``read_limited`` reads a file
@@ -26,8 +29,8 @@ import gzip
 import io
 import json
 import os
-import secrets
 import zlib
+from pathlib import Path
 from typing import Any, Protocol
 
 from neatlite import limits
@@ -41,12 +44,15 @@ class _Readable(Protocol):
     def read(self, size: int = -1, /) -> bytes: ...
 
 
-def atomic_write_bytes(path: str | os.PathLike, data: bytes) -> None:
+def atomic_write_bytes(path: str | os.PathLike, data: bytes) -> Path:
     """Write ``data`` to ``path`` atomically; the new file's mode is ``0o666`` less the umask.
 
     Args:
         path: the file to create or replace (its folder must exist).
         data: the whole new content.
+
+    Returns:
+        ``path``, as a ``Path``.
     """
     target = os.path.abspath(os.fspath(path))
     folder, name = os.path.split(target)
@@ -61,18 +67,19 @@ def atomic_write_bytes(path: str | os.PathLike, data: bytes) -> None:
         if os.path.exists(tmp):
             os.unlink(tmp)
         raise
+    return Path(path)
 
 
-def atomic_write_text(path: str | os.PathLike, text: str) -> None:
+def atomic_write_text(path: str | os.PathLike, text: str) -> Path:
     """Write ``text`` to ``path`` atomically, UTF-8 encoded (see ``atomic_write_bytes``)."""
-    atomic_write_bytes(path, text.encode("utf-8"))
+    return atomic_write_bytes(path, text.encode("utf-8"))
 
 
 def _create_temporary(folder: str, name: str) -> tuple[str, int]:
     """A new, exclusively created file ``.{name}.{random}.tmp`` in ``folder``: (path, fd)."""
     flags = os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_BINARY", 0)
     while True:
-        tmp = os.path.join(folder, f".{name}.{secrets.token_hex(6)}.tmp")
+        tmp = os.path.join(folder, f".{name}.{os.urandom(4).hex()}.tmp")
         try:
             return tmp, os.open(tmp, flags, FILE_MODE)
         except FileExistsError:

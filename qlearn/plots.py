@@ -6,13 +6,14 @@ reward per episode over the test episodes).
 
 from __future__ import annotations
 
+import io
 import os
 from pathlib import Path
 from typing import Any, Protocol
 
 import numpy as np
 
-from qlearn.fileio import atomic_write
+from qlearn.fileio import atomic_write_bytes
 
 
 class Returns(Protocol):
@@ -35,7 +36,9 @@ def _figure() -> tuple[Any, Any]:
 
 def _save(fig: Any, path: str | os.PathLike) -> Path:
     fmt = Path(path).suffix.lstrip(".") or "png"
-    return atomic_write(path, lambda f: fig.savefig(f, format=fmt, dpi=120))
+    buffer = io.BytesIO()
+    fig.savefig(buffer, format=fmt, dpi=120)
+    return atomic_write_bytes(path, buffer.getvalue())
 
 
 def plot_training(

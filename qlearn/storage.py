@@ -24,6 +24,7 @@ otherwise), so a small file that would decompress to gigabytes is refused before
 
 from __future__ import annotations
 
+import io
 import json
 import math
 import os
@@ -32,14 +33,14 @@ import zlib
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, BinaryIO
+from typing import Any
 
 import numpy as np
 
 from qlearn import checks
 from qlearn.discretize import Discretizer
 from qlearn.errors import QLearnError, QTableFileError
-from qlearn.fileio import atomic_write
+from qlearn.fileio import atomic_write_bytes
 from qlearn.rng import BLOCK, generator_from_state
 from qlearn.schedules import Schedule, schedule_from_dict, schedule_to_dict
 
@@ -125,11 +126,10 @@ def _meta_text(meta: dict[str, Any]) -> np.ndarray:
 
 
 def _write_npz(path: str | os.PathLike, arrays: dict[str, np.ndarray]) -> Path:
-    def write(f: BinaryIO) -> None:
-        # compressed: a study table is 7.8 MB raw and about 12 kB compressed (mostly zeros)
-        np.savez_compressed(f, **arrays)  # type: ignore[arg-type]
-
-    return atomic_write(path, write)
+    buffer = io.BytesIO()
+    # compressed: a study table is 7.8 MB raw and about 12 kB compressed (mostly zeros)
+    np.savez_compressed(buffer, **arrays)  # type: ignore[arg-type]
+    return atomic_write_bytes(path, buffer.getvalue())
 
 
 def write_learner(path: str | os.PathLike, q: np.ndarray, header: LearnerHeader) -> Path:

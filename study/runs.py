@@ -20,7 +20,7 @@ from collections.abc import Iterable, Mapping
 from pathlib import Path
 from typing import Any
 
-from sim.fileio import write_bytes_atomic
+from sim.fileio import atomic_write_bytes
 from study import runlock
 from study.presets import DEFAULT_PRESET, LEARNING_SIGNALS
 
@@ -32,7 +32,7 @@ class RunFolderError(ValueError):
 def write_atomic(path: str | Path, data: str | bytes) -> Path:
     """Write ``data`` to ``path`` through a temp file in the same folder and ``os.replace``
     (``sim.fileio``: ordinary permissions, nothing half-written)."""
-    return write_bytes_atomic(path, data.encode("utf-8") if isinstance(data, str) else data)
+    return atomic_write_bytes(path, data.encode("utf-8") if isinstance(data, str) else data)
 
 
 def write_json(path: str | Path, obj: Any) -> Path:
@@ -160,7 +160,9 @@ def prepare_run_dir(out: Path, resume: bool = False, command: str | None = None)
 
 
 _TEMP_NAME = re.compile(r"^\..+\.[a-z0-9_]{8}\.[A-Za-z0-9]+$")
-"""The temporary files of the atomic writers (``tempfile.mkstemp(prefix=".NAME.")``)."""
+"""The temporary files of the atomic writers (``.NAME.<8 random characters>.<suffix>``, the
+names ``neatlite.fileio``, ``qlearn.fileio`` and ``sim.fileio`` give them; also those of the
+``tempfile.mkstemp(prefix=".NAME.")`` they once used)."""
 
 
 def remove_stale_temps(out: Path) -> list[Path]:

@@ -32,7 +32,7 @@ from typing import Any
 
 import numpy as np
 
-from sim.fileio import write_text_atomic
+from sim.fileio import atomic_write_text
 from sim.trackgen.draw import (
     WALL,
     draw_preview,
@@ -204,7 +204,7 @@ def write_track(track: GeneratedTrack, out_dir: str | Path) -> tuple[Path, Path]
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     png = save_png_atomic(track.surface, out / track.document["image"])
-    return png, write_text_atomic(out / f"{track.spec.name}.json", format_document(track.document))
+    return png, atomic_write_text(out / f"{track.spec.name}.json", format_document(track.document))
 
 
 def format_document(document: dict[str, Any]) -> str:

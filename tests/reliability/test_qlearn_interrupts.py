@@ -1,6 +1,6 @@
 """``study qlearn`` stopped for real (SIGINT mid-episode, SIGTERM, SIGKILL at seeded random
 moments) and resumed ends with the same files, byte for byte, as a run never stopped
-(issue 11, item 2)."""
+(issue 11, item 2). The runs draw no figures (``--no-figures``): they are not compared."""
 
 import json
 import signal
@@ -16,7 +16,7 @@ from tests.study.study_helpers import run_cli
 pytestmark = pytest.mark.slow
 
 ARGS = ["--episodes", "150", "--max-steps", "200", "--test-episodes", "2", "--seed", "4",
-        "--save-every", "10"]  # fmt: skip
+        "--save-every", "10", "--no-figures"]  # fmt: skip
 SAME_BYTES = ("qtable.npz", "train.csv", "test.csv")
 
 

@@ -3,7 +3,7 @@ the real entry point and shared (read-only) by the tests that inspect them."""
 
 import pytest
 
-from tests.study.study_helpers import NEAT_ARGS, Q_ARGS, run_cli
+from tests.study.study_helpers import NEAT_RUN_ARGS, Q_ARGS, run_cli
 
 
 @pytest.fixture(scope="session")
@@ -18,5 +18,6 @@ def q_run(tmp_path_factory):
 def neat_run(tmp_path_factory):
     """A finished 2-generation NEAT run (population 10) on map1_loop, seed 3."""
     out = tmp_path_factory.mktemp("neat") / "run"
-    assert run_cli(["neat", *NEAT_ARGS, "--generations", "2", "--seed", "3", "--out", out]) == 0
+    argv = ["neat", *NEAT_RUN_ARGS, "--generations", "2", "--seed", "3", "--out", out]
+    assert run_cli(argv) == 0
     return out

@@ -7,7 +7,11 @@ import json
 from study.cli import main
 
 Q_ARGS = ["--episodes", "30", "--max-steps", "200", "--test-episodes", "2"]
-NEAT_ARGS = ["--pop", "10", "--max-steps", "200"]
+NEAT_RUN_ARGS = ["--pop", "10", "--max-steps", "200"]
+"""The budget of the ``neat_run`` fixture, which draws its figures."""
+NEAT_ARGS = [*NEAT_RUN_ARGS, "--no-figures"]
+"""The budget of the tests' other NEAT runs: without figures (they cost about a third of a
+short run; ``neat_run``'s are checked)."""
 TINY_COMPARE = """\
 maps = ["map1_loop"]
 seeds = 1

@@ -3,14 +3,15 @@
 Following Agarwal et al. (2021), "Deep RL at the Edge of the Statistical Precipice", every
 aggregate is given with a 95 % stratified-bootstrap confidence interval, computed by their
 library, rliable (``rliable.library.get_interval_estimates``), or, where rliable's per-draw
-Python loop took most of a report's time (P(improvement), profiles, curves), by the same
-statistic and bootstrap written with numpy and tested against rliable: the interquartile mean
+Python loop took most of a report's time (IQM and mean, P(improvement), profiles, curves), by
+the same statistic and bootstrap written with numpy and tested against rliable (the IQM and
+mean intervals of ``aggregates`` bit for bit, with rliable's own draws): the interquartile mean
 (IQM, the mean of the middle 50 % of runs, robust to outlier seeds) and the mean of a score
 over runs (seeds) and tasks (tracks), the probability of improvement P(X > Y), and performance
-profiles (the fraction of runs above each score threshold). Henderson et al. (2018), "Deep RL that
-Matters", is why there are many seeds and why a difference is claimed only when its interval
-excludes zero: ``verdict`` writes "X is better" only then, and "not distinguishable at this
-budget" otherwise.
+profiles (the fraction of runs above each score threshold). Henderson et al. (2018), "Deep RL
+that Matters", is why there are many seeds and why a difference is claimed only when its
+interval excludes zero: ``verdict`` writes "X is better" only then, and "not distinguishable at
+this budget" otherwise.
 
 Score arrays are shaped ``(runs, tasks)``: one row per seed, one column per track.
 
@@ -60,24 +61,39 @@ class Interval:
 
 def aggregates(scores: dict[str, np.ndarray], reps: int = DEFAULT_REPS, seed: int = 0):
     """IQM and mean of each learner's ``(runs, tasks)`` scores, with 95 % CIs:
-    ``{learner: {"iqm": Interval, "mean": Interval}}``."""
-    library, metrics = _rliable()
+    ``{learner: {"iqm": Interval, "mean": Interval}}``.
 
-    def both(x):
-        return np.array([metrics.aggregate_iqm(x), metrics.aggregate_mean(x)])
+    rliable's ``library.get_interval_estimates`` with its ``StratifiedBootstrap`` (the runs
+    resampled with replacement within each task) and the percentile interval, written with
+    numpy: the same draws (``np.random.choice`` of the run indices, one ``(runs, tasks)`` array
+    per draw, from a ``RandomState`` seeded with ``seed`` and shared by the learners in order,
+    as ``seeded_draws`` makes rliable's) and the same percentiles, so the same intervals bit for
+    bit (tested), computed for all draws at once: rliable's loop of one IQM per draw took
+    about 2.5 s a call.
+    """
+    from scipy.stats import trim_mean
 
-    with seeded_draws(seed):
-        point, ci = library.get_interval_estimates(
-            _finite(scores), both, reps=reps, confidence_interval_size=CONFIDENCE,
-            random_state=np.random.RandomState(seed),
-        )  # fmt: skip
-    return {
-        k: {
-            "iqm": Interval(float(point[k][0]), float(ci[k][0, 0]), float(ci[k][1, 0])),
-            "mean": Interval(float(point[k][1]), float(ci[k][0, 1]), float(ci[k][1, 1])),
+    draws = np.random.RandomState(seed)
+    out = {}
+    for name, x in _finite(scores).items():
+        runs, tasks = x.shape
+        pick = draws.choice(runs, (reps, runs, tasks), replace=True)
+        boot = x[pick, np.arange(tasks)]  # (reps, runs, tasks)
+        iqm = trim_mean(boot.reshape(reps, -1), 0.25, axis=1)
+        mean = boot.mean(axis=1).mean(axis=1)
+        out[name] = {
+            "iqm": _arch_percentiles(float(trim_mean(x, 0.25, axis=None)), iqm),
+            "mean": _arch_percentiles(float(np.mean(np.mean(x, axis=0))), mean),
         }
-        for k in scores
-    }
+    return out
+
+
+def _arch_percentiles(point: float, boot: np.ndarray) -> Interval:
+    """The percentile interval as rliable's bootstrap (``arch``) computes it, percentiles
+    ``100 * alpha`` and ``100 * (1 - alpha)`` for ``alpha = (1 - CONFIDENCE) / 2``."""
+    alpha = (1.0 - CONFIDENCE) / 2
+    low, high = np.percentile(boot, [100 * alpha, 100 * (1.0 - alpha)])
+    return Interval(point, float(low), float(high))
 
 
 def improvement(x: np.ndarray, y: np.ndarray, reps: int = DEFAULT_REPS, seed: int = 0) -> Interval:

@@ -12,6 +12,32 @@ def runs(mean, n=10, tasks=3, sd=0.05, seed=0):
     return np.clip(np.random.default_rng(seed).normal(mean, sd, (n, tasks)), 0, 1)
 
 
+@pytest.mark.parametrize("shape", [(10, 6), (1, 1), (7, 2), (3, 1)])
+def test_aggregates_are_rliables_interval_estimates_bit_for_bit(shape):
+    """The same draws and percentiles as rliable's ``get_interval_estimates`` with numpy's
+    global state seeded (``seeded_draws``): equal to the last bit, ties (scores rounded to
+    0.1) and a single run included."""
+    from rliable import library, metrics
+
+    from study.stats import seeded_draws
+
+    rng = np.random.default_rng(sum(shape))
+    scores = {"neat": rng.random(shape), "qlearn": rng.random(shape).round(1)}
+
+    def both(x):
+        return np.array([metrics.aggregate_iqm(x), metrics.aggregate_mean(x)])
+
+    with seeded_draws(3):
+        point, ci = library.get_interval_estimates(
+            scores, both, reps=200, random_state=np.random.RandomState(3)
+        )
+    ours = aggregates(scores, reps=200, seed=3)
+    for name in scores:
+        for j, statistic in enumerate(("iqm", "mean")):
+            got = ours[name][statistic]
+            assert (got.value, got.low, got.high) == (point[name][j], *ci[name][:, j])
+
+
 @pytest.mark.slow
 def test_intervals_contain_the_point_and_shrink_with_more_runs():
     few = aggregates({"a": runs(0.5, n=4)})["a"]["iqm"]

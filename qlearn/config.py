@@ -15,10 +15,9 @@ from __future__ import annotations
 
 import dataclasses
 import numbers
-import warnings
 from collections.abc import Sequence
-from dataclasses import InitVar, dataclass
-from typing import Any, ClassVar
+from dataclasses import dataclass
+from typing import Any
 
 from qlearn.discretize import Discretizer
 from qlearn.errors import QConfigError
@@ -37,15 +36,10 @@ class QConfig:
     discretizer=...)``. ``buckets`` left with the radar fields: with ``radar_low`` and
     ``radar_high`` it fixes one discretisation, and the three must change together.
 
-    Deprecated for one release: ``QConfig(n_radars=..., buckets=..., radar_low=...,
-    radar_high=...)`` (and such keys in ``from_dict``), the attributes of those names,
-    ``state_shape`` and ``discretizer()``; each warns with a ``DeprecationWarning`` naming
-    where the field went. The values given are kept in ``legacy_state_fields`` and used by
-    ``state_shape``, ``discretizer()`` and a ``make_learner`` call given no state shape.
+    Dicts saved while the radar fields were QConfig's still load: ``from_dict`` skips their
+    keys (``FORMER_STATE_KEYS``), and ``QConfig(n_radars=...)`` is a TypeError that says where
+    the field went.
     """
-
-    legacy_state_fields: ClassVar[dict[str, Any]] = {}
-    """The deprecated radar fields given to this QConfig (empty when none was given)."""
 
     train_episodes: int = 30_000
     """Training episodes (Table I)."""
@@ -73,22 +67,21 @@ class QConfig:
     """Initial value of every Q-table entry."""
     seed: int = 0
     """Seed of the learner's random generator."""
-    n_radars: InitVar[int | None] = None
-    """Deprecated: the study's ``study.q_state.RadarState.n_radars`` (not a QConfig field)."""
-    buckets: InitVar[int | None] = None
-    """Deprecated: the study's ``study.q_state.RadarState.buckets`` (not a QConfig field)."""
-    radar_low: InitVar[float | None] = None
-    """Deprecated: the study's ``study.q_state.RadarState.radar_low`` (not a QConfig field)."""
-    radar_high: InitVar[float | None] = None
-    """Deprecated: the study's ``study.q_state.RadarState.radar_high`` (not a QConfig field)."""
 
-    def __post_init__(
-        self,
-        n_radars: int | None,
-        buckets: int | None,
-        radar_low: float | None,
-        radar_high: float | None,
-    ) -> None:
+    def __new__(cls, *args: Any, **kwargs: Any) -> QConfig:
+        """Refuse a former radar field by name, saying where it went (the constructor that
+        ``dataclass`` writes would only say "unexpected keyword argument")."""
+        former = [name for name in FORMER_STATE_KEYS if name in kwargs]
+        if former:
+            raise TypeError(
+                f"QConfig got the former field(s) {former}: the radar state is the problem's, "
+                "not the learner's; the study's is study.q_state.RadarState, and the table's "
+                "shape reaches the learner as make_learner(state_shape=...) or "
+                "make_learner(discretizer=...)"
+            )
+        return super().__new__(cls)
+
+    def __post_init__(self) -> None:
         for f in dataclasses.fields(self):
             _check_type(f.name, getattr(self, f.name), str(f.type))
         for name in ("epsilon_start", "epsilon_end", "alpha_start", "alpha_end", "gamma"):
@@ -115,13 +108,6 @@ class QConfig:
                     f"QConfig.{name}: exponential decay needs {name} > 0, got "
                     f'{getattr(self, name)} (or use decay="linear")'
                 )
-        given = {
-            "n_radars": n_radars,
-            "buckets": buckets,
-            "radar_low": radar_low,
-            "radar_high": radar_high,
-        }
-        object.__setattr__(self, "legacy_state_fields", _legacy_state(given))
 
     @classmethod
     def paper(cls) -> QConfig:
@@ -137,13 +123,6 @@ class QConfig:
     def decay_episodes(self) -> int:
         """Episode at which epsilon and alpha reach their floors."""
         return max(1, round(self.decay_fraction * self.train_episodes))
-
-    @property
-    def state_shape(self) -> tuple[int, ...]:
-        """Deprecated: ``study.q_state.RadarState.state_shape`` (or the learner's own
-        ``state_shape``). The shape of the deprecated radar fields, (11,) * 5 by default."""
-        _warn_moved("state_shape", "state_shape")
-        return _legacy_discretizer(self.legacy_state_fields).shape
 
     def epsilon_schedule(self) -> Schedule:
         """Epsilon per episode: epsilon_start -> epsilon_end over decay_episodes (or over
@@ -161,12 +140,6 @@ class QConfig:
         if self.decay == "linear":
             return LinearDecay(start, end, self.decay_episodes)
         return ExponentialDecay.reaching(start, end, self.decay_episodes)
-
-    def discretizer(self) -> Discretizer:
-        """Deprecated: ``study.q_state.RadarState.discretizer()``. The Discretizer of the
-        deprecated radar fields (the study's ``Discretizer(0, 220, 11, dims=5)`` by default)."""
-        _warn_moved("discretizer()", "discretizer()")
-        return _legacy_discretizer(self.legacy_state_fields)
 
     def make_learner(
         self,
@@ -186,19 +159,16 @@ class QConfig:
             state_shape: The table's state shape; ``discretizer.shape`` when None.
             discretizer: Optional Discretizer of the observations, saved with the table.
 
-        Giving neither ``state_shape`` nor ``discretizer`` is deprecated: the learner then
-        gets the deprecated radar fields' Discretizer (the study's, (11,) * 5 states).
+        Raises:
+            TypeError: neither ``state_shape`` nor ``discretizer`` is given (the state is the
+                problem's: QConfig holds none).
         """
-        if state_shape is None and discretizer is None:
-            warnings.warn(
-                "QConfig.make_learner without state_shape= or discretizer= is deprecated: the "
-                "state is the problem's (the study's: study.q_state.RadarState().discretizer())",
-                DeprecationWarning,
-                stacklevel=2,
-            )
-            discretizer = _legacy_discretizer(self.legacy_state_fields)
         if state_shape is None:
-            assert discretizer is not None
+            if discretizer is None:
+                raise TypeError(
+                    "QConfig.make_learner needs state_shape= or discretizer=: the state is the "
+                    "problem's (the study's: study.q_state.RadarState().discretizer())"
+                )
             state_shape = discretizer.shape
         agent = QLearner(
             state_shape,
@@ -224,18 +194,21 @@ class QConfig:
     def from_dict(cls, data: dict[str, Any]) -> QConfig:
         """A QConfig from a dict; missing keys take their defaults.
 
-        The deprecated radar keys (a dict saved before they left QConfig) are accepted as
-        the constructor accepts them, with a DeprecationWarning; ``study.q_state.
-        split_settings`` separates them from a saved dict first.
+        The keys of ``FORMER_STATE_KEYS`` are skipped: a dict saved while the radar fields were
+        QConfig's (an old run's ``qconfig.json``, a table's recorded qconfig) holds them, and
+        they describe the problem's state, which a QConfig no longer holds. The program that
+        saved them reads them from the same dict (the study: ``study.q_state.split_settings``
+        and ``recorded_state`` make them the run's ``RadarState``); refusing them would make
+        every old file unreadable, and keeping them would give QConfig a state again.
 
         Raises:
             QConfigError: An unknown key (the message lists the valid ones) or a bad value.
         """
-        names = [f.name for f in dataclasses.fields(cls)] + list(_MOVED)
-        unknown = sorted(set(data) - set(names))
+        names = [f.name for f in dataclasses.fields(cls)]
+        unknown = sorted(set(data) - set(names) - set(FORMER_STATE_KEYS))
         if unknown:
             raise QConfigError(f"QConfig: unknown key(s) {unknown}; valid keys are {names}")
-        return cls(**data)
+        return cls(**{k: v for k, v in data.items() if k not in FORMER_STATE_KEYS})
 
     def table(self) -> str:
         """The settings as a two-column Markdown table (logged next to a run's results)."""
@@ -244,57 +217,9 @@ class QConfig:
         return "\n".join(lines)
 
 
-_MOVED = {"n_radars": 5, "buckets": 11, "radar_low": 0.0, "radar_high": 220.0}
-"""The fields that left QConfig for the study (``study.q_state.RadarState``), with the values
-they had by default."""
-
-
-def _warn_moved(name: str, new: str, stacklevel: int = 3) -> None:
-    """One DeprecationWarning naming the moved name(s) (comma-separated) and their new home."""
-    olds = ", ".join(f"QConfig.{n.strip()}" for n in name.split(","))
-    news = ", ".join(f"study.q_state.RadarState.{n.strip()}" for n in new.split(","))
-    warnings.warn(
-        f"{olds}: deprecated, the radar state belongs to the study; use {news} (qlearn's "
-        "Discretizer and QLearner(state_shape) for other problems)",
-        DeprecationWarning,
-        stacklevel=stacklevel,
-    )
-
-
-def _legacy_state(given: dict[str, Any]) -> dict[str, Any]:
-    """The deprecated radar fields given to QConfig, checked, with one warning naming them."""
-    given = {k: v for k, v in given.items() if v is not None}
-    if given:
-        _warn_moved(",".join(given), ",".join(given), stacklevel=5)
-    for name, value in given.items():
-        _check_type(name, value, "int" if name in ("n_radars", "buckets") else "float")
-        if name in ("n_radars", "buckets") and value < 1:
-            raise QConfigError(f"QConfig.{name} must be >= 1, got {value}")
-    low, high = (given.get(k, _MOVED[k]) for k in ("radar_low", "radar_high"))
-    if high <= low:
-        raise QConfigError(
-            f"QConfig.radar_high must be greater than radar_low, got radar_high = {high}, "
-            f"radar_low = {low}"
-        )
-    return given
-
-
-def _legacy_discretizer(fields: dict[str, Any]) -> Discretizer:
-    f = {**_MOVED, **fields}
-    return Discretizer(f["radar_low"], f["radar_high"], f["buckets"], dims=f["n_radars"])
-
-
-def _moved_attribute(name: str) -> property:
-    def get(self: QConfig) -> Any:
-        _warn_moved(name, name)
-        return self.legacy_state_fields.get(name, _MOVED[name])
-
-    get.__doc__ = f"Deprecated: ``study.q_state.RadarState.{name}``."
-    return property(get)
-
-
-for _name in _MOVED:  # QConfig().n_radars still reads, with a warning (one release)
-    setattr(QConfig, _name, _moved_attribute(_name))
+FORMER_STATE_KEYS = ("n_radars", "buckets", "radar_low", "radar_high")
+"""The keys QConfig dicts held before the radar state left QConfig for the study
+(``study.q_state.RadarState``): ``from_dict`` skips them, the constructor refuses them by name."""
 
 
 def _check_type(name: str, value: Any, annotation: str) -> None:

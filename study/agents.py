@@ -49,20 +49,19 @@ def neat_agent(
 
 
 def q_agent(
-    learner, cfg=None, path: Path = Path("<memory>"), actions: tuple[Action, ...] = STUDY_ACTIONS
+    learner, path: Path = Path("<memory>"), actions: tuple[Action, ...] = STUDY_ACTIONS
 ) -> Agent:
     """The greedy policy of a Q-table (the lowest-index best action, as ``QLearner.greedy``)
     over ``actions``.
 
     Radar readings become states by the learner's own Discretizer (saved with its table);
-    a learner without one gets the study's radar state (``study.q_state``), or the one the
-    deprecated radar fields of ``cfg`` (a ``QConfig``) name.
+    a learner without one gets the study's radar state (``study.q_state.STUDY_STATE``).
     """
-    from study.q_state import RadarState
+    from study.q_state import STUDY_STATE
 
     discretizer = learner.discretizer
     if discretizer is None:
-        discretizer = RadarState.for_config(cfg).discretizer()
+        discretizer = STUDY_STATE.discretizer()
     q = learner.q
 
     def act(obs: np.ndarray) -> np.ndarray:
@@ -160,7 +159,7 @@ def _load_q(path: Path) -> Agent:
                                learner.action_names)  # fmt: skip
     if learner.discretizer is None:
         learner.discretizer = state.discretizer()
-    return q_agent(learner, None, path, actions)
+    return q_agent(learner, path, actions)
 
 
 def _recorded_action_set(summary: Path) -> str | None:

@@ -195,7 +195,7 @@ def _train_q(tracks, out: Path, preset: ComparePreset, seed: int, plan: CurvePla
             reward=preset.q_reward, curve=plan, actions=plan.actions, draw_figures=draw_figures,
         )  # fmt: skip
     return summary, {
-        reading: q_agent(QLearner.load(out / name), cfg, actions=plan.actions)
+        reading: q_agent(QLearner.load(out / name), actions=plan.actions)
         for reading, name in (("validated", BEST_TABLE), ("last", "qtable.npz"))
     }
 

@@ -30,7 +30,7 @@ from sim import RaceEnv, Track
 from sim.actions import STUDY_ACTIONS, Action, action_set_name
 from study.anytime import BestTable, CurvePlan
 from study.evaluate import TEST_JITTER
-from study.q_state import STATE_FIELDS, RadarState, recorded_state, split_settings
+from study.q_state import STATE_FIELDS, STUDY_STATE, RadarState, recorded_state, split_settings
 from study.runs import Progress, RunFolderError, write_csv, write_json
 from study.stopping import StopRequest, stop_at_boundary
 
@@ -47,8 +47,10 @@ def resumed_qconfig(path: Path, **overrides) -> QConfig:
     floors where it was.
 
     A ``qconfig.json`` written before the radar fields left ``QConfig`` still loads: its
-    ``n_radars``, ``buckets``, ``radar_low`` and ``radar_high`` are the run's radar state
-    (``study.q_state``), checked against the table by ``check_belongs``, not QConfig fields.
+    ``n_radars``, ``buckets``, ``radar_low`` and ``radar_high`` are a radar state, not QConfig
+    fields (``study.q_state.split_settings`` splits them off). The resumed run drives the
+    study's state, and ``check_belongs`` holds the saved table to it through the table's own
+    record of the same four keys (``study.q_state.recorded_state``).
     """
     import json
 
@@ -200,8 +202,7 @@ def run_qlearning(
     table has one column per action.
 
     ``state`` is how radar readings become table states: the study's (``RadarState()``, 11
-    buckets of 20 px per radar) unless given (or unless ``cfg`` was built with the deprecated
-    ``QConfig`` radar fields, which are honoured for one release).
+    buckets of 20 px per radar) unless given.
 
     With ``curve`` (``study.anytime``), training stops at the first episode boundary at or
     after each of its budget points to score the greedy table on the validation poses (the best
@@ -223,7 +224,7 @@ def run_qlearning(
         raise ValueError("the budget-point plan drives other actions than the run")
     envs = [RaceEnv(t, actions=actions, max_steps=cfg.max_steps, reward=reward) for t in tracks]
     env = envs[0] if len(envs) == 1 else RotatingEnv(envs)
-    state = RadarState.for_config(cfg) if state is None else state
+    state = STUDY_STATE if state is None else state
     state_of = state.discretizer()  # 11 buckets of 20 px over [0, 220] for the study
     agent, previous = start_learner(out, cfg, resume, state, actions)
     if isinstance(env, RotatingEnv):  # the next episode drives on the track it would have
@@ -266,7 +267,7 @@ def start_learner(
     logged so far; writes ``qconfig.json``."""
     from study.agents import ACTION_SET_KEY
 
-    state = RadarState.for_config(cfg) if state is None else state
+    state = STUDY_STATE if state is None else state
     saved = out / "qtable.npz"
     previous: list[dict] = []
     if resume and saved.is_file():
@@ -306,7 +307,7 @@ def check_belongs(
     Raises:
         RunFolderError: naming ``path`` and the first field that differs.
     """
-    state = RadarState.for_config(cfg) if state is None else state
+    state = STUDY_STATE if state is None else state
     names = [a.name for a in actions]
     recorded = (agent.metadata or {}).get("qconfig")
     found = [
@@ -389,7 +390,7 @@ def greedy_test_rows(
     from study.agents import q_agent
     from study.evaluate import as_rows, run_episodes
 
-    greedy = q_agent(agent, cfg, actions=actions)
+    greedy = q_agent(agent, actions=actions)
     results = run_episodes(
         greedy, track, cfg.test_episodes, jitter=jitter, seed=cfg.seed, reward=reward
     )

@@ -103,16 +103,10 @@ class RadarState:
         except RadarStateError as exc:
             raise RadarStateError(f"{source}: {exc}") from None
 
-    @classmethod
-    def for_config(cls, cfg: Any) -> RadarState:
-        """The study's state, or the one a ``QConfig`` built with its deprecated radar fields
-        (``QConfig(n_radars=...)``, kept for one release) asks for."""
-        legacy = getattr(cfg, "legacy_state_fields", None) or {}
-        return cls(**legacy)
-
 
 STATE_FIELDS = tuple(f.name for f in dataclasses.fields(RadarState))
-"""The RadarState field names: also the keys old QConfig dicts held them under."""
+"""The RadarState field names: also the keys old QConfig dicts held them under
+(``qlearn.config.FORMER_STATE_KEYS``, which ``QConfig.from_dict`` skips)."""
 
 STUDY_STATE = RadarState()
 """The study's state: 5 radars, 11 buckets of 20 px over [0, 220]."""

@@ -38,7 +38,7 @@ from study.q_run import (
     save_training,
     start_learner,
 )
-from study.q_state import RadarState
+from study.q_state import STUDY_STATE
 from study.runs import write_atomic
 
 
@@ -161,17 +161,15 @@ def train_q_batch(
             for out, cfg, curve in zip(outs, cfgs, curves)
         ]
     outs = [Path(o) for o in outs]
-    states = [RadarState.for_config(cfg) for cfg in cfgs]  # the study's, unless deprecated
     started = [
-        start_learner(out, cfg, resume, state, actions)
-        for out, cfg, state in zip(outs, cfgs, states)
+        start_learner(out, cfg, resume, STUDY_STATE, actions) for out, cfg in zip(outs, cfgs)
     ]
     agents = [agent for agent, _ in started]
     total = sum(cfg.train_episodes for cfg in cfgs)
     log = BatchLog(outs, [rows for _, rows in started], total, save_seconds, progress)
     log.keepers = [
-        None if plan is None else BestTable(out, plan, state.discretizer(), agent)
-        for out, plan, state, agent in zip(outs, curves, states, agents)
+        None if plan is None else BestTable(out, plan, STUDY_STATE.discretizer(), agent)
+        for out, plan, agent in zip(outs, curves, agents)
     ]
     stops = sorted({p for plan in curves if plan is not None for p in plan.points})
     trainer = FusedQTrainer(

@@ -5,6 +5,7 @@ import warnings
 import pytest
 
 from qlearn import Discretizer, ExponentialDecay, LinearDecay, QConfig, QConfigError
+from qlearn.config import FORMER_STATE_KEYS
 
 
 def test_paper_preset_is_table_1():
@@ -56,34 +57,29 @@ def test_make_learner_takes_the_state_shape_from_the_problem():
     assert not {"n_radars", "buckets", "radar_low", "radar_high"} & set(QConfig().to_dict())
 
 
-@pytest.mark.parametrize("field", ["n_radars", "buckets", "radar_low", "radar_high"])
-def test_the_radar_fields_still_construct_with_a_warning_naming_their_new_home(field):
+def test_make_learner_needs_the_problem_s_state_shape():
+    with pytest.raises(TypeError, match="state_shape= or discretizer="):
+        QConfig().make_learner(2)
+
+
+@pytest.mark.parametrize("field", FORMER_STATE_KEYS)
+def test_a_former_radar_field_is_a_type_error_naming_its_new_home(field):
     value = {"n_radars": 3, "buckets": 4, "radar_low": 10.0, "radar_high": 50.0}[field]
-    with pytest.warns(DeprecationWarning, match=rf"QConfig\.{field}.*study\.q_state\.RadarState"):
-        cfg = QConfig(**{field: value})
-    with pytest.warns(DeprecationWarning, match=rf"RadarState\.{field}"):
-        assert getattr(cfg, field) == value
-    assert field not in cfg.to_dict() and cfg.legacy_state_fields == {field: value}
+    with pytest.raises(TypeError, match=rf"\['{field}'\].*study\.q_state\.RadarState"):
+        QConfig(**{field: value})
+    assert not hasattr(QConfig(), field)
+    assert not hasattr(QConfig(), "state_shape") and not hasattr(QConfig(), "discretizer")
 
 
-def test_the_deprecated_radar_fields_still_shape_the_table_they_ask_for():
-    with pytest.warns(DeprecationWarning):
-        cfg = QConfig(n_radars=3, buckets=4, radar_low=0.0, radar_high=40.0)
-    with pytest.warns(DeprecationWarning, match="state_shape"):
-        assert cfg.state_shape == (4, 4, 4)
-    with pytest.warns(DeprecationWarning, match=r"discretizer\(\)"):
-        assert cfg.discretizer()([0, 15, 39]) == (0, 1, 3)
-    with pytest.warns(DeprecationWarning, match="make_learner without state_shape"):
-        agent = cfg.make_learner(2)
-    assert agent.q.shape == (4, 4, 4, 2) and agent.discretizer([9.9, 10, 100]) == (0, 1, 3)
-
-
-def test_an_old_saved_dict_with_the_radar_keys_still_loads():
-    old = {**QConfig(gamma=0.9).to_dict(), "n_radars": 5, "buckets": 11, "radar_low": 0.0,
-           "radar_high": 220.0}  # fmt: skip
-    with pytest.warns(DeprecationWarning, match="n_radars"):
+def test_an_old_saved_dict_with_the_radar_keys_still_loads_without_them():
+    """A dict saved while the radar fields were QConfig's: those keys are skipped, quietly
+    (the study reads them as the run's RadarState: tests/study/test_study_radar_state.py)."""
+    old = {**QConfig(gamma=0.9).to_dict(), "n_radars": 3, "buckets": 4, "radar_low": 0.0,
+           "radar_high": 40.0}  # fmt: skip
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
         cfg = QConfig.from_dict(old)
-    assert cfg == QConfig(gamma=0.9)
+    assert cfg == QConfig(gamma=0.9) and cfg.to_dict() == QConfig(gamma=0.9).to_dict()
 
 
 def test_from_dict_round_trip_and_unknown_key():
@@ -102,14 +98,10 @@ def test_from_dict_round_trip_and_unknown_key():
         ("decay", "cosine", "decay must be"),
         ("epsilon_end", 0.9, "must not exceed"),
         ("alpha_end", 0.0, "exponential decay needs"),
-        ("buckets", True, "buckets must be int"),
-        ("n_radars", 0, "n_radars must be >= 1"),
-        ("radar_high", -1.0, "radar_high must be greater"),
     ],
 )
 def test_bad_fields_are_named(field, value, message):
-    with pytest.raises(QConfigError, match=message), warnings.catch_warnings():
-        warnings.simplefilter("ignore", DeprecationWarning)  # the radar fields are deprecated
+    with pytest.raises(QConfigError, match=message):
         QConfig(**{field: value})
 
 

@@ -114,11 +114,11 @@ def test_q_curve_rows_are_the_test_drives_of_both_readings(track, q_straight):
     from study.evaluate import run_episodes
 
     out, _ = q_straight
-    cfg, plan = q_setup(track)
+    _, plan = q_setup(track)
     last = [r for r in read_curve(out / CURVE_FILE) if r["budget"] == BUDGET]
     final = QLearner.load(out / "qtable.npz")
     for reading, agent in (("last", final), ("validated", QLearner.load(out / BEST_TABLE))):
-        drives = run_episodes(q_agent(agent, cfg), track, plan.episodes, jitter=plan.jitter,
+        drives = run_episodes(q_agent(agent), track, plan.episodes, jitter=plan.jitter,
                               seed=SEED)  # fmt: skip
         assert [r["score"] for r in last if r["reading"] == reading] == [d.score for d in drives]
 

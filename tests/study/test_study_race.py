@@ -24,7 +24,7 @@ def slow_q_agent():
     cfg = QConfig()
     learner = cfg.make_learner(6, discretizer=STUDY_STATE.discretizer())
     learner.q[..., SLOW_DOWN] = 1.0
-    return q_agent(learner, cfg)
+    return q_agent(learner)
 
 
 @pytest.mark.slow

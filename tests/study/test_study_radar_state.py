@@ -10,10 +10,12 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from qlearn import QConfig, QLearner
+from qlearn.config import FORMER_STATE_KEYS
 from sim.actions import STUDY_ACTIONS
 from study.agents import load_agent
 from study.q_run import check_belongs, resumed_qconfig
 from study.q_state import (
+    STATE_FIELDS,
     STUDY_STATE,
     RadarState,
     RadarStateError,
@@ -105,7 +107,7 @@ def test_old_settings_split_into_the_qconfig_and_the_radar_state():
     old = {**QConfig(seed=4).to_dict(), "n_radars": 5, "buckets": 6, "radar_low": 0.0,
            "radar_high": 60.0}  # fmt: skip
     rest, state = split_settings(old)
-    assert QConfig.from_dict(rest) == QConfig(seed=4)
+    assert QConfig.from_dict(rest) == QConfig(seed=4) == QConfig.from_dict(old)
     assert state == RadarState(buckets=6, radar_high=60.0)
     assert split_settings(QConfig().to_dict()) == (QConfig().to_dict(), None)
 
@@ -118,11 +120,9 @@ def test_a_table_records_its_state_in_either_form():
     assert recorded_state(None) == STUDY_STATE
 
 
-def test_a_deprecated_qconfig_radar_field_still_sets_the_run_state():
-    with pytest.warns(DeprecationWarning):
-        cfg = QConfig(buckets=6, radar_high=120.0)
-    assert RadarState.for_config(cfg) == RadarState(buckets=6, radar_high=120.0)
-    assert RadarState.for_config(QConfig()) == STUDY_STATE
+def test_the_study_reads_every_key_qconfig_now_skips():
+    """``QConfig.from_dict`` skips the former radar keys because the study reads them."""
+    assert set(FORMER_STATE_KEYS) == set(STATE_FIELDS)
 
 
 def _old_copy(tmp_path) -> Path:

@@ -38,6 +38,7 @@ from sim import STUDY_ACTIONS, Action, Track
 from sim.course import Course
 from study.evaluate import TEST_JITTER, drive, jittered_poses
 from study.measures import DEFAULT_LAPS
+from study.presets import VALIDATION_EPISODES
 from study.runs import write_atomic, write_csv
 
 VALIDATION_SEED_OFFSET = 1_000_003
@@ -105,7 +106,7 @@ class CurvePlan:
     points: tuple[int, ...]
     tracks: tuple[Track, ...]
     episodes: int = 3
-    validation_episodes: int = 5
+    validation_episodes: int = VALIDATION_EPISODES
     jitter: float = TEST_JITTER
     laps: int = DEFAULT_LAPS
     seed: int = 0

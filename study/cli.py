@@ -15,7 +15,7 @@ import sim
 from sim import MAX_STEPS
 from sim.rewards import REWARDS as REWARD_NAMES
 from study.compare_config import TRACK_SETS
-from study.presets import DEFAULT_PRESET, PRESET_NAMES
+from study.presets import DEFAULT_PRESET, NEAT_TEST_EPISODES, PRESET_NAMES
 from study.q_run import SAVE_EVERY
 from study.runs import apply_resume, draws_figures
 
@@ -96,7 +96,7 @@ def build_parser() -> argparse.ArgumentParser:
     )  # fmt: skip
     n.add_argument(
         "--test-episodes", type=non_negative_int, default=None,
-        help="test drives of the best genome (10; 0 for none)",
+        help=f"test drives of the best genome ({NEAT_TEST_EPISODES}; 0 for none)",
     )  # fmt: skip
     _add_figures_switch(n, "--no-figures", "the fitness, species and network figures")
     _add_common(n)
@@ -348,7 +348,7 @@ def cmd_neat(args) -> int:
         max_steps=args.max_steps or MAX_STEPS,  # per generation
         fitness=args.fitness,
         resume=args.resume is not None,
-        test_episodes=10 if args.test_episodes is None else args.test_episodes,
+        test_episodes=NEAT_TEST_EPISODES if args.test_episodes is None else args.test_episodes,
         draw_figures=draws_figures(args),
     )
     print(_format_summary(summary))

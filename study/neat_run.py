@@ -42,6 +42,7 @@ from study.anytime import (
 from study.evaluate import TEST_JITTER
 from study.measures import DEFAULT_LAPS
 from study.neat_fitness import GenerationDrive, NeatDriver, fitness_ceiling
+from study.presets import VALIDATION_EPISODES
 from study.runs import Progress, write_atomic, write_csv, write_json
 
 
@@ -236,7 +237,7 @@ def run_neat(
     step_budget: int | None = None,
     test_episodes: int = 0,
     test_jitter: float = TEST_JITTER,
-    validation_episodes: int = 5,
+    validation_episodes: int = VALIDATION_EPISODES,
     start_jitter: float | None = None,
     curve: CurvePlan | None = None,
     actions: tuple[Action, ...] = STUDY_ACTIONS,

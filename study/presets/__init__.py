@@ -39,6 +39,16 @@ DEFAULT_PRESET = "quick"
 PRESETS_DIR = Path(__file__).resolve().parent
 NEAT_PRESETS = {"paper": "neat_paper.ini", "quick": "neat_quick.ini"}
 NEAT_GENERATIONS = {"paper": 100, "quick": 20}
+NEAT_TEST_EPISODES = 10
+"""Test drives of a ``study neat`` run's final agent when ``--test-episodes`` is not given,
+with either preset (``study.neat_run.run_neat``'s ``test_episodes``)."""
+
+# -- both learners: how a run's final agent is chosen -----------------------------------------
+VALIDATION_EPISODES = 5
+"""Held-out start poses per training track that choose a run's final agent when no number is
+given (``study.anytime.select_final``): the default of ``ComparePreset.validation_episodes``,
+``study.anytime.CurvePlan`` and ``study.neat_run.run_neat``. Kept here, not in
+``study.anytime``, because this module is a leaf: it imports nothing of ``study``."""
 
 
 def preset_config_path(preset: str) -> Path:
@@ -118,7 +128,8 @@ class ComparePreset:
     neat_fitness: str = "progress"  #: NEAT fitness (``study.neat_fitness``)
     q_reward: str = "progress"  #: Q-learning reward (``sim.rewards``)
     laps: int = 3  #: laps of a test episode (``study.measures``) and of the progress fitness
-    validation_episodes: int = 5  #: held-out start poses that choose both final agents
+    #: held-out start poses that choose both final agents
+    validation_episodes: int = VALIDATION_EPISODES
     curve_points: int = 9  #: budget points where the agents are tested (log-spaced, study.anytime)
     curve_first: float = 0.01  #: the first budget point, as a fraction of step_budget
     curve_episodes: int = 3  #: test episodes per training track at each budget point

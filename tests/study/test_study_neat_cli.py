@@ -7,6 +7,7 @@ import pytest
 from neatlite.checkpoint import restore_checkpoint
 from neatlite.config import Config
 from neatlite.genome import Genome
+from study.presets import NEAT_TEST_EPISODES
 from tests.study.study_helpers import NEAT_ARGS, read_csv, read_json, run_cli
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -163,7 +164,7 @@ def test_ctrl_c_in_the_first_generation_then_resume_starts_over(neat_run, tmp_pa
 
 def test_best_genome_drives_the_test_episodes(neat_run):
     rows = read_csv(neat_run / "test.csv")
-    assert len(rows) == 10  # the default
+    assert len(rows) == NEAT_TEST_EPISODES == 10  # the default
     assert all(1 <= int(r["steps"]) <= 200 for r in rows)
     summary = read_json(neat_run / "summary.json")
     mean_laps = sum(int(r["laps"]) for r in rows) / len(rows)

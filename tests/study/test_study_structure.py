@@ -191,3 +191,27 @@ def test_the_save_interval_and_the_test_jitter_are_named_once():
     for run in (run_qlearning, train_q_batch):
         defaults = {k: p.default for k, p in inspect.signature(run).parameters.items()}
         assert (defaults["save_every"], defaults["test_jitter"]) == (SAVE_EVERY, TEST_JITTER)
+
+
+def test_the_validation_poses_and_the_neat_test_drives_are_named_once():
+    """``study.presets.VALIDATION_EPISODES`` is the default of every ``validation_episodes``
+    in ``study``, and ``study.presets.NEAT_TEST_EPISODES`` the one of ``study neat
+    --test-episodes``: none restates the number."""
+    from dataclasses import fields
+
+    from study.anytime import CurvePlan
+    from study.cli import build_parser
+    from study.neat_run import run_neat
+    from study.presets import NEAT_TEST_EPISODES, VALIDATION_EPISODES, ComparePreset
+
+    assert literal_defaults({"validation_episodes"}) == []
+    for plan in (CurvePlan, ComparePreset):
+        field = next(f for f in fields(plan) if f.name == "validation_episodes")
+        assert field.default == VALIDATION_EPISODES
+    defaults = {k: p.default for k, p in inspect.signature(run_neat).parameters.items()}
+    assert defaults["validation_episodes"] == VALIDATION_EPISODES
+    commands = next(a for a in build_parser()._actions if a.dest == "command").choices
+    option = next(a for a in commands["neat"]._actions if a.dest == "test_episodes")
+    assert option.default is None and f"({NEAT_TEST_EPISODES};" in option.help
+    cli = (ROOT / "study" / "cli.py").read_text(encoding="utf-8")
+    assert "NEAT_TEST_EPISODES if args.test_episodes is None" in cli

@@ -66,7 +66,8 @@ def run_one(job: dict[str, Any]) -> dict[str, Any]:
         summary, agents = _train_neat(train, out, preset, job["seed"], plan, draw)
     else:
         summary, agents = _train_q(train, out, preset, job["seed"], plan, draw)
-    from study.evaluate import as_rows, run_episodes, summarize
+    from study.evaluate import as_rows, run_episodes
+    from study.measures import summarize
 
     rows, readings = [], {}
     for reading, agent in agents.items():  # both readings on the same test episodes
@@ -526,7 +527,8 @@ def baseline_results(maps: list[str], preset: ComparePreset, seed: int) -> dict[
     map exactly as the trained agents are: a yardstick for both learners. It drives the study's
     six actions whatever the preset's ``actions``: a fixed yardstick."""
     from study.agents import wall_follower_agent
-    from study.evaluate import run_episodes, summarize
+    from study.evaluate import run_episodes
+    from study.measures import summarize
 
     agent = wall_follower_agent()
     return {

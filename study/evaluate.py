@@ -8,8 +8,9 @@ would touch a wall is drawn again (``sim.Course.is_clear``).
 
 All episodes of one agent on one track drive at once, one car each, on a ``BatchRace`` (which
 follows ``RaceEnv`` car for car, tested), so testing costs a few numpy calls per step. The
-measures of each episode are those of ``study.measures``. The car drives the agent's action
-set (``Agent.actions``): an agent trained on three actions is tested driving three.
+measures of each episode are those of ``study.measures`` (``EpisodeResult``, and
+``summarize`` for their means). The car drives the agent's action set (``Agent.actions``): an
+agent trained on three actions is tested driving three.
 """
 
 from __future__ import annotations
@@ -20,17 +21,9 @@ import numpy as np
 
 from sim import STUDY_ACTIONS, Action, BatchRace, Track
 from sim.course import Course
-from study.measures import DEFAULT_LAPS, EpisodeResult, episode_result, summarize, time_limit
+from study.measures import DEFAULT_LAPS, EpisodeResult, episode_result, time_limit
 
-__all__ = [
-    "TEST_JITTER",
-    "EpisodeResult",
-    "as_rows",
-    "drive",
-    "jittered_poses",
-    "run_episodes",
-    "summarize",
-]
+__all__ = ["TEST_JITTER", "as_rows", "drive", "jittered_poses", "run_episodes"]
 
 TEST_JITTER = 10.0
 """Start-pose jitter of a run's test episodes when none is given, px (``jittered_poses``)."""

@@ -40,7 +40,7 @@ from study.anytime import (
     validation_poses,
 )
 from study.evaluate import TEST_JITTER
-from study.measures import DEFAULT_LAPS
+from study.measures import DEFAULT_LAPS, summarize
 from study.neat_fitness import GenerationDrive, NeatDriver, fitness_ceiling
 from study.presets import VALIDATION_EPISODES
 from study.runs import Progress, write_atomic, write_csv, write_json
@@ -426,7 +426,7 @@ def _test_best(best, config, track, episodes, jitter, seed, out, actions=STUDY_A
     """Drive the final agent's test episodes (on ``actions``); write test.csv; return their
     means."""
     from study.agents import neat_agent
-    from study.evaluate import as_rows, run_episodes, summarize
+    from study.evaluate import as_rows, run_episodes
 
     agent = neat_agent(best, config, actions=actions)
     results = run_episodes(agent, track, episodes, jitter=jitter, seed=seed)

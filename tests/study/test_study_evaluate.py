@@ -5,7 +5,8 @@ import pytest
 
 import sim
 from study.agents import Agent
-from study.evaluate import jittered_poses, run_episodes, summarize
+from study.evaluate import jittered_poses, run_episodes
+from study.measures import summarize
 
 
 @pytest.fixture(scope="module")

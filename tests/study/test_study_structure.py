@@ -215,3 +215,23 @@ def test_the_validation_poses_and_the_neat_test_drives_are_named_once():
     assert option.default is None and f"({NEAT_TEST_EPISODES};" in option.help
     cli = (ROOT / "study" / "cli.py").read_text(encoding="utf-8")
     assert "NEAT_TEST_EPISODES if args.test_episodes is None" in cli
+
+
+def test_no_study_module_re_exports_an_imported_name_through_all():
+    """A module's ``__all__`` lists what it defines: a name it imports (``study.measures``'
+    ``summarize`` in ``study.evaluate``, say) has its home elsewhere. A package's ``__all__``
+    (``study.fastq``) is its declared interface, and may gather its submodules' names."""
+    listed = []
+    for path in (ROOT / "study").rglob("*.py"):
+        if path.name == "__init__.py":
+            continue
+        body = ast.parse(path.read_text(encoding="utf-8")).body
+        imported = {(a.asname or a.name).split(".")[0]
+                    for node in body if isinstance(node, ast.Import | ast.ImportFrom)
+                    for a in node.names}  # fmt: skip
+        exported = {e.value
+                    for node in body if isinstance(node, ast.Assign)
+                    and any(isinstance(t, ast.Name) and t.id == "__all__" for t in node.targets)
+                    for e in ast.walk(node.value) if isinstance(e, ast.Constant)}  # fmt: skip
+        listed += [f"{path.relative_to(ROOT)}: {name}" for name in sorted(exported & imported)]
+    assert listed == []

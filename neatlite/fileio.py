@@ -1,8 +1,9 @@
 """Files: written atomically with ordinary permissions, and JSON read back with clear errors.
 
 Every file neatlite writes (configs, genomes, checkpoints, statistics, figures) goes through
-``atomic_write_bytes``: the data go to a new temporary file in the target's folder, are flushed
-to disk, and the temporary file is renamed over the target with ``os.replace``. A reader sees
+``atomic_write_bytes``: the data go to a new temporary file in the target's folder (created,
+with its parents, if missing), are flushed to disk, and the temporary file is renamed over the
+target with ``os.replace``. A reader sees
 the old file or the whole new one, never half of one, and a crash leaves the old file intact.
 
 The temporary file ``.{name}.{8 random characters}.tmp`` is created with mode ``0o666`` and the
@@ -48,7 +49,7 @@ def atomic_write_bytes(path: str | os.PathLike, data: bytes) -> Path:
     """Write ``data`` to ``path`` atomically; the new file's mode is ``0o666`` less the umask.
 
     Args:
-        path: the file to create or replace (its folder must exist).
+        path: the file to create or replace (its folder is created if need be).
         data: the whole new content.
 
     Returns:
@@ -56,6 +57,7 @@ def atomic_write_bytes(path: str | os.PathLike, data: bytes) -> Path:
     """
     target = os.path.abspath(os.fspath(path))
     folder, name = os.path.split(target)
+    os.makedirs(folder, exist_ok=True)
     tmp, fd = _create_temporary(folder, name)
     try:
         with os.fdopen(fd, "wb") as fh:

@@ -50,8 +50,7 @@ def save_figure(fig: Figure, filename) -> Path:
         raise PlotError(f"{path}: give the file an extension (.png, .svg, .pdf) for its format")
     buffer = io.BytesIO()
     fig.savefig(buffer, format=fmt, bbox_inches="tight")
-    path.parent.mkdir(parents=True, exist_ok=True)
-    atomic_write_bytes(str(path), buffer.getvalue())
+    atomic_write_bytes(str(path), buffer.getvalue())  # creates a missing folder
     return path
 
 

@@ -1,7 +1,8 @@
 """The three libraries' atomic writers are one rule written three times (neatlite, qlearn and
 sim share no module): the same ``(path, data)`` functions, the mode a plain ``open()`` gives a
-new file, fsync then ``os.replace``, the old file intact after a failed write, and temporary
-names that ``study.runs.remove_stale_temps`` recognises."""
+new file, a missing folder created with its parents, fsync then ``os.replace``, the old file
+intact after a failed write, and temporary names that ``study.runs.remove_stale_temps``
+recognises."""
 
 import os
 import stat
@@ -35,6 +36,11 @@ def test_each_library_writes_atomically_by_one_rule(fileio, tmp_path, monkeypatc
             assert _mode(written) == _mode(text) == _mode(plain) == 0o666 & ~mask
     finally:
         os.umask(old_mask)
+
+    nested = tmp_path / "new" / "deeper"  # neither folder exists yet
+    assert fileio.atomic_write_bytes(nested / "a.bin", b"a").read_bytes() == b"a"
+    assert fileio.atomic_write_text(tmp_path / "other" / "b.txt", "b").read_text() == "b"
+    assert sorted(p.name for p in nested.iterdir()) == ["a.bin"]  # no temporary left there
 
     target = tmp_path / "data.txt"
     fileio.atomic_write_text(target, "old")

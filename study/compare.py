@@ -66,7 +66,8 @@ def run_one(job: dict[str, Any]) -> dict[str, Any]:
         summary, agents = _train_neat(train, out, preset, job["seed"], plan, draw)
     else:
         summary, agents = _train_q(train, out, preset, job["seed"], plan, draw)
-    from study.evaluate import as_rows, run_episodes, summarize
+    from study.evaluate import as_rows, run_episodes
+    from study.measures import summarize
 
     rows, readings = [], {}
     for reading, agent in agents.items():  # both readings on the same test episodes
@@ -195,7 +196,7 @@ def _train_q(tracks, out: Path, preset: ComparePreset, seed: int, plan: CurvePla
             reward=preset.q_reward, curve=plan, actions=plan.actions, draw_figures=draw_figures,
         )  # fmt: skip
     return summary, {
-        reading: q_agent(QLearner.load(out / name), cfg, actions=plan.actions)
+        reading: q_agent(QLearner.load(out / name), actions=plan.actions)
         for reading, name in (("validated", BEST_TABLE), ("last", "qtable.npz"))
     }
 
@@ -526,7 +527,8 @@ def baseline_results(maps: list[str], preset: ComparePreset, seed: int) -> dict[
     map exactly as the trained agents are: a yardstick for both learners. It drives the study's
     six actions whatever the preset's ``actions``: a fixed yardstick."""
     from study.agents import wall_follower_agent
-    from study.evaluate import run_episodes, summarize
+    from study.evaluate import run_episodes
+    from study.measures import summarize
 
     agent = wall_follower_agent()
     return {

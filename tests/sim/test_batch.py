@@ -117,6 +117,7 @@ def test_step_running_moves_the_cars_exactly_as_step(oval, compiled):
 
 
 @pytest.mark.skipif(not batch_kernel.AVAILABLE, reason="numba not installed")
+@pytest.mark.slow
 def test_a_driver_s_own_compiled_loop_hands_back_the_same_state(oval):
     """A driver that calls ``batch_kernel.advance`` itself (``kernel_arguments``) and hands the
     clock and running cars back (``kernel_stepped``) leaves the BatchRace as ``step_running``

@@ -164,6 +164,7 @@ def test_the_course_cache_keeps_the_recently_used_courses_within_its_size(
 
 
 @pytest.mark.parametrize("value", ["lots", "-5", "nan"])
+@pytest.mark.slow
 def test_a_bad_course_cache_size_is_refused_naming_the_variable(oval, cache_in, monkeypatch, value):
     monkeypatch.setenv(course.CACHE_MB_VARIABLE, value)
     with pytest.raises(ValueError, match="NEATQ_COURSE_CACHE_MB"):

@@ -90,6 +90,7 @@ def test_paper_preset_is_table_ii():
     assert config.reproduction.elitism == 2
 
 
+@pytest.mark.slow
 def test_a_kept_env_is_found_by_its_tracks_identity_not_its_id(monkeypatch):
     """Python reuses an object's ``id`` once the object is gone, so a cache keyed by
     ``id(track)`` could hand a new track another track's env. Here every ``id`` in

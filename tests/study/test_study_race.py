@@ -133,6 +133,7 @@ def test_race_refuses_non_positive_laps(bad, tmp_path):
     assert run_cli(["race", "--agents", "wall", "--laps", bad]) == 2
 
 
+@pytest.mark.slow
 def test_without_record_the_race_is_shown_in_a_window(capsys, tmp_path, monkeypatch):
     """Under the dummy video driver (tests/conftest.py) the window opens, shows 5 steps, closes."""
     monkeypatch.chdir(tmp_path)

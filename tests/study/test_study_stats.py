@@ -13,6 +13,7 @@ def runs(mean, n=10, tasks=3, sd=0.05, seed=0):
 
 
 @pytest.mark.parametrize("shape", [(10, 6), (1, 1), (7, 2), (3, 1)])
+@pytest.mark.slow
 def test_aggregates_are_rliables_interval_estimates_bit_for_bit(shape):
     """The same draws and percentiles as rliable's ``get_interval_estimates`` with numpy's
     global state seeded (``seeded_draws``): equal to the last bit, ties (scores rounded to

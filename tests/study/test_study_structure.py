@@ -138,6 +138,7 @@ def top_level_names(path: Path) -> tuple[set[str], set[str]]:
     return defined, imported - defined
 
 
+@pytest.mark.slow
 def test_every_study_name_is_imported_from_its_home_module():
     """A name of the application layer has one home: code imports it from the module that
     defines it, never through another module that imports it too (a "public here too"

@@ -115,6 +115,7 @@ def test_a_folder_that_is_no_study_is_refused(tmp_path):
         write_summary([tmp_path / "x"], tmp_path / "out")
 
 
+@pytest.mark.slow
 def test_a_study_without_budget_points_gives_its_final_tests_at_its_budget(tmp_path):
     folder = fake_compare(tmp_path / "old", neat={b: 0.9 for b in BUDGETS},
                           q={b: 0.2 for b in BUDGETS})  # fmt: skip

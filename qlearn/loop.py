@@ -24,7 +24,7 @@ from qlearn.history import EpisodeRecord, History, run_meta
 from qlearn.learner import QLearner, State
 from qlearn.schedules import Schedule, resolve_schedule, schedule_at
 
-__all__ = ["EpisodeRecord", "as_state", "evaluate", "print_progress", "run_episode", "train"]
+__all__ = ["as_state", "evaluate", "print_progress", "run_episode", "train"]
 
 
 class Env(Protocol):

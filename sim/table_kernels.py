@@ -20,7 +20,7 @@ import numpy as np
 
 from sim.batch_kernel import AVAILABLE, numba
 
-__all__ = ["AVAILABLE", "arc_length_map", "first_hits", "shifted_or", "use_compiled"]
+__all__ = ["arc_length_map", "first_hits", "shifted_or", "use_compiled"]
 
 
 def use_compiled(compiled: bool | None) -> bool:

@@ -5,7 +5,7 @@ import pygame
 import pytest
 
 import sim
-from sim import cache, radar, table_kernels
+from sim import batch_kernel, cache, radar, table_kernels
 from sim.radar import (
     RadarTable,
     build_ray_lengths,
@@ -30,7 +30,7 @@ def test_ray_lengths_on_a_hand_made_wall():
 BUILDS = [
     False,
     pytest.param(
-        True, marks=pytest.mark.skipif(not table_kernels.AVAILABLE, reason="numba not installed")
+        True, marks=pytest.mark.skipif(not batch_kernel.AVAILABLE, reason="numba not installed")
     ),
 ]
 """The two edge builds: numpy, and the numba-compiled loop (when numba is installed)."""

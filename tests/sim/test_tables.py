@@ -5,10 +5,10 @@ import numpy as np
 import pytest
 
 import sim
-from sim import centreline, footprint, radar, table_kernels
+from sim import batch_kernel, centreline, footprint, radar, table_kernels
 from sim.car import CarParams, Kinematics
 
-pytestmark = pytest.mark.skipif(not table_kernels.AVAILABLE, reason="numba not installed")
+pytestmark = pytest.mark.skipif(not batch_kernel.AVAILABLE, reason="numba not installed")
 
 
 @pytest.fixture(scope="module")

@@ -218,12 +218,14 @@ def test_the_validation_poses_and_the_neat_test_drives_are_named_once():
     assert "NEAT_TEST_EPISODES if args.test_episodes is None" in cli
 
 
-def test_no_study_module_re_exports_an_imported_name_through_all():
+@pytest.mark.parametrize("package", ["study", "neatlite", "qlearn", "sim"])
+def test_no_module_re_exports_an_imported_name_through_all(package):
     """A module's ``__all__`` lists what it defines: a name it imports (``study.measures``'
-    ``summarize`` in ``study.evaluate``, say) has its home elsewhere. A package's ``__all__``
-    (``study.fastq``) is its declared interface, and may gather its submodules' names."""
+    ``summarize`` in ``study.evaluate``, ``qlearn.history``'s ``EpisodeRecord`` in
+    ``qlearn.loop``, say) has its home elsewhere. A package's ``__all__`` (``study.fastq``,
+    ``qlearn``) is its declared interface, and may gather its submodules' names."""
     listed = []
-    for path in (ROOT / "study").rglob("*.py"):
+    for path in (ROOT / package).rglob("*.py"):
         if path.name == "__init__.py":
             continue
         body = ast.parse(path.read_text(encoding="utf-8")).body

@@ -37,8 +37,7 @@ import numpy as np
 from sim import STUDY_ACTIONS, Action, Track
 from sim.course import Course
 from study.evaluate import TEST_JITTER, drive, jittered_poses
-from study.measures import DEFAULT_LAPS
-from study.presets import VALIDATION_EPISODES
+from study.presets import CURVE_EPISODES, DEFAULT_LAPS, VALIDATION_EPISODES
 from study.runs import write_atomic, write_csv
 
 VALIDATION_SEED_OFFSET = 1_000_003
@@ -105,7 +104,7 @@ class CurvePlan:
 
     points: tuple[int, ...]
     tracks: tuple[Track, ...]
-    episodes: int = 3
+    episodes: int = CURVE_EPISODES
     validation_episodes: int = VALIDATION_EPISODES
     jitter: float = TEST_JITTER
     laps: int = DEFAULT_LAPS

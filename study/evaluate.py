@@ -21,7 +21,8 @@ import numpy as np
 
 from sim import STUDY_ACTIONS, Action, BatchRace, Track
 from sim.course import Course
-from study.measures import DEFAULT_LAPS, EpisodeResult, episode_result, time_limit
+from study.measures import EpisodeResult, episode_result, time_limit
+from study.presets import DEFAULT_LAPS
 
 __all__ = ["TEST_JITTER", "as_rows", "drive", "jittered_poses", "run_episodes"]
 

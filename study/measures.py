@@ -27,9 +27,7 @@ import math
 from dataclasses import dataclass, field
 
 from sim.course import Course
-
-DEFAULT_LAPS = 3
-"""Laps of a test episode."""
+from study.presets import DEFAULT_LAPS
 
 TIME_LIMIT_FACTOR = 3.0
 """A test episode's time limit, in units of the ceiling's time for its laps."""

@@ -38,6 +38,7 @@ from neatlite.nn.decode import decode_genome
 from sim import MAX_STEPS, STUDY_ACTIONS, Action, BatchRace
 from sim.env_checks import as_track
 from study import neat_drive_kernel
+from study.presets import DEFAULT_LAPS
 
 INPUT_SCALE = 30.0
 
@@ -75,7 +76,7 @@ FITNESS_FUNCTIONS: dict[str, Callable[[np.ndarray, np.ndarray], np.ndarray]] = {
 }
 
 
-def fitness_ceiling(name: str, max_steps: int, params=None, laps: int = 1) -> float:
+def fitness_ceiling(name: str, max_steps: int, params=None, laps: int = DEFAULT_LAPS) -> float:
     """The most fitness one generation can give: a car that never crashes and speeds up from
     its first step (``study``, ``distance``), or that drives ``laps`` laps at once (``progress``:
     ``laps`` plus a bonus below 1)."""
@@ -147,7 +148,7 @@ class NeatDriver:
     max_steps: int = MAX_STEPS
     fitness: str = "study"
     step_allowance: int | None = None
-    laps: int = 3
+    laps: int = DEFAULT_LAPS
     start_jitter: float = 0.0
     seed: int = 0
     actions: tuple[Action, ...] = STUDY_ACTIONS

@@ -40,9 +40,9 @@ from study.anytime import (
     validation_poses,
 )
 from study.evaluate import TEST_JITTER
-from study.measures import DEFAULT_LAPS, summarize
+from study.measures import summarize
 from study.neat_fitness import GenerationDrive, NeatDriver, fitness_ceiling
-from study.presets import VALIDATION_EPISODES
+from study.presets import DEFAULT_LAPS, VALIDATION_EPISODES
 from study.runs import Progress, write_atomic, write_csv, write_json
 
 

@@ -26,7 +26,7 @@ import sim
 from sim import MAX_STEPS
 from sim.render import CAR_COLORS, Renderer, batch_views, save_gif
 from study.agents import Agent, AgentFileError, load_agent, wall_follower_agent
-from study.measures import DEFAULT_LAPS
+from study.presets import DEFAULT_LAPS
 
 WALL_FOLLOWER = ("wall", "baseline")
 """Agent names that mean the wall follower ``sim.baselines.follow_walls`` instead of a file."""

@@ -50,6 +50,14 @@ given (``study.anytime.select_final``): the default of ``ComparePreset.validatio
 ``study.anytime.CurvePlan`` and ``study.neat_run.run_neat``. Kept here, not in
 ``study.anytime``, because this module is a leaf: it imports nothing of ``study``."""
 
+# -- the tests of a run's agents ----------------------------------------------------------------
+DEFAULT_LAPS = 3
+"""Laps of a test episode (``study.measures``, ``study.evaluate``) and of the progress fitness
+(``study.neat_fitness``) when no number is given: the default of ``ComparePreset.laps``."""
+CURVE_EPISODES = 3
+"""Test episodes per training track at each budget point (``study.anytime.CurvePlan``): the
+default of ``ComparePreset.curve_episodes``."""
+
 
 def preset_config_path(preset: str) -> Path:
     """The INI file of a NEAT preset (``paper``: Table II; ``quick``: a smaller population)."""
@@ -127,12 +135,13 @@ class ComparePreset:
     )
     neat_fitness: str = "progress"  #: NEAT fitness (``study.neat_fitness``)
     q_reward: str = "progress"  #: Q-learning reward (``sim.rewards``)
-    laps: int = 3  #: laps of a test episode (``study.measures``) and of the progress fitness
+    #: laps of a test episode (``study.measures``) and of the progress fitness
+    laps: int = DEFAULT_LAPS
     #: held-out start poses that choose both final agents
     validation_episodes: int = VALIDATION_EPISODES
     curve_points: int = 9  #: budget points where the agents are tested (log-spaced, study.anytime)
     curve_first: float = 0.01  #: the first budget point, as a fraction of step_budget
-    curve_episodes: int = 3  #: test episodes per training track at each budget point
+    curve_episodes: int = CURVE_EPISODES  #: test episodes per training track at each budget point
     # the learners' most influential hyper-parameters (study sensitivity varies them); the
     # defaults are the study's Tables I and II
     q_decay_over: str = "budget"  #: q_decay_fraction of "budget" (env steps) or of "episodes"

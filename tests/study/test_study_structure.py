@@ -4,6 +4,7 @@ and modules import what they build on, never the other way round."""
 
 import ast
 import inspect
+from dataclasses import fields
 from pathlib import Path
 
 import pytest
@@ -238,3 +239,17 @@ def test_no_module_re_exports_an_imported_name_through_all(package):
                     for e in ast.walk(node.value) if isinstance(e, ast.Constant)}  # fmt: skip
         listed += [f"{path.relative_to(ROOT)}: {name}" for name in sorted(exported & imported)]
     assert listed == []
+
+
+def test_the_laps_and_the_budget_point_episodes_are_named_once():
+    """``study.presets.DEFAULT_LAPS`` and ``CURVE_EPISODES`` are the defaults of every
+    ``laps`` and ``curve_episodes`` in ``study`` and of ``CurvePlan.episodes``: none restates
+    the number."""
+    from study.anytime import CurvePlan
+    from study.presets import CURVE_EPISODES, DEFAULT_LAPS, ComparePreset
+
+    assert literal_defaults({"laps", "curve_episodes"}) == []
+    defaults = {f.name: f.default for f in fields(CurvePlan)}
+    assert (defaults["episodes"], defaults["laps"]) == (CURVE_EPISODES, DEFAULT_LAPS)
+    preset = {f.name: f.default for f in fields(ComparePreset)}
+    assert (preset["curve_episodes"], preset["laps"]) == (CURVE_EPISODES, DEFAULT_LAPS)

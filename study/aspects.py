@@ -32,7 +32,7 @@ import numpy as np
 
 from sim.track import ASPECT_KEYS
 from sim.trackgen.aspects import ASPECT_UNITS
-from study.stats import CONFIDENCE, DEFAULT_REPS, Interval
+from study.stats import DEFAULT_REPS, PERCENTILES, Interval
 
 ASPECTS = ASPECT_KEYS
 """The study's five map aspects."""
@@ -77,8 +77,7 @@ class Trend:
     def band(self, xs: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The fitted line at ``xs`` and its pointwise 95 % bootstrap band (low, high)."""
         lines = self.boot[:, :1] * xs[None, :] + self.boot[:, 1:]
-        tail = (1 - CONFIDENCE) / 2 * 100
-        low, high = np.percentile(lines, [tail, 100 - tail], axis=0)
+        low, high = np.percentile(lines, PERCENTILES, axis=0)
         return self.slope.value * xs + self.intercept, low, high
 
     def track_means(self) -> dict[str, tuple[float, float]]:
@@ -199,8 +198,7 @@ def bootstrap_lines(
 
 
 def _interval(point: float, replicates: np.ndarray) -> Interval:
-    tail = (1 - CONFIDENCE) / 2 * 100
-    low, high = np.percentile(replicates, [tail, 100 - tail])
+    low, high = np.percentile(replicates, PERCENTILES)
     return Interval(point, float(low), float(high))
 
 

@@ -26,6 +26,10 @@ from dataclasses import dataclass
 import numpy as np
 
 CONFIDENCE = 0.95
+PERCENTILES = (100 * (1 - CONFIDENCE) / 2, 100 - 100 * (1 - CONFIDENCE) / 2)
+"""The percentiles of a 95 % percentile interval: the same two floats as rliable's bootstrap
+(arch) computes from its ``confidence_interval_size``, so its intervals are reproduced bit for
+bit."""
 DEFAULT_REPS = 2000
 
 
@@ -67,7 +71,7 @@ def aggregates(scores: dict[str, np.ndarray], reps: int = DEFAULT_REPS, seed: in
     resampled with replacement within each task) and the percentile interval, written with
     numpy: the same draws (``np.random.choice`` of the run indices, one ``(runs, tasks)`` array
     per draw, from a ``RandomState`` seeded with ``seed`` and shared by the learners in order,
-    as ``seeded_draws`` makes rliable's) and the same percentiles, so the same intervals bit for
+    as ``seeded_draws`` makes rliable's) and the same ``PERCENTILES``, so the same intervals bit for
     bit (tested), computed for all draws at once: rliable's loop of one IQM per draw took
     about 2.5 s a call.
     """
@@ -82,18 +86,10 @@ def aggregates(scores: dict[str, np.ndarray], reps: int = DEFAULT_REPS, seed: in
         iqm = trim_mean(boot.reshape(reps, -1), 0.25, axis=1)
         mean = boot.mean(axis=1).mean(axis=1)
         out[name] = {
-            "iqm": _arch_percentiles(float(trim_mean(x, 0.25, axis=None)), iqm),
-            "mean": _arch_percentiles(float(np.mean(np.mean(x, axis=0))), mean),
+            "iqm": _percentile_interval(float(trim_mean(x, 0.25, axis=None)), iqm),
+            "mean": _percentile_interval(float(np.mean(np.mean(x, axis=0))), mean),
         }
     return out
-
-
-def _arch_percentiles(point: float, boot: np.ndarray) -> Interval:
-    """The percentile interval as rliable's bootstrap (``arch``) computes it, percentiles
-    ``100 * alpha`` and ``100 * (1 - alpha)`` for ``alpha = (1 - CONFIDENCE) / 2``."""
-    alpha = (1.0 - CONFIDENCE) / 2
-    low, high = np.percentile(boot, [100 * alpha, 100 * (1.0 - alpha)])
-    return Interval(point, float(low), float(high))
 
 
 def improvement(x: np.ndarray, y: np.ndarray, reps: int = DEFAULT_REPS, seed: int = 0) -> Interval:
@@ -134,8 +130,8 @@ def _resample_runs(x: np.ndarray, reps: int, rng: np.random.Generator) -> np.nda
 
 
 def _percentile_interval(point: float, boot: np.ndarray) -> Interval:
-    tail = 100 * (1 - CONFIDENCE) / 2
-    low, high = np.percentile(boot, [tail, 100 - tail])
+    """``point`` with the ``PERCENTILES`` of its bootstrap draws ``boot``."""
+    low, high = np.percentile(boot, PERCENTILES)
     return Interval(point, float(low), float(high))
 
 
@@ -187,13 +183,12 @@ def performance_profile(scores: dict[str, np.ndarray], thresholds: np.ndarray,
     """
     taus = np.asarray(thresholds, dtype=float)
     rng = np.random.default_rng(seed)
-    tail = 100 * (1 - CONFIDENCE) / 2
     out = {}
     for name, x in _finite(scores).items():
         boot = _resample_runs(x, reps, rng).reshape(reps, -1)  # (reps, runs x tasks)
         fractions = (x.reshape(-1)[None, :] > taus[:, None]).mean(axis=1)
         drawn = np.stack([(boot > tau).mean(axis=1) for tau in taus])  # (taus, reps)
-        low, high = np.percentile(drawn, [tail, 100 - tail], axis=1)
+        low, high = np.percentile(drawn, PERCENTILES, axis=1)
         out[name] = (fractions, low, high)
     return out
 
@@ -245,6 +240,5 @@ def iqm_intervals(scores: np.ndarray, reps: int = DEFAULT_REPS, seed: int = 0) -
     resampled = np.take_along_axis(x[:, None, :, :], pick[None, :, :, :], axis=2)
     boot = trim_mean(resampled.reshape(points, reps, runs * tasks), 0.25, axis=2)
     point = trim_mean(x.reshape(points, runs * tasks), 0.25, axis=1)
-    tail = 100 * (1 - CONFIDENCE) / 2
-    low, high = np.percentile(boot, [tail, 100 - tail], axis=1)
+    low, high = np.percentile(boot, PERCENTILES, axis=1)
     return [Interval(float(p), float(lo), float(hi)) for p, lo, hi in zip(point, low, high)]

@@ -220,15 +220,14 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def _run_dir(args, command: str, label: str):
-    """The run folder: the resumed one (``apply_resume`` has checked it) or a new one."""
-    from study.runs import default_run_dir, prepare_run_dir, write_run_info
+def _run_dir(args, command: str, label: str) -> Path:
+    """The run folder of ``study qlearn`` or ``neat``: the resumed one, or a new one
+    (``study.runs.open_run_folder``)."""
+    from study.runs import open_run_folder
 
-    if args.resume is not None:
-        return args.resume
-    out = prepare_run_dir(args.out or default_run_dir(command, label, args.seed))
-    write_run_info(out, command, vars(args))
-    return out
+    resume = args.resume is not None
+    return open_run_folder(command, args.resume if resume else args.out, resume=resume,
+                           label=label, seed=args.seed, options=vars(args))  # fmt: skip
 
 
 def cmd_qlearn(args) -> int:
@@ -274,23 +273,19 @@ def _qlearn_seeds(args, track) -> int:
     from study.fastq.runs import train_q_batch
     from study.runs import (
         RunFolderError,
-        default_run_dir,
         lock_folder,
-        prepare_run_dir,
+        open_run_folder,
         read_run_info,
         write_run_info,
     )
 
     seeds = list(range(args.seed, args.seed + args.seeds))
     resumed = args.resume is not None
-    if resumed:
-        out = args.resume
-        if read_run_info(out).get("args", {}).get("seeds") is None:
-            raise RunFolderError(f"--resume {out}: a single run; resume it without --seeds")
-    else:
-        label = f"{track.name}-seeds{seeds[0]}-{seeds[-1]}"
-        out = prepare_run_dir(args.out or default_run_dir("qlearn", label, None))
-        write_run_info(out, "qlearn", vars(args))
+    label = f"{track.name}-seeds{seeds[0]}-{seeds[-1]}"
+    out = open_run_folder("qlearn", args.resume if resumed else args.out, resume=resumed,
+                          label=label, options=vars(args))  # fmt: skip
+    if resumed and read_run_info(out).get("args", {}).get("seeds") is None:
+        raise RunFolderError(f"--resume {out}: a single run; resume it without --seeds")
     outs = [out / f"s{seed}" for seed in seeds]
     cfgs = [_qconfig(args, seed, o if resumed else None) for seed, o in zip(seeds, outs)]
     for seed, folder in zip(seeds, outs):
@@ -316,23 +311,15 @@ def _qlearn_seeds(args, track) -> int:
 
 
 def cmd_neat(args) -> int:
-    from neatlite.config import Config
     from study.neat_fitness import fitness_function
-    from study.neat_run import run_neat
+    from study.neat_run import resumed_config, run_neat
     from study.presets import NEAT_GENERATIONS, preset_neat_config
 
     args = apply_resume(args)
     track = sim.load_track(args.map)
     fitness_function(args.fitness)  # before the run folder exists: a typo leaves nothing behind
-    resumed_config = args.resume is not None and (args.resume / "config.ini").is_file()
-    if resumed_config:
-        config = Config.from_file(args.resume / "config.ini")
-        if args.pop is not None and args.pop != config.neat.pop_size:
-            raise ValueError(
-                f"--resume {args.resume}: the run's population is {config.neat.pop_size}; "
-                "--pop cannot change it (start a new run instead)"
-            )
-    else:  # checked before the run folder exists, so a bad setting leaves nothing behind
+    config = resumed_config(args.resume, args.pop) if args.resume is not None else None
+    if config is None:  # checked before the run folder exists, so a bad setting leaves nothing
         config = preset_neat_config(args.preset, args.config, neat={"pop_size": args.pop})
     check_network_shape(config, args.config)
     out = _run_dir(args, "neat", track.name)
@@ -370,20 +357,60 @@ def check_network_shape(config, source) -> None:
         )
 
 
+def run_executor(args):
+    """The executor of a command's runs (``study.executors``): ``--executor`` (local by
+    default) with ``--jobs`` workers (local default: up to 2) and ``--ray-address``."""
+    from study.executors import default_workers, make_executor
+
+    name = getattr(args, "executor", "local") or "local"
+    workers = args.jobs or (default_workers() if name == "local" else None)
+    return make_executor(name, workers, getattr(args, "ray_address", None))
+
+
+def this_command(args) -> str:
+    """The command line of this invocation (``study.cli.main`` records it in ``args.argv``)."""
+    from study.compare_config import command_line
+
+    argv = getattr(args, "argv", None)
+    if argv is None:  # run_compare called without study.cli.main
+        return " ".join(["study", *sys.argv[1:]]) if sys.argv[1:2] == ["compare"] else ""
+    return command_line(argv)
+
+
 def cmd_compare(args) -> int:
     from study.compare import run_compare
+    from study.compare_config import command_config
 
-    return run_compare(args)
+    config = command_config(args)  # fills in a resumed study's recorded options
+    run_compare(
+        config,
+        args.resume if args.resume is not None else args.out,
+        resume=args.resume is not None,
+        reuse=args.reuse,
+        executor=run_executor(args),
+        report_dir=args.report_dir,
+        command=this_command(args),
+        options=vars(args),
+    )
+    return 0
 
 
 def cmd_sensitivity(args) -> int:
     from study.sensitivity import run_sensitivity
 
-    return run_sensitivity(args)
+    run_sensitivity(
+        args.config,
+        args.resume if args.resume is not None else args.out,
+        resume=args.resume is not None,
+        executor=run_executor(args),
+        report_dir=args.report_dir,
+        command=this_command(args),
+        options=vars(args),
+    )
+    return 0
 
 
 def cmd_summary(args) -> int:
-    from study.compare import this_command
     from study.summary import write_summary
 
     print(f"summary: {write_summary(args.folders, args.out, this_command(args))}")

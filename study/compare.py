@@ -24,28 +24,28 @@ from __future__ import annotations
 import json
 import os
 import shutil
-import sys
+from collections.abc import Mapping
 from dataclasses import MISSING, asdict, dataclass, fields
 from pathlib import Path
 from typing import Any
 
 import sim
 from study.anytime import CurvePlan, budget_points
+from study.compare_config import CompareConfig
+from study.executors import Executor, LocalExecutor, RayExecutor, default_workers
 from study.presets import ComparePreset, learners_of
 from study.runs import (
     Progress,
     RunFolderError,
     StudyClock,
-    apply_resume,
     copy_report,
     job_dir,
-    prepare_run_dir,
+    open_run_folder,
     read_run_info,
     read_wall_times,
     write_atomic,
     write_csv,
     write_json,
-    write_run_info,
 )
 
 
@@ -257,65 +257,74 @@ def training_tracks(
     return resolve_maps(maps), [], train_on == "rotate"
 
 
-def run_compare(args) -> int:
-    """The ``study compare`` command: its config resolved (``study.compare_config``), the runs
-    executed, the report written."""
-    from study.compare_config import CONFIG_NAME, cli_values, resolve_config, with_tracks
-    from study.report import write_report
-    from study.runs import default_run_dir
+def run_compare(
+    config: CompareConfig,
+    out: Path | None = None,
+    *,
+    resume: bool = False,
+    reuse: Path | None = None,
+    executor: Executor | None = None,
+    report_dir: Path | None = None,
+    command: str = "",
+    options: Mapping[str, Any] | None = None,
+) -> Path:
+    """Run the comparison ``config`` into the study folder ``out`` and write its report;
+    returns the report's path. ``study compare`` calls it with the config its command line
+    resolves (``study.compare_config.command_config``); a script can pass any
+    ``CompareConfig`` (``resolve_config``).
 
-    given = cli_values(args)  # before a resumed run's recorded options fill in the rest
-    config_file = getattr(args, "config", None)
-    args = apply_resume(args)
-    saved = args.resume / CONFIG_NAME if args.resume is not None else None
-    if saved is not None and not saved.is_file():  # a study folder made before compare.toml
-        saved, given = None, cli_values(args)  # its run.json's options, as they always were
-        config_file = config_file or getattr(args, "config", None)
-    config = resolve_config(given, config_file, saved)
+    Args:
+        config: every setting of the comparison.
+        out: the study folder: a new one (``runs/compare-<preset>-<time>`` when None), or
+            with ``resume`` the folder to continue, whose recorded settings must equal
+            ``config``'s (more runs, never other ones).
+        reuse: a finished comparison whose runs this one would make the same are copied, not
+            trained (``reuse_runs``).
+        executor: where the runs execute (``study.executors``): up to 2 local processes by
+            default.
+        report_dir: the report and its figures are also copied there.
+        command: the command line the report quotes.
+        options: the command's options, recorded in ``run.json`` (``study.runs.apply_resume``
+            reads them back); the config's settings by default.
+
+    Raises:
+        RunFolderError: ``out`` cannot be used (not empty, not a compare folder, locked).
+        ValueError: resuming with settings other than the folder's.
+    """
+    from study.compare_config import CONFIG_NAME, with_tracks
+    from study.report import write_report
+
     preset, settings = config.preset, config.settings
-    args.preset, args.seed, args.tracks, args.train_on = (
-        settings.preset, settings.seed, settings.tracks, settings.train_on,
-    )  # fmt: skip
-    args.maps = settings.maps if isinstance(settings.maps, str) else ",".join(settings.maps)
-    maps, heldout, rotate = training_tracks(args.tracks, args.maps, args.train_on)
+    maps_option = settings.maps if isinstance(settings.maps, str) else ",".join(settings.maps)
+    maps, heldout, rotate = training_tracks(settings.tracks, maps_option, settings.train_on)
     config = with_tracks(config, maps, rotate)
-    if args.resume is not None:
-        out = args.resume  # apply_resume has checked that it holds a compare run
-        if saved is not None:
-            refuse_changed_config(out, resolve_config({}, saved=saved), config)
-        recorded = read_run_info(out).get("preset")
-        if recorded is not None:  # a field added since the folder was made: its default
-            recorded = {**preset_defaults(), **recorded}
-        if saved is None and recorded is not None and recorded != asdict(preset):
-            changed = sorted(k for k, v in asdict(preset).items() if recorded.get(k) != v)
-            raise ValueError(
-                f"--resume {out}: a resumed comparison keeps its settings ({', '.join(changed)} "
-                "would change); start a new comparison with --out instead"
-            )
+    recorded = {**(options or {}), **asdict(settings), "maps": maps_option}
+    where = {"preset": asdict(preset), "maps": maps, "heldout": heldout, "rotate": rotate}
+    out = open_run_folder(
+        "compare", out, resume=resume, label=settings.preset, options=recorded, **where
+    )
+    if resume:
+        refuse_changed_settings(out, config)
     else:
-        out = prepare_run_dir(args.out or default_run_dir("compare", args.preset, None))
-        write_run_info(out, "compare", vars(args), preset=asdict(preset), maps=maps,
-                       heldout=heldout, rotate=rotate)  # fmt: skip
         write_atomic(out / CONFIG_NAME, config.to_toml(started_with(out)))
-    jobs = make_jobs(out, maps, preset, first_seed=args.seed, heldout=heldout, rotate=rotate,
+    jobs = make_jobs(out, maps, preset, first_seed=settings.seed, heldout=heldout, rotate=rotate,
                      draw_figures=settings.run_figures)  # fmt: skip
-    if getattr(args, "reuse", None) is not None:
-        reused = reuse_runs(jobs, Path(args.reuse))
-        print(f"compare: {len(reused)} finished runs reused from {args.reuse}", flush=True)
-    executor = run_executor(args)
+    if reuse is not None:
+        reused = reuse_runs(jobs, Path(reuse))
+        print(f"compare: {len(reused)} finished runs reused from {reuse}", flush=True)
+    executor = executor or LocalExecutor(default_workers())
     print(
         f"compare: {len(maps)} training maps{' (rotating)' if rotate else ''}"
         f"{f' + {len(heldout)} held-out' if heldout else ''}, {preset.seeds} seeds, "
         f"2 learners = {len(jobs)} runs, "
         f"{preset.step_budget:,} env steps each, {executor.workers} workers "
-        f"({args.executor or 'local'}) -> {out}",
+        f"({executor_name(executor)}) -> {out}",
         flush=True,
     )
     results, clock = execute_runs(executor, jobs, out, "compare", maps + heldout)
     write_json(out / "results.json", results)
-    baseline = baseline_results(maps + heldout, preset, args.seed)
+    baseline = baseline_results(maps + heldout, preset, settings.seed)
     write_json(out / "baseline.json", baseline)
-    command = this_command(args)
     clock.save()
     labels = list(dict.fromkeys(job["map"] for job in jobs))
     report = write_report(out, results, preset, labels, clock.total, command,
@@ -323,9 +332,41 @@ def run_compare(args) -> int:
                           invocations=clock.invocations,
                           config_toml=read_config_text(out))  # fmt: skip
     print(f"report: {report}")
-    if args.report_dir is not None:
-        print(f"report copied to {copy_report(report, args.report_dir)}")
-    return 0
+    if report_dir is not None:
+        print(f"report copied to {copy_report(report, report_dir)}")
+    return report
+
+
+def executor_name(executor: Executor) -> str:
+    """``local`` or ``ray``: the ``--executor`` word of an executor."""
+    return "ray" if isinstance(executor, RayExecutor) else "local"
+
+
+def refuse_changed_settings(out: Path, config: CompareConfig) -> None:
+    """Refuse to resume the study ``out`` with settings other than those it was started with:
+    its ``compare.toml``, or for a folder made before that file, the preset in its
+    ``run.json``.
+
+    Raises:
+        ValueError: naming what would change.
+    """
+    from study.compare_config import CONFIG_NAME, resolve_config
+
+    saved = out / CONFIG_NAME
+    if saved.is_file():
+        refuse_changed_config(out, resolve_config({}, saved=saved), config)
+        return
+    recorded = read_run_info(out).get("preset")
+    if recorded is None:
+        return
+    recorded = {**preset_defaults(), **recorded}  # a field added since the folder was made
+    now = asdict(config.preset)
+    if recorded != now:
+        changed = sorted(k for k, v in now.items() if recorded.get(k) != v)
+        raise ValueError(
+            f"--resume {out}: a resumed comparison keeps its settings ({', '.join(changed)} "
+            "would change); start a new comparison with --out instead"
+        )
 
 
 def reuse_runs(jobs: list[dict[str, Any]], source: Path) -> list[str]:
@@ -365,16 +406,6 @@ def reuse_runs(jobs: list[dict[str, Any]], source: Path) -> list[str]:
         os.replace(partial, target)
         reused.append(str(target))
     return reused
-
-
-def run_executor(args):
-    """The executor of a command's runs (``study.executors``): ``--executor`` (local by
-    default) with ``--jobs`` workers (local default: up to 2) and ``--ray-address``."""
-    from study.executors import make_executor
-
-    name = getattr(args, "executor", "local") or "local"
-    workers = args.jobs or (min(2, os.cpu_count() or 1) if name == "local" else None)
-    return make_executor(name, workers, getattr(args, "ray_address", None))
 
 
 def execute_runs(
@@ -504,16 +535,6 @@ def started_with(out: Path) -> str:
     return command_line(read_run_info(out).get("argv", []))
 
 
-def this_command(args) -> str:
-    """The command line of this invocation (``study.cli.main`` records it in ``args.argv``)."""
-    from study.compare_config import command_line
-
-    argv = getattr(args, "argv", None)
-    if argv is None:  # run_compare called without study.cli.main
-        return " ".join(["study", *sys.argv[1:]]) if sys.argv[1:2] == ["compare"] else ""
-    return command_line(argv)
-
-
 def read_config_text(out: Path) -> str | None:
     """The study's resolved ``compare.toml`` as written, or None (a study made before it)."""
     from study.compare_config import CONFIG_NAME
@@ -539,12 +560,12 @@ def baseline_results(maps: list[str], preset: ComparePreset, seed: int) -> dict[
 
 
 def warm_radar_tables(maps: list[str]) -> None:
-    """Put each map's cached tables in the disk cache before workers start, two maps at a
-    time in worker processes (``sim.course.warm_tables``), so that the cache serves every
-    worker."""
+    """Put each map's cached tables in the disk cache before workers start, as many maps at a
+    time as the study has local workers (``sim.course.warm_tables``), so that the cache serves
+    every worker."""
     from sim.course import warm_tables
 
-    warm_tables(maps, jobs=min(2, os.cpu_count() or 1))
+    warm_tables(maps, jobs=default_workers())
 
 
 def result_line(r: dict) -> str:

@@ -192,6 +192,24 @@ def cli_values(args) -> dict[str, Any]:
     return values
 
 
+def command_config(args) -> CompareConfig:
+    """The config a ``study compare`` command line gives (``args``, argparse's): its options
+    over its ``--config`` file over, with ``--resume``, the study's saved ``compare.toml``
+    (``resolve_config``). ``args`` is filled in from the resumed study's ``run.json``
+    (``study.runs.apply_resume``); a study folder made before ``compare.toml`` existed is
+    resolved from those recorded options, as it always was."""
+    from study.runs import apply_resume
+
+    given = cli_values(args)  # before a resumed run's recorded options fill in the rest
+    config_file = getattr(args, "config", None)
+    args = apply_resume(args)
+    saved = args.resume / CONFIG_NAME if args.resume is not None else None
+    if saved is not None and not saved.is_file():  # a study folder made before compare.toml
+        saved, given = None, cli_values(args)  # its run.json's options
+        config_file = config_file or getattr(args, "config", None)
+    return resolve_config(given, config_file, saved)
+
+
 def resolve_config(
     cli: Mapping[str, Any],
     config_file: str | Path | None = None,

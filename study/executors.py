@@ -156,6 +156,12 @@ class RayExecutor:
                 yield i, result
 
 
+def default_workers() -> int:
+    """The local worker processes a study uses unless told: up to 2 (one per core of a small
+    machine; ``--jobs`` sets more)."""
+    return min(2, os.cpu_count() or 1)
+
+
 def make_executor(name: str = "local", workers: int = 1, address: str | None = None) -> Executor:
     """The executor called ``name`` (``EXECUTORS``): ``workers`` local processes, or Ray at
     ``address`` (a local instance with ``workers`` CPUs when there is no address)."""

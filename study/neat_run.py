@@ -39,6 +39,7 @@ from study.anytime import (
     champion_scores,
     validation_poses,
 )
+from study.budget import StepBudget
 from study.evaluate import TEST_JITTER
 from study.measures import summarize
 from study.neat_fitness import GenerationDrive, NeatDriver, fitness_ceiling
@@ -222,6 +223,26 @@ class PruningCheckpointer(Checkpointer):
             old.unlink(missing_ok=True)
 
 
+def resumed_config(out: Path, pop: int | None = None) -> Config | None:
+    """The NEAT config of the run being resumed in ``out`` (its ``config.ini``; None when the
+    run was killed before writing it, so it starts from its preset). A resumed run keeps its
+    population: ``pop``, when given, must be the run's.
+
+    Raises:
+        ValueError: ``pop`` is not the run's population size.
+    """
+    path = Path(out) / "config.ini"
+    if not path.is_file():
+        return None
+    config = Config.from_file(path)
+    if pop is not None and pop != config.neat.pop_size:
+        raise ValueError(
+            f"--resume {out}: the run's population is {config.neat.pop_size}; "
+            "--pop cannot change it (start a new run instead)"
+        )
+    return config
+
+
 def run_neat(
     track: Track | list[Track],
     out: Path,
@@ -307,8 +328,8 @@ def run_neat(
     population.add_reporter(PruningCheckpointer(out))
     if progress:
         population.add_reporter(ProgressReporter(generations, recorder))
-    spent = sum(r["env_steps"] for r in records)
-    keeper = None if curve is None else BestChampion(out, curve, config, spent)
+    budget = StepBudget(step_budget, spent=sum(r["env_steps"] for r in records))
+    keeper = None if curve is None else BestChampion(out, curve, config, budget.spent)
 
     def test_points(final: bool = False) -> None:
         if keeper is not None:
@@ -318,14 +339,13 @@ def run_neat(
     test_points()  # a resumed run: a point its last generation reached, if not yet tested
     stop_reason = "generations"
     while population.generation < generations:
-        if step_budget is not None and spent >= step_budget:
+        if budget.reached:
             stop_reason = "step_budget"
             break
-        if step_budget is not None:
-            driver.step_allowance = step_budget - spent
+        driver.step_allowance = budget.left  # the last generation ends with the budget
         before = population.generation
         population.run(driver, 1)
-        spent += recorder.records[-1]["env_steps"]
+        budget.spend(recorder.records[-1]["env_steps"])
         test_points()
         if population.generation == before:  # run() stopped at the fitness threshold
             recorder.records[-1].setdefault("seconds", time.perf_counter() - recorder.started)

@@ -29,6 +29,7 @@ from qlearn import History, QConfig, QLearner, plots, train
 from sim import RaceEnv, Track
 from sim.actions import STUDY_ACTIONS, Action, action_set_name
 from study.anytime import BestTable, CurvePlan
+from study.budget import StepBudget
 from study.evaluate import TEST_JITTER
 from study.q_state import STATE_FIELDS, STUDY_STATE, RadarState, recorded_state, split_settings
 from study.runs import Progress, RunFolderError, write_csv, write_json
@@ -81,6 +82,38 @@ def _trained_episodes(out: Path) -> int:
     return QLearner.load(saved).episodes_trained if saved.is_file() else 0
 
 
+class EpisodeLog:
+    """A Q-learning run's training log: qlearn's ``History`` of its episodes, and the training
+    seconds at the end of each (the study's own column). ``rows()`` are ``train.json``'s
+    rows: each episode's ``EpisodeRecord.to_row`` with the study's lap info (``INFO_KEYS``)
+    and its seconds. ``run_qlearning``'s ``TrainingLog`` and the batched runs' ``BatchLog``
+    (``study.fastq.runs``) each keep one per run."""
+
+    def __init__(self, previous: list[dict] | None = None):
+        previous = previous or []  # the rows of the episodes trained before a resume
+        self.history = History.from_rows(previous, INFO_KEYS)
+        self.seconds = [row.get("seconds", 0.0) for row in previous]
+
+    def __len__(self) -> int:
+        return len(self.history)
+
+    @property
+    def env_steps(self) -> int:
+        return sum(self.history.lengths)
+
+    @property
+    def last_seconds(self) -> float:
+        """The training seconds at the end of the last episode (0 before the first)."""
+        return self.seconds[-1] if self.seconds else 0.0
+
+    def rows(self, start: int = 0) -> list[dict[str, Any]]:
+        """The rows of episodes ``start`` (0-based) onwards."""
+        return [
+            {**episode_row(self.history.record(k)), "seconds": self.seconds[k]}
+            for k in range(start, len(self.history))
+        ]
+
+
 class TrainingLog:
     """Callback for ``qlearn.train``: progress lines, periodic saves, budget, first lap, and a
     requested stop (``study.stopping``), all at episode boundaries.
@@ -100,28 +133,23 @@ class TrainingLog:
         self, out: Path, total: int, save_every: int, step_budget: int | None, show: bool = True,
         previous: list[dict] | None = None,
     ):  # fmt: skip
-        self.out, self.save_every, self.step_budget = out, save_every, step_budget
+        self.out, self.save_every = out, save_every
         self.progress = Progress(total, "qlearn", every=max(1, total // 20)) if show else None
-        previous = previous or []  # the rows of the episodes trained before a resume
-        self.history = History.from_rows(previous, INFO_KEYS)
-        self.seconds = [row.get("seconds", 0.0) for row in previous]  # training time, per row
-        self.env_steps = sum(self.history.lengths)
+        self.log = EpisodeLog(previous)
+        self.history = self.log.history  # what ``train`` extends
+        self.budget = StepBudget(step_budget, spent=self.log.env_steps)
         self.started = time.perf_counter()
         self.window: deque[float] = deque(maxlen=100)  # the last 100 returns, for progress
         self.done = len(self.history)
         if self.progress is not None:
             self.progress.resumed_at(self.done)
-        # training time of the episodes run before a resume
-        self.seconds_before = self.seconds[-1] if self.seconds else 0.0
+        self.seconds_before = self.log.last_seconds  # training time before a resume
         self.stop: StopRequest | None = None
         self.keeper = None  # study.anytime.BestTable: the budget points' tests, if any
 
     def rows(self) -> list[dict[str, Any]]:
         """Every episode's row so far, those before a resume included (``train.json``'s)."""
-        return [
-            {**record.to_row(INFO_KEYS), "seconds": seconds}
-            for record, seconds in zip(self.history.records(), self.seconds, strict=True)
-        ]
+        return self.log.rows()
 
     def commit(self, agent: QLearner) -> None:
         """Save the table with the whole training log (``save_training``)."""
@@ -130,8 +158,8 @@ class TrainingLog:
     def __call__(self, record, agent: QLearner) -> bool | None:
         """Called by ``train`` after it appended ``record`` to ``self.history``."""
         testing = self.keeper.seconds if self.keeper is not None else 0.0  # not training
-        self.seconds.append(self.seconds_before + time.perf_counter() - self.started - testing)
-        self.env_steps += record.length
+        self.log.seconds.append(self.seconds_before + time.perf_counter() - self.started - testing)
+        self.budget.spend(record.length)
         self.done += 1
         if self.progress is not None:
             self.window.append(record.total_reward)
@@ -141,7 +169,7 @@ class TrainingLog:
             self.keeper.after(agent, self.commit)
         if self.save_every and self.done % self.save_every == 0:
             save_training(self.out, agent, self.rows())
-        if self.step_budget is not None and self.env_steps >= self.step_budget:
+        if self.budget.reached:
             return True
         if self.stop is not None and self.stop.requested:
             return True
@@ -231,7 +259,7 @@ def run_qlearning(
         env.index = agent.episodes_trained - 1
     remaining = cfg.train_episodes - agent.episodes_trained
     log = TrainingLog(out, cfg.train_episodes, save_every, step_budget, progress, previous)
-    if step_budget is not None and log.env_steps >= step_budget:
+    if log.budget.reached:
         remaining = 0  # saved after the episode that spent the budget: nothing is left to train
     if curve is not None:
         log.keeper = BestTable(out, curve, state_of, agent)
@@ -250,7 +278,7 @@ def run_qlearning(
             raise KeyboardInterrupt
     if log.keeper is not None:  # points the run ended before: its final agents there
         log.keeper.after(agent, log.commit, final=True)
-    return finish_qlearning(out, agent, cfg, tracks[0], log.rows(), test_jitter, reward,
+    return finish_qlearning(out, agent, cfg, tracks[0], log.log, test_jitter, reward,
                             log.keeper, actions, draw_figures)  # fmt: skip
 
 
@@ -345,26 +373,26 @@ def save_training(out: Path, agent: QLearner, rows: list[dict]) -> None:
 
 
 def finish_qlearning(
-    out: Path, agent: QLearner, cfg: QConfig, track: Track, rows: list[dict],
+    out: Path, agent: QLearner, cfg: QConfig, track: Track, log: EpisodeLog,
     test_jitter: float, reward: str, keeper: BestTable | None = None,
     actions: tuple[Action, ...] = STUDY_ACTIONS, draw_figures: bool = True,
 ) -> dict[str, Any]:  # fmt: skip
     """The greedy test drives (on ``actions``), the study's two figures (unless not
-    ``draw_figures``) and ``summary.json`` of a trained run (with ``keeper``, also the
-    best-validated table's score and when it was taken)."""
-    train_seconds = rows[-1].get("seconds", 0.0) if rows else 0.0
+    ``draw_figures``) and ``summary.json`` of a run trained as ``log`` holds (with ``keeper``,
+    also the best-validated table's score and when it was taken)."""
+    rows = log.rows()
     test_rows = greedy_test_rows(agent, cfg, track, jitter=test_jitter, reward=reward,
                                  actions=actions)  # fmt: skip
     write_csv(out / "test.csv", test_rows)
-    # the study's two figures, drawn by qlearn.plots
-    if draw_figures:
-        train, test = (History(returns=[r["return"] for r in rs]) for rs in (rows, test_rows))
-        plots.plot_training(train, out / "train_reward.png", title=f"Q-learning on {track.name}")
+    if draw_figures:  # the study's two figures, drawn by qlearn.plots from its Histories
+        test = History(returns=[r["return"] for r in test_rows])
+        plots.plot_training(log.history, out / "train_reward.png",
+                            title=f"Q-learning on {track.name}")  # fmt: skip
         plots.plot_inference(test, out / "test_reward.png", title=f"Inference on {track.name}")
     summary = {
-        "episodes": len(rows),
-        "env_steps": sum(r["length"] for r in rows),
-        "train_seconds": train_seconds,
+        "episodes": len(log),
+        "env_steps": log.env_steps,
+        "train_seconds": log.last_seconds,
         "first_lap_env_steps": first_lap(rows),
         "first_lap_seconds": first_lap(rows, "seconds"),
         "test_mean_return": sum(r["return"] for r in test_rows) / max(1, len(test_rows)),

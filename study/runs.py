@@ -159,6 +159,38 @@ def prepare_run_dir(out: Path, resume: bool = False, command: str | None = None)
     return out
 
 
+def open_run_folder(
+    command: str,
+    out: Path | None,
+    *,
+    resume: bool = False,
+    label: str = "",
+    seed: int | None = None,
+    options: Mapping[str, Any] | None = None,
+    **recorded: Any,
+) -> Path:
+    """The folder a command works in, locked for this process: every command (``study
+    qlearn``, ``neat``, ``compare``, ``sensitivity``) opens its folder here.
+
+    Resuming, ``out`` must hold a run of ``command`` (``prepare_run_dir``); what else the run
+    keeps is its own check (``study.q_run.resumed_qconfig``, ``study.neat_run.resumed_config``,
+    ``study.compare.refuse_changed_settings``, ``study.sensitivity.extended_design``). A new
+    run gets ``out``, or ``runs/<command>-<label>[-s<seed>]-<time>`` when None
+    (``default_run_dir``), and its ``run.json`` records ``options`` (the command's options,
+    which ``apply_resume`` reads back) and the ``recorded`` extras.
+
+    Raises:
+        RunFolderError: as ``prepare_run_dir``.
+    """
+    if resume:
+        if out is None:
+            raise RunFolderError(f"resuming a `study {command}` run needs its folder")
+        return prepare_run_dir(out, resume=True, command=command)
+    out = prepare_run_dir(out or default_run_dir(command, label, seed))
+    write_run_info(out, command, options or {}, **recorded)
+    return out
+
+
 _TEMP_NAME = re.compile(r"^\..+\.[a-z0-9_]{8}\.[A-Za-z0-9]+$")
 """The temporary files of the atomic writers (``.NAME.<8 random characters>.<suffix>``, the
 names ``neatlite.fileio``, ``qlearn.fileio`` and ``sim.fileio`` give them; also those of the

@@ -30,6 +30,7 @@ learners the same tuning budget", and its fairness checks (rewards, action sets,
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
 from typing import Any
@@ -41,6 +42,7 @@ from study.compare_config import (
     check_schedules,
     resolve_config,
 )
+from study.executors import Executor, LocalExecutor, default_workers
 from study.presets import ComparePreset, learners_of
 from study.presets.config_files import ConfigFileError, read_toml, toml_lines
 from study.report import LABEL
@@ -206,40 +208,40 @@ def design_jobs(out: Path, design: Design, maps, heldout, rotate) -> list[dict[s
     return jobs
 
 
-def run_sensitivity(args) -> int:
-    """The ``study sensitivity`` command: the design read (``--config``, or the recorded one
-    on ``--resume``), its runs executed, the report written."""
-    from study.compare import (
-        execute_runs,
-        result_line,
-        run_executor,
-        this_command,
-        training_tracks,
-    )
-    from study.runs import (
-        copy_report,
-        default_run_dir,
-        prepare_run_dir,
-        write_atomic,
-        write_json,
-        write_run_info,
-    )
+def run_sensitivity(
+    config: Path | None = None,
+    out: Path | None = None,
+    *,
+    resume: bool = False,
+    executor: Executor | None = None,
+    report_dir: Path | None = None,
+    command: str = "",
+    options: Mapping[str, Any] | None = None,
+) -> Path:
+    """Run the sensitivity study of the design file ``config`` (the shipped
+    ``DEFAULT_DESIGN`` when None) into ``out`` and write its report; returns the report's path.
 
-    if args.resume is not None:
-        out = prepare_run_dir(args.resume, resume=True, command="sensitivity")
+    With ``resume``, ``out`` is continued with its recorded design; a ``config`` given then
+    may only add variants (``extended_design``). ``executor``, ``report_dir``, ``command``
+    and ``options`` are as in ``study.compare.run_compare``.
+    """
+    from study.compare import execute_runs, result_line, training_tracks
+    from study.runs import copy_report, open_run_folder, write_atomic, write_json
+
+    options = {**(options or {}), "config": config}
+    out = open_run_folder("sensitivity", out, resume=resume, label="design", options=options)
+    if resume:
         design = read_design(out / DESIGN_NAME)
-        if args.config is not None:  # extend the study: the new design adds variants only
-            design = extended_design(design, read_design(args.config), out / DESIGN_NAME)
-            write_atomic(out / DESIGN_NAME, design.to_toml(this_command(args)))
+        if config is not None:  # extend the study: the new design adds variants only
+            design = extended_design(design, read_design(config), out / DESIGN_NAME)
+            write_atomic(out / DESIGN_NAME, design.to_toml(command))
     else:
-        design = read_design(args.config or DEFAULT_DESIGN)
-        out = prepare_run_dir(args.out or default_run_dir("sensitivity", "design", None))
-        write_run_info(out, "sensitivity", vars(args))
-        write_atomic(out / DESIGN_NAME, design.to_toml(this_command(args)))
+        design = read_design(config or DEFAULT_DESIGN)
+        write_atomic(out / DESIGN_NAME, design.to_toml(command))
     s = design.base.settings
     maps, heldout, rotate = training_tracks(s.tracks, maps_text(s.maps), s.train_on)
     jobs = design_jobs(out, design, maps, heldout, rotate)
-    executor = run_executor(args)
+    executor = executor or LocalExecutor(default_workers())
     print(f"sensitivity: {len(design.studies)} comparisons (base + {len(design.variants)} "
           f"variants) on {len(maps)} maps, {design.base.preset.seeds} seeds = {len(jobs)} runs, "
           f"{executor.workers} workers -> {out}", flush=True)  # fmt: skip
@@ -249,11 +251,11 @@ def run_sensitivity(args) -> int:
     write_json(out / "results.json", results)
     clock.save()
     report = write_sensitivity_report(out, design, results, labels(maps, rotate),
-                                      this_command(args), clock.total)  # fmt: skip
+                                      command, clock.total)  # fmt: skip
     print(f"report: {report}")
-    if args.report_dir is not None:
-        print(f"report copied to {copy_report(report, args.report_dir)}")
-    return 0
+    if report_dir is not None:
+        print(f"report copied to {copy_report(report, report_dir)}")
+    return report
 
 
 def maps_text(maps: str | tuple[str, ...]) -> str:

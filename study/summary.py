@@ -26,6 +26,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from study.budget import StepBudget
 from study.compare import StudyFolder as Comparison
 from study.compare import read_study_folder
 from study.report import COLOR, LABEL, LEARNERS, MIN_SEEDS
@@ -171,7 +172,7 @@ def steps_used(results: list[dict], step_budget: int) -> list[str]:
         steps = [r["env_steps"] for r in results if r["learner"] == learner and "env_steps" in r]
         if not steps:
             return []
-        by_budget = sum(s >= step_budget for s in steps)
+        by_budget = sum(StepBudget(step_budget, spent=s).reached for s in steps)
         parts.append(
             f"{LABEL[learner]} {sum(steps) / len(steps):,.0f} on average ({by_budget} of "
             f"{len(steps)} runs ended by the step budget, the rest by {CAPS[learner]})"

@@ -32,7 +32,7 @@ from study.fastq.trainer import FusedQTrainer
 from study.q_run import (
     PARTIAL_ROWS,
     SAVE_EVERY,
-    episode_row,
+    EpisodeLog,
     finish_qlearning,
     run_qlearning,
     save_training,
@@ -43,16 +43,17 @@ from study.runs import write_atomic
 
 
 class BatchLog:
-    """The callback of ``FusedQTrainer.train`` for study runs: each run's log rows (with wall
-    times), one progress line for the whole batch, and the periodic saves."""
+    """The callback of ``FusedQTrainer.train`` for study runs: each run's training log
+    (``study.q_run.EpisodeLog``: its episodes' History and wall times), one progress line for
+    the whole batch, and the periodic saves."""
 
     def __init__(
         self, outs: Sequence[Path], previous: Sequence[list[dict]], total: int,
         save_seconds: float, show: bool,
     ) -> None:  # fmt: skip
         self.outs = list(outs)
-        self.rows = [list(p) for p in previous]
-        self.seconds_before = [p[-1].get("seconds", 0.0) if p else 0.0 for p in previous]
+        self.logs = [EpisodeLog(p) for p in previous]
+        self.seconds_before = [log.last_seconds for log in self.logs]
         self.elapsed_at = [0.0] * len(self.outs)  # batch time of each run's last unit
         self.saved_rows = [None] * len(self.outs)  # rows already in train.jsonl (None: no file)
         self.saved_at = [time.perf_counter()] * len(self.outs)
@@ -67,16 +68,16 @@ class BatchLog:
         return (done // step + 1) * step
 
     def add(self, k: int, records: list[EpisodeRecord]) -> None:
-        """Log rows of run k's newly trained episodes."""
+        """Log run k's newly trained episodes."""
         testing = sum(keeper.seconds for keeper in self.keepers if keeper is not None)
         now = time.perf_counter() - self.started - testing  # training time, tests left out
         before, steps = self.elapsed_at[k], sum(r.length for r in records) or 1
         spent = 0
+        log = self.logs[k]
+        log.history.extend(records)
         for record in records:
             spent += record.length
-            row = episode_row(record)
-            row["seconds"] = self.seconds_before[k] + before + (now - before) * spent / steps
-            self.rows[k].append(row)
+            log.seconds.append(self.seconds_before[k] + before + (now - before) * spent / steps)
         self.elapsed_at[k] = now
         self.done += len(records)
 
@@ -86,7 +87,7 @@ class BatchLog:
             self.keepers[k].after(agent, lambda a: self.checkpoint(k, a))
         if self.show and (self.done >= self.next_line or self.done == self.total):
             elapsed = time.perf_counter() - self.started
-            steps = sum(r["length"] for rows in self.rows for r in rows)
+            steps = sum(log.env_steps for log in self.logs)
             print(
                 f"[qlearn x{len(self.outs)}] {self.done}/{self.total} episodes, "
                 f"{steps / max(elapsed, 1e-9):,.0f} env steps/s  elapsed {elapsed:.0f}s",
@@ -98,8 +99,8 @@ class BatchLog:
 
     def checkpoint(self, k: int, agent: QLearner) -> None:
         """Run k's rows into ``train.jsonl`` (appended), then its table: consistent on disk."""
-        path, rows, saved = self.outs[k] / PARTIAL_ROWS, self.rows[k], self.saved_rows[k]
-        lines = "".join(json.dumps(r) + "\n" for r in rows[saved or 0 :])
+        path, saved = self.outs[k] / PARTIAL_ROWS, self.saved_rows[k]
+        lines = "".join(json.dumps(r) + "\n" for r in self.logs[k].rows(saved or 0))
         if saved is None:  # the first save of this process: the whole log, atomically
             write_atomic(path, lines)
         else:
@@ -108,7 +109,7 @@ class BatchLog:
                 fh.flush()
                 os.fsync(fh.fileno())
         agent.save(self.outs[k] / "qtable.npz")
-        self.saved_rows[k], self.saved_at[k] = len(rows), time.perf_counter()
+        self.saved_rows[k], self.saved_at[k] = len(self.logs[k]), time.perf_counter()
 
 
 def train_q_batch(
@@ -182,15 +183,16 @@ def train_q_batch(
         trainer.train(remaining, callback=log)
     finally:  # also on Ctrl-C: every run keeps its finished episodes, table and log together
         for k, records in enumerate(trainer.records):
-            log.add(k, records[len(log.rows[k]) - len(started[k][1]) :])
+            log.add(k, records[len(log.logs[k]) - len(started[k][1]) :])
             if remaining[k] > 0:
-                save_training(outs[k], agents[k], log.rows[k])
+                save_training(outs[k], agents[k], log.logs[k].rows())
     for k, keeper in enumerate(log.keepers):  # points a run ended before: its final agents
         if keeper is not None:
-            keeper.after(agents[k], lambda a, k=k: save_training(outs[k], a, log.rows[k]), True)
+            keeper.after(agents[k], lambda a, k=k: save_training(outs[k], a, log.logs[k].rows()),
+                         True)  # fmt: skip
     return [
         finish_qlearning(
-            out, agent, cfg, track, rows, test_jitter, reward, keeper, actions, draw_figures
+            out, agent, cfg, track, runlog, test_jitter, reward, keeper, actions, draw_figures
         )
-        for out, agent, cfg, rows, keeper in zip(outs, agents, cfgs, log.rows, log.keepers)
+        for out, agent, cfg, runlog, keeper in zip(outs, agents, cfgs, log.logs, log.keepers)
     ]

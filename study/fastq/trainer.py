@@ -34,6 +34,7 @@ from sim.actions import STUDY_ACTIONS, Action
 from sim.batch_kernel import REWARD_IDS, reward_of
 from sim.car import MAX_STEPS, CarParams
 from sim.rewards import CHECKPOINT_REWARD, CRASH_PENALTY, FINISH_REWARD, REWARDS
+from study.budget import StepBudget
 from study.fastq import kernel
 from study.fastq.jit import HAVE_NUMBA
 from study.fastq.stream import UniformFeed
@@ -79,6 +80,12 @@ _REWARD_PROBES = [
 ]
 
 
+def kernel_budget(lp: kernel.LearnerParams, spent: int) -> StepBudget:
+    """The kernel's ``lp.step_budget`` (-1: none) as a ``study.budget.StepBudget`` with
+    ``spent`` steps: the rule the compiled loop keeps in its own terms."""
+    return StepBudget(None if lp.step_budget < 0 else int(lp.step_budget), spent=int(spent))
+
+
 class _Learner:
     """One learner's side of the trainer: its agent, parameters, stream feed and schedules."""
 
@@ -100,7 +107,8 @@ class _Learner:
         self.stopped = False
 
     def budget_reached(self) -> bool:
-        return 0 <= self.lp.step_budget <= self.agent.updates
+        """Has the learner spent its step budget?"""
+        return kernel_budget(self.lp, self.agent.updates).reached
 
     def unit_params(self) -> kernel.LearnerParams:
         """The kernel's parameters for the next unit: its step budget is the next stop past the
@@ -124,7 +132,7 @@ class _Learner:
         done, steps, status = 0, self.agent.updates, kernel.OK
         lp = self.unit_params()
         while done < episodes and status == kernel.OK and not stop.is_set():
-            if 0 <= lp.step_budget <= steps:
+            if kernel_budget(lp, steps).reached:  # the budget, or the unit's next stop
                 break
             if self.feed.available() < 2 * lp.max_steps:
                 self.feed.refill()

@@ -365,3 +365,30 @@ def test_report_gives_both_readings_and_explains_the_budget_points(compared):
     assert "whether the conclusion changes is not judged" in section  # 1 seed: no intervals
     assert "not a separate run with budget B" in report
     assert "](fig_anytime.png)" in report
+
+
+def test_run_compare_takes_a_config_and_plain_arguments(compared, tmp_path, capsys):
+    """A script runs a comparison without the command line: ``run_compare`` takes the
+    resolved config and plain arguments. The runs ``--reuse`` copies are those the command
+    line trained, and the results are the same; resuming with another config is refused."""
+    from study import runlock
+    from study.compare import run_compare
+    from study.compare_config import resolve_config
+    from study.executors import LocalExecutor
+
+    values = {"maps": tuple(MAPS), "seeds": 1, "step_budget": BUDGET, "test_episodes": 2}
+    config = resolve_config(values)
+    out = tmp_path / "api"
+    try:
+        report = run_compare(config, out, reuse=compared, executor=LocalExecutor(1),
+                             command="a script", report_dir=tmp_path / "copy")  # fmt: skip
+        assert report == out / "report.md" and (tmp_path / "copy" / "report.md").is_file()
+        assert f"compare: {2 * len(MAPS)} finished runs reused" in capsys.readouterr().out
+        assert read_json(out / "results.json") == read_json(compared / "results.json")
+        assert "a script" in report.read_text(encoding="utf-8")
+        assert read_json(out / "run.json")["args"]["maps"] == ",".join(MAPS)
+        other = resolve_config({**values, "step_budget": 2 * BUDGET})
+        with pytest.raises(ValueError, match="step_budget would change"):
+            run_compare(other, out, resume=True, executor=LocalExecutor(1))
+    finally:
+        runlock.release_all()

@@ -124,7 +124,7 @@ def test_a_resumed_q_run_tells_its_progress_how_much_was_done_before(tmp_path):
         for k in range(30)
     ]
     log = TrainingLog(tmp_path, 100, 10, None, show=True, previous=before)
-    assert log.progress.done_before == 30 and log.done == 30 and log.env_steps == 210
+    assert log.progress.done_before == 30 and log.done == 30 and log.budget.spent == 210
     assert log.seconds_before == 30.0 and log.history.first_episode == 0
     assert log.rows() == before  # the restored log writes back the rows it was given
 

@@ -73,7 +73,7 @@ def test_a_former_radar_field_is_a_type_error_naming_its_new_home(field):
 
 def test_an_old_saved_dict_with_the_radar_keys_still_loads_without_them():
     """A dict saved while the radar fields were QConfig's: those keys are skipped, quietly
-    (the study reads them as the run's RadarState: tests/study/test_study_radar_state.py)."""
+    (the study reads them as the run's RadarState: tests/study/test_q_state.py)."""
     old = {**QConfig(gamma=0.9).to_dict(), "n_radars": 3, "buckets": 4, "radar_low": 0.0,
            "radar_high": 40.0}  # fmt: skip
     with warnings.catch_warnings():

@@ -11,7 +11,6 @@ from neatlite.config import Config, GenomeSection, NeatSection, SpeciesSetSectio
 from neatlite.errors import CheckpointError
 from neatlite.population import Population
 from neatlite.reporting import StatisticsReporter
-from tests.neatlite.core_helpers import xor_eval_genomes
 
 
 def _config():
@@ -37,7 +36,7 @@ def _state(pop):
 
 
 @pytest.mark.slow
-def test_resumed_run_ends_where_the_uninterrupted_run_ends(tmp_path):
+def test_resumed_run_ends_where_the_uninterrupted_run_ends(tmp_path, xor_eval_genomes):
     straight = Population(_config(), seed=8)
     straight.run(xor_eval_genomes, 12)
 
@@ -53,7 +52,7 @@ def test_resumed_run_ends_where_the_uninterrupted_run_ends(tmp_path):
     assert _state(resumed) == _state(straight)
 
 
-def test_manual_save_at_any_point_resumes_exactly(tmp_path):
+def test_manual_save_at_any_point_resumes_exactly(tmp_path, xor_eval_genomes):
     a = Population(_config(), seed=2)
     a.run(xor_eval_genomes, 3)
     save_checkpoint(a, tmp_path / "now")
@@ -64,7 +63,7 @@ def test_manual_save_at_any_point_resumes_exactly(tmp_path):
     assert _state(a) == _state(b)
 
 
-def test_reporters_are_not_saved_and_config_can_be_replaced(tmp_path):
+def test_reporters_are_not_saved_and_config_can_be_replaced(tmp_path, xor_eval_genomes):
     pop = Population(_config(), seed=1)
     pop.add_reporter(StatisticsReporter())
     pop.run(xor_eval_genomes, 1)
@@ -107,7 +106,7 @@ def test_checkpointer_needs_add_reporter():
         Checkpointer(1).end_generation(None, {}, None)
 
 
-def test_time_interval_saves_every_generation_when_zero(tmp_path):
+def test_time_interval_saves_every_generation_when_zero(tmp_path, xor_eval_genomes):
     pop = Population(_config(), seed=0)
     checkpointer = Checkpointer(None, time_interval_seconds=0.0,
                                 filename_prefix=str(tmp_path / "t-"))  # fmt: skip
@@ -135,7 +134,9 @@ def test_broken_json_inside_the_gzip_names_the_file(tmp_path):
         assert detail in str(info.value), name
 
 
-def _good_checkpoint(tmp_path):
+@pytest.fixture
+def good_checkpoint(tmp_path, xor_eval_genomes):
+    """The JSON document of a checkpoint of 6 generations, to tamper with."""
     pop = Population(_config(), seed=4)
     pop.run(xor_eval_genomes, 6)
     save_checkpoint(pop, tmp_path / "good")
@@ -212,8 +213,10 @@ TAMPERED = {
 
 
 @pytest.mark.parametrize("case", list(TAMPERED))
-def test_a_checkpoint_that_would_load_wrong_is_refused_naming_file_and_field(tmp_path, case):
-    data = _good_checkpoint(tmp_path)
+def test_a_checkpoint_that_would_load_wrong_is_refused_naming_file_and_field(
+    tmp_path, case, good_checkpoint
+):
+    data = good_checkpoint
     change, message = TAMPERED[case]
     change(data)
     path = tmp_path / "tampered"
@@ -224,7 +227,7 @@ def test_a_checkpoint_that_would_load_wrong_is_refused_naming_file_and_field(tmp
 
 
 @pytest.mark.slow
-def test_every_checkpoint_of_a_long_run_passes_the_checks(tmp_path):
+def test_every_checkpoint_of_a_long_run_passes_the_checks(tmp_path, xor_eval_genomes):
     config = _config().replace(stagnation={"max_stagnation": 3}, neat={"reset_on_extinction": True})
     pop = Population(config, seed=3)
     checkpointer = Checkpointer(1, filename_prefix=str(tmp_path / "ck-"))

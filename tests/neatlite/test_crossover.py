@@ -9,7 +9,6 @@ from neatlite import mutation as m
 from neatlite.crossover import crossover, inherit_connection
 from neatlite.genome import Genome
 from neatlite.innovation import InnovationTracker
-from tests.neatlite.core_helpers import FixedDraws, fig4_parents, make_genome, small_config
 
 # One draw per decision, in the order they are made: for each gene of the fitter parent a
 # pick if it matches (< 0.5: the fitter parent's), then a disable draw if it is disabled in
@@ -30,9 +29,9 @@ def _summary(g):
     return conns, {k: n.bias for k, n in g.nodes.items()}
 
 
-def test_child_worked_out_by_hand():
-    p1, p2 = fig4_parents()
-    draws = FixedDraws(DRAWS)
+def test_child_worked_out_by_hand(fig4_parents, fixed_draws, small_config):
+    p1, p2 = fig4_parents
+    draws = fixed_draws(DRAWS)
     child = crossover(p1, p2, 99, draws)
     assert draws.values == []  # exactly one draw per decision
     conns, biases = _summary(child)
@@ -49,15 +48,15 @@ def test_child_worked_out_by_hand():
     child.validate(small_config(num_outputs=1).genome)
 
 
-def test_fitter_parent_found_whatever_the_argument_order():
-    p1, p2 = fig4_parents()
-    a = crossover(p1, p2, 5, FixedDraws(DRAWS))
-    b = crossover(p2, p1, 5, FixedDraws(DRAWS))
+def test_fitter_parent_found_whatever_the_argument_order(fig4_parents, fixed_draws):
+    p1, p2 = fig4_parents
+    a = crossover(p1, p2, 5, fixed_draws(DRAWS))
+    b = crossover(p2, p1, 5, fixed_draws(DRAWS))
     assert _summary(a) == _summary(b)
 
 
-def test_both_parents_genes_when_fitness_equal_and_asked():
-    p1, p2 = fig4_parents()
+def test_both_parents_genes_when_fitness_equal_and_asked(fig4_parents):
+    p1, p2 = fig4_parents
     p2.fitness = p1.fitness
     child = crossover(p1, p2, 5, np.random.default_rng(0), both_if_equal=True)
     innovations = sorted(c.innovation for c in child.connections.values())
@@ -67,16 +66,16 @@ def test_both_parents_genes_when_fitness_equal_and_asked():
     assert sorted(c.innovation for c in plain.connections.values()) == [1, 2, 3, 4, 5, 8]
 
 
-def test_disabled_gene_stays_disabled_three_times_in_four():
-    p1, p2 = fig4_parents()
+def test_disabled_gene_stays_disabled_three_times_in_four(fig4_parents):
+    p1, p2 = fig4_parents
     p2.connections[(-2, 0)].enabled = False
     rng = np.random.default_rng(11)
     off = sum(not crossover(p1, p2, 1, rng).connections[(-2, 0)].enabled for _ in range(4000))
     assert off / 4000 == pytest.approx(0.75, abs=0.025)  # not neat-python's 87.5 %
 
 
-def test_child_genes_are_copies():
-    p1, p2 = fig4_parents()
+def test_child_genes_are_copies(fig4_parents):
+    p1, p2 = fig4_parents
     child = crossover(p1, p2, 3, np.random.default_rng(0))
     child.connections[(-1, 0)].weight = 42.0
     child.nodes[0].bias = 42.0
@@ -86,7 +85,7 @@ def test_child_genes_are_copies():
 
 @settings(max_examples=40, deadline=None)
 @given(seed=st.integers(0, 2**32 - 1), steps=st.integers(1, 40), equal=st.booleans())
-def test_children_of_mutated_relatives_are_valid(seed, steps, equal):
+def test_children_of_mutated_relatives_are_valid(seed, steps, equal, small_config):
     gc = small_config(num_hidden=1, initial_connection="partial_direct 0.7").genome
     tracker = InnovationTracker(0, 3)
     rng = np.random.default_rng(seed)
@@ -102,13 +101,15 @@ def test_children_of_mutated_relatives_are_valid(seed, steps, equal):
         child.validate(gc)
 
 
-def test_one_draw_per_decision_and_none_for_genes_without_a_choice():
-    p1, p2 = fig4_parents()
-    draws = FixedDraws([0.3, 0.6])
+def test_one_draw_per_decision_and_none_for_genes_without_a_choice(
+    fig4_parents, fixed_draws, make_genome
+):
+    p1, p2 = fig4_parents
+    draws = fixed_draws([0.3, 0.6])
     lone = crossover(p1, make_genome(3, [(0, 9.0)], [], fitness=0.0), 4, draws)
     # no gene matches: only innovation 2 (disabled) needs a draw, 0.3 < 0.75 keeps it off;
     # then node 0 matches (0.6: the other parent's), node 4 does not
     assert draws.values == []
     assert [c.enabled for c in lone.connections.values()] == [True, False, True, True, True, True]
     assert (lone.nodes[0].bias, lone.nodes[4].bias) == (9.0, 0.4)
-    assert inherit_connection(p1.connections[(-1, 0)], None, FixedDraws([])).weight == 0.1
+    assert inherit_connection(p1.connections[(-1, 0)], None, fixed_draws([])).weight == 0.1

@@ -3,11 +3,10 @@
 import pytest
 
 from neatlite.distance import compatibility_distance, neat_python_distance, paper_distance
-from tests.neatlite.core_helpers import fig4_parents, make_genome, small_config
 
 
-def test_paper_eq1_by_hand():
-    p1, p2 = fig4_parents()
+def test_paper_eq1_by_hand(fig4_parents):
+    p1, p2 = fig4_parents
     # matching 1-5 (|dw| = 1 each, W = 1.0); p1's 8 and p2's 6, 7 are disjoint (D = 3);
     # p2's 9, 10 lie beyond p1's highest innovation 8: excess (E = 2). 9 genes < 20: N = 1.
     assert paper_distance(p1, p2, 1.0, 1.0, 0.4) == pytest.approx(2 + 3 + 0.4)
@@ -17,8 +16,8 @@ def test_paper_eq1_by_hand():
     assert paper_distance(p2, p1, 1.0, 1.0, 0.4) == pytest.approx(5.4)  # symmetric
 
 
-def test_neat_python_variant_by_hand():
-    p1, p2 = fig4_parents()
+def test_neat_python_variant_by_hand(fig4_parents):
+    p1, p2 = fig4_parents
     # nodes: 0 and 4 match, |dbias| = 1 + 1 = 2; node 5 unmatched; 3 nodes at most.
     # conns by key: 5 match, |dw| = 5 and two enable bits differ: 7; 1 + 4 unmatched; 9 at most.
     cd, cw = 1.0, 0.5
@@ -27,23 +26,23 @@ def test_neat_python_variant_by_hand():
     assert neat_python_distance(p2, p1, cd, cw) == pytest.approx(expected)
 
 
-def test_activation_and_aggregation_differences_count_in_neat_python_variant():
+def test_activation_and_aggregation_differences_count_in_neat_python_variant(make_genome):
     a = make_genome(1, [(0, 0.0)], [])
     b = make_genome(2, [(0, 0.0)], [])
     b.nodes[0].activation, b.nodes[0].aggregation = "tanh", "max"
     assert neat_python_distance(a, b, 1.0, 0.5) == pytest.approx(0.5 * 2 / 1)
 
 
-def test_identical_genomes_are_at_distance_zero():
-    p1, _ = fig4_parents()
+def test_identical_genomes_are_at_distance_zero(fig4_parents, make_genome):
+    p1, _ = fig4_parents
     assert paper_distance(p1, p1.copy(), 1, 1, 0.4) == 0.0
     assert neat_python_distance(p1, p1.copy(), 1, 0.5) == 0.0
     empty = make_genome(3, [(0, 0.0)], [])
     assert paper_distance(empty, empty, 1, 1, 1) == 0.0
 
 
-def test_the_config_rule_picks_the_formula():
-    p1, p2 = fig4_parents()
+def test_the_config_rule_picks_the_formula(fig4_parents, small_config):
+    p1, p2 = fig4_parents
     neat_python = small_config(num_outputs=1).genome
     paper = small_config(num_outputs=1, compatibility_excess_coefficient=1.0,
                          compatibility_weight_coefficient=0.4).genome  # fmt: skip
@@ -53,11 +52,11 @@ def test_the_config_rule_picks_the_formula():
     assert compatibility_distance(p1, p2, paper) == pytest.approx(5.4)
 
 
-def test_neat_python_variant_matches_neat_python_itself():
+def test_neat_python_variant_matches_neat_python_itself(fig4_parents, small_config):
     neat = pytest.importorskip("neat")
     from neat.genome import DefaultGenome
 
-    p1, p2 = fig4_parents()
+    p1, p2 = fig4_parents
     ours = small_config(num_outputs=1, num_inputs=3).genome
     params = {k: " ".join(v) if isinstance(v, tuple) else str(v)
               for k, v in ours.__dict__.items() if v is not None}  # fmt: skip

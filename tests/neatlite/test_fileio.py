@@ -10,7 +10,6 @@ from neatlite.checkpoint import Checkpointer, save_checkpoint
 from neatlite.config import Config, NeatSection
 from neatlite.population import Population
 from neatlite.reporting import StatisticsReporter
-from tests.neatlite.core_helpers import xor_eval_genomes
 
 
 @pytest.fixture
@@ -25,33 +24,39 @@ def _mode(path) -> int:
     return stat.S_IMODE(os.stat(path).st_mode)
 
 
-def _write_everything(folder) -> list:
-    """Run a tiny population and save every kind of file neatlite writes into ``folder``."""
-    pytest.importorskip("matplotlib")
-    from neatlite import visualize
+@pytest.fixture
+def write_everything(xor_eval_genomes):
+    """``write_everything(folder)``: run a tiny population and save every kind of file neatlite
+    writes into ``folder``; returns their paths, sorted."""
 
-    config = Config(neat=NeatSection(pop_size=10))
-    population = Population(config, seed=0)
-    stats = StatisticsReporter()
-    population.add_reporter(stats)
-    checkpointer = Checkpointer(1, filename_prefix=str(folder / "ck-"))
-    population.add_reporter(checkpointer)
-    best = population.run(xor_eval_genomes, 2)
-    config.save(folder / "config.ini")
-    best.save(folder / "best_genome.json")
-    save_checkpoint(population, folder / "checkpoint")
-    stats.save_json(folder / "stats.json")
-    stats.save(prefix=str(folder / "stats-"))
-    visualize.draw_net(config, best, folder / "net.png")
-    visualize.plot_stats(stats, folder / "fitness.png")
-    visualize.plot_species(stats, folder / "species.png")
-    return sorted(folder.iterdir())
+    def write(folder) -> list:
+        pytest.importorskip("matplotlib")
+        from neatlite import visualize
+
+        config = Config(neat=NeatSection(pop_size=10))
+        population = Population(config, seed=0)
+        stats = StatisticsReporter()
+        population.add_reporter(stats)
+        checkpointer = Checkpointer(1, filename_prefix=str(folder / "ck-"))
+        population.add_reporter(checkpointer)
+        best = population.run(xor_eval_genomes, 2)
+        config.save(folder / "config.ini")
+        best.save(folder / "best_genome.json")
+        save_checkpoint(population, folder / "checkpoint")
+        stats.save_json(folder / "stats.json")
+        stats.save(prefix=str(folder / "stats-"))
+        visualize.draw_net(config, best, folder / "net.png")
+        visualize.plot_stats(stats, folder / "fitness.png")
+        visualize.plot_species(stats, folder / "species.png")
+        return sorted(folder.iterdir())
+
+    return write
 
 
 @pytest.mark.slow
-def test_every_writer_gives_0644_under_umask_022(tmp_path, umask):
+def test_every_writer_gives_0644_under_umask_022(tmp_path, umask, write_everything):
     umask(0o022)
-    written = _write_everything(tmp_path)
+    written = write_everything(tmp_path)
     assert [p.name for p in written] == [
         "best_genome.json", "checkpoint", "ck-1", "ck-2", "config.ini", "fitness.png", "net.png",
         "species.png", "stats-fitness_history.csv", "stats-speciation.csv",

@@ -9,58 +9,63 @@ from neatlite.errors import GenomeError, GenomeFileError
 from neatlite.genome import Genome
 from neatlite.graphs import has_cycle
 from neatlite.innovation import InnovationTracker
-from tests.neatlite.core_helpers import make_genome, small_config
 
 
-def _create(mode, key=1, seed=0, **genome):
-    config = small_config(initial_connection=mode, **genome)
-    gc = config.genome
-    tracker = InnovationTracker(0, gc.num_outputs + gc.num_hidden)
-    return Genome.create(key, gc, np.random.default_rng(seed), tracker), gc
+@pytest.fixture
+def create_genome(small_config):
+    """``create_genome(mode, key=1, seed=0, **genome)``: a new genome of initial connection
+    ``mode`` on ``small_config(**genome)``, and that config's genome section."""
+
+    def create(mode, key=1, seed=0, **genome):
+        gc = small_config(initial_connection=mode, **genome).genome
+        tracker = InnovationTracker(0, gc.num_outputs + gc.num_hidden)
+        return Genome.create(key, gc, np.random.default_rng(seed), tracker), gc
+
+    return create
 
 
-def test_full_without_hidden_connects_every_input_to_every_output():
-    g, gc = _create("full")
+def test_full_without_hidden_connects_every_input_to_every_output(create_genome):
+    g, gc = create_genome("full")
     assert set(g.connections) == {(i, o) for i in (-1, -2, -3) for o in (0, 1)}
     assert sorted(g.nodes) == [0, 1] and all(n.kind == "output" for n in g.nodes.values())
     assert sorted(c.innovation for c in g.connections.values()) == list(range(6))
     g.validate(gc)
 
 
-def test_full_nodirect_and_full_direct_with_hidden():
-    g, gc = _create("full_nodirect", num_hidden=1)
+def test_full_nodirect_and_full_direct_with_hidden(create_genome):
+    g, gc = create_genome("full_nodirect", num_hidden=1)
     assert set(g.connections) == {(-1, 2), (-2, 2), (-3, 2), (2, 0), (2, 1)}
     assert g.nodes[2].kind == "hidden"
-    g2, _ = _create("full_direct", num_hidden=1)
+    g2, _ = create_genome("full_direct", num_hidden=1)
     assert set(g2.connections) == set(g.connections) | {
         (i, o) for i in (-1, -2, -3) for o in (0, 1)
     }
 
 
-def test_partial_keeps_the_rounded_fraction():
-    g, gc = _create("partial_direct 0.5", num_hidden=1)
+def test_partial_keeps_the_rounded_fraction(create_genome):
+    g, gc = create_genome("partial_direct 0.5", num_hidden=1)
     assert len(g.connections) == round(0.5 * 11)
-    full, _ = _create("full_direct", num_hidden=1)
+    full, _ = create_genome("full_direct", num_hidden=1)
     assert set(g.connections) <= set(full.connections)
 
 
-def test_fs_neat_uses_one_input():
-    g, _ = _create("fs_neat_nohidden", seed=4)
+def test_fs_neat_uses_one_input(create_genome):
+    g, _ = create_genome("fs_neat_nohidden", seed=4)
     inputs = {a for a, _ in g.connections}
     assert len(inputs) == 1 and {b for _, b in g.connections} == {0, 1}
-    h, _ = _create("fs_neat_hidden", num_hidden=2)
+    h, _ = create_genome("fs_neat_hidden", num_hidden=2)
     assert {b for _, b in h.connections} == {0, 1, 2, 3}
 
 
-def test_unconnected_and_recurrent_self_loops():
-    g, _ = _create("unconnected")
+def test_unconnected_and_recurrent_self_loops(create_genome):
+    g, _ = create_genome("unconnected")
     assert g.connections == {}
-    r, gc = _create("full", feed_forward=False)
+    r, gc = create_genome("full", feed_forward=False)
     assert (0, 0) in r.connections and (1, 1) in r.connections
     r.validate(gc)
 
 
-def test_initial_population_is_homologous():
+def test_initial_population_is_homologous(small_config):
     config = small_config()
     tracker = InnovationTracker(0, 2)
     rng = np.random.default_rng(1)
@@ -82,7 +87,7 @@ def test_initial_population_is_homologous():
         (lambda g: setattr(g.nodes[0], "activation", "swish"), "unknown function"),
     ],
 )
-def test_validate_names_the_broken_invariant(break_it, message):
+def test_validate_names_the_broken_invariant(break_it, message, make_genome, small_config):
     g = make_genome(7, [(0, 0.0), (1, 0.0)], [(-1, 0, 0.5, True, 0), (-2, 1, 0.5, True, 1)],
                     num_outputs=2)  # fmt: skip
     gc = small_config().genome
@@ -92,7 +97,7 @@ def test_validate_names_the_broken_invariant(break_it, message):
         g.validate(gc)
 
 
-def test_validate_rejects_a_cycle_and_dangling_connection():
+def test_validate_rejects_a_cycle_and_dangling_connection(make_genome, small_config):
     gc = small_config().genome
     g = make_genome(3, [(0, 0), (1, 0), (2, 0), (3, 0)],
                     [(2, 3, 1.0, True, 0), (3, 2, 1.0, False, 1)], num_outputs=2)  # fmt: skip
@@ -104,8 +109,8 @@ def test_validate_rejects_a_cycle_and_dangling_connection():
         h.validate(gc)
 
 
-def test_json_round_trip(tmp_path):
-    g, gc = _create("full_direct", num_hidden=1)
+def test_json_round_trip(tmp_path, create_genome, small_config):
+    g, gc = create_genome("full_direct", num_hidden=1)
     g.fitness = 1.25
     g.connections[(-1, 0)].enabled = False
     path = tmp_path / "winner.json"
@@ -115,7 +120,7 @@ def test_json_round_trip(tmp_path):
     assert json.loads(path.read_text())["format"] == "neatlite-genome"
 
 
-def test_load_rejects_corrupt_foreign_and_misfit_files(tmp_path):
+def test_load_rejects_corrupt_foreign_and_misfit_files(tmp_path, create_genome, small_config):
     bad = tmp_path / "bad.json"
     bad.write_text("{not json")
     with pytest.raises(GenomeFileError, match="not a valid JSON"):
@@ -123,7 +128,7 @@ def test_load_rejects_corrupt_foreign_and_misfit_files(tmp_path):
     bad.write_text(json.dumps({"hello": 1}))
     with pytest.raises(GenomeFileError, match="not a neatlite genome"):
         Genome.load(bad)
-    g, _ = _create("full")
+    g, _ = create_genome("full")
     data = g.to_dict()
     del data["connections"][0]["weight"]
     bad.write_text(json.dumps(data))
@@ -136,8 +141,8 @@ def test_load_rejects_corrupt_foreign_and_misfit_files(tmp_path):
         Genome.load(tmp_path / "absent.json")
 
 
-def test_broken_json_files_name_the_file_and_what_is_wrong(tmp_path):
-    g, _ = _create("full")
+def test_broken_json_files_name_the_file_and_what_is_wrong(tmp_path, create_genome):
+    g, _ = create_genome("full")
     good = tmp_path / "good.json"
     g.save(good)
     raw = good.read_bytes()
@@ -157,8 +162,8 @@ def test_broken_json_files_name_the_file_and_what_is_wrong(tmp_path):
         assert detail in str(info.value), name
 
 
-def test_wrong_types_in_a_genome_file_are_refused_not_converted(tmp_path):
-    g, _ = _create("full")
+def test_wrong_types_in_a_genome_file_are_refused_not_converted(tmp_path, create_genome):
+    g, _ = create_genome("full")
     path = tmp_path / "g.json"
 
     def refused(change, message):

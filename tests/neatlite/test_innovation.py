@@ -5,7 +5,6 @@ import numpy as np
 from neatlite.genome import Genome
 from neatlite.innovation import InnovationTracker
 from neatlite.mutation import add_connection, add_node
-from tests.neatlite.core_helpers import small_config
 
 
 def test_same_pair_same_generation_same_number():
@@ -26,7 +25,7 @@ def test_split_reuses_node_id_and_both_innovations():
     assert t.split_innovation(-1, 0) == (5, 4, 5)
 
 
-def test_two_genomes_splitting_the_same_connection_get_identical_genes():
+def test_two_genomes_splitting_the_same_connection_get_identical_genes(small_config):
     config = small_config(num_inputs=1, num_outputs=1, initial_connection="full")
     gc = config.genome
     tracker = InnovationTracker(0, 1)
@@ -40,7 +39,7 @@ def test_two_genomes_splitting_the_same_connection_get_identical_genes():
     assert innovations(a) == innovations(b) == {(-1, 0): 0, (-1, 1): 1, (1, 0): 2}
 
 
-def test_two_genomes_adding_the_same_connection_share_its_number():
+def test_two_genomes_adding_the_same_connection_share_its_number(small_config):
     config = small_config(num_inputs=1, num_outputs=1, initial_connection="unconnected")
     gc = config.genome
     tracker = InnovationTracker(0, 1)

@@ -9,17 +9,24 @@ from neatlite import mutation as m
 from neatlite.genome import Genome
 from neatlite.graphs import has_cycle
 from neatlite.innovation import InnovationTracker
-from tests.neatlite.core_helpers import FixedDraws, make_genome, small_config
 
 
-def _setup(**genome):
-    gc = small_config(**genome).genome
-    tracker = InnovationTracker(100, 10)
-    return gc, tracker, np.random.default_rng(0)
+@pytest.fixture
+def operands(small_config):
+    """``operands(**genome)``: what an operator works with, the genome section of
+    ``small_config(**genome)``, a tracker whose next innovation is 100 and next node 10, and
+    a generator."""
+
+    def make(**genome):
+        gc = small_config(**genome).genome
+        tracker = InnovationTracker(100, 10)
+        return gc, tracker, np.random.default_rng(0)
+
+    return make
 
 
-def test_add_node_splits_an_enabled_connection():
-    gc, tracker, rng = _setup(num_inputs=1, num_outputs=1)
+def test_add_node_splits_an_enabled_connection(make_genome, operands):
+    gc, tracker, rng = operands(num_inputs=1, num_outputs=1)
     g = make_genome(1, [(0, 0.3)], [(-1, 0, 0.7, True, 5)])
     assert m.add_node(g, gc, rng, tracker)
     assert g.connections[(-1, 0)].enabled is False
@@ -29,17 +36,19 @@ def test_add_node_splits_an_enabled_connection():
     g.validate(gc)
 
 
-def test_add_node_splits_a_disabled_connection_too():
+def test_add_node_splits_a_disabled_connection_too(make_genome, operands):
     # only with the extension key; the default is enabled connections only (next test)
-    gc, tracker, rng = _setup(num_inputs=1, num_outputs=1, node_add_splits_disabled=True)
+    gc, tracker, rng = operands(num_inputs=1, num_outputs=1, node_add_splits_disabled=True)
     g = make_genome(1, [(0, 0.3)], [(-1, 0, 0.7, False, 5)])
     assert m.add_node(g, gc, rng, tracker)
     assert not g.connections[(-1, 0)].enabled
     assert g.connections[(-1, 10)].enabled and g.connections[(10, 0)].weight == 0.7
 
 
-def test_add_node_by_default_never_splits_a_disabled_connection():
-    gc, tracker, rng = _setup(num_inputs=1, num_outputs=1)
+def test_add_node_by_default_never_splits_a_disabled_connection(
+    make_genome, operands, small_config
+):
+    gc, tracker, rng = operands(num_inputs=1, num_outputs=1)
     assert gc.node_add_splits_disabled is False
     only_disabled = make_genome(1, [(0, 0.3)], [(-1, 0, 0.7, False, 5)])
     assert not m.add_node(only_disabled, gc, rng, tracker)
@@ -62,8 +71,8 @@ def test_add_node_by_default_never_splits_a_disabled_connection():
     assert split[True] == {(-1, 0), (-2, 0)}
 
 
-def test_add_node_without_connections():
-    gc, tracker, rng = _setup(num_inputs=1, num_outputs=1)
+def test_add_node_without_connections(make_genome, operands, small_config):
+    gc, tracker, rng = operands(num_inputs=1, num_outputs=1)
     g = make_genome(1, [(0, 0.3)], [])
     assert not m.add_node(g, gc, rng, tracker) and g.connections == {}
     surer = small_config(num_inputs=1, num_outputs=1, structural_mutation_surer="true").genome
@@ -71,8 +80,8 @@ def test_add_node_without_connections():
     assert list(g.connections) == [(-1, 0)]
 
 
-def test_add_connection_never_duplicates_or_closes_a_cycle():
-    gc, tracker, rng = _setup(num_inputs=1, num_outputs=1)
+def test_add_connection_never_duplicates_or_closes_a_cycle(make_genome, operands):
+    gc, tracker, rng = operands(num_inputs=1, num_outputs=1)
     conns = [(-1, 1, 1.0, True, 0), (1, 2, 1.0, True, 1), (2, 0, 1.0, True, 2)]
     g = make_genome(1, [(0, 0), (1, 0), (2, 0)], conns)
     for _ in range(300):
@@ -81,8 +90,8 @@ def test_add_connection_never_duplicates_or_closes_a_cycle():
     assert set(g.connections) == {(-1, 1), (1, 2), (2, 0), (-1, 2), (-1, 0), (1, 0)}
 
 
-def test_add_connection_refuses_output_to_output():
-    gc, tracker, rng = _setup(num_inputs=1, num_outputs=2, feed_forward=False)
+def test_add_connection_refuses_output_to_output(make_genome, operands):
+    gc, tracker, rng = operands(num_inputs=1, num_outputs=2, feed_forward=False)
     g = make_genome(1, [(0, 0), (1, 0)], [], num_outputs=2)
     for _ in range(200):
         m.add_connection(g, gc, rng, tracker)
@@ -90,8 +99,8 @@ def test_add_connection_refuses_output_to_output():
     assert (-1, 0) in g.connections and (-1, 1) in g.connections
 
 
-def test_delete_node_removes_its_connections():
-    gc, tracker, rng = _setup(num_inputs=1, num_outputs=1)
+def test_delete_node_removes_its_connections(make_genome, operands):
+    gc, tracker, rng = operands(num_inputs=1, num_outputs=1)
     g = make_genome(1, [(0, 0), (5, 0)], [(-1, 5, 1, True, 0), (5, 0, 1, True, 1),
                                           (-1, 0, 1, False, 2)])  # fmt: skip
     assert m.delete_node(g, gc, rng)
@@ -99,14 +108,14 @@ def test_delete_node_removes_its_connections():
     assert not m.delete_node(g, gc, rng)  # output nodes are never deleted
 
 
-def test_delete_connection():
-    gc, tracker, rng = _setup(num_inputs=1, num_outputs=1)
+def test_delete_connection(make_genome, operands):
+    gc, tracker, rng = operands(num_inputs=1, num_outputs=1)
     g = make_genome(1, [(0, 0)], [(-1, 0, 1, True, 0)])
     assert m.delete_connection(g, gc, rng) and g.connections == {}
     assert not m.delete_connection(g, gc, rng)
 
 
-def test_weight_perturbation_and_replacement_rates():
+def test_weight_perturbation_and_replacement_rates(make_genome, small_config):
     rng = np.random.default_rng(3)
     perturb = small_config(weight_mutate_rate=1.0, weight_replace_rate=0.0,
                            weight_mutate_power=0.1).genome  # fmt: skip
@@ -129,7 +138,7 @@ def test_weight_perturbation_and_replacement_rates():
     assert all(abs(c.weight) == 1.0 for c in g.connections.values())
 
 
-def test_replace_draws_from_the_init_distribution():
+def test_replace_draws_from_the_init_distribution(make_genome, small_config):
     rng = np.random.default_rng(5)
     gc = small_config(bias_mutate_rate=0.0, bias_replace_rate=1.0, bias_init_mean=3.0,
                       bias_init_stdev=0.0).genome  # fmt: skip
@@ -138,7 +147,7 @@ def test_replace_draws_from_the_init_distribution():
     assert [n.bias for n in g.nodes.values()] == [3.0, 3.0]
 
 
-def test_activation_and_aggregation_changes():
+def test_activation_and_aggregation_changes(make_genome, small_config):
     rng = np.random.default_rng(0)
     gc = small_config(activation_options=("relu",), activation_default="relu",
                       activation_mutate_rate=1.0, aggregation_options=("max",),
@@ -149,7 +158,7 @@ def test_activation_and_aggregation_changes():
     assert all(n.activation == "relu" and n.aggregation == "max" for n in g.nodes.values())
 
 
-def test_enable_toggle_rate():
+def test_enable_toggle_rate(make_genome, small_config):
     rng = np.random.default_rng(0)
     gc = small_config(enabled_mutate_rate=1.0).genome
     conns = [(-1, 0, 0.0, True, k) for k in range(1)]
@@ -161,7 +170,7 @@ def test_enable_toggle_rate():
     assert 900 < flips < 1100  # the bit is redrawn 50/50
 
 
-def test_single_structural_mutation_does_at_most_one():
+def test_single_structural_mutation_does_at_most_one(small_config):
     gc = small_config(single_structural_mutation=True, node_add_prob=1.0, conn_add_prob=1.0,
                       node_delete_prob=1.0, conn_delete_prob=1.0).genome  # fmt: skip
     tracker = InnovationTracker(100, 10)
@@ -184,7 +193,7 @@ OPS = st.lists(st.sampled_from(["add_node", "delete_node", "add_conn", "delete_c
 
 @settings(max_examples=60, deadline=None)
 @given(ops=OPS, seed=st.integers(0, 2**32 - 1), hidden=st.integers(0, 2))
-def test_any_mutation_sequence_keeps_the_invariants(ops, seed, hidden):
+def test_any_mutation_sequence_keeps_the_invariants(ops, seed, hidden, small_config):
     gc = small_config(num_hidden=hidden, initial_connection="partial_direct 0.5",
                       enabled_mutate_rate=0.2).genome  # fmt: skip
     tracker = InnovationTracker(0, gc.num_outputs + gc.num_hidden)
@@ -211,7 +220,7 @@ def test_any_mutation_sequence_keeps_the_invariants(ops, seed, hidden):
 
 @pytest.mark.parametrize("seed", range(4))
 @pytest.mark.slow
-def test_ten_thousand_random_mutations_stay_valid(seed):
+def test_ten_thousand_random_mutations_stay_valid(seed, small_config):
     gc = small_config(node_add_prob=0.3, conn_add_prob=0.6, node_delete_prob=0.25,
                       conn_delete_prob=0.5, enabled_mutate_rate=0.05).genome  # fmt: skip
     tracker = InnovationTracker(0, gc.num_outputs)
@@ -225,7 +234,7 @@ def test_ten_thousand_random_mutations_stay_valid(seed):
     assert len(g.nodes) > 2
 
 
-def test_surer_add_connection_reenables_an_existing_disabled_gene():
+def test_surer_add_connection_reenables_an_existing_disabled_gene(make_genome, small_config):
     surer = small_config(num_inputs=1, num_outputs=1, structural_mutation_surer="true").genome
     plain = small_config(num_inputs=1, num_outputs=1).genome
     tracker, rng = InnovationTracker(0, 1), np.random.default_rng(1)
@@ -238,7 +247,7 @@ def test_surer_add_connection_reenables_an_existing_disabled_gene():
     assert g.connections[(-1, 0)].enabled and len(g.connections) == 1
 
 
-def test_independent_structural_mutations_fire_at_their_rates():
+def test_independent_structural_mutations_fire_at_their_rates(small_config):
     gc = small_config(node_add_prob=0.2, node_delete_prob=0.0, conn_add_prob=0.0,
                       conn_delete_prob=0.5).genome  # fmt: skip
     tracker = InnovationTracker(100, 10)
@@ -258,7 +267,9 @@ def test_independent_structural_mutations_fire_at_their_rates():
     assert both / trials == pytest.approx(0.1, abs=0.02)  # independent: 0.2 * 0.5
 
 
-def test_structural_operators_are_probability_operator_pairs_tried_in_order():
+def test_structural_operators_are_probability_operator_pairs_tried_in_order(
+    fixed_draws, small_config
+):
     gc = small_config(node_add_prob=0.1, node_delete_prob=0.2, conn_add_prob=0.3,
                       conn_delete_prob=0.4).genome  # fmt: skip
     assert m.structural_operators(gc) == [
@@ -267,6 +278,6 @@ def test_structural_operators_are_probability_operator_pairs_tried_in_order():
     ]  # fmt: skip
     g = Genome.create(1, gc, np.random.default_rng(0), InnovationTracker(0, 2))
     # one draw per operator, in order: only the last (0.35 < 0.4) fires, then it draws its pick
-    draws = FixedDraws([0.5, 0.5, 0.5, 0.35, 0.0])
+    draws = fixed_draws([0.5, 0.5, 0.5, 0.35, 0.0])
     m.structural_mutation(g, gc, draws, InnovationTracker(10, 2))
     assert draws.values == [] and len(g.connections) == 5 and (-1, 0) not in g.connections

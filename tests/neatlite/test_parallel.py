@@ -5,7 +5,6 @@ from concurrent.futures import ThreadPoolExecutor
 from neatlite.config import Config, GenomeSection, NeatSection
 from neatlite.parallel import ParallelEvaluator
 from neatlite.population import Population
-from tests.neatlite.core_helpers import xor_eval_genome, xor_eval_genomes
 
 
 def _config():
@@ -13,7 +12,7 @@ def _config():
                   genome=GenomeSection(num_inputs=2, num_outputs=1))  # fmt: skip
 
 
-def test_process_pool_run_equals_serial_run():
+def test_process_pool_run_equals_serial_run(xor_eval_genome, xor_eval_genomes):
     serial = Population(_config(), seed=4)
     serial.run(xor_eval_genomes, 3)
     parallel = Population(_config(), seed=4)

@@ -9,7 +9,6 @@ from neatlite.config import Config, GenomeSection, NeatSection, StagnationSectio
 from neatlite.errors import CompleteExtinctionError, FitnessError
 from neatlite.population import Population
 from neatlite.reporting import BaseReporter
-from tests.neatlite.core_helpers import xor_eval_genomes
 
 
 def _config(**neat):
@@ -23,7 +22,7 @@ def _fingerprint(pop):
 
 
 @pytest.mark.slow
-def test_same_seed_same_run_bit_for_bit():
+def test_same_seed_same_run_bit_for_bit(xor_eval_genomes):
     a, b = Population(_config(), seed=5), Population(_config(), seed=5)
     wa, wb = a.run(xor_eval_genomes, 6), b.run(xor_eval_genomes, 6)
     assert wa.to_dict() == wb.to_dict() and _fingerprint(a) == _fingerprint(b)
@@ -32,7 +31,7 @@ def test_same_seed_same_run_bit_for_bit():
     assert _fingerprint(c) != _fingerprint(a)
 
 
-def test_two_populations_interleaved_do_not_disturb_each_other():
+def test_two_populations_interleaved_do_not_disturb_each_other(xor_eval_genomes):
     a, b = Population(_config(), seed=1), Population(_config(), seed=1)
     for _ in range(3):
         a.run(xor_eval_genomes, 1)
@@ -98,7 +97,7 @@ def test_fitness_criterion(criterion, stops):
     assert pop.generation == (0 if stops else 3)
 
 
-def test_no_fitness_termination_runs_all_generations():
+def test_no_fitness_termination_runs_all_generations(xor_eval_genomes):
     seen = []
 
     class Spy(BaseReporter):
@@ -141,7 +140,7 @@ def test_complete_extinction_raises_or_resets():
     assert events and len(pop.population) == 10 and pop.species.species
 
 
-def test_reporter_hooks_in_order():
+def test_reporter_hooks_in_order(xor_eval_genomes):
     log = []
 
     class Spy(BaseReporter):
@@ -162,7 +161,7 @@ def test_reporter_hooks_in_order():
 
 
 @pytest.mark.slow
-def test_xor_is_solved_with_population_150():
+def test_xor_is_solved_with_population_150(xor_eval_genomes):
     config = Config.from_string(XOR_INI)
     solved = 0
     for seed in (0, 1, 2):

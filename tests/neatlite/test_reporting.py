@@ -12,27 +12,33 @@ import pytest
 from neatlite.config import Config, GenomeSection, NeatSection
 from neatlite.population import Population
 from neatlite.reporting import NotRecordedError, StatisticsReporter, StdOutReporter
-from tests.neatlite.core_helpers import xor_eval_genomes
 
 
-def _run(reporter, generations=3, pop_size=20):
-    config = Config(neat=NeatSection(pop_size=pop_size, fitness_threshold=1e9),
-                    genome=GenomeSection(num_inputs=2, num_outputs=1))  # fmt: skip
-    pop = Population(config, seed=3)
-    pop.add_reporter(reporter)
-    seen = []
+@pytest.fixture
+def run_xor(xor_eval_genomes):
+    """``run_xor(reporter, generations=3, pop_size=20)``: an XOR run with ``reporter`` added;
+    returns the population and the fitnesses seen in each generation."""
 
-    def fitness(genomes, cfg):
-        xor_eval_genomes(genomes, cfg)
-        seen.append([g.fitness for _, g in genomes])
+    def run(reporter, generations=3, pop_size=20):
+        config = Config(neat=NeatSection(pop_size=pop_size, fitness_threshold=1e9),
+                        genome=GenomeSection(num_inputs=2, num_outputs=1))  # fmt: skip
+        pop = Population(config, seed=3)
+        pop.add_reporter(reporter)
+        seen = []
 
-    pop.run(fitness, generations)
-    return pop, seen
+        def fitness(genomes, cfg):
+            xor_eval_genomes(genomes, cfg)
+            seen.append([g.fitness for _, g in genomes])
+
+        pop.run(fitness, generations)
+        return pop, seen
+
+    return run
 
 
-def test_statistics_match_the_fitnesses_seen(tmp_path):
+def test_statistics_match_the_fitnesses_seen(tmp_path, run_xor):
     stats = StatisticsReporter()
-    pop, seen = _run(stats)
+    pop, seen = run_xor(stats)
     assert stats.get_fitness_mean() == [statistics.fmean(f) for f in seen]
     assert stats.get_fitness_stdev() == [statistics.pstdev(f) for f in seen]
     assert stats.get_best_fitness() == [max(f) for f in seen]
@@ -50,16 +56,16 @@ def test_statistics_match_the_fitnesses_seen(tmp_path):
     assert len(data["species_fitness"]) == 3
 
 
-def test_species_fitness_is_member_mean():
+def test_species_fitness_is_member_mean(run_xor):
     stats = StatisticsReporter()
-    pop, seen = _run(stats, generations=1)
+    pop, seen = run_xor(stats, generations=1)
     (gen,) = stats.generation_statistics
     row = stats.get_species_fitness()[0]
     assert row == [statistics.fmean(gen[sid].values()) for sid in sorted(gen)]
 
 
-def test_stdout_reporter_prints_the_essentials(capsys):
-    _run(StdOutReporter(show_species_detail=True), generations=2)
+def test_stdout_reporter_prints_the_essentials(capsys, run_xor):
+    run_xor(StdOutReporter(show_species_detail=True), generations=2)
     out = capsys.readouterr().out
     assert "Running generation 0" in out and "Running generation 1" in out
     assert "average fitness" in out and "Best fitness" in out
@@ -67,7 +73,7 @@ def test_stdout_reporter_prints_the_essentials(capsys):
     assert "adj fit" in out
 
 
-def test_species_fitness_follows_the_configs_species_fitness_func():
+def test_species_fitness_follows_the_configs_species_fitness_func(xor_eval_genomes):
     """The study's Table II sets max: the reporter then gives each species its best member's
     fitness, the value the stagnation step records as the species' fitness."""
     from neatlite.config import StagnationSection
@@ -92,7 +98,7 @@ GETTERS = ("get_generations", "get_best_fitness", "get_fitness_mean", "get_fitne
 
 
 @pytest.fixture(scope="module")
-def xor_stats():
+def xor_stats(xor_eval_genomes):
     """The statistics of 6 generations of the XOR example (seed 0)."""
     config = Config.from_file(ROOT / "examples" / "xor_config.ini")
     config = replace(config, neat=replace(config.neat, no_fitness_termination=True))
@@ -144,7 +150,7 @@ def test_a_restored_reporter_keeps_no_genomes_and_says_so(xor_stats):
     assert xor_stats.best_genome().fitness == max(xor_stats.get_best_fitness())
 
 
-def test_a_restored_reporter_goes_on_collecting():
+def test_a_restored_reporter_goes_on_collecting(xor_eval_genomes):
     config = Config(neat=NeatSection(pop_size=20, fitness_threshold=1e9),
                     genome=GenomeSection(num_inputs=2, num_outputs=1))  # fmt: skip
     live = StatisticsReporter()

@@ -15,23 +15,29 @@ from neatlite.reproduction import (
     spawn_counts,
 )
 from neatlite.species import Species, SpeciesSet
-from tests.neatlite.core_helpers import complete_ini, make_genome, small_config
 
 
-def _species(key, fitnesses, start_key):
-    members = {}
-    for i, f in enumerate(fitnesses):
-        members[start_key + i] = make_genome(start_key + i, [(0, 0.0)], [], fitness=f)
-    return Species(key, 0, 0, next(iter(members.values())), members)
+@pytest.fixture
+def make_species(make_genome):
+    """``make_species(key, fitnesses, start_key)``: a species of one-node genomes of those
+    fitnesses, keyed from ``start_key``; the first is its representative."""
+
+    def make(key, fitnesses, start_key):
+        members = {}
+        for i, f in enumerate(fitnesses):
+            members[start_key + i] = make_genome(start_key + i, [(0, 0.0)], [], fitness=f)
+        return Species(key, 0, 0, next(iter(members.values())), members)
+
+    return make
 
 
-def test_adjusted_fitness_is_shifted_mean():
-    a = _species(1, [1.0, 3.0], 1)  # mean 2
-    b = _species(2, [5.0], 10)  # mean 5
+def test_adjusted_fitness_is_shifted_mean(make_species):
+    a = make_species(1, [1.0, 3.0], 1)  # mean 2
+    b = make_species(2, [5.0], 10)  # mean 5
     # population range 1..5 -> (2 - 1) / 4 and (5 - 1) / 4
     assert adjusted_fitness([a, b]) == [pytest.approx(0.25), pytest.approx(1.0)]
     assert a.adjusted_fitness == pytest.approx(0.25)
-    c = _species(3, [0.2, 0.4], 20)  # range 0.2 < 1: divided by 1
+    c = make_species(3, [0.2, 0.4], 20)  # range 0.2 < 1: divided by 1
     assert adjusted_fitness([c]) == [pytest.approx(0.1)]
 
 
@@ -48,7 +54,7 @@ def test_spawn_counts_by_hand():
     assert sum(counts) == 150 and min(counts) == 2
 
 
-def test_select_parents_only_from_the_best_fraction():
+def test_select_parents_only_from_the_best_fraction(make_genome):
     ranked = [make_genome(k, [(0, 0.0)], [], fitness=10 - k) for k in range(10)]
     rng = np.random.default_rng(0)
     chosen = {p.key for _ in range(500) for p in select_parents(ranked, 0.3, rng)}
@@ -57,26 +63,34 @@ def test_select_parents_only_from_the_best_fraction():
     assert {p.key for _ in range(200) for p in select_parents(ranked, 0.01, rng)} == {0, 1}
 
 
-def _run_one_reproduction(elitism, pop_size=20, threshold=3.0, **reproduction):
-    config = Config(
-        neat=NeatSection(pop_size=pop_size),
-        genome=small_config().genome,
-        species_set=SpeciesSetSection(compatibility_threshold=threshold),
-        reproduction=ReproductionSection(elitism=elitism, min_species_size=1, **reproduction),
-    )
-    rng = np.random.default_rng(4)
-    tracker = InnovationTracker(0, 2)
-    repro = Reproduction(config)
-    pop = repro.create_new(pop_size, rng, tracker)
-    for i, g in enumerate(pop.values()):
-        g.fitness = float(i)
-    species = SpeciesSet(config.species_set)
-    species.speciate(pop, 0, config.genome)
-    return pop, species, repro.reproduce(species, 0, rng, tracker), config
+@pytest.fixture
+def run_one_reproduction(small_config):
+    """``run_one_reproduction(elitism, pop_size=20, threshold=3.0, **reproduction)``: a new
+    population, speciated, and one reproduction of it; returns the old population, its
+    species, the new population and the config."""
+
+    def run(elitism, pop_size=20, threshold=3.0, **reproduction):
+        config = Config(
+            neat=NeatSection(pop_size=pop_size),
+            genome=small_config().genome,
+            species_set=SpeciesSetSection(compatibility_threshold=threshold),
+            reproduction=ReproductionSection(elitism=elitism, min_species_size=1, **reproduction),
+        )
+        rng = np.random.default_rng(4)
+        tracker = InnovationTracker(0, 2)
+        repro = Reproduction(config)
+        pop = repro.create_new(pop_size, rng, tracker)
+        for i, g in enumerate(pop.values()):
+            g.fitness = float(i)
+        species = SpeciesSet(config.species_set)
+        species.speciate(pop, 0, config.genome)
+        return pop, species, repro.reproduce(species, 0, rng, tracker), config
+
+    return run
 
 
-def test_new_generation_has_pop_size_and_keeps_elites_unchanged():
-    old, species, new, config = _run_one_reproduction(elitism=2)
+def test_new_generation_has_pop_size_and_keeps_elites_unchanged(run_one_reproduction):
+    old, species, new, config = run_one_reproduction(elitism=2)
     assert len(new) == 20
     for s in species.species.values():
         best = sorted(s.members.values(), key=lambda g: -g.fitness)[:2]
@@ -89,9 +103,9 @@ def test_new_generation_has_pop_size_and_keeps_elites_unchanged():
         g.validate(config.genome)
 
 
-def test_elites_only_from_species_large_enough_when_asked():
+def test_elites_only_from_species_large_enough_when_asked(run_one_reproduction):
     """The paper copies the champion only of species of more than five networks (sec. 4.1)."""
-    old, species, new, _ = _run_one_reproduction(
+    old, species, new, _ = run_one_reproduction(
         elitism=1, pop_size=40, threshold=1.0, elitism_min_species_size=6
     )
     sizes = [len(s.members) for s in species.species.values()]
@@ -99,27 +113,33 @@ def test_elites_only_from_species_large_enough_when_asked():
     for s in species.species.values():
         champion = max(s.members.values(), key=lambda g: g.fitness)
         assert (champion.key in new) == (len(s.members) >= 6)
-    _, _, everyone_new, _ = _run_one_reproduction(elitism=1, elitism_min_species_size=21)
+    _, _, everyone_new, _ = run_one_reproduction(elitism=1, elitism_min_species_size=21)
     assert all(g.fitness is None for g in everyone_new.values())
 
 
-def test_without_elitism_everyone_is_new():
-    old, _, new, _ = _run_one_reproduction(elitism=0)
+def test_without_elitism_everyone_is_new(run_one_reproduction):
+    old, _, new, _ = run_one_reproduction(elitism=0)
     assert not set(old) & set(new)
 
 
-def _ranked(start_key, weight, innovation, n=4):
-    """``n`` genomes, best first, each with one connection ``-1 -> 0`` of its own weight."""
-    return [
-        make_genome(start_key + i, [(0, 0.0)], [(-1, 0, weight + i, True, innovation)],
-                    fitness=10.0 - i)
-        for i in range(n)
-    ]  # fmt: skip
+@pytest.fixture
+def ranked_genomes(make_genome):
+    """``ranked_genomes(start_key, weight, innovation, n=4)``: ``n`` genomes, best first, each
+    with one connection ``-1 -> 0`` of its own weight."""
+
+    def make(start_key, weight, innovation, n=4):
+        return [
+            make_genome(start_key + i, [(0, 0.0)], [(-1, 0, weight + i, True, innovation)],
+                        fitness=10.0 - i)
+            for i in range(n)
+        ]  # fmt: skip
+
+    return make
 
 
-def test_choose_parents_defaults_are_two_parents_from_the_own_pool():
+def test_choose_parents_defaults_are_two_parents_from_the_own_pool(ranked_genomes):
     rc = ReproductionSection(survival_threshold=0.5)
-    ranked, other = _ranked(1, 1.0, 0), _ranked(10, 5.0, 1)
+    ranked, other = ranked_genomes(1, 1.0, 0), ranked_genomes(10, 5.0, 1)
     rng = np.random.default_rng(0)
     draws = [choose_parents(ranked, [other], rc, rng) for _ in range(2000)]
     assert all(len(p) == 2 for p in draws)
@@ -131,8 +151,8 @@ def test_choose_parents_defaults_are_two_parents_from_the_own_pool():
 
 
 @pytest.mark.slow
-def test_mutate_only_fraction_is_the_share_of_single_parent_children():
-    ranked = _ranked(1, 1.0, 0)
+def test_mutate_only_fraction_is_the_share_of_single_parent_children(ranked_genomes):
+    ranked = ranked_genomes(1, 1.0, 0)
     rng = np.random.default_rng(1)
     n = 20_000
     for fraction in (0.25, 1.0):
@@ -147,9 +167,9 @@ def test_mutate_only_fraction_is_the_share_of_single_parent_children():
 
 @pytest.mark.parametrize("rate, n", [(0.001, 200_000), (0.3, 20_000)])
 @pytest.mark.slow
-def test_interspecies_mating_rate_picks_a_mate_outside_the_species(rate, n):
-    ranked = _ranked(1, 1.0, 0)
-    others = [_ranked(10, 5.0, 1), _ranked(20, 9.0, 2)]
+def test_interspecies_mating_rate_picks_a_mate_outside_the_species(rate, n, ranked_genomes):
+    ranked = ranked_genomes(1, 1.0, 0)
+    others = [ranked_genomes(10, 5.0, 1), ranked_genomes(20, 9.0, 2)]
     rc = ReproductionSection(survival_threshold=0.5, interspecies_mating_rate=rate)
     rng = np.random.default_rng(2)
     seconds = [choose_parents(ranked, others, rc, rng)[1].key for _ in range(n)]
@@ -173,7 +193,7 @@ def test_bad_rates_are_config_errors_naming_section_and_key():
             Config.from_string(f"[DefaultReproduction]\n{key} = 2\n", filename="x.ini")
 
 
-def test_paper_keys_load_here_and_are_rejected_by_neat_python(tmp_path):
+def test_paper_keys_load_here_and_are_rejected_by_neat_python(tmp_path, complete_ini):
     text = "[DefaultReproduction]\nmutate_only_fraction = 0.25\ninterspecies_mating_rate = 0.001\n"
     rc = Config.from_string(complete_ini(text)).reproduction
     assert (rc.mutate_only_fraction, rc.interspecies_mating_rate) == (0.25, 0.001)
@@ -189,30 +209,38 @@ def test_paper_keys_load_here_and_are_rejected_by_neat_python(tmp_path):
                     neat.DefaultStagnation, str(path))  # fmt: skip
 
 
-def _two_species_reproduction(**reproduction):
-    """One reproduction of two species with distinct genes; all mutation switched off."""
-    quiet = dict(
-        num_inputs=1, num_outputs=1, initial_connection="full",
-        node_add_prob=0.0, conn_add_prob=0.0, node_delete_prob=0.0, conn_delete_prob=0.0,
-        weight_mutate_rate=0.0, weight_replace_rate=0.0, bias_mutate_rate=0.0,
-        bias_replace_rate=0.0, enabled_mutate_rate=0.0,
-    )  # fmt: skip
-    config = Config(
-        neat=NeatSection(pop_size=40),
-        genome=small_config(**quiet).genome,
-        reproduction=ReproductionSection(survival_threshold=0.5, **reproduction),
-    )
-    a = _ranked(1, 1.0, 0, n=10)  # connection -1 -> 0, innovation 0
-    b = [make_genome(100 + i, [(0, 0.0), (1, 0.0)],
-                     [(-1, 1, 50.0 + i, True, 1), (1, 0, 70.0 + i, False, 2)], fitness=20.0 - i)
-         for i in range(10)]  # fmt: skip
-    species_set = SpeciesSet(config.species_set)
-    for key, members in ((1, a), (2, b)):
-        species_set.species[key] = Species(key, 0, 0, members[0], {g.key: g for g in members})
-    snapshot = {g.key: g.copy() for g in a + b}
-    repro = Reproduction(config, next_genome_key=1000)
-    new = repro.reproduce(species_set, 0, np.random.default_rng(5), InnovationTracker(3, 2))
-    return snapshot, new, config
+@pytest.fixture
+def two_species_reproduction(make_genome, small_config, ranked_genomes):
+    """``two_species_reproduction(**reproduction)``: one reproduction of two species with
+    distinct genes, all mutation switched off; returns copies of the parents by key, the new
+    population and the config."""
+
+    def run(**reproduction):
+        quiet = dict(
+            num_inputs=1, num_outputs=1, initial_connection="full",
+            node_add_prob=0.0, conn_add_prob=0.0, node_delete_prob=0.0, conn_delete_prob=0.0,
+            weight_mutate_rate=0.0, weight_replace_rate=0.0, bias_mutate_rate=0.0,
+            bias_replace_rate=0.0, enabled_mutate_rate=0.0,
+        )  # fmt: skip
+        config = Config(
+            neat=NeatSection(pop_size=40),
+            genome=small_config(**quiet).genome,
+            reproduction=ReproductionSection(survival_threshold=0.5, **reproduction),
+        )
+        a = ranked_genomes(1, 1.0, 0, n=10)  # connection -1 -> 0, innovation 0
+        b = [make_genome(100 + i, [(0, 0.0), (1, 0.0)],
+                         [(-1, 1, 50.0 + i, True, 1), (1, 0, 70.0 + i, False, 2)],
+                         fitness=20.0 - i)
+             for i in range(10)]  # fmt: skip
+        species_set = SpeciesSet(config.species_set)
+        for key, members in ((1, a), (2, b)):
+            species_set.species[key] = Species(key, 0, 0, members[0], {g.key: g for g in members})
+        snapshot = {g.key: g.copy() for g in a + b}
+        repro = Reproduction(config, next_genome_key=1000)
+        new = repro.reproduce(species_set, 0, np.random.default_rng(5), InnovationTracker(3, 2))
+        return snapshot, new, config
+
+    return run
 
 
 def _genes(g):
@@ -222,8 +250,8 @@ def _genes(g):
     )
 
 
-def test_mutate_only_children_are_copies_of_one_parent():
-    parents, new, config = _two_species_reproduction(mutate_only_fraction=1.0)
+def test_mutate_only_children_are_copies_of_one_parent(two_species_reproduction):
+    parents, new, config = two_species_reproduction(mutate_only_fraction=1.0)
     children = [g for k, g in new.items() if k >= 1000]
     assert len(children) == 40
     parent_genes = [_genes(p) for p in parents.values()]
@@ -234,13 +262,13 @@ def test_mutate_only_children_are_copies_of_one_parent():
     # the time, a copy never does
     assert all(not c.connections[(1, 0)].enabled for c in children if (1, 0) in c.connections)
     # with crossover (the default) some children mix two parents' genes
-    _, crossed, _ = _two_species_reproduction()
+    _, crossed, _ = two_species_reproduction()
     mixed = [g for k, g in crossed.items() if k >= 1000 and _genes(g) not in parent_genes]
     assert mixed
 
 
-def test_mutate_copy_leaves_the_parent_untouched():
-    parent = _ranked(1, 1.0, 0, n=1)[0]
+def test_mutate_copy_leaves_the_parent_untouched(ranked_genomes, small_config):
+    parent = ranked_genomes(1, 1.0, 0, n=1)[0]
     before = _genes(parent)
     config = small_config(
         num_inputs=1, num_outputs=1, weight_mutate_rate=1.0, node_add_prob=1.0,
@@ -252,11 +280,13 @@ def test_mutate_copy_leaves_the_parent_untouched():
     assert child.connections[(-1, 0)].weight != before[0][(-1, 0)][0]
 
 
-def test_interspecies_children_of_the_weaker_species_carry_the_fitter_mates_genes():
+def test_interspecies_children_of_the_weaker_species_carry_the_fitter_mates_genes(
+    two_species_reproduction,
+):
     # species 1 (innovation 0 only) is weaker; a child of it with a species-2 mate takes the
     # fitter mate's disjoint genes (innovations 1, 2) and loses innovation 0
     def only_species_1_genes(new):
         return [g for k, g in new.items() if k >= 1000 and set(g.connections) == {(-1, 0)}]
 
-    assert only_species_1_genes(_two_species_reproduction()[1])
-    assert not only_species_1_genes(_two_species_reproduction(interspecies_mating_rate=1.0)[1])
+    assert only_species_1_genes(two_species_reproduction()[1])
+    assert not only_species_1_genes(two_species_reproduction(interspecies_mating_rate=1.0)[1])

@@ -13,14 +13,19 @@ from neatlite.visualize import (
     plot_species_fitness,
     plot_stats,
 )
-from tests.neatlite.phenotype_helpers import make_config, make_genome
-
-CONFIG = make_config(2, 1)
 
 
-def sample_genome():
+@pytest.fixture
+def hand_config(make_hand_config):
+    """A config of 2 inputs and 1 output."""
+    return make_hand_config(2, 1)
+
+
+@pytest.fixture
+def sample_genome(make_hand_genome):
+    """Two hidden nodes, a disabled connection, and hidden node 4 dangling."""
     links = [(-1, 3, 1.5), (-2, 3, -0.7), (3, 0, 2.0), (-1, 0, -1.0, False), (-2, 4, 0.3)]
-    return make_genome(1, hidden=[3, 4], links=links)  # 4 dangles
+    return make_hand_genome(1, hidden=[3, 4], links=links)
 
 
 def read_png(path):
@@ -42,8 +47,8 @@ def reddish(r, g, b):
 
 
 @pytest.mark.slow
-def test_draw_net_writes_a_png_with_both_edge_colours(tmp_path):
-    path = draw_net(CONFIG, sample_genome(), tmp_path / "net.png", node_names={-1: "x1"})
+def test_draw_net_writes_a_png_with_both_edge_colours(tmp_path, hand_config, sample_genome):
+    path = draw_net(hand_config, sample_genome, tmp_path / "net.png", node_names={-1: "x1"})
     image = read_png(path)
     assert fraction(image, greenish) > 0.001
     assert fraction(image, reddish) > 0.001
@@ -51,12 +56,12 @@ def test_draw_net_writes_a_png_with_both_edge_colours(tmp_path):
 
 
 @pytest.mark.slow
-def test_hiding_disabled_edges_and_pruning_change_the_picture(tmp_path):
-    full = read_png(draw_net(CONFIG, sample_genome(), tmp_path / "full.png"))
+def test_hiding_disabled_edges_and_pruning_change_the_picture(tmp_path, hand_config, sample_genome):
+    full = read_png(draw_net(hand_config, sample_genome, tmp_path / "full.png"))
     no_disabled = read_png(
-        draw_net(CONFIG, sample_genome(), tmp_path / "a.png", show_disabled=False)
+        draw_net(hand_config, sample_genome, tmp_path / "a.png", show_disabled=False)
     )
-    pruned = read_png(draw_net(CONFIG, sample_genome(), tmp_path / "b.png", prune_unused=True))
+    pruned = read_png(draw_net(hand_config, sample_genome, tmp_path / "b.png", prune_unused=True))
     assert full.shape != no_disabled.shape or not np.array_equal(full, no_disabled)
     assert full.shape != pruned.shape or not np.array_equal(full, pruned)
     # the only negative enabled edge is -2 -> 3, the disabled -1 -> 0 is red too
@@ -134,13 +139,13 @@ def test_empty_statistics_and_missing_extension_are_clear_errors(tmp_path):
 
 
 @pytest.mark.slow
-def test_a_recurrent_genome_can_still_be_drawn(tmp_path):
-    genome = make_genome(
+def test_a_recurrent_genome_can_still_be_drawn(tmp_path, make_hand_config, make_hand_genome):
+    genome = make_hand_genome(
         1, hidden=[3, 4], links=[(-1, 3, 1.0), (3, 4, 1.0), (4, 3, -1.0)] + [(4, 0, 1.0)]
     )
     pos = layered_positions([-1, -2], [0], [3, 4], list(genome.connections))
     assert 0.0 < pos[3][0] < pos[0][0] and 0.0 < pos[4][0] < pos[0][0]
-    read_png(draw_net(make_config(2, 1, feed_forward=False), genome, tmp_path / "rnn.png"))
+    read_png(draw_net(make_hand_config(2, 1, feed_forward=False), genome, tmp_path / "rnn.png"))
 
 
 @pytest.mark.slow
@@ -167,11 +172,10 @@ def test_plot_stats_draws_the_curves_asked_for(tmp_path, drawn):
 
 
 @pytest.mark.slow
-def test_a_restored_statistics_reporter_plots_like_the_live_one(tmp_path, drawn):
+def test_a_restored_statistics_reporter_plots_like_the_live_one(tmp_path, drawn, xor_eval_genomes):
     from neatlite.config import Config, GenomeSection, NeatSection
     from neatlite.population import Population
     from neatlite.reporting import StatisticsReporter
-    from tests.neatlite.core_helpers import xor_eval_genomes
 
     config = Config(neat=NeatSection(pop_size=20, fitness_threshold=1e9),
                     genome=GenomeSection(num_inputs=2, num_outputs=1))  # fmt: skip

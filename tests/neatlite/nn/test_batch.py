@@ -13,7 +13,7 @@ from neatlite.genome import Genome
 from neatlite.innovation import InnovationTracker
 from neatlite.mutation import mutate
 from neatlite.nn import BatchNetwork, FeedForwardNetwork, NetworkInputError
-from tests.neatlite.phenotype_helpers import HandGenome, make_config, make_genome
+from tests.neatlite.phenotype_helpers import HandGenome
 
 finite = st.floats(-2.0, 2.0, allow_nan=False)
 
@@ -54,7 +54,7 @@ def population_and_inputs(draw):
     genomes = [draw(random_genome(num_inputs, num_outputs, key)) for key in range(size)]
     rows = st.lists(st.floats(-3.0, 3.0, allow_nan=False), min_size=num_inputs, max_size=num_inputs)
     inputs = np.array(draw(st.lists(rows, min_size=size, max_size=size)))
-    return make_config(num_inputs, num_outputs), genomes, inputs
+    return (num_inputs, num_outputs), genomes, inputs
 
 
 def one_by_one(genomes, config, inputs):
@@ -67,10 +67,11 @@ def one_by_one(genomes, config, inputs):
 
 
 @settings(max_examples=150, deadline=None)
-@given(population_and_inputs())
+@given(case=population_and_inputs())
 @pytest.mark.slow
-def test_batch_equals_one_network_per_genome(case):
-    config, genomes, inputs = case
+def test_batch_equals_one_network_per_genome(case, make_hand_config):
+    shape, genomes, inputs = case
+    config = make_hand_config(*shape)
     batch = BatchNetwork.create(genomes, config)
     got = batch.activate(inputs)
     assert got.shape == (len(genomes), len(config.genome_config.output_keys))
@@ -81,38 +82,40 @@ def test_batch_equals_one_network_per_genome(case):
     np.testing.assert_allclose(again, expected, rtol=1e-9, atol=1e-9)
 
 
-def test_hand_computed_population_of_two():
-    config = make_config(2, 1)
-    a = make_genome(1, links=[(-1, 0, 2.0), (-2, 0, 1.0)], activation="identity")
-    b = make_genome(1, hidden=[3], links=[(-2, 3, 1.0), (3, 0, -1.0)], activation="relu")
+def test_hand_computed_population_of_two(make_hand_config, make_hand_genome):
+    config = make_hand_config(2, 1)
+    a = make_hand_genome(1, links=[(-1, 0, 2.0), (-2, 0, 1.0)], activation="identity")
+    b = make_hand_genome(1, hidden=[3], links=[(-2, 3, 1.0), (3, 0, -1.0)], activation="relu")
     b.nodes[0].bias = 5.0
     out = BatchNetwork.create([a, b], config).activate([[1.0, 2.0], [1.0, 2.0]])
     # a: 2 * 1 + 2 = 4;  b: relu(5 - relu(2)) = 3
     np.testing.assert_array_equal(out, [[4.0], [3.0]])
 
 
-def test_one_input_row_is_broadcast_to_every_genome():
-    config = make_config(2, 1)
+def test_one_input_row_is_broadcast_to_every_genome(make_hand_config, make_hand_genome):
+    config = make_hand_config(2, 1)
     genomes = [
-        make_genome(1, links=[(-1, 0, w)], activation="identity", key=k)
+        make_hand_genome(1, links=[(-1, 0, w)], activation="identity", key=k)
         for k, w in enumerate([1.0, -2.0, 0.5])
     ]
     out = BatchNetwork.create(genomes, config).activate([3.0, 9.0])
     np.testing.assert_array_equal(out, [[3.0], [-6.0], [1.5]])
 
 
-def test_accepts_id_genome_pairs_and_keeps_their_order():
-    config = make_config(1, 1)
-    pairs = [(k, make_genome(1, links=[(-1, 0, float(k))], activation="identity")) for k in (7, 3)]
+def test_accepts_id_genome_pairs_and_keeps_their_order(make_hand_config, make_hand_genome):
+    config = make_hand_config(1, 1)
+    pairs = [
+        (k, make_hand_genome(1, links=[(-1, 0, float(k))], activation="identity")) for k in (7, 3)
+    ]
     out = BatchNetwork.create(pairs, config).activate([[1.0], [1.0]])
     np.testing.assert_array_equal(out, [[7.0], [3.0]])
 
 
-def test_mixed_depths_and_activations_in_one_population():
-    config = make_config(1, 2)
-    deep = make_genome(2, hidden=[2, 3], links=[(-1, 2, 1.0), (2, 3, 1.0), (3, 0, 1.0)])
+def test_mixed_depths_and_activations_in_one_population(make_hand_config, make_hand_genome):
+    config = make_hand_config(1, 2)
+    deep = make_hand_genome(2, hidden=[2, 3], links=[(-1, 2, 1.0), (2, 3, 1.0), (3, 0, 1.0)])
     deep.nodes[3].activation = "sin"
-    shallow = make_genome(2, links=[(-1, 1, 1.0)], activation="gauss")
+    shallow = make_hand_genome(2, links=[(-1, 1, 1.0)], activation="gauss")
     batch = BatchNetwork.create([deep, shallow], config)
     assert batch.num_layers == 3
     x = np.array([[0.3], [0.2]])
@@ -120,20 +123,20 @@ def test_mixed_depths_and_activations_in_one_population():
     np.testing.assert_allclose(batch.activate(x), expected, rtol=0, atol=1e-12)
 
 
-def test_empty_population_gives_an_empty_result():
-    out = BatchNetwork.create([], make_config(3, 2)).activate(np.zeros((0, 3)))
+def test_empty_population_gives_an_empty_result(make_hand_config):
+    out = BatchNetwork.create([], make_hand_config(3, 2)).activate(np.zeros((0, 3)))
     assert out.shape == (0, 2)
 
 
-def test_wrong_shape_is_a_clear_error():
-    batch = BatchNetwork.create([make_genome(1), make_genome(1)], make_config(2, 1))
+def test_wrong_shape_is_a_clear_error(make_hand_config, make_hand_genome):
+    batch = BatchNetwork.create([make_hand_genome(1), make_hand_genome(1)], make_hand_config(2, 1))
     with pytest.raises(NetworkInputError, match=r"shape \(2, 2\).*got \(3, 2\)"):
         batch.activate(np.zeros((3, 2)))
 
 
 @pytest.mark.parametrize("bad", [math.nan, math.inf])
-def test_non_finite_inputs_are_a_clear_error(bad):
-    batch = BatchNetwork.create([make_genome(1), make_genome(1)], make_config(2, 1))
+def test_non_finite_inputs_are_a_clear_error(bad, make_hand_config, make_hand_genome):
+    batch = BatchNetwork.create([make_hand_genome(1), make_hand_genome(1)], make_hand_config(2, 1))
     with pytest.raises(NetworkInputError, match="input 0 of genome row 1 is"):
         batch.activate([[0.0, 0.0], [bad, 0.0]])
 
@@ -179,8 +182,8 @@ def test_batch_equals_one_network_per_genome_on_mutated_genomes(seed, rounds):
     assert np.isfinite(got).all()
 
 
-def test_ragged_or_non_numeric_inputs_are_a_clear_error():
-    batch = BatchNetwork.create([make_genome(1), make_genome(1)], make_config(2, 1))
+def test_ragged_or_non_numeric_inputs_are_a_clear_error(make_hand_config, make_hand_genome):
+    batch = BatchNetwork.create([make_hand_genome(1), make_hand_genome(1)], make_hand_config(2, 1))
     with pytest.raises(NetworkInputError, match="array of numbers"):
         batch.activate([[0.0, 1.0], [0.0]])
     with pytest.raises(NetworkInputError, match="array of numbers"):

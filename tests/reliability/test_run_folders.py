@@ -7,7 +7,8 @@ import signal
 import pytest
 
 from tests.reliability.children import hold_lock, start_study
-from tests.study.study_helpers import Q_ARGS, run_cli
+from tests.study.budgets import Q_ARGS
+from tests.study.study_helpers import run_cli
 
 
 @pytest.mark.slow

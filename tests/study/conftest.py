@@ -3,7 +3,8 @@ the real entry point and shared (read-only) by the tests that inspect them."""
 
 import pytest
 
-from tests.study.study_helpers import NEAT_RUN_ARGS, Q_ARGS, run_cli
+from tests.study.budgets import NEAT_RUN_ARGS, Q_ARGS
+from tests.study.study_helpers import run_cli
 
 
 @pytest.fixture(scope="session")

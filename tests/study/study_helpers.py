@@ -1,29 +1,10 @@
-"""Helpers shared by the tests of ``study/``: the CLI entry point with an exit code, small
-readers, and the tiny budgets every test uses."""
+"""Helpers shared by the tests of ``study/``: the CLI entry point with an exit code, and small
+readers."""
 
 import csv
 import json
 
 from study.cli import main
-
-Q_ARGS = ["--episodes", "30", "--max-steps", "200", "--test-episodes", "2"]
-NEAT_RUN_ARGS = ["--pop", "10", "--max-steps", "200"]
-"""The budget of the ``neat_run`` fixture, which draws its figures."""
-NEAT_ARGS = [*NEAT_RUN_ARGS, "--no-figures"]
-"""The budget of the tests' other NEAT runs: without figures (they cost about a third of a
-short run; ``neat_run``'s are checked)."""
-TINY_COMPARE = """\
-maps = ["map1_loop"]
-seeds = 1
-step_budget = 2000
-test_episodes = 2
-cross_episodes = 1
-neat_pop = 10
-max_steps = 300
-run_figures = false
-"""
-"""A ``study compare`` config file small enough for an end-to-end test (one map, one seed),
-without the runs' own figures (the report draws its own)."""
 
 
 def run_cli(argv: list) -> int:

@@ -16,7 +16,8 @@ from sim.actions import ACTION_SETS, STUDY_ACTIONS, THREE_ACTIONS, action_set, a
 from study.agents import AgentFileError, load_agent
 from study.evaluate import run_episodes
 from study.q_state import STUDY_STATE
-from tests.study.study_helpers import TINY_COMPARE, read_csv, read_json, run_cli
+from tests.study.budgets import TINY_COMPARE
+from tests.study.study_helpers import read_csv, read_json, run_cli
 
 THREE = TINY_COMPARE + 'actions = "three_in_place"\n'
 SET = ACTION_SETS["three_in_place"]

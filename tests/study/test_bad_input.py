@@ -10,7 +10,8 @@ import sim
 from neatlite.config import Config
 from neatlite.population import Population
 from qlearn import QLearner
-from tests.study.study_helpers import NEAT_ARGS, Q_ARGS, folder_state, run_cli
+from tests.study.budgets import NEAT_ARGS, Q_ARGS
+from tests.study.study_helpers import folder_state, run_cli
 
 MAPS_DIR = sim.load_track("map1_loop").image_path.parent
 

@@ -4,7 +4,8 @@ and the copy equals what training it again gives."""
 
 import pytest
 
-from tests.study.study_helpers import TINY_COMPARE, read_json, run_cli
+from tests.study.budgets import TINY_COMPARE
+from tests.study.study_helpers import read_json, run_cli
 
 TINY = TINY_COMPARE + "curve_points = 2\nvalidation_episodes = 1\n"
 

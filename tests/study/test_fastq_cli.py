@@ -12,7 +12,8 @@ from sim import load_track
 from study.fastq.runs import train_q_batch
 from study.presets import preset_qconfig
 from study.q_run import PARTIAL_ROWS
-from tests.study.study_helpers import Q_ARGS, read_csv, read_json, run_cli
+from tests.study.budgets import Q_ARGS
+from tests.study.study_helpers import read_csv, read_json, run_cli
 
 SAME_BYTES = ("train.csv", "test.csv", "qconfig.json", "train_reward.png", "test_reward.png")
 WALL_TIMES = ("train_seconds", "first_lap_seconds")

@@ -6,7 +6,8 @@ import json
 
 import pytest
 
-from tests.study.study_helpers import TINY_COMPARE, run_cli
+from tests.study.budgets import TINY_COMPARE
+from tests.study.study_helpers import run_cli
 
 pytestmark = pytest.mark.slow  # end-to-end runs
 

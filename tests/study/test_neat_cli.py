@@ -8,7 +8,8 @@ from neatlite.checkpoint import restore_checkpoint
 from neatlite.config import Config
 from neatlite.genome import Genome
 from study.presets import NEAT_TEST_EPISODES
-from tests.study.study_helpers import NEAT_ARGS, read_csv, read_json, run_cli
+from tests.study.budgets import NEAT_ARGS
+from tests.study.study_helpers import read_csv, read_json, run_cli
 
 ROOT = Path(__file__).resolve().parents[2]
 

@@ -8,7 +8,8 @@ import pytest
 
 import study.q_run
 from qlearn import QLearner
-from tests.study.study_helpers import Q_ARGS, folder_state, read_csv, read_json, run_cli
+from tests.study.budgets import Q_ARGS
+from tests.study.study_helpers import folder_state, read_csv, read_json, run_cli
 
 Q_FILES = {
     "run.json", "qconfig.json", "qtable.npz", "train.csv", "test.csv",

@@ -14,7 +14,8 @@ from study.runs import (
     write_csv,
     write_json,
 )
-from tests.study.study_helpers import Q_ARGS, read_csv, run_cli
+from tests.study.budgets import Q_ARGS
+from tests.study.study_helpers import read_csv, run_cli
 
 
 def test_write_atomic_replaces_and_leaves_no_temp_file(tmp_path):

@@ -1,3 +1,4 @@
-"""The finished tiny runs of the study tests, shared here too."""
+"""The fixtures of the study tests that the reliability tests use too: the CLI entry point and
+the finished tiny runs."""
 
-from tests.study.conftest import neat_run, q_run  # noqa: F401
+from tests.study.conftest import neat_run, q_run, run_cli  # noqa: F401

@@ -14,7 +14,6 @@ import numpy as np
 import pytest
 
 from tests.reliability.children import start_study, wait_for
-from tests.study.study_helpers import run_cli
 
 pytestmark = pytest.mark.slow
 
@@ -66,32 +65,42 @@ def assert_same_files(folder, straight):
         assert untimed(folder / name) == untimed(straight / name), name
 
 
-def kill_and_resume(command, args, folder, first_file, delay):
-    child = start_study([command, *args, "--out", folder])
-    wait_for(folder / first_file, child)
-    time.sleep(delay)
-    child.send_signal(signal.SIGKILL)
-    child.wait(timeout=60)
-    assert child.returncode in (-signal.SIGKILL, 0)  # 0: it finished before the kill
-    assert run_cli([command, "--resume", folder]) == 0
+@pytest.fixture
+def kill_and_resume(run_cli):
+    """``kill_and_resume(command, args, folder, first_file, delay)``: ``study COMMAND ARGS``
+    started into ``folder`` in a child process, killed with SIGKILL ``delay`` s after
+    ``first_file`` appears there, then resumed to the end."""
+
+    def run(command, args, folder, first_file, delay):
+        child = start_study([command, *args, "--out", folder])
+        wait_for(folder / first_file, child)
+        time.sleep(delay)
+        child.send_signal(signal.SIGKILL)
+        child.wait(timeout=60)
+        assert child.returncode in (-signal.SIGKILL, 0)  # 0: it finished before the kill
+        assert run_cli([command, "--resume", folder]) == 0
+
+    return run
 
 
 @pytest.fixture(scope="module")
-def straight_neat(tmp_path_factory):
+def straight_neat(tmp_path_factory, run_cli):
     out = tmp_path_factory.mktemp("neat") / "run"
     assert run_cli(["neat", *NEAT_ARGS, "--out", out]) == 0
     return out
 
 
 @pytest.fixture(scope="module")
-def straight_compare(tmp_path_factory):
+def straight_compare(tmp_path_factory, run_cli):
     out = tmp_path_factory.mktemp("compare") / "run"
     assert run_cli(["compare", *COMPARE_ARGS, "--out", out]) == 0
     return out
 
 
 @pytest.mark.parametrize("delay", NEAT_DELAYS)
-def test_neat_killed_at_a_random_moment_resumes_to_the_same_files(delay, straight_neat, tmp_path):
+def test_neat_killed_at_a_random_moment_resumes_to_the_same_files(
+    delay, straight_neat, tmp_path, kill_and_resume
+):
     folder = tmp_path / "run"
     kill_and_resume("neat", NEAT_ARGS, folder, "run.json", delay)
     assert_same_files(folder, straight_neat)
@@ -99,7 +108,7 @@ def test_neat_killed_at_a_random_moment_resumes_to_the_same_files(delay, straigh
 
 @pytest.mark.parametrize("delay", COMPARE_DELAYS)
 def test_compare_killed_at_a_random_moment_resumes_to_the_same_files(
-    delay, straight_compare, tmp_path
+    delay, straight_compare, tmp_path, kill_and_resume
 ):
     folder = tmp_path / "run"
     kill_and_resume("compare", COMPARE_ARGS, folder, "run.json", delay)

@@ -11,7 +11,6 @@ import pytest
 
 from qlearn import QLearner
 from tests.reliability.children import start_study, wait_for
-from tests.study.study_helpers import run_cli
 
 pytestmark = pytest.mark.slow
 
@@ -21,7 +20,7 @@ SAME_BYTES = ("qtable.npz", "train.csv", "test.csv")
 
 
 @pytest.fixture(scope="module")
-def straight(tmp_path_factory):
+def straight(tmp_path_factory, run_cli):
     """The run never stopped."""
     out = tmp_path_factory.mktemp("straight") / "run"
     assert run_cli(["qlearn", *ARGS, "--out", out]) == 0
@@ -50,7 +49,7 @@ def stop_child(folder, signum, delay: float):
 
 @pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
 def test_a_signal_mid_episode_ends_the_episode_saves_and_resumes_bit_for_bit(
-    signum, straight, tmp_path
+    signum, straight, tmp_path, run_cli
 ):
     folder = tmp_path / "run"
     child = stop_child(folder, signum, 0.3)
@@ -69,7 +68,7 @@ KILL_DELAYS = np.random.default_rng(11).uniform(0.0, 1.5, size=5).round(3).tolis
 
 
 @pytest.mark.parametrize("delay", KILL_DELAYS)
-def test_sigkill_at_a_random_moment_resumes_bit_for_bit(delay, straight, tmp_path):
+def test_sigkill_at_a_random_moment_resumes_bit_for_bit(delay, straight, tmp_path, run_cli):
     folder = tmp_path / "run"
     child = stop_child(folder, signal.SIGKILL, delay)
     assert child.returncode == -signal.SIGKILL

@@ -8,7 +8,6 @@ import pytest
 
 from tests.reliability.children import hold_lock, start_study
 from tests.study.budgets import Q_ARGS
-from tests.study.study_helpers import run_cli
 
 
 @pytest.mark.slow
@@ -25,7 +24,7 @@ def test_two_runs_started_into_one_folder_never_both_run(tmp_path):
 
 
 @pytest.mark.slow
-def test_resume_of_a_folder_in_use_is_refused_naming_the_lock(q_run, tmp_path, capsys):
+def test_resume_of_a_folder_in_use_is_refused_naming_the_lock(q_run, tmp_path, capsys, run_cli):
     import shutil
 
     folder = tmp_path / "run"
@@ -43,7 +42,7 @@ def test_resume_of_a_folder_in_use_is_refused_naming_the_lock(q_run, tmp_path, c
     assert not (folder / "run.lock").exists()
 
 
-def test_new_run_into_a_folder_in_use_is_refused(tmp_path, capsys):
+def test_new_run_into_a_folder_in_use_is_refused(tmp_path, capsys, run_cli):
     folder = tmp_path / "new"
     folder.mkdir()
     holder = hold_lock(folder)

@@ -17,7 +17,6 @@ from study.agents import AgentFileError, load_agent
 from study.evaluate import run_episodes
 from study.q_state import STUDY_STATE
 from tests.study.budgets import TINY_COMPARE
-from tests.study.study_helpers import read_csv, read_json, run_cli
 
 THREE = TINY_COMPARE + 'actions = "three_in_place"\n'
 SET = ACTION_SETS["three_in_place"]
@@ -53,7 +52,7 @@ def test_the_default_keeps_old_presets_and_their_reports_on_six_actions():
         assert ComparePreset(**old) == preset
 
 
-def test_a_bad_action_set_in_a_config_file_is_refused_naming_the_key(tmp_path, capsys):
+def test_a_bad_action_set_in_a_config_file_is_refused_naming_the_key(tmp_path, capsys, run_cli):
     path = write(tmp_path / "bad.toml", 'actions = "four"\n')
     out = tmp_path / "out"
     assert run_cli(["compare", "--config", path, "--jobs", 1, "--out", out]) == 2
@@ -67,7 +66,7 @@ def test_a_bad_action_set_in_a_config_file_is_refused_naming_the_key(tmp_path, c
 
 
 @pytest.fixture(scope="module")
-def three_study(tmp_path_factory):
+def three_study(tmp_path_factory, run_cli):
     """A finished tiny ``study compare --config`` with ``actions = "three_in_place"``."""
     folder = tmp_path_factory.mktemp("three")
     out = folder / "cmp"
@@ -102,7 +101,9 @@ def test_a_three_action_study_trains_both_learners_on_three_actions(three_study)
 
 
 @pytest.mark.slow
-def test_a_three_action_study_tests_its_agents_driving_three_actions(three_study):
+def test_a_three_action_study_tests_its_agents_driving_three_actions(
+    three_study, read_csv, read_json
+):
     for learner in ("qlearn", "neat"):
         run = run_folder(three_study, learner)
         rows = read_csv(run / "test_episodes.csv")
@@ -119,7 +120,7 @@ def test_a_three_action_study_tests_its_agents_driving_three_actions(three_study
 
 
 @pytest.mark.slow
-def test_a_three_action_study_records_and_reports_its_action_set(three_study, tmp_path):
+def test_a_three_action_study_records_and_reports_its_action_set(three_study, tmp_path, read_json):
     from study.compare import report_from_folder
 
     text = (three_study / "compare.toml").read_text(encoding="utf-8")
@@ -142,7 +143,7 @@ def test_a_three_action_study_records_and_reports_its_action_set(three_study, tm
 @pytest.mark.slow
 @pytest.mark.parametrize("learner", ["qlearn", "neat"])
 def test_study_play_drives_a_three_action_agent_with_three_actions(
-    three_study, learner, tmp_path, capsys
+    three_study, learner, tmp_path, capsys, run_cli
 ):
     run = run_folder(three_study, learner)
     steps = 60
@@ -231,7 +232,7 @@ def test_the_q_trainers_agree_with_three_actions(tmp_path):
 
 
 @pytest.mark.slow
-def test_a_folder_made_before_the_setting_still_resumes(three_study, tmp_path):
+def test_a_folder_made_before_the_setting_still_resumes(three_study, tmp_path, read_json, run_cli):
     """A study folder from before ``compare.toml`` and ``actions`` (its run.json's preset has no
     ``actions`` key) resumes: the missing key is the default, not a changed setting."""
     old = tmp_path / "old"

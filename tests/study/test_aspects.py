@@ -15,7 +15,6 @@ from study.aspects import (
     separation_summary,
     tracks_for,
 )
-from tests.study.study_helpers import run_cli
 
 BASE = {"total_distance": 5200.0, "straight_sections": 8.0, "turn_sections": 12.0,
         "turn_sharpness": 38.2, "track_width": 120.0}  # fmt: skip
@@ -167,7 +166,7 @@ def test_the_report_section_has_the_figure_and_a_sentence_per_aspect(tmp_path):
     assert (tmp_path / "fig_aspects.png").stat().st_size > 10_000
 
 
-def test_compare_tracks_aspects_trains_on_each_aspects_track(tmp_path, monkeypatch):
+def test_compare_tracks_aspects_trains_on_each_aspects_track(tmp_path, monkeypatch, run_cli):
     import sim
     import study.compare
 

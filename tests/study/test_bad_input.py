@@ -11,7 +11,6 @@ from neatlite.config import Config
 from neatlite.population import Population
 from qlearn import QLearner
 from tests.study.budgets import NEAT_ARGS, Q_ARGS
-from tests.study.study_helpers import folder_state, run_cli
 
 MAPS_DIR = sim.load_track("map1_loop").image_path.parent
 
@@ -29,7 +28,7 @@ def error_of(capsys) -> str:
     ],
     ids=["qlearn", "neat", "compare"],
 )
-def test_unknown_map_lists_the_bundled_ones_and_creates_nothing(argv, tmp_path, capsys):
+def test_unknown_map_lists_the_bundled_ones_and_creates_nothing(argv, tmp_path, capsys, run_cli):
     out = tmp_path / "out"
     flag = "--maps" if argv[0] == "compare" else "--map"
     assert run_cli([*argv, flag, "map9_nowhere", "--out", out]) == 2
@@ -39,7 +38,7 @@ def test_unknown_map_lists_the_bundled_ones_and_creates_nothing(argv, tmp_path, 
     assert not out.exists()
 
 
-def test_play_with_unknown_map_lists_the_bundled_ones(q_run, tmp_path, capsys):
+def test_play_with_unknown_map_lists_the_bundled_ones(q_run, tmp_path, capsys, run_cli):
     argv = ["play", "--agent", q_run, "--map", "nowhere", "--record", tmp_path / "x.gif"]
     assert run_cli(argv) == 2
     assert "map6_long" in error_of(capsys)
@@ -52,7 +51,7 @@ def test_play_with_unknown_map_lists_the_bundled_ones(q_run, tmp_path, capsys):
      ["compare", "--maps", "map1_loop", "--seeds", "1", "--budget", "100"]],
     ids=["qlearn", "neat", "compare"],
 )  # fmt: skip
-def test_existing_non_empty_out_is_never_overwritten(argv, tmp_path, capsys):
+def test_existing_non_empty_out_is_never_overwritten(argv, tmp_path, capsys, folder_state, run_cli):
     out = tmp_path / "taken"
     out.mkdir()
     (out / "run.json").write_text('{"mine": true}')
@@ -66,7 +65,7 @@ def test_existing_non_empty_out_is_never_overwritten(argv, tmp_path, capsys):
 
 
 @pytest.mark.slow
-def test_existing_empty_out_is_used(tmp_path):
+def test_existing_empty_out_is_used(tmp_path, run_cli):
     out = tmp_path / "empty"
     out.mkdir()
     assert run_cli(["qlearn", *Q_ARGS, "--out", out]) == 0
@@ -75,7 +74,7 @@ def test_existing_empty_out_is_used(tmp_path):
 
 @pytest.mark.parametrize("command", ["qlearn", "neat", "compare"])
 @pytest.mark.parametrize("folder", ["empty", "missing", "other"])
-def test_resume_needs_a_run_folder(command, folder, tmp_path, capsys):
+def test_resume_needs_a_run_folder(command, folder, tmp_path, capsys, folder_state, run_cli):
     target = tmp_path / "f"
     if folder != "missing":
         target.mkdir()
@@ -112,7 +111,7 @@ BAD_AGENTS = {
 
 
 @pytest.mark.parametrize("name", sorted(BAD_AGENTS))
-def test_corrupt_or_foreign_agent_file_is_exit_2_naming_the_file(name, tmp_path, capsys):
+def test_corrupt_or_foreign_agent_file_is_exit_2_naming_the_file(name, tmp_path, capsys, run_cli):
     path = tmp_path / name
     BAD_AGENTS[name](path)
     gif = tmp_path / "x.gif"
@@ -124,7 +123,7 @@ def test_corrupt_or_foreign_agent_file_is_exit_2_naming_the_file(name, tmp_path,
     assert not gif.exists()
 
 
-def test_missing_agent_file_and_agentless_folder(tmp_path, capsys):
+def test_missing_agent_file_and_agentless_folder(tmp_path, capsys, run_cli):
     assert run_cli(["play", "--agent", tmp_path / "nope.npz"]) == 2
     assert "does not exist" in error_of(capsys)
     assert run_cli(["play", "--agent", tmp_path]) == 2
@@ -133,7 +132,7 @@ def test_missing_agent_file_and_agentless_folder(tmp_path, capsys):
 
 
 @pytest.mark.parametrize("name", ["small.npz", "xor.json"])
-def test_agent_of_the_wrong_shape_is_named_at_load(name, tmp_path, capsys):
+def test_agent_of_the_wrong_shape_is_named_at_load(name, tmp_path, capsys, run_cli):
     path = tmp_path / name
     (_small_table if name.endswith(".npz") else _xor_genome)(path)
     assert run_cli(["play", "--agent", path, "--record", tmp_path / "x.gif"]) == 2
@@ -148,14 +147,14 @@ def test_agent_of_the_wrong_shape_is_named_at_load(name, tmp_path, capsys):
         ["compare", "--preset", "fast"],
     ],
 )
-def test_unknown_preset_is_rejected_by_argparse(argv, tmp_path, capsys):
+def test_unknown_preset_is_rejected_by_argparse(argv, tmp_path, capsys, run_cli):
     assert run_cli([*argv, "--out", tmp_path / "o"]) == 2
     err = error_of(capsys)
     assert "invalid choice" in err and "paper" in err and "quick" in err
     assert not (tmp_path / "o").exists()
 
 
-def test_zero_population_is_rejected_by_argparse(tmp_path, capsys):
+def test_zero_population_is_rejected_by_argparse(tmp_path, capsys, run_cli):
     out = tmp_path / "n"
     assert run_cli(["neat", "--pop", "0", "--generations", "1", "--out", out]) == 2
     assert "pop" in error_of(capsys)
@@ -174,7 +173,7 @@ def _ini_with(tmp_path, key: str, value: str):
 
 @pytest.mark.parametrize(("key", "value"), [("num_inputs", "4"), ("num_outputs", "3")])
 @pytest.mark.slow
-def test_config_that_does_not_fit_the_car_is_rejected(key, value, tmp_path, capsys):
+def test_config_that_does_not_fit_the_car_is_rejected(key, value, tmp_path, capsys, run_cli):
     ini = _ini_with(tmp_path, key, value)
     out = tmp_path / "n"
     argv = ["neat", *NEAT_ARGS, "--generations", "1", "--config", ini, "--out", out]
@@ -191,7 +190,7 @@ def bad_ini(tmp_path):
 
 
 @pytest.mark.parametrize("bad", ["config", "fitness"])
-def test_rejected_neat_settings_leave_no_run_folder(bad, bad_ini, tmp_path, capsys):
+def test_rejected_neat_settings_leave_no_run_folder(bad, bad_ini, tmp_path, capsys, run_cli):
     out = tmp_path / "n"
     extra = ["--config", bad_ini] if bad == "config" else ["--fitness", "speed"]
     assert run_cli(["neat", *NEAT_ARGS, "--generations", "1", *extra, "--out", out]) == 2
@@ -218,7 +217,7 @@ def _guard(monkeypatch, module: str, name: str) -> None:
 )  # fmt: skip
 @pytest.mark.slow
 def test_resume_refuses_a_run_of_another_command(
-    command, fixture, trainer, request, tmp_path, monkeypatch, capsys
+    command, fixture, trainer, request, tmp_path, monkeypatch, capsys, folder_state, run_cli
 ):
     import shutil
 

@@ -8,8 +8,6 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from tests.study.study_helpers import folder_state, read_json, run_cli
-
 pytestmark = pytest.mark.slow  # end-to-end: seconds per test (-m 'not slow' skips)
 
 MAPS = ["map1_loop", "map2_curves"]
@@ -21,7 +19,7 @@ LABEL = {"neat": "NEAT", "qlearn": "Q-learning"}
 
 
 @pytest.fixture(scope="module")
-def compared(tmp_path_factory):
+def compared(tmp_path_factory, run_cli):
     out = tmp_path_factory.mktemp("compare") / "cmp"
     assert run_cli(["compare", *ARGS, "--jobs", "1", "--out", out]) == 0
     return out
@@ -32,7 +30,7 @@ def conclusion_lines(report: str) -> list[str]:
     return [line[2:] for line in section.splitlines() if line.startswith("- ")]
 
 
-def test_results_has_one_run_per_learner_map_and_seed(compared):
+def test_results_has_one_run_per_learner_map_and_seed(compared, read_json):
     results = read_json(compared / "results.json")
     assert sorted((r["learner"], r["map"], r["seed"]) for r in results) == sorted(
         (learner, m, 0) for learner in LABEL for m in MAPS
@@ -46,7 +44,7 @@ def test_results_has_one_run_per_learner_map_and_seed(compared):
         assert read_json(compared / "runs" / f"{r['learner']}-{r['map']}-s0" / "result.json") == r
 
 
-def test_runs_spend_equal_budgets(compared):
+def test_runs_spend_equal_budgets(compared, read_json):
     max_steps = read_json(compared / "run.json")["preset"]["max_steps"]
     for r in read_json(compared / "results.json"):
         assert BUDGET <= r["env_steps"] < BUDGET + max_steps, r["learner"]
@@ -62,7 +60,7 @@ def test_report_names_every_map_both_learners_and_the_budget(compared):
         assert f"]({fig})" in report
 
 
-def test_conclusion_numbers_are_the_results(compared):
+def test_conclusion_numbers_are_the_results(compared, read_json):
     """Recompute each learner's mean score, success and crash rate, and the win count."""
     results = read_json(compared / "results.json")
     lines = conclusion_lines((compared / "report.md").read_text(encoding="utf-8"))
@@ -83,7 +81,7 @@ def test_conclusion_numbers_are_the_results(compared):
     assert lines[0].startswith("With 1 seed(s) per learner over the 2 training maps, no conf")
 
 
-def test_generalisation_line_averages_the_cross_map_tests(compared):
+def test_generalisation_line_averages_the_cross_map_tests(compared, read_json):
     results = read_json(compared / "results.json")
     lines = conclusion_lines((compared / "report.md").read_text(encoding="utf-8"))
     for learner, label in LABEL.items():
@@ -94,7 +92,9 @@ def test_generalisation_line_averages_the_cross_map_tests(compared):
         assert f"({len(cross)} agent x track pairs)" in line
 
 
-def test_resume_skips_completed_runs_and_report_dir_gets_a_readable_copy(compared, tmp_path):
+def test_resume_skips_completed_runs_and_report_dir_gets_a_readable_copy(
+    compared, tmp_path, folder_state, read_json, run_cli
+):
     before = folder_state(compared / "runs")
     results = read_json(compared / "results.json")
     docs = tmp_path / "docs"
@@ -109,7 +109,9 @@ def test_resume_skips_completed_runs_and_report_dir_gets_a_readable_copy(compare
         assert (docs / link).is_file(), link
 
 
-def test_resume_reruns_only_an_unfinished_run_and_gets_the_same_result(compared):
+def test_resume_reruns_only_an_unfinished_run_and_gets_the_same_result(
+    compared, folder_state, read_json, run_cli
+):
     run = compared / "runs" / "qlearn-map1_loop-s0"
     old = read_json(run / "result.json")
     (run / "result.json").unlink()
@@ -130,7 +132,7 @@ class NewRun(Exception):
     """Raised by the guarded ``run_one`` when a resumed compare starts a run it should not."""
 
 
-def test_bare_resume_keeps_the_maps_and_budget(compared, monkeypatch):
+def test_bare_resume_keeps_the_maps_and_budget(compared, monkeypatch, read_json, run_cli):
     import study.compare
 
     original = study.compare.run_one
@@ -146,7 +148,7 @@ def test_bare_resume_keeps_the_maps_and_budget(compared, monkeypatch):
     assert read_json(compared / "results.json") == results
 
 
-def test_compare_seed_option_is_not_silently_ignored(tmp_path, monkeypatch):
+def test_compare_seed_option_is_not_silently_ignored(tmp_path, monkeypatch, run_cli):
     """``--seed`` is accepted by ``study compare``: it must move the seeds (or be refused)."""
     import study.compare
 
@@ -162,7 +164,7 @@ def test_compare_seed_option_is_not_silently_ignored(tmp_path, monkeypatch):
     assert code == 2 or (code == 130 and seen and seen[0] == 5)
 
 
-def test_two_workers_give_the_same_results_as_one(compared, tmp_path):
+def test_two_workers_give_the_same_results_as_one(compared, tmp_path, read_json, run_cli):
     out = tmp_path / "par"
     argv = ["compare", "--maps", "map1_loop", "--seeds", "1", "--budget", BUDGET]
     assert run_cli([*argv, "--test-episodes", 2, "--jobs", 2, "--out", out]) == 0
@@ -174,7 +176,7 @@ def test_two_workers_give_the_same_results_as_one(compared, tmp_path):
             assert r[key] == same[key], (r["learner"], key)
 
 
-def test_empty_map_list_is_rejected_before_any_work(tmp_path, capsys):
+def test_empty_map_list_is_rejected_before_any_work(tmp_path, capsys, run_cli):
     out = tmp_path / "c"
     assert run_cli(["compare", "--maps", ",", "--jobs", "1", "--out", out]) == 2
     assert "map1_loop" in capsys.readouterr().err
@@ -191,7 +193,7 @@ def test_duplicate_maps_make_one_job_each(tmp_path):
     assert len({j["out"] for j in jobs}) == len(jobs) == 2 * 2 * COMPARE_PRESETS["quick"].seeds
 
 
-def test_resume_with_another_budget_does_not_misreport_it(compared, tmp_path):
+def test_resume_with_another_budget_does_not_misreport_it(compared, tmp_path, read_json, run_cli):
     import shutil
 
     copy = tmp_path / "copy"
@@ -205,7 +207,7 @@ def test_resume_with_another_budget_does_not_misreport_it(compared, tmp_path):
     assert all(r["env_steps"] >= budget for r in read_json(copy / "results.json"))
 
 
-def test_hand_written_baseline_is_tested_on_every_map_and_reported(compared):
+def test_hand_written_baseline_is_tested_on_every_map_and_reported(compared, read_json):
     baseline = read_json(compared / "baseline.json")
     results = read_json(compared / "results.json")
     maps = sorted({r["map"] for r in results})
@@ -220,7 +222,7 @@ def test_hand_written_baseline_is_tested_on_every_map_and_reported(compared):
         assert f"| {m} | {baseline[m]['mean_score']:.3f} |" in report
 
 
-def test_every_test_episode_is_saved_with_its_track_reading_and_measures(compared):
+def test_every_test_episode_is_saved_with_its_track_reading_and_measures(compared, read_json):
     """Both readings of the final agent (validated: the top-level summaries; last: ``last``)
     drove the same test episodes, on every track."""
     import csv
@@ -245,7 +247,7 @@ def test_every_test_episode_is_saved_with_its_track_reading_and_measures(compare
         assert poses["validated"] == poses["last"]  # the same test episodes
 
 
-def test_report_rebuilds_the_report_from_the_folder_without_training(compared, tmp_path):
+def test_report_rebuilds_the_report_from_the_folder_without_training(compared, tmp_path, run_cli):
     import shutil
 
     copy = tmp_path / "copy"
@@ -263,7 +265,7 @@ def test_report_rebuilds_the_report_from_the_folder_without_training(compared, t
         assert (copy / fig).is_file()
 
 
-def test_a_partial_study_is_reported_as_partial(compared, tmp_path):
+def test_a_partial_study_is_reported_as_partial(compared, tmp_path, run_cli):
     import shutil
 
     copy = tmp_path / "partial"
@@ -275,7 +277,9 @@ def test_a_partial_study_is_reported_as_partial(compared, tmp_path):
     assert run_cli(["report", tmp_path]) == 2  # not a run folder: a clear error
 
 
-def test_a_report_written_elsewhere_still_reads_the_runs_learning_curves(compared, tmp_path):
+def test_a_report_written_elsewhere_still_reads_the_runs_learning_curves(
+    compared, tmp_path, run_cli
+):
     """``study report RUN --out DIR`` reads the training curves from RUN's run folders (it
     drew empty panels when it looked for them under DIR)."""
     assert run_cli(["report", compared, "--out", tmp_path / "elsewhere"]) == 0
@@ -283,7 +287,9 @@ def test_a_report_written_elsewhere_still_reads_the_runs_learning_curves(compare
     assert made == (compared / "fig_learning.png").read_bytes()
 
 
-def test_a_resumed_report_counts_the_wall_time_of_every_invocation(compared, tmp_path):
+def test_a_resumed_report_counts_the_wall_time_of_every_invocation(
+    compared, tmp_path, read_json, run_cli
+):
     import shutil
 
     copy = tmp_path / "resumed"
@@ -307,7 +313,7 @@ def test_a_resumed_report_counts_the_wall_time_of_every_invocation(compared, tmp
     assert abs(stated(tmp_path / "again" / "report.md") - sum(times)) <= 1
 
 
-def test_each_run_tests_both_readings_at_the_budget_points(compared):
+def test_each_run_tests_both_readings_at_the_budget_points(compared, read_json):
     from study.anytime import BEST_TABLE, CURVE_FILE, budget_points, read_curve
     from study.presets import ComparePreset
 
@@ -333,10 +339,11 @@ def test_each_run_tests_both_readings_at_the_budget_points(compared):
             assert QLearner.load(run / BEST_TABLE).updates == r["final_env_steps"]
 
 
-def test_q_schedules_reach_their_floors_at_the_stated_fraction_of_the_budget(compared):
+def test_q_schedules_reach_their_floors_at_the_stated_fraction_of_the_budget(
+    compared, read_csv, read_json
+):
     from qlearn import StepDecay
     from study.presets import ComparePreset
-    from tests.study.study_helpers import read_csv
 
     preset = ComparePreset(**read_json(compared / "run.json")["preset"])
     floor_at = round(preset.q_decay_fraction * BUDGET)
@@ -352,7 +359,7 @@ def test_q_schedules_reach_their_floors_at_the_stated_fraction_of_the_budget(com
             f"({floor_at:,} steps)") in report  # fmt: skip
 
 
-def test_report_gives_both_readings_and_explains_the_budget_points(compared):
+def test_report_gives_both_readings_and_explains_the_budget_points(compared, read_json):
     results = read_json(compared / "results.json")
     report = (compared / "report.md").read_text(encoding="utf-8")
     section = report.split("## The final agents: validated and last", 1)[1].split("\n## ", 1)[0]
@@ -367,7 +374,7 @@ def test_report_gives_both_readings_and_explains_the_budget_points(compared):
     assert "](fig_anytime.png)" in report
 
 
-def test_run_compare_takes_a_config_and_plain_arguments(compared, tmp_path, capsys):
+def test_run_compare_takes_a_config_and_plain_arguments(compared, tmp_path, capsys, read_json):
     """A script runs a comparison without the command line: ``run_compare`` takes the
     resolved config and plain arguments. The runs ``--reuse`` copies are those the command
     line trained, and the results are the same; resuming with another config is refused."""

@@ -189,9 +189,7 @@ def test_the_default_config_round_trips_with_its_unset_train_on(tmp_path):
     assert resolve_config({}, write(tmp_path / "c.toml", text)) == config == resolve_config({})
 
 
-def test_a_bad_word_on_the_command_line_names_the_option(tmp_path, capsys):
-    from tests.study.study_helpers import run_cli
-
+def test_a_bad_word_on_the_command_line_names_the_option(tmp_path, capsys, run_cli):
     out = tmp_path / "o"
     assert run_cli(["compare", "--neat-fitness", "speed", "--out", out]) == 2
     assert "--neat-fitness: neat_fitness must be one of" in capsys.readouterr().err
@@ -277,9 +275,9 @@ BAD_FILES = [  # file text, what the message must say besides the file's name
 
 
 @pytest.mark.parametrize("text, needles", BAD_FILES, ids=[t.split()[0] for t, _ in BAD_FILES])
-def test_a_bad_config_file_is_refused_naming_file_key_and_value(text, needles, tmp_path, capsys):
-    from tests.study.study_helpers import run_cli
-
+def test_a_bad_config_file_is_refused_naming_file_key_and_value(
+    text, needles, tmp_path, capsys, run_cli
+):
     path = write(tmp_path / "bad.toml", text)
     out = tmp_path / "out"
     assert run_cli(["compare", "--config", path, "--jobs", 1, "--out", out]) == 2
@@ -290,9 +288,7 @@ def test_a_bad_config_file_is_refused_naming_file_key_and_value(text, needles, t
     assert not out.exists()
 
 
-def test_a_missing_config_file_is_named(tmp_path, capsys):
-    from tests.study.study_helpers import run_cli
-
+def test_a_missing_config_file_is_named(tmp_path, capsys, run_cli):
     missing = tmp_path / "nothere.toml"
     assert run_cli(["compare", "--config", missing, "--out", tmp_path / "o"]) == 2
     assert f"{missing}: no such file" in capsys.readouterr().err
@@ -313,10 +309,8 @@ max_steps = 300
 
 
 @pytest.fixture(scope="module")
-def configured(tmp_path_factory):
+def configured(tmp_path_factory, run_cli):
     """A finished ``study compare --config tiny.toml --budget 2500`` (the option wins)."""
-    from tests.study.study_helpers import run_cli
-
     folder = tmp_path_factory.mktemp("configured")
     path = write(folder / "tiny.toml", TINY)
     out = folder / "cmp"
@@ -326,9 +320,8 @@ def configured(tmp_path_factory):
 
 
 @pytest.mark.slow
-def test_the_study_records_its_resolved_config_and_command(configured):
+def test_the_study_records_its_resolved_config_and_command(configured, read_json):
     from study.compare_config import cli_values, read_config_file, resolve_config, with_tracks
-    from tests.study.study_helpers import read_json
 
     out, path, argv = configured
     recorded = resolve_config({}, out / "compare.toml")
@@ -344,9 +337,7 @@ def test_the_study_records_its_resolved_config_and_command(configured):
 
 
 @pytest.mark.slow
-def test_the_report_and_a_rebuilt_report_quote_the_resolved_config(configured, tmp_path):
-    from tests.study.study_helpers import run_cli
-
+def test_the_report_and_a_rebuilt_report_quote_the_resolved_config(configured, tmp_path, run_cli):
     out, _, _ = configured
     quoted = "```toml\n" + (out / "compare.toml").read_text(encoding="utf-8") + "```"
     assert quoted in (out / "report.md").read_text(encoding="utf-8")
@@ -361,11 +352,9 @@ def test_the_report_and_a_rebuilt_report_quote_the_resolved_config(configured, t
      (["--preset", "paper"], "preset"), (["--maps", "map2_curves"], "maps")],
 )  # fmt: skip
 def test_resume_with_another_config_is_refused_naming_the_key(
-    configured, change, key, tmp_path, capsys
+    configured, change, key, tmp_path, capsys, folder_state, run_cli
 ):
     import shutil
-
-    from tests.study.study_helpers import folder_state, run_cli
 
     copy = tmp_path / "copy"
     shutil.copytree(configured[0], copy)
@@ -378,10 +367,10 @@ def test_resume_with_another_config_is_refused_naming_the_key(
 
 
 @pytest.mark.slow
-def test_bare_resume_keeps_the_config_and_an_old_folder_resumes_as_before(configured, tmp_path):
+def test_bare_resume_keeps_the_config_and_an_old_folder_resumes_as_before(
+    configured, tmp_path, read_json, run_cli
+):
     import shutil
-
-    from tests.study.study_helpers import read_json, run_cli
 
     copy = tmp_path / "copy"
     shutil.copytree(configured[0], copy)
@@ -413,11 +402,10 @@ def test_a_schedule_floor_above_its_start_is_refused_before_any_run(tmp_path):
 
 
 @pytest.mark.slow
-def test_q_schedules_can_decay_over_the_episode_cap_instead_of_the_budget(tmp_path):
+def test_q_schedules_can_decay_over_the_episode_cap_instead_of_the_budget(tmp_path, run_cli):
     """``q_decay_over = "episodes"``: the floors come at ``q_decay_fraction`` of ``q_episodes``
     (Table I's reading), although the step budget is far from spent."""
     from qlearn import QLearner
-    from tests.study.study_helpers import run_cli
 
     path = write(tmp_path / "c.toml", 'maps = ["map1_loop"]\nseeds = 1\nstep_budget = 10000000\n'
                  "q_episodes = 6\nneat_max_generations = 1\nneat_pop = 4\nmax_steps = 200\n"

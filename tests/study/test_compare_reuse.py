@@ -5,17 +5,23 @@ and the copy equals what training it again gives."""
 import pytest
 
 from tests.study.budgets import TINY_COMPARE
-from tests.study.study_helpers import read_json, run_cli
 
 TINY = TINY_COMPARE + "curve_points = 2\nvalidation_episodes = 1\n"
 
 
-def compare(tmp_path, name, text, *extra):
-    config = tmp_path / f"{name}.toml"
-    config.write_text(text, encoding="utf-8")
-    out = tmp_path / name
-    assert run_cli(["compare", "--config", config, "--jobs", 1, "--out", out, *extra]) == 0
-    return out
+@pytest.fixture
+def compare(tmp_path, run_cli):
+    """``compare(name, text, *extra)``: ``study compare`` run to the end with the config file
+    ``text`` (saved as ``<name>.toml``) into ``tmp_path / name``, which it returns."""
+
+    def run(name, text, *extra):
+        config = tmp_path / f"{name}.toml"
+        config.write_text(text, encoding="utf-8")
+        out = tmp_path / name
+        assert run_cli(["compare", "--config", config, "--jobs", 1, "--out", out, *extra]) == 0
+        return out
+
+    return run
 
 
 def untimed(value):
@@ -32,26 +38,26 @@ def run_files(run):
 
 
 @pytest.mark.slow
-def test_reuse_copies_the_runs_of_the_learner_whose_keys_did_not_change(tmp_path, capsys):
-    first = compare(tmp_path, "first", TINY)
+def test_reuse_copies_the_runs_of_the_learner_whose_keys_did_not_change(capsys, read_json, compare):
+    first = compare("first", TINY)
     neat, q = "runs/neat-map1_loop-s0", "runs/qlearn-map1_loop-s0"
     other_q = TINY + "q_decay_fraction = 0.3\n"  # Q-learning's key: NEAT's runs are the same
-    second = compare(tmp_path, "second", other_q, "--reuse", first)
+    second = compare("second", other_q, "--reuse", first)
     assert "1 finished runs reused" in capsys.readouterr().out
     assert run_files(second / neat) == run_files(first / neat)  # copied
     assert read_json(second / q / "qconfig.json") != read_json(first / q / "qconfig.json")
-    fresh = compare(tmp_path, "fresh", other_q)  # the oracle: the same study trained anew
+    fresh = compare("fresh", other_q)  # the oracle: the same study trained anew
     for name in (f"{neat}/result.json", "results.json"):
         assert untimed(read_json(fresh / name)) == untimed(read_json(second / name))
     assert "--reuse" in (second / "report.md").read_text(encoding="utf-8")
 
-    both = compare(tmp_path, "both", TINY.replace("max_steps = 300", "max_steps = 250"),
+    both = compare("both", TINY.replace("max_steps = 300", "max_steps = 250"),
                    "--reuse", first)  # fmt: skip
     assert "0 finished runs reused" in capsys.readouterr().out  # a key both learners read
     assert read_json(both / neat / "result.json") != read_json(first / neat / "result.json")
 
 
-def test_reuse_names_a_folder_that_is_not_a_comparison(tmp_path, capsys):
+def test_reuse_names_a_folder_that_is_not_a_comparison(tmp_path, capsys, run_cli):
     config = tmp_path / "c.toml"
     config.write_text(TINY, encoding="utf-8")
     (tmp_path / "nothing").mkdir()

@@ -7,7 +7,6 @@ import os
 import pytest
 
 from study.executors import LocalExecutor, land_files, make_executor, run_in_scratch
-from tests.study.study_helpers import read_json, run_cli
 
 
 def write_job(job):
@@ -32,7 +31,7 @@ def test_local_processes_run_every_job_once(tmp_path):
     assert [r["seed"] for _, r in LocalExecutor(1).run(write_job, jobs)] == list(range(5))
 
 
-def test_a_scratch_run_sends_back_its_files_and_they_land(tmp_path):
+def test_a_scratch_run_sends_back_its_files_and_they_land(tmp_path, read_json):
     result, files = run_in_scratch(write_job, {"seed": 7, "out": str(tmp_path / "never")})
     assert result["seed"] == 7 and not (tmp_path / "never").exists()
     assert files == {"result.json": json.dumps(result).encode(), "sub/data.txt": b"seed 7"}
@@ -53,7 +52,7 @@ def test_an_unknown_executor_is_named():
 
 
 @pytest.mark.slow
-def test_ray_runs_a_comparison_like_local_processes(tmp_path):
+def test_ray_runs_a_comparison_like_local_processes(tmp_path, read_json, run_cli):
     """A local Ray instance (2 CPUs) runs a tiny comparison; its results, written into the
     launcher's folder, equal a local run's except for the timings."""
     ray = pytest.importorskip("ray")

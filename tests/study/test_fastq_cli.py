@@ -13,14 +13,13 @@ from study.fastq.runs import train_q_batch
 from study.presets import preset_qconfig
 from study.q_run import PARTIAL_ROWS
 from tests.study.budgets import Q_ARGS
-from tests.study.study_helpers import read_csv, read_json, run_cli
 
 SAME_BYTES = ("train.csv", "test.csv", "qconfig.json", "train_reward.png", "test_reward.png")
 WALL_TIMES = ("train_seconds", "first_lap_seconds")
 
 
 @pytest.fixture(scope="module")
-def two_seed_batch(tmp_path_factory):
+def two_seed_batch(tmp_path_factory, run_cli):
     """``study qlearn --seeds 2 --seed 2`` with the budget of the ``q_run`` fixture (seed 3)."""
     out = tmp_path_factory.mktemp("batch") / "run"
     assert run_cli(["qlearn", *Q_ARGS, "--seed", "2", "--seeds", "2", "--out", out]) == 0
@@ -31,23 +30,31 @@ def without(row: dict, keys) -> dict:
     return {k: v for k, v in row.items() if k not in keys}
 
 
-def assert_same_run_folder(a, b) -> None:
-    """Two run folders with the same results (wall times and run.json aside)."""
-    names = {p.name for p in a.iterdir()} - {"run.json"}
-    assert names == {p.name for p in b.iterdir()} - {"run.json"}
-    for name in SAME_BYTES:
-        assert (a / name).read_bytes() == (b / name).read_bytes(), name
-    rows_a, rows_b = read_json(a / "train.json"), read_json(b / "train.json")
-    assert [without(r, {"seconds"}) for r in rows_a] == [without(r, {"seconds"}) for r in rows_b]
-    summary_a, summary_b = read_json(a / "summary.json"), read_json(b / "summary.json")
-    assert without(summary_a, WALL_TIMES) == without(summary_b, WALL_TIMES)
-    qa, qb = QLearner.load(a / "qtable.npz"), QLearner.load(b / "qtable.npz")
-    assert np.array_equal(qa.q, qb.q)
-    assert qa.header() == qb.header()
+@pytest.fixture(scope="session")
+def assert_same_run_folder(read_json):
+    """``assert_same_run_folder(a, b)``: two run folders with the same results (wall times and
+    run.json aside)."""
+
+    def check(a, b) -> None:
+        names = {p.name for p in a.iterdir()} - {"run.json"}
+        assert names == {p.name for p in b.iterdir()} - {"run.json"}
+        for name in SAME_BYTES:
+            assert (a / name).read_bytes() == (b / name).read_bytes(), name
+        rows_a, rows_b = read_json(a / "train.json"), read_json(b / "train.json")
+        assert [without(r, {"seconds"}) for r in rows_a] == [
+            without(r, {"seconds"}) for r in rows_b
+        ]
+        summary_a, summary_b = read_json(a / "summary.json"), read_json(b / "summary.json")
+        assert without(summary_a, WALL_TIMES) == without(summary_b, WALL_TIMES)
+        qa, qb = QLearner.load(a / "qtable.npz"), QLearner.load(b / "qtable.npz")
+        assert np.array_equal(qa.q, qb.q)
+        assert qa.header() == qb.header()
+
+    return check
 
 
 @pytest.mark.slow
-def test_each_seed_gets_a_complete_run_folder(two_seed_batch):
+def test_each_seed_gets_a_complete_run_folder(two_seed_batch, read_json):
     assert sorted(p.name for p in two_seed_batch.iterdir()) == ["run.json", "s2", "s3"]
     for seed in (2, 3):
         info = read_json(two_seed_batch / f"s{seed}" / "run.json")
@@ -60,18 +67,22 @@ def test_each_seed_gets_a_complete_run_folder(two_seed_batch):
 
 
 @pytest.mark.slow
-def test_a_seed_folder_equals_the_single_run_of_that_seed(two_seed_batch, q_run):
+def test_a_seed_folder_equals_the_single_run_of_that_seed(
+    two_seed_batch, q_run, assert_same_run_folder
+):
     assert_same_run_folder(two_seed_batch / "s3", q_run)
 
 
 @pytest.mark.slow
-def test_the_seeds_train_differently(two_seed_batch):
+def test_the_seeds_train_differently(two_seed_batch, read_csv):
     s2, s3 = (read_csv(two_seed_batch / s / "train.csv") for s in ("s2", "s3"))
     assert s2 != s3
 
 
 @pytest.mark.slow
-def test_a_seed_folder_resumes_alone_with_the_reference_loop(two_seed_batch, tmp_path):
+def test_a_seed_folder_resumes_alone_with_the_reference_loop(
+    two_seed_batch, tmp_path, read_csv, run_cli
+):
     import shutil
 
     folder = tmp_path / "s3"
@@ -83,7 +94,7 @@ def test_a_seed_folder_resumes_alone_with_the_reference_loop(two_seed_batch, tmp
 
 
 @pytest.mark.slow
-def test_resuming_a_finished_batch_trains_nothing(two_seed_batch, tmp_path):
+def test_resuming_a_finished_batch_trains_nothing(two_seed_batch, tmp_path, run_cli):
     import shutil
 
     copy = tmp_path / "batch"
@@ -95,7 +106,7 @@ def test_resuming_a_finished_batch_trains_nothing(two_seed_batch, tmp_path):
 
 
 @pytest.mark.slow
-def test_seeds_on_a_single_run_folder_is_refused(q_run, capsys):
+def test_seeds_on_a_single_run_folder_is_refused(q_run, capsys, run_cli):
     assert run_cli(["qlearn", "--resume", q_run, "--seeds", "2"]) == 2
     assert "without --seeds" in capsys.readouterr().err
 
@@ -130,7 +141,7 @@ def interrupt_after(monkeypatch, units: int) -> None:
 
 @pytest.mark.slow
 def test_ctrl_c_keeps_every_run_consistent_and_resume_ends_like_a_straight_run(
-    two_seed_batch, tmp_path, monkeypatch
+    two_seed_batch, tmp_path, monkeypatch, read_json, assert_same_run_folder
 ):
     track, outs, cfgs, seeds = batch_args(tmp_path, "cut")
     interrupt_after(monkeypatch, 3)
@@ -148,7 +159,9 @@ def test_ctrl_c_keeps_every_run_consistent_and_resume_ends_like_a_straight_run(
 
 
 @pytest.mark.slow
-def test_a_killed_batch_resumes_from_its_periodic_saves(two_seed_batch, tmp_path, monkeypatch):
+def test_a_killed_batch_resumes_from_its_periodic_saves(
+    two_seed_batch, tmp_path, monkeypatch, assert_same_run_folder
+):
     track, outs, cfgs, seeds = batch_args(tmp_path, "killed")
     interrupt_after(monkeypatch, 3)
     monkeypatch.setattr(study.fastq.runs, "save_training", lambda *a: None)  # no final save
@@ -196,7 +209,9 @@ def test_a_resume_takes_its_rows_from_whichever_log_holds_them(
     assert _read_rows(tmp_path, 4) == rows[:kept]
 
 
-def test_a_seed_folder_in_use_stops_the_batch_from_resuming(two_seed_batch, tmp_path, capsys):
+def test_a_seed_folder_in_use_stops_the_batch_from_resuming(
+    two_seed_batch, tmp_path, capsys, run_cli
+):
     """Each ``s<seed>/`` is locked by the batch that trains it: while another process holds
     one (say, ``study qlearn --resume <out>/s3`` running alone), the batch refuses to resume,
     naming that folder's lock, and writes nothing."""

@@ -7,7 +7,6 @@ import json
 import pytest
 
 from tests.study.budgets import TINY_COMPARE
-from tests.study.study_helpers import run_cli
 
 pytestmark = pytest.mark.slow  # end-to-end runs
 
@@ -29,7 +28,7 @@ def untimed_summary(folder):
     [(NEAT + ["--generations", "2"], "best_genome.json"), (QLEARN, "train.csv")],
     ids=["neat", "qlearn"],
 )
-def test_no_figures_leaves_out_the_pngs_and_nothing_else(argv, same, tmp_path):
+def test_no_figures_leaves_out_the_pngs_and_nothing_else(argv, same, tmp_path, run_cli):
     drawn, bare = tmp_path / "drawn", tmp_path / "bare"
     assert run_cli([*argv, "--out", drawn]) == 0
     assert run_cli([*argv, "--no-figures", "--out", bare]) == 0
@@ -39,7 +38,7 @@ def test_no_figures_leaves_out_the_pngs_and_nothing_else(argv, same, tmp_path):
     assert (bare / same).read_bytes() == (drawn / same).read_bytes()
 
 
-def test_a_resumed_run_keeps_drawing_no_figures(tmp_path):
+def test_a_resumed_run_keeps_drawing_no_figures(tmp_path, run_cli):
     out = tmp_path / "run"
     assert run_cli([*NEAT, "--generations", "1", "--no-figures", "--out", out]) == 0
     assert run_cli(["neat", "--resume", out, "--generations", "2"]) == 0
@@ -48,7 +47,7 @@ def test_a_resumed_run_keeps_drawing_no_figures(tmp_path):
 
 
 @pytest.mark.parametrize("how", ["option", "config"])
-def test_no_run_figures_leaves_out_the_runs_figures_not_the_reports(how, tmp_path):
+def test_no_run_figures_leaves_out_the_runs_figures_not_the_reports(how, tmp_path, run_cli):
     out = tmp_path / "cmp"
     config = tmp_path / "tiny.toml"
     config.write_text(TINY_COMPARE.replace("run_figures = false\n", ""))

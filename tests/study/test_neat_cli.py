@@ -9,7 +9,6 @@ from neatlite.config import Config
 from neatlite.genome import Genome
 from study.presets import NEAT_TEST_EPISODES
 from tests.study.budgets import NEAT_ARGS
-from tests.study.study_helpers import read_csv, read_json, run_cli
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -24,12 +23,18 @@ RECORD_KEYS = {
 }  # fmt: skip
 
 
-def fitness_curve(run) -> list[tuple[float, float]]:
-    return [(r["best_fitness"], r["mean_fitness"]) for r in read_json(run / "generations.json")]
+@pytest.fixture(scope="session")
+def fitness_curve(read_json):
+    """``fitness_curve(run)``: the (best, mean) fitness of each generation of a NEAT run."""
+
+    def curve(run) -> list[tuple[float, float]]:
+        return [(r["best_fitness"], r["mean_fitness"]) for r in read_json(run / "generations.json")]
+
+    return curve
 
 
 @pytest.fixture(scope="module")
-def straight4(tmp_path_factory):
+def straight4(tmp_path_factory, run_cli):
     """An uninterrupted 4-generation run, seed 3."""
     out = tmp_path_factory.mktemp("neat4") / "run"
     assert run_cli(["neat", *NEAT_ARGS, "--generations", "4", "--seed", "3", "--out", out]) == 0
@@ -44,7 +49,7 @@ def test_config_ini_is_the_config_used(neat_run):
 
 
 @pytest.mark.slow
-def test_one_generation_record_per_generation(neat_run):
+def test_one_generation_record_per_generation(neat_run, read_csv, read_json):
     records = read_json(neat_run / "generations.json")
     assert [r["generation"] for r in records] == [0, 1]
     for r in records:
@@ -57,7 +62,7 @@ def test_one_generation_record_per_generation(neat_run):
     assert [float(row["best_fitness"]) for row in rows] == [r["best_fitness"] for r in records]
 
 
-def test_best_genome_loads_and_is_the_best_ever(neat_run):
+def test_best_genome_loads_and_is_the_best_ever(neat_run, read_json):
     config = Config.from_file(neat_run / "config.ini")
     genome = Genome.load(neat_run / "best_genome.json", config)
     records = read_json(neat_run / "generations.json")
@@ -78,14 +83,16 @@ def test_only_the_two_newest_checkpoints_are_kept(straight4):
 
 
 @pytest.mark.slow
-def test_same_seed_gives_the_same_fitness_curve(neat_run, tmp_path):
+def test_same_seed_gives_the_same_fitness_curve(neat_run, tmp_path, run_cli, fitness_curve):
     out = tmp_path / "again"
     assert run_cli(["neat", *NEAT_ARGS, "--generations", "2", "--seed", "3", "--out", out]) == 0
     assert fitness_curve(out) == fitness_curve(neat_run)
 
 
 @pytest.mark.slow
-def test_bare_resume_continues_to_the_straight_runs_result(straight4, tmp_path):
+def test_bare_resume_continues_to_the_straight_runs_result(
+    straight4, tmp_path, read_json, run_cli, fitness_curve
+):
     """Resumed with only --generations: the run keeps its own settings (pop, steps, seed)."""
     out = tmp_path / "cut"
     assert run_cli(["neat", *NEAT_ARGS, "--generations", "2", "--seed", "3", "--out", out]) == 0
@@ -95,13 +102,15 @@ def test_bare_resume_continues_to_the_straight_runs_result(straight4, tmp_path):
     assert read_json(out / "best_genome.json") == read_json(straight4 / "best_genome.json")
 
 
-def test_zero_generations_is_rejected(tmp_path):
+def test_zero_generations_is_rejected(tmp_path, run_cli):
     out = tmp_path / "zero"
     assert run_cli(["neat", *NEAT_ARGS, "--generations", "0", "--out", out]) == 2
 
 
 @pytest.mark.slow
-def test_ctrl_c_mid_run_then_resume_ends_like_the_straight_run(straight4, tmp_path, monkeypatch):
+def test_ctrl_c_mid_run_then_resume_ends_like_the_straight_run(
+    straight4, tmp_path, monkeypatch, read_json, run_cli, fitness_curve
+):
     import study.neat_fitness
 
     original = study.neat_fitness.NeatDriver.__call__
@@ -123,7 +132,7 @@ def test_ctrl_c_mid_run_then_resume_ends_like_the_straight_run(straight4, tmp_pa
 
 
 @pytest.mark.slow
-def test_resumed_summary_counts_all_training_time(tmp_path, monkeypatch):
+def test_resumed_summary_counts_all_training_time(tmp_path, monkeypatch, read_json, run_cli):
     """On a clock that advances one second per generation's drive and stands still otherwise,
     three generations take three seconds, however many of them came before the resume."""
     import time
@@ -148,7 +157,9 @@ def test_resumed_summary_counts_all_training_time(tmp_path, monkeypatch):
 
 
 @pytest.mark.slow
-def test_ctrl_c_in_the_first_generation_then_resume_starts_over(neat_run, tmp_path, monkeypatch):
+def test_ctrl_c_in_the_first_generation_then_resume_starts_over(
+    neat_run, tmp_path, monkeypatch, run_cli, fitness_curve
+):
     import study.neat_fitness
 
     def stop(self, genomes, config):
@@ -163,7 +174,7 @@ def test_ctrl_c_in_the_first_generation_then_resume_starts_over(neat_run, tmp_pa
     assert fitness_curve(out) == fitness_curve(neat_run)
 
 
-def test_best_genome_drives_the_test_episodes(neat_run):
+def test_best_genome_drives_the_test_episodes(neat_run, read_csv, read_json):
     rows = read_csv(neat_run / "test.csv")
     assert len(rows) == NEAT_TEST_EPISODES == 10  # the default
     assert all(1 <= int(r["steps"]) <= 200 for r in rows)
@@ -175,7 +186,7 @@ def test_best_genome_drives_the_test_episodes(neat_run):
 
 
 @pytest.mark.slow
-def test_reaching_the_fitness_threshold_ends_the_run_like_neat_python(tmp_path):
+def test_reaching_the_fitness_threshold_ends_the_run_like_neat_python(tmp_path, read_json):
     """neat-python's usual setting (no_fitness_termination = False) with a threshold the first
     generation reaches: the run ends after that generation, saying why, instead of evaluating
     generation 0 forever."""
@@ -262,7 +273,7 @@ def test_a_resumed_run_rewrites_a_champions_file_torn_by_a_kill(tmp_path):
 
 
 @pytest.mark.slow
-def test_resume_names_a_record_that_lacks_a_key(tmp_path, capsys):
+def test_resume_names_a_record_that_lacks_a_key(tmp_path, capsys, read_json, run_cli):
     """A hand-edited ``generations.json`` whose record lost a key is an error that names the
     file, the record and the key, not a bare KeyError; the run folder is left as it was."""
     import json

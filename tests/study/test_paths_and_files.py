@@ -8,7 +8,6 @@ import pytest
 
 from study.neat_run import checkpoints
 from study.runs import default_run_dir, job_dir, safe_name
-from tests.study.study_helpers import run_cli
 
 MAP_JSON = Path(__file__).resolve().parents[2] / "maps" / "map1_loop.json"
 
@@ -39,7 +38,7 @@ def test_stray_checkpoint_like_files_are_ignored(tmp_path):
 
 
 @pytest.mark.parametrize("content", ['[{"generation": 0', "{}", "[1, 2]"])
-def test_a_torn_generations_json_on_resume_is_named(content, neat_run, tmp_path, capsys):
+def test_a_torn_generations_json_on_resume_is_named(content, neat_run, tmp_path, capsys, run_cli):
     folder = tmp_path / "run"
     shutil.copytree(neat_run, folder)
     (folder / "generations.json").write_text(content)
@@ -47,7 +46,7 @@ def test_a_torn_generations_json_on_resume_is_named(content, neat_run, tmp_path,
     assert str(folder / "generations.json") in capsys.readouterr().err
 
 
-def test_play_without_a_display_says_so_and_suggests_record(q_run, monkeypatch, capsys):
+def test_play_without_a_display_says_so_and_suggests_record(q_run, monkeypatch, capsys, run_cli):
     import pygame
 
     monkeypatch.delenv("SDL_VIDEODRIVER", raising=False)
@@ -78,7 +77,7 @@ def test_the_study_clock_adds_this_invocation_to_the_recorded_ones(tmp_path):
     assert clock.total >= 42.5 + times[2]
 
 
-def test_an_out_folder_that_is_a_symlink_loop_is_refused_by_name(tmp_path, capsys):
+def test_an_out_folder_that_is_a_symlink_loop_is_refused_by_name(tmp_path, capsys, run_cli):
     loop = tmp_path / "loop"
     loop.symlink_to(loop)
     argv = ["qlearn", "--map", "map1_loop", "--episodes", "1", "--out", loop]

@@ -14,7 +14,6 @@ import sim
 from sim.track import ASPECT_KEYS
 from study.agents import load_agent
 from study.evaluate import run_episodes
-from tests.study.study_helpers import run_cli
 
 STEPS = 20
 
@@ -30,7 +29,9 @@ def drive_line(out: str) -> tuple[str, int, int]:
     [("q_dir", "qlearn"), ("q_npz", "qlearn"), ("neat_json", "neat"), ("neat_dir", "neat")],
 )
 @pytest.mark.slow
-def test_play_records_a_gif_of_the_agents_own_drive(agent, kind, q_run, neat_run, tmp_path, capsys):
+def test_play_records_a_gif_of_the_agents_own_drive(
+    agent, kind, q_run, neat_run, tmp_path, capsys, run_cli
+):
     path = {
         "q_dir": q_run,
         "q_npz": q_run / "qtable.npz",
@@ -53,7 +54,7 @@ def test_play_records_a_gif_of_the_agents_own_drive(agent, kind, q_run, neat_run
 
 
 @pytest.mark.slow
-def test_neat_genome_copied_without_its_config_still_plays(neat_run, tmp_path):
+def test_neat_genome_copied_without_its_config_still_plays(neat_run, tmp_path, run_cli):
     """Away from its run folder a genome uses the paper preset's config (same 5 in, 6 out)."""
     lone = tmp_path / "best.json"
     shutil.copy(neat_run / "best_genome.json", lone)
@@ -61,7 +62,7 @@ def test_neat_genome_copied_without_its_config_still_plays(neat_run, tmp_path):
 
 
 @pytest.mark.slow
-def test_maps_lists_all_six_with_their_aspects(capsys):
+def test_maps_lists_all_six_with_their_aspects(capsys, run_cli):
     assert run_cli(["maps"]) == 0
     lines = capsys.readouterr().out.splitlines()
     assert lines[0].split() == ["map", *ASPECT_KEYS]
@@ -74,7 +75,7 @@ def test_maps_lists_all_six_with_their_aspects(capsys):
 
 
 @pytest.mark.slow
-def test_maps_preview_writes_a_png(tmp_path):
+def test_maps_preview_writes_a_png(tmp_path, run_cli):
     sheet = tmp_path / "sheet" / "maps.png"
     assert run_cli(["maps", "--preview", sheet]) == 0
     with Image.open(sheet) as im:

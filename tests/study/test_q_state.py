@@ -23,7 +23,6 @@ from study.q_state import (
     split_settings,
 )
 from study.runs import RunFolderError
-from tests.study.study_helpers import folder_state, run_cli
 
 OLD_RUN = Path(__file__).parent / "data" / "qlearn-run-before-radar-state"
 """A ``study qlearn --preset quick --episodes 3`` folder written while the radar fields were
@@ -151,7 +150,7 @@ def test_an_old_table_plays(recwarn):
 
 
 @pytest.mark.slow
-def test_an_old_run_folder_resumes(tmp_path, recwarn):
+def test_an_old_run_folder_resumes(tmp_path, recwarn, run_cli):
     folder = _old_copy(tmp_path)
     assert run_cli(["qlearn", "--episodes", "5", "--resume", folder]) == 0
     assert QLearner.load(folder / "qtable.npz").episodes_trained == 5
@@ -161,7 +160,9 @@ def test_an_old_run_folder_resumes(tmp_path, recwarn):
 
 
 @pytest.mark.slow
-def test_resuming_an_old_table_with_another_discretisation_is_refused(tmp_path, capsys):
+def test_resuming_an_old_table_with_another_discretisation_is_refused(
+    tmp_path, capsys, folder_state, run_cli
+):
     """The old recorded qconfig's radar fields are checked: a foreign discretisation is
     refused naming the field, and nothing is written."""
     folder = _old_copy(tmp_path)

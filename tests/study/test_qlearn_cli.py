@@ -9,7 +9,6 @@ import pytest
 import study.q_run
 from qlearn import QLearner
 from tests.study.budgets import Q_ARGS
-from tests.study.study_helpers import folder_state, read_csv, read_json, run_cli
 
 Q_FILES = {
     "run.json", "qconfig.json", "qtable.npz", "train.csv", "test.csv",
@@ -24,7 +23,7 @@ def test_run_folder_holds_every_result_file(q_run):
         assert (q_run / png).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
-def test_run_json_records_seed_args_and_versions(q_run):
+def test_run_json_records_seed_args_and_versions(q_run, read_json):
     info = read_json(q_run / "run.json")
     assert info["command"] == "qlearn"
     assert info["args"]["seed"] == 3
@@ -34,7 +33,7 @@ def test_run_json_records_seed_args_and_versions(q_run):
     assert {"python", "numpy", "matplotlib", "pygame", "study"} <= set(info["versions"])
 
 
-def test_qconfig_and_table_describe_the_run(q_run):
+def test_qconfig_and_table_describe_the_run(q_run, read_json):
     cfg = read_json(q_run / "qconfig.json")
     assert (cfg["train_episodes"], cfg["test_episodes"], cfg["max_steps"]) == (30, 2, 200)
     assert cfg["seed"] == 3
@@ -43,7 +42,7 @@ def test_qconfig_and_table_describe_the_run(q_run):
     assert agent.episodes_trained == 30
 
 
-def test_csvs_have_one_row_per_episode_and_summary_matches_them(q_run):
+def test_csvs_have_one_row_per_episode_and_summary_matches_them(q_run, read_csv, read_json):
     train = read_csv(q_run / "train.csv")
     test = read_csv(q_run / "test.csv")
     assert [int(r["episode"]) for r in train] == list(range(30))
@@ -57,19 +56,19 @@ def test_csvs_have_one_row_per_episode_and_summary_matches_them(q_run):
 
 
 @pytest.mark.slow
-def test_same_seed_gives_identical_train_csv(q_run, tmp_path):
+def test_same_seed_gives_identical_train_csv(q_run, tmp_path, run_cli):
     assert run_cli(["qlearn", *Q_ARGS, "--seed", "3", "--out", tmp_path / "again"]) == 0
     assert (tmp_path / "again" / "train.csv").read_bytes() == (q_run / "train.csv").read_bytes()
 
 
 @pytest.mark.slow
-def test_another_seed_gives_another_training(q_run, tmp_path):
+def test_another_seed_gives_another_training(q_run, tmp_path, run_cli):
     assert run_cli(["qlearn", *Q_ARGS, "--seed", "4", "--out", tmp_path / "other"]) == 0
     assert (tmp_path / "other" / "train.csv").read_bytes() != (q_run / "train.csv").read_bytes()
 
 
 @pytest.fixture
-def finished_copy(tmp_path):
+def finished_copy(tmp_path, run_cli):
     """A finished 30-episode run (seed 3) of the test's own, to resume."""
     out = tmp_path / "run"
     assert run_cli(["qlearn", *Q_ARGS, "--seed", "3", "--out", out]) == 0
@@ -77,7 +76,7 @@ def finished_copy(tmp_path):
 
 
 @pytest.mark.slow
-def test_resume_of_finished_run_with_its_arguments_trains_nothing(finished_copy):
+def test_resume_of_finished_run_with_its_arguments_trains_nothing(finished_copy, run_cli):
     before = (finished_copy / "train.csv").read_bytes()
     table = QLearner.load(finished_copy / "qtable.npz").q.copy()
     assert run_cli(["qlearn", *Q_ARGS, "--seed", "3", "--resume", finished_copy]) == 0
@@ -88,7 +87,7 @@ def test_resume_of_finished_run_with_its_arguments_trains_nothing(finished_copy)
 
 
 @pytest.mark.slow
-def test_bare_resume_of_finished_run_trains_nothing(finished_copy):
+def test_bare_resume_of_finished_run_trains_nothing(finished_copy, folder_state, run_cli):
     before = folder_state(finished_copy)["train.csv"]
     assert run_cli(["qlearn", "--resume", finished_copy]) == 0
     assert QLearner.load(finished_copy / "qtable.npz").episodes_trained == 30
@@ -122,7 +121,7 @@ def _count_episodes(monkeypatch) -> list:
 
 
 @pytest.fixture
-def interrupted(tmp_path, monkeypatch, capsys):
+def interrupted(tmp_path, monkeypatch, capsys, run_cli):
     """A 30-episode run stopped by Ctrl-C after 12 episodes: (folder, exit code, stderr)."""
     out = tmp_path / "cut"
     _interrupt_after(monkeypatch, 12)
@@ -146,13 +145,13 @@ def test_ctrl_c_exits_130_and_keeps_the_trained_table(interrupted):
 
 
 @pytest.mark.slow
-def test_ctrl_c_keeps_the_training_log(interrupted):
+def test_ctrl_c_keeps_the_training_log(interrupted, read_csv):
     out, _, _ = interrupted
     assert [int(r["episode"]) for r in read_csv(out / "train.csv")] == list(range(12))
 
 
 @pytest.mark.slow
-def test_resume_after_ctrl_c_ends_like_a_straight_run(q_run, interrupted):
+def test_resume_after_ctrl_c_ends_like_a_straight_run(q_run, interrupted, run_cli):
     out, _, _ = interrupted
     assert run_cli(["qlearn", *Q_ARGS, "--seed", "3", "--resume", out]) == 0
     assert (out / "train.csv").read_bytes() == (q_run / "train.csv").read_bytes()
@@ -161,7 +160,7 @@ def test_resume_after_ctrl_c_ends_like_a_straight_run(q_run, interrupted):
 
 
 @pytest.mark.slow
-def test_resume_after_ctrl_c_trains_only_the_rest(interrupted, monkeypatch):
+def test_resume_after_ctrl_c_trains_only_the_rest(interrupted, monkeypatch, run_cli):
     out, _, _ = interrupted
     seen = _count_episodes(monkeypatch)
     assert run_cli(["qlearn", *Q_ARGS, "--seed", "3", "--resume", out]) == 0
@@ -169,7 +168,7 @@ def test_resume_after_ctrl_c_trains_only_the_rest(interrupted, monkeypatch):
 
 
 @pytest.mark.slow
-def test_resume_with_more_episodes_appends_them(finished_copy):
+def test_resume_with_more_episodes_appends_them(finished_copy, read_csv, read_json, run_cli):
     first = read_csv(finished_copy / "train.csv")
     args = ["--episodes", "45", "--max-steps", "200", "--test-episodes", "2"]
     assert run_cli(["qlearn", *args, "--seed", "3", "--resume", finished_copy]) == 0
@@ -181,14 +180,16 @@ def test_resume_with_more_episodes_appends_them(finished_copy):
 
 
 @pytest.mark.slow
-def test_resume_with_more_episodes_updates_qconfig(finished_copy):
+def test_resume_with_more_episodes_updates_qconfig(finished_copy, read_json, run_cli):
     args = ["--episodes", "45", "--max-steps", "200", "--test-episodes", "2"]
     assert run_cli(["qlearn", *args, "--seed", "3", "--resume", finished_copy]) == 0
     assert read_json(finished_copy / "qconfig.json")["train_episodes"] == 45
 
 
 @pytest.mark.slow
-def test_extended_run_follows_the_schedules_its_qconfig_describes(tmp_path):
+def test_extended_run_follows_the_schedules_its_qconfig_describes(
+    tmp_path, read_csv, read_json, run_cli
+):
     from qlearn import QConfig
 
     out = tmp_path / "ext"
@@ -206,7 +207,7 @@ def test_extended_run_follows_the_schedules_its_qconfig_describes(tmp_path):
 
 
 @pytest.mark.slow
-def test_resumed_summary_keeps_the_first_lap_and_the_training_time(tmp_path):
+def test_resumed_summary_keeps_the_first_lap_and_the_training_time(tmp_path, read_json, run_cli):
     out = tmp_path / "lapped"
     assert run_cli(["qlearn", "--episodes", "100", "--test-episodes", "1", "--out", out]) == 0
     first = read_json(out / "summary.json")
@@ -219,7 +220,7 @@ def test_resumed_summary_keeps_the_first_lap_and_the_training_time(tmp_path):
 
 
 @pytest.mark.slow
-def test_resume_with_fewer_episodes_says_what_is_wrong(finished_copy, capsys):
+def test_resume_with_fewer_episodes_says_what_is_wrong(finished_copy, capsys, run_cli):
     before = (finished_copy / "train.csv").read_bytes()
     code = run_cli(["qlearn", "--episodes", "5", "--resume", finished_copy])
     err = capsys.readouterr().err

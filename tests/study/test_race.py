@@ -14,7 +14,6 @@ from sim.render import CAR_COLORS
 from study.agents import q_agent, wall_follower_agent
 from study.q_state import STUDY_STATE
 from study.race import Racer, agent_name, frame_count, legend_lines, load_racers, run_race
-from tests.study.study_helpers import run_cli
 
 SLOW_DOWN = 3  # sim.actions.STUDY_ACTIONS: 3 is "slow down"
 
@@ -29,7 +28,7 @@ def slow_q_agent():
 
 @pytest.mark.slow
 def test_race_records_a_gif_of_every_fourth_step_and_prints_each_agents_laps(
-    q_run, neat_run, tmp_path, capsys
+    q_run, neat_run, tmp_path, capsys, run_cli
 ):
     gif = tmp_path / "race.gif"
     code = run_cli(["race", "--map", "map1_loop", "--agents", q_run, neat_run, "wall",
@@ -111,7 +110,7 @@ def test_each_car_is_drawn_in_its_own_colour_where_it_is():
     assert not np.array_equal(first, frame)  # the cars moved between the two frames
 
 
-def test_agent_names_and_bad_agents(tmp_path, q_run, capsys):
+def test_agent_names_and_bad_agents(tmp_path, q_run, capsys, run_cli):
     assert agent_name("wall") == agent_name("baseline") == "wall follower"
     assert agent_name("runs/neat-map1-s0") == "neat-map1-s0"
     assert agent_name("runs/neat-map1-s0/best_genome.json") == "neat-map1-s0"
@@ -129,12 +128,12 @@ def test_agent_names_and_bad_agents(tmp_path, q_run, capsys):
 
 
 @pytest.mark.parametrize("bad", ["0", "-2"])
-def test_race_refuses_non_positive_laps(bad, tmp_path):
+def test_race_refuses_non_positive_laps(bad, tmp_path, run_cli):
     assert run_cli(["race", "--agents", "wall", "--laps", bad]) == 2
 
 
 @pytest.mark.slow
-def test_without_record_the_race_is_shown_in_a_window(capsys, tmp_path, monkeypatch):
+def test_without_record_the_race_is_shown_in_a_window(capsys, tmp_path, monkeypatch, run_cli):
     """Under the dummy video driver (tests/conftest.py) the window opens, shows 5 steps, closes."""
     monkeypatch.chdir(tmp_path)
     assert run_cli(["race", "--agents", "wall", "--max-steps", 5]) == 0

@@ -15,7 +15,6 @@ from study.runs import (
     write_json,
 )
 from tests.study.budgets import Q_ARGS
-from tests.study.study_helpers import read_csv, run_cli
 
 
 def test_write_atomic_replaces_and_leaves_no_temp_file(tmp_path):
@@ -44,7 +43,7 @@ def test_written_files_follow_the_umask(tmp_path):
     assert stat.S_IMODE(path.stat().st_mode) == 0o644
 
 
-def test_write_csv_takes_the_union_of_the_rows_keys(tmp_path):
+def test_write_csv_takes_the_union_of_the_rows_keys(tmp_path, read_csv):
     write_csv(tmp_path / "r.csv", [{"a": 1, "b": 2}, {"b": 3, "c": 4}])
     assert (tmp_path / "r.csv").read_text().splitlines()[0] == "a,b,c"
     assert read_csv(tmp_path / "r.csv") == [
@@ -64,7 +63,7 @@ def test_prepare_run_dir_creates_accepts_empty_and_refuses_non_empty(tmp_path):
         prepare_run_dir(fresh, resume=True)
 
 
-def test_corrupt_run_json_is_a_named_error(tmp_path, capsys):
+def test_corrupt_run_json_is_a_named_error(tmp_path, capsys, run_cli):
     (tmp_path / "run.json").write_text("{half")
     with pytest.raises(RunFolderError, match="run.json"):
         read_run_info(tmp_path)
@@ -130,7 +129,7 @@ def test_a_resumed_q_run_tells_its_progress_how_much_was_done_before(tmp_path):
     assert log.rows() == before  # the restored log writes back the rows it was given
 
 
-def test_out_naming_a_file_is_a_named_error(tmp_path, capsys):
+def test_out_naming_a_file_is_a_named_error(tmp_path, capsys, run_cli):
     taken = tmp_path / "notes.txt"
     taken.write_text("keep me")
     assert run_cli(["qlearn", *Q_ARGS, "--out", taken]) == 2
@@ -140,7 +139,7 @@ def test_out_naming_a_file_is_a_named_error(tmp_path, capsys):
 
 
 @pytest.mark.parametrize("content", ["[]", '"text"', "3"])
-def test_run_json_that_is_not_an_object_is_a_named_error(content, tmp_path, capsys):
+def test_run_json_that_is_not_an_object_is_a_named_error(content, tmp_path, capsys, run_cli):
     (tmp_path / "run.json").write_text(content)
     assert run_cli(["qlearn", "--resume", tmp_path]) == 2
     err = capsys.readouterr().err
@@ -148,7 +147,7 @@ def test_run_json_that_is_not_an_object_is_a_named_error(content, tmp_path, caps
 
 
 @pytest.mark.slow
-def test_the_run_lock_is_released_when_the_command_ends(tmp_path):
+def test_the_run_lock_is_released_when_the_command_ends(tmp_path, run_cli):
     from study import runlock
 
     out = tmp_path / "run"

@@ -21,7 +21,6 @@ from study.sensitivity import (
     read_design,
     tuning_budget_line,
 )
-from tests.study.study_helpers import read_json, run_cli
 
 BASE = """
 [base]
@@ -145,7 +144,7 @@ def test_unequal_tuning_is_said(tmp_path):
 
 
 @pytest.mark.slow
-def test_a_tiny_study_runs_reports_rebuilds_and_resumes(tmp_path):
+def test_a_tiny_study_runs_reports_rebuilds_and_resumes(tmp_path, read_json, run_cli):
     path = design_file(tmp_path, "[tuning.q_late]\nq_decay_fraction = 0.5\n"
                                  "[tuning.neat_less]\nneat_node_prob = 0.05\n"
                                  "neat_conn_prob = 0.1\n")  # fmt: skip

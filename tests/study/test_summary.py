@@ -12,7 +12,6 @@ import pytest
 from study.presets import COMPARE_PRESETS
 from study.stats import Interval
 from study.summary import AHEAD, BudgetPoint, budget_sweep, crossings, read_comparison
-from tests.study.study_helpers import run_cli
 
 pytest.importorskip("rliable")
 
@@ -88,7 +87,7 @@ def test_the_sweep_verdict_flips_where_the_curves_cross(tmp_path):
 
 
 @pytest.mark.slow
-def test_the_summary_states_each_studys_verdict_and_its_sweep(tmp_path):
+def test_the_summary_states_each_studys_verdict_and_its_sweep(tmp_path, run_cli):
     ahead = fake_compare(tmp_path / "ahead", neat={b: 0.9 for b in BUDGETS},
                          q={1000: 0.1, 10_000: 0.3, 100_000: 0.5})  # fmt: skip
     tie = fake_compare(tmp_path / "tie", neat={b: 0.6 for b in BUDGETS},

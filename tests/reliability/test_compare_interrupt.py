@@ -9,8 +9,6 @@ from pathlib import Path
 
 import pytest
 
-from tests.reliability.children import start_study
-
 
 def children_of(pid: int) -> set[int]:
     """The child processes of ``pid`` (Linux /proc)."""
@@ -32,7 +30,7 @@ def alive(pid: int) -> bool:
 
 @pytest.mark.slow
 @pytest.mark.skipif(not Path("/proc/self/task").exists(), reason="needs Linux /proc")
-def test_ctrl_c_stops_a_comparison_and_its_workers_at_once(tmp_path):
+def test_ctrl_c_stops_a_comparison_and_its_workers_at_once(tmp_path, start_study):
     out = tmp_path / "cmp"
     # four runs of 3 M steps each: minutes of work per worker, so none can finish in time
     child = start_study(["compare", "--maps", "map1_loop", "--seeds", 2, "--budget", 3_000_000,

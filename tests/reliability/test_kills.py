@@ -13,8 +13,6 @@ import time
 import numpy as np
 import pytest
 
-from tests.reliability.children import start_study, wait_for
-
 pytestmark = pytest.mark.slow
 
 NEAT_ARGS = ["--generations", 8, "--pop", 10, "--max-steps", 150, "--seed", 3, "--no-figures"]
@@ -66,7 +64,7 @@ def assert_same_files(folder, straight):
 
 
 @pytest.fixture
-def kill_and_resume(run_cli):
+def kill_and_resume(run_cli, start_study, wait_for):
     """``kill_and_resume(command, args, folder, first_file, delay)``: ``study COMMAND ARGS``
     started into ``folder`` in a child process, killed with SIGKILL ``delay`` s after
     ``first_file`` appears there, then resumed to the end."""

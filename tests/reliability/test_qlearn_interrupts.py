@@ -10,7 +10,6 @@ import numpy as np
 import pytest
 
 from qlearn import QLearner
-from tests.reliability.children import start_study, wait_for
 
 pytestmark = pytest.mark.slow
 
@@ -37,19 +36,26 @@ def assert_same_run(folder, straight) -> None:
     }
 
 
-def stop_child(folder, signum, delay: float):
-    """Start the run, wait until it trains (its first periodic save), then signal it."""
-    child = start_study(["qlearn", *ARGS, "--out", folder])
-    wait_for(folder / "qtable.npz", child)
-    time.sleep(delay)
-    child.send_signal(signum)
-    child.wait(timeout=120)
-    return child
+@pytest.fixture
+def stop_child(start_study, wait_for):
+    """``stop_child(folder, signum, delay)``: start the run into ``folder`` in a child process,
+    wait until it trains (its first periodic save), signal it ``delay`` s later, and return the
+    ended child."""
+
+    def stop(folder, signum, delay: float):
+        child = start_study(["qlearn", *ARGS, "--out", folder])
+        wait_for(folder / "qtable.npz", child)
+        time.sleep(delay)
+        child.send_signal(signum)
+        child.wait(timeout=120)
+        return child
+
+    return stop
 
 
 @pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
 def test_a_signal_mid_episode_ends_the_episode_saves_and_resumes_bit_for_bit(
-    signum, straight, tmp_path, run_cli
+    signum, straight, tmp_path, run_cli, stop_child
 ):
     folder = tmp_path / "run"
     child = stop_child(folder, signum, 0.3)
@@ -68,7 +74,9 @@ KILL_DELAYS = np.random.default_rng(11).uniform(0.0, 1.5, size=5).round(3).tolis
 
 
 @pytest.mark.parametrize("delay", KILL_DELAYS)
-def test_sigkill_at_a_random_moment_resumes_bit_for_bit(delay, straight, tmp_path, run_cli):
+def test_sigkill_at_a_random_moment_resumes_bit_for_bit(
+    delay, straight, tmp_path, run_cli, stop_child
+):
     folder = tmp_path / "run"
     child = stop_child(folder, signal.SIGKILL, delay)
     assert child.returncode == -signal.SIGKILL

@@ -1,7 +1,7 @@
 """Fixtures of the tests of ``study/``: the CLI entry point with an exit code, small readers of
-the files a run writes, and finished tiny runs of ``study qlearn`` and ``study neat``, made once
-per test session through the real entry point and shared (read-only) by the tests that inspect
-them.
+the files a run writes, a child process that holds a run folder's lock, and finished tiny runs
+of ``study qlearn`` and ``study neat``, made once per test session through the real entry point
+and shared (read-only) by the tests that inspect them.
 
 The helpers are factories: the fixture is the function, and a test calls it with its own
 arguments. They keep no state, so they are built once per session, which also lets module- and
@@ -11,11 +11,16 @@ constants of ``tests/study/budgets.py``: tests need them while pytest collects.
 
 import csv
 import json
+import subprocess
+import sys
+from pathlib import Path
 
 import pytest
 
 from study.cli import main
 from tests.study.budgets import NEAT_RUN_ARGS, Q_ARGS
+
+ROOT = Path(__file__).resolve().parents[2]
 
 
 @pytest.fixture(scope="session")
@@ -66,6 +71,32 @@ def folder_state():
         }
 
     return state
+
+
+@pytest.fixture
+def hold_lock():
+    """``hold_lock(folder)``: a child process that takes ``folder``'s run lock and sleeps until
+    killed. The test may kill it itself (to see the lock released); any holder still alive is
+    killed at teardown."""
+    code = (
+        "import sys, time; from study import runlock; runlock.acquire(sys.argv[1]); "
+        "print('locked', flush=True); time.sleep(600)"
+    )
+    holders = []
+
+    def hold(folder: Path) -> subprocess.Popen:
+        child = subprocess.Popen(
+            [sys.executable, "-c", code, str(folder)], cwd=ROOT, stdout=subprocess.PIPE, text=True
+        )
+        holders.append(child)
+        assert child.stdout.readline().strip() == "locked"
+        return child
+
+    yield hold
+    for child in holders:
+        child.kill()  # nothing if the test killed it already
+        child.wait()
+        child.stdout.close()
 
 
 @pytest.fixture(scope="session")

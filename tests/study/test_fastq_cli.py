@@ -210,27 +210,18 @@ def test_a_resume_takes_its_rows_from_whichever_log_holds_them(
 
 
 def test_a_seed_folder_in_use_stops_the_batch_from_resuming(
-    two_seed_batch, tmp_path, capsys, run_cli
+    two_seed_batch, tmp_path, capsys, run_cli, hold_lock
 ):
     """Each ``s<seed>/`` is locked by the batch that trains it: while another process holds
     one (say, ``study qlearn --resume <out>/s3`` running alone), the batch refuses to resume,
     naming that folder's lock, and writes nothing."""
     import shutil
-    import signal
-
-    from tests.reliability.children import hold_lock
 
     copy = tmp_path / "copy"
     shutil.copytree(two_seed_batch, copy)
     holder = hold_lock(copy / "s3")
-    try:
-        before = {
-            p: p.read_bytes() for p in copy.rglob("*") if p.is_file() and "lock" not in p.name
-        }
-        assert run_cli(["qlearn", "--resume", copy]) == 2
-        err = capsys.readouterr().err
-        assert str(copy / "s3" / "run.lock") in err and f"process {holder.pid}" in err
-        assert {p: p.read_bytes() for p in before} == before
-    finally:
-        holder.send_signal(signal.SIGKILL)
-        holder.wait()
+    before = {p: p.read_bytes() for p in copy.rglob("*") if p.is_file() and "lock" not in p.name}
+    assert run_cli(["qlearn", "--resume", copy]) == 2
+    err = capsys.readouterr().err
+    assert str(copy / "s3" / "run.lock") in err and f"process {holder.pid}" in err
+    assert {p: p.read_bytes() for p in before} == before

@@ -4,9 +4,10 @@ of ``study qlearn`` and ``study neat``, made once per test session through the r
 and shared (read-only) by the tests that inspect them.
 
 The helpers are factories: the fixture is the function, and a test calls it with its own
-arguments. They keep no state, so they are built once per session, which also lets module- and
-session-scoped fixtures (and Hypothesis tests) take them. The budgets the runs use are
-constants of ``tests/study/budgets.py``: tests need them while pytest collects.
+arguments. ``run_cli``, the readers and ``folder_state`` keep no state, so they are built once
+per session, which also lets module- and session-scoped fixtures (and Hypothesis tests) take
+them; ``hold_lock`` is built per test, to kill its holders at the test's end. The budgets the
+runs use are constants of ``tests/study/budgets.py``: tests need them while pytest collects.
 """
 
 import csv

@@ -92,47 +92,16 @@ def test_generalisation_line_averages_the_cross_map_tests(compared, read_json):
         assert f"({len(cross)} agent x track pairs)" in line
 
 
-def test_resume_skips_completed_runs_and_report_dir_gets_a_readable_copy(
-    compared, tmp_path, folder_state, read_json, run_cli
-):
-    before = folder_state(compared / "runs")
-    results = read_json(compared / "results.json")
-    docs = tmp_path / "docs"
-    argv = ["compare", *ARGS, "--jobs", "1", "--resume", compared, "--report-dir", docs]
-    assert run_cli(argv) == 0
-    assert folder_state(compared / "runs") == before
-    assert read_json(compared / "results.json") == results
-    report = (docs / "report.md").read_text(encoding="utf-8")
-    links = re.findall(r"\]\(([^)]+)\)", report)
-    assert set(FIGURES) <= set(links)
-    for link in links:  # every figure the copy links to is there
-        assert (docs / link).is_file(), link
-
-
-def test_resume_reruns_only_an_unfinished_run_and_gets_the_same_result(
-    compared, folder_state, read_json, run_cli
-):
-    run = compared / "runs" / "qlearn-map1_loop-s0"
-    old = read_json(run / "result.json")
-    (run / "result.json").unlink()
-    others = {
-        k: v for k, v in folder_state(compared / "runs").items() if not k.startswith(run.name)
-    }
-    assert run_cli(["compare", *ARGS, "--jobs", "1", "--resume", compared]) == 0
-    state = folder_state(compared / "runs")
-    assert {k: v for k, v in state.items() if not k.startswith(run.name)} == others
-    new = read_json(run / "result.json")
-    timing = ("train_seconds", "first_lap_seconds")
-    assert {k: v for k, v in new.items() if k not in timing} == {
-        k: v for k, v in old.items() if k not in timing
-    }
-
-
 class NewRun(Exception):
     """Raised by the guarded ``run_one`` when a resumed compare starts a run it should not."""
 
 
-def test_bare_resume_keeps_the_maps_and_budget(compared, monkeypatch, read_json, run_cli):
+def test_bare_resume_keeps_the_maps_and_budget_and_report_dir_gets_a_readable_copy(
+    compared, tmp_path, monkeypatch, folder_state, read_json, run_cli
+):
+    """``--resume DIR`` alone continues the study with its own maps and budget: a complete
+    study trains nothing (no run starts, no run file changes), and ``--report-dir`` gets a
+    copy of the report with every figure it links to."""
     import study.compare
 
     original = study.compare.run_one
@@ -143,9 +112,17 @@ def test_bare_resume_keeps_the_maps_and_budget(compared, monkeypatch, read_json,
         return original(job)
 
     monkeypatch.setattr(study.compare, "run_one", only_finished)
+    before = folder_state(compared / "runs")
     results = read_json(compared / "results.json")
-    assert run_cli(["compare", "--jobs", "1", "--resume", compared]) == 0
+    docs = tmp_path / "docs"
+    assert run_cli(["compare", "--jobs", "1", "--resume", compared, "--report-dir", docs]) == 0
+    assert folder_state(compared / "runs") == before
     assert read_json(compared / "results.json") == results
+    report = (docs / "report.md").read_text(encoding="utf-8")
+    links = re.findall(r"\]\(([^)]+)\)", report)
+    assert set(FIGURES) <= set(links)
+    for link in links:  # every figure the copy links to is there
+        assert (docs / link).is_file(), link
 
 
 def test_compare_seed_option_is_not_silently_ignored(tmp_path, monkeypatch, run_cli):
@@ -247,57 +224,49 @@ def test_every_test_episode_is_saved_with_its_track_reading_and_measures(compare
         assert poses["validated"] == poses["last"]  # the same test episodes
 
 
-def test_report_rebuilds_the_report_from_the_folder_without_training(compared, tmp_path, run_cli):
-    import shutil
-
-    copy = tmp_path / "copy"
-    shutil.copytree(compared, copy)
-    (copy / "report.md").unlink()
-    assert run_cli(["report", copy]) == 0
-    again = (copy / "report.md").read_text()
-    original = (compared / "report.md").read_text()
-
-    def body(text):  # all but the first paragraph, which states this invocation's wall time
-        return text.split("## Conclusion", 1)[1]
-
-    assert body(again) == body(original)
-    for fig in FIGURES:
-        assert (copy / fig).is_file()
-
-
 def test_a_partial_study_is_reported_as_partial(compared, tmp_path, run_cli):
     import shutil
 
     copy = tmp_path / "partial"
     shutil.copytree(compared, copy)
     (copy / "runs" / "neat-map2_curves-s0" / "result.json").unlink()
-    assert run_cli(["report", copy, "--out", tmp_path / "rep"]) == 0
-    text = (tmp_path / "rep" / "report.md").read_text()
+    (copy / "report.md").unlink()
+    assert run_cli(["report", copy]) == 0  # no --out: into the study folder
+    text = (copy / "report.md").read_text()
     assert "Partial study: 1 of 4 runs have not finished." in text
     assert run_cli(["report", tmp_path]) == 2  # not a run folder: a clear error
 
 
-def test_a_report_written_elsewhere_still_reads_the_runs_learning_curves(
-    compared, tmp_path, run_cli
-):
-    """``study report RUN --out DIR`` reads the training curves from RUN's run folders (it
-    drew empty panels when it looked for them under DIR)."""
-    assert run_cli(["report", compared, "--out", tmp_path / "elsewhere"]) == 0
-    made = (tmp_path / "elsewhere" / "fig_learning.png").read_bytes()
-    assert made == (compared / "fig_learning.png").read_bytes()
+def report_body(report: Path) -> str:
+    """A report without its first paragraph, which states the wall time of the invocations."""
+    return report.read_text(encoding="utf-8").split("## Conclusion", 1)[1]
 
 
-def test_a_resumed_report_counts_the_wall_time_of_every_invocation(
-    compared, tmp_path, read_json, run_cli
+def test_resume_reruns_only_an_unfinished_run_and_the_report_counts_every_invocation(
+    compared, tmp_path, folder_state, read_json, run_cli
 ):
+    """A resumed study trains only its unfinished run, which comes out as it did the first
+    time; its report counts the wall time of every invocation. ``study report RUN --out DIR``
+    rebuilds that report elsewhere without training: the same text and the learning curves
+    read from RUN's run folders (it drew empty panels when it looked for them under DIR)."""
     import shutil
 
     copy = tmp_path / "resumed"
     shutil.copytree(compared, copy)
     first = read_json(copy / "wall_time.json")  # other tests may have resumed it already
     assert first and all(t > 0 for t in first)
-    (copy / "runs" / "qlearn-map1_loop-s0" / "result.json").unlink()
+    run = copy / "runs" / "qlearn-map1_loop-s0"
+    old = read_json(run / "result.json")
+    (run / "result.json").unlink()
+    others = {k: v for k, v in folder_state(copy / "runs").items() if not k.startswith(run.name)}
     assert run_cli(["compare", *ARGS, "--jobs", "1", "--resume", copy]) == 0
+    state = folder_state(copy / "runs")
+    assert {k: v for k, v in state.items() if not k.startswith(run.name)} == others
+    timing = ("train_seconds", "first_lap_seconds")
+    new = read_json(run / "result.json")
+    assert {k: v for k, v in new.items() if k not in timing} == {
+        k: v for k, v in old.items() if k not in timing
+    }
     times = read_json(copy / "wall_time.json")
     assert times[:-1] == first and times[-1] > 0
 
@@ -309,8 +278,13 @@ def test_a_resumed_report_counts_the_wall_time_of_every_invocation(
         return int(found.group(1))
 
     assert abs(stated(copy / "report.md") - sum(times)) <= 1
-    assert run_cli(["report", copy, "--out", tmp_path / "again"]) == 0
-    assert abs(stated(tmp_path / "again" / "report.md") - sum(times)) <= 1
+    again = tmp_path / "again"
+    assert run_cli(["report", copy, "--out", again]) == 0
+    assert abs(stated(again / "report.md") - sum(times)) <= 1
+    assert report_body(again / "report.md") == report_body(copy / "report.md")
+    for fig in FIGURES:
+        assert (again / fig).is_file(), fig
+    assert (again / "fig_learning.png").read_bytes() == (copy / "fig_learning.png").read_bytes()
 
 
 def test_each_run_tests_both_readings_at_the_budget_points(compared, read_json):

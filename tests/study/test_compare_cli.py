@@ -12,7 +12,10 @@ pytestmark = pytest.mark.slow  # end-to-end: seconds per test (-m 'not slow' ski
 
 MAPS = ["map1_loop", "map2_curves"]
 BUDGET = 5000
-ARGS = ["--maps", ",".join(MAPS), "--seeds", "1", "--budget", BUDGET, "--test-episodes", 2]
+ARGS = ["--maps", ",".join(MAPS), "--seeds", "1", "--budget", BUDGET, "--test-episodes", 2,
+        "--no-run-figures"]  # fmt: skip
+"""The comparison of this module, without the runs' own figures (test_figures_switch.py checks
+those; the report draws its own)."""
 FIGURES = ["fig_score.png", "fig_success.png", "fig_crash.png", "fig_learning.png",
            "fig_generalisation.png", "fig_profiles.png", "fig_anytime.png"]  # fmt: skip
 LABEL = {"neat": "NEAT", "qlearn": "Q-learning"}
@@ -143,8 +146,8 @@ def test_compare_seed_option_is_not_silently_ignored(tmp_path, monkeypatch, run_
 
 def test_two_workers_give_the_same_results_as_one(compared, tmp_path, read_json, run_cli):
     out = tmp_path / "par"
-    argv = ["compare", "--maps", "map1_loop", "--seeds", "1", "--budget", BUDGET]
-    assert run_cli([*argv, "--test-episodes", 2, "--jobs", 2, "--out", out]) == 0
+    argv = ["compare", "--maps", "map1_loop", "--seeds", "1", "--budget", BUDGET, "--jobs", 2]
+    assert run_cli([*argv, "--test-episodes", 2, "--no-run-figures", "--out", out]) == 0
     serial = {r["learner"]: r for r in read_json(compared / "results.json")
               if r["map"] == "map1_loop"}  # fmt: skip
     for r in read_json(out / "results.json"):

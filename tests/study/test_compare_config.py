@@ -305,6 +305,7 @@ test_episodes = 2
 cross_episodes = 1
 neat_pop = 10
 max_steps = 300
+run_figures = false
 """
 
 

@@ -196,13 +196,15 @@ def extended_design(recorded: Design, new: Design, source: Path) -> Design:
 # -- running -----------------------------------------------------------------------------------
 def design_jobs(out: Path, design: Design, maps, heldout, rotate) -> list[dict[str, Any]]:
     """Every run of the design: the base's runs of both learners, each variant's runs of the
-    learners it touches, each in ``<out>/<study>/runs/`` (``study.compare.make_jobs``)."""
+    learners it touches, each in ``<out>/<study>/runs/`` (``study.compare.make_jobs``); the
+    runs draw their own figures unless the base says ``run_figures = false``."""
     from study.compare import make_jobs
 
     jobs = []
+    base = design.base.settings
     for study in design.studies:
-        for job in make_jobs(out / study.name, maps, study.preset, design.base.settings.seed,
-                             heldout=heldout, rotate=rotate):  # fmt: skip
+        for job in make_jobs(out / study.name, maps, study.preset, base.seed, heldout=heldout,
+                             rotate=rotate, draw_figures=base.run_figures):  # fmt: skip
             if job["learner"] in study.learners:
                 jobs.append({**job, "study": study.name})
     return jobs

@@ -31,6 +31,7 @@ step_budget = 4000
 test_episodes = 2
 curve_points = 2
 validation_episodes = 1
+run_figures = false
 """
 
 
@@ -164,6 +165,7 @@ def test_a_tiny_study_runs_reports_rebuilds_and_resumes(tmp_path, read_json, run
         "| q_late | q_decay_fraction = 0.5 | Q-learning | 1 | - | - | - | too few seeds" in report
     )
     assert (out / "fig_sensitivity.png").stat().st_size > 1000
+    assert not list(out.glob("*/runs/*/*.png"))  # the base's run_figures = false: none of their own
     assert "sensitivity --config" in (out / "sensitivity.toml").read_text()
 
     rebuilt = tmp_path / "rebuilt"

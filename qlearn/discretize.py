@@ -62,6 +62,9 @@ class Discretizer:
         self.scale: tuple[float, ...] = tuple(n / (hi - lo) for lo, hi, n in bounds)
         """Buckets per unit of each dimension: ``n_j / (high_j - low_j)``."""
         self._plan = tuple(zip(self.low, self.scale, (n - 1 for n in self.shape), strict=True))
+        # the same numbers as arrays, for ``transform`` (built once: it runs at every step)
+        self._low_array, self._scale_array = np.array(self.low), np.array(self.scale)
+        self._top_array = np.array(self.shape) - 1
 
     @property
     def edges(self) -> tuple[np.ndarray, ...]:
@@ -110,9 +113,8 @@ class Discretizer:
         if np.isnan(xs).any():
             row = int(np.argwhere(np.isnan(xs))[0, 0])
             raise ObservationError(f"batch row {row} holds NaN")
-        low, scale = np.array(self.low), np.array(self.scale)
-        idx = np.floor((np.clip(xs, -1e300, 1e300) - low) * scale)
-        return np.clip(idx, 0, np.array(self.shape) - 1).astype(np.int64)
+        idx = np.floor((np.clip(xs, -1e300, 1e300) - self._low_array) * self._scale_array)
+        return np.clip(idx, 0, self._top_array).astype(np.int64)
 
     def to_dict(self) -> dict:
         """The parameters as plain JSON-ready lists (saved next to a Q-table)."""

@@ -146,7 +146,7 @@ def test_study_play_drives_a_three_action_agent_with_three_actions(
     three_study, learner, tmp_path, capsys, run_cli
 ):
     run = run_folder(three_study, learner)
-    steps = 60
+    steps = 24  # 7 GIF frames (every 4th step): encoding them is most of the test
     assert run_cli(["play", "--agent", run, "--map", "map1_loop", "--record",
                     tmp_path / "x.gif", "--max-steps", steps]) == 0  # fmt: skip
     m = re.search(r"(\w+) agent on map1_loop: (\d+) steps .*?distance (\d+) px",

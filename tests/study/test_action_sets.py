@@ -18,7 +18,9 @@ from study.evaluate import run_episodes
 from study.q_state import STUDY_STATE
 from tests.study.budgets import TINY_COMPARE
 
-THREE = TINY_COMPARE + 'actions = "three_in_place"\n'
+THREE = TINY_COMPARE + 'actions = "three_in_place"\nlaps = 1\n'
+"""A tiny study on three actions. One lap per test: a greedy table that turns on the spot
+drives until the time limit, which grows with the laps."""
 SET = ACTION_SETS["three_in_place"]
 
 
@@ -112,7 +114,7 @@ def test_a_three_action_study_tests_its_agents_driving_three_actions(
         # the oracle: the saved agent driven on a car of three actions gives the same episodes
         agent = load_agent(run / ("qtable_best.npz" if learner == "qlearn" else "best_genome.json"))
         assert agent.actions == SET  # NEAT's from its summary.json: THREE_ACTIONS has 3 too
-        again = run_episodes(agent, sim.load_track("map1_loop"), 2, jitter=10.0, seed=0)
+        again = run_episodes(agent, sim.load_track("map1_loop"), 2, laps=1, jitter=10.0, seed=0)
         validated = [r for r in rows if r["reading"] == "validated"]
         assert [float(r["score"]) for r in validated] == [e.score for e in again]
         assert read_json(run / "result.json")["test"]["episodes"] == 2

@@ -119,6 +119,7 @@ def test_checkpoints_ahead_of_start_and_behind_finish(name):
     assert 8 <= len(track.checkpoints) <= 16
 
 
+@pytest.mark.slow  # a flood fill of each map: about 1 s
 @pytest.mark.parametrize("name", NAMES)
 def test_road_is_enclosed_by_walls(name):
     _, cells, _ = road_of(name)

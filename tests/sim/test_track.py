@@ -154,6 +154,7 @@ def test_wall_mask_matches_colour_exactly(oval):
     assert not (grey & mask).any() and grey[230, 240]
 
 
+@pytest.mark.slow  # builds two courses
 def test_start_pose_too_close_to_the_edge_is_rejected_by_envs(oval_path, oval):
     # centre on the road (y = 270) but the 40 px car's corners reach the wall at row 280
     _rewrite(oval_path, start={"x": 240, "y": 270, "angle": 0})

@@ -41,6 +41,7 @@ def design_file(tmp_path: Path, text: str) -> Path:
     return path
 
 
+@pytest.mark.slow  # resolves the 12 comparisons of the shipped design
 def test_the_shipped_design_gives_both_learners_the_same_tuning_budget():
     design = read_design(DEFAULT_DESIGN)
     assert tuning_budget_line(design).endswith("the same for both learners.")

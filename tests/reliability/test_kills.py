@@ -10,21 +10,15 @@ import json
 import signal
 import time
 
-import numpy as np
 import pytest
+
+from tests.reliability.moments import stratified_delays
 
 pytestmark = pytest.mark.slow
 
 NEAT_ARGS = ["--generations", 8, "--pop", 10, "--max-steps", 150, "--seed", 3, "--no-figures"]
 COMPARE_ARGS = ["--maps", "map1_loop", "--seeds", 1, "--budget", 2000, "--test-episodes", 1,
                 "--jobs", 1, "--no-run-figures"]  # fmt: skip
-
-
-def stratified_delays(seed: int, span: float, n: int = 3) -> list[float]:
-    """``n`` seeded random moments in ``[0, span)`` s, one in each ``n``-th of it: an early, a
-    middle and a late kill, each at a random point of its part."""
-    rng = np.random.default_rng(seed)
-    return [round((k + rng.uniform()) * span / n, 3) for k in range(n)]
 
 
 NEAT_DELAYS = stratified_delays(21, 4.0)

@@ -6,10 +6,10 @@ import json
 import signal
 import time
 
-import numpy as np
 import pytest
 
 from qlearn import QLearner
+from tests.reliability.moments import stratified_delays
 
 pytestmark = pytest.mark.slow
 
@@ -70,7 +70,8 @@ def test_a_signal_mid_episode_ends_the_episode_saves_and_resumes_bit_for_bit(
     assert_same_run(folder, straight)
 
 
-KILL_DELAYS = np.random.default_rng(11).uniform(0.0, 1.5, size=5).round(3).tolist()
+KILL_DELAYS = stratified_delays(11, 1.5)
+"""An early, a middle and a late SIGKILL in the first 1.5 s of training."""
 
 
 @pytest.mark.parametrize("delay", KILL_DELAYS)

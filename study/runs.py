@@ -259,7 +259,7 @@ def apply_resume(args) -> argparse.Namespace:
         RunFolderError: ``--resume`` names no run folder, or one of another command.
     """
     if getattr(args, "resume", None) is not None:
-        prepare_run_dir(args.resume, resume=True, command=args.command)
+        open_run_folder(args.command, args.resume, resume=True)  # checked and locked
         saved = read_run_info(args.resume).get("args", {})
         for key, value in saved.items():
             if key in ("resume", "out", "command") or not hasattr(args, key):

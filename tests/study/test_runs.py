@@ -173,3 +173,21 @@ def test_resume_removes_the_temporary_files_a_kill_left(tmp_path):
     prepare_run_dir(out, resume=True, command="qlearn")
     assert [p.exists() for p in stale] == [False, False]
     assert all(p.exists() for p in kept)
+
+
+def test_every_command_opens_its_folder_through_open_run_folder():
+    """One route into a run folder: ``prepare_run_dir`` is called by ``open_run_folder``
+    alone, so every command checks, locks and records its folder the same way."""
+    import re
+    from pathlib import Path
+
+    study = Path(__file__).resolve().parents[2] / "study"
+    calls = [
+        f"{path.name}:{n}"
+        for path in sorted(study.rglob("*.py"))
+        for n, line in enumerate(path.read_text(encoding="utf-8").splitlines(), 1)
+        if re.search(r"\bprepare_run_dir\(", line) and not line.lstrip().startswith("def ")
+    ]
+    source = (study / "runs.py").read_text(encoding="utf-8")
+    body = source.split("def open_run_folder(", 1)[1].split("\ndef ", 1)[0]
+    assert len(calls) == body.count("prepare_run_dir(") == 2, calls

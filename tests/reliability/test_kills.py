@@ -13,6 +13,7 @@ import time
 import pytest
 
 from tests.reliability.moments import stratified_delays
+from tests.wall_clock import without_seconds
 
 pytestmark = pytest.mark.slow
 
@@ -30,21 +31,13 @@ def untimed(path):
     name seconds), ``compare.toml`` without the command line it records (it names the run's
     own --out); other files as bytes."""
     if path.suffix == ".json":
-        return _drop_seconds(json.loads(path.read_text()))
+        return without_seconds(json.loads(path.read_text()))
     if path.name == "compare.toml":  # the settings, and the command, which names its --out
         return [line for line in path.read_text().splitlines() if not line.startswith("# made")]
     if path.suffix == ".csv":
         rows = list(csv.DictReader(io.StringIO(path.read_text())))
         return [{k: v for k, v in r.items() if "seconds" not in k} for r in rows]
     return path.read_bytes()
-
-
-def _drop_seconds(value):
-    if isinstance(value, dict):
-        return {k: _drop_seconds(v) for k, v in value.items() if "seconds" not in k}
-    if isinstance(value, list):
-        return [_drop_seconds(v) for v in value]
-    return value
 
 
 def assert_same_files(folder, straight):

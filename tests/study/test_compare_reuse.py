@@ -5,6 +5,7 @@ and the copy equals what training it again gives."""
 import pytest
 
 from tests.study.budgets import TINY_COMPARE
+from tests.wall_clock import without_seconds
 
 TINY = TINY_COMPARE + "curve_points = 2\nvalidation_episodes = 1\n"
 
@@ -24,15 +25,6 @@ def compare(tmp_path, run_cli):
     return run
 
 
-def untimed(value):
-    """``value`` without its wall-clock fields (``*seconds``), which no rerun repeats."""
-    if isinstance(value, dict):
-        return {k: untimed(v) for k, v in value.items() if "seconds" not in k}
-    if isinstance(value, list):
-        return [untimed(v) for v in value]
-    return value
-
-
 def run_files(run):
     return {p.relative_to(run): p.read_bytes() for p in sorted(run.rglob("*")) if p.is_file()}
 
@@ -48,7 +40,7 @@ def test_reuse_copies_the_runs_of_the_learner_whose_keys_did_not_change(capsys, 
     assert read_json(second / q / "qconfig.json") != read_json(first / q / "qconfig.json")
     fresh = compare("fresh", other_q)  # the oracle: the same study trained anew
     for name in (f"{neat}/result.json", "results.json"):
-        assert untimed(read_json(fresh / name)) == untimed(read_json(second / name))
+        assert without_seconds(read_json(fresh / name)) == without_seconds(read_json(second / name))
     assert "--reuse" in (second / "report.md").read_text(encoding="utf-8")
 
     both = compare("both", TINY.replace("max_steps = 300", "max_steps = 250"),

@@ -125,10 +125,23 @@ def _meta_text(meta: dict[str, Any]) -> np.ndarray:
         raise QLearnError(f"QLearner.metadata must be JSON-serialisable: {exc}") from exc
 
 
+NPZ_COMPRESSLEVEL = 1
+"""zlib level of the arrays in a Q-table file. A study table is 7.8 MB raw and mostly zeros:
+level 1 writes it in a little over half the time of ``np.savez_compressed``'s level 6 (34.5
+against 60 ms, median of 15 alternating saves of a trained map5_narrow table), at 47 kB
+against 20 kB. Runs save their table at every
+checkpoint and budget point, so the time is what counts."""
+
+
 def _write_npz(path: str | os.PathLike, arrays: dict[str, np.ndarray]) -> Path:
+    """An ``.npz`` (as ``np.load`` reads it): one ``name.npy`` zip entry per array."""
     buffer = io.BytesIO()
-    # compressed: a study table is 7.8 MB raw and about 12 kB compressed (mostly zeros)
-    np.savez_compressed(buffer, **arrays)  # type: ignore[arg-type]
+    with zipfile.ZipFile(buffer, "w") as zf:
+        for name, value in arrays.items():
+            entry = io.BytesIO()
+            np.lib.format.write_array(entry, np.asanyarray(value), allow_pickle=False)
+            info = zipfile.ZipInfo(f"{name}.npy")  # zip's fixed 1980 date, as numpy writes it
+            zf.writestr(info, entry.getvalue(), zipfile.ZIP_DEFLATED, NPZ_COMPRESSLEVEL)
     return atomic_write_bytes(path, buffer.getvalue())
 
 

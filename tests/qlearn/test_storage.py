@@ -137,6 +137,18 @@ def test_file_is_a_plain_npz_without_pickles(tmp_path):
         assert data["q"].shape == (4, 3, 2)
 
 
+def test_equal_learners_saved_at_other_times_give_equal_bytes(tmp_path, monkeypatch):
+    """A zip entry records a timestamp; a file's is fixed (as numpy's own ``savez`` writes it),
+    so a resumed run that ends with the same table writes the same bytes, whatever the clock."""
+    trained_agent().save(tmp_path / "a.npz")
+    later = (2031, 5, 6, 7, 8, 10, 0, 0, 0)
+    monkeypatch.setattr("time.localtime", lambda *_: later)
+    trained_agent().save(tmp_path / "b.npz")
+    assert (tmp_path / "a.npz").read_bytes() == (tmp_path / "b.npz").read_bytes()
+    with zipfile.ZipFile(tmp_path / "a.npz") as z:
+        assert {i.compress_type for i in z.infolist()} == {zipfile.ZIP_DEFLATED}
+
+
 @pytest.mark.parametrize(
     ("field", "value", "message"),
     [

@@ -511,8 +511,6 @@ def _anytime_figure(source: Path, results, maps, baseline, path: Path) -> Path |
     scale) and over all maps, the IQM over seeds with its 95 % bootstrap band
     (``study.stats.iqm_intervals``) of the validated reading, the last reading's IQM dotted,
     the ceiling and the wall follower."""
-    from scipy.stats import trim_mean
-
     from study import stats
 
     curves = {
@@ -544,7 +542,7 @@ def _anytime_figure(source: Path, results, maps, baseline, path: Path) -> Path |
                                     color=COLOR[learner], alpha=0.2, linewidth=0)  # fmt: skip
                     banded = True
                 else:
-                    iqm = trim_mean(x.reshape(len(budgets), -1), 0.25, axis=1).tolist()
+                    iqm = stats.iqm(x.reshape(len(budgets), -1), axis=1).tolist()
                 solid = reading == "validated"
                 ax.plot(budgets, iqm, style, color=COLOR[learner], marker="." if solid else None,
                         linewidth=1.6 if solid else 1.2)  # fmt: skip

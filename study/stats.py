@@ -33,6 +33,23 @@ bit."""
 DEFAULT_REPS = 2000
 
 
+def iqm(x: np.ndarray, axis: int | None = None) -> np.ndarray:
+    """The interquartile mean along ``axis`` (all of ``x`` when None): the mean of what is
+    left when the lowest and highest quarter of the values are cut, ``int(n / 4)`` each, as
+    rliable's ``metrics.aggregate_iqm`` (a 25 % trimmed mean) defines it.
+
+    The middle values are found with one ``np.partition``, not a sort. It gives what scipy's
+    ``trim_mean(x, 0.25, axis)`` gives, bit for bit (tested): importing ``scipy.stats``
+    costs about 2.5 s, more than a small report's statistics."""
+    a = np.asarray(x, dtype=float)
+    if axis is None:
+        a, axis = a.ravel(), 0
+    n = a.shape[axis]
+    cut = int(0.25 * n)
+    middle = np.partition(a, (cut, n - cut - 1), axis) if n else a
+    return np.mean(np.take(middle, np.arange(cut, n - cut), axis=axis), axis=axis)
+
+
 def _rliable():
     try:
         from rliable import library, metrics
@@ -75,18 +92,16 @@ def aggregates(scores: dict[str, np.ndarray], reps: int = DEFAULT_REPS, seed: in
     bit (tested), computed for all draws at once: rliable's loop of one IQM per draw took
     about 2.5 s a call.
     """
-    from scipy.stats import trim_mean
-
     draws = np.random.RandomState(seed)
     out = {}
     for name, x in _finite(scores).items():
         runs, tasks = x.shape
         pick = draws.choice(runs, (reps, runs, tasks), replace=True)
         boot = x[pick, np.arange(tasks)]  # (reps, runs, tasks)
-        iqm = trim_mean(boot.reshape(reps, -1), 0.25, axis=1)
+        boot_iqm = iqm(boot.reshape(reps, -1), axis=1)
         mean = boot.mean(axis=1).mean(axis=1)
         out[name] = {
-            "iqm": _percentile_interval(float(trim_mean(x, 0.25, axis=None)), iqm),
+            "iqm": _percentile_interval(float(iqm(x)), boot_iqm),
             "mean": _percentile_interval(float(np.mean(np.mean(x, axis=0))), mean),
         }
     return out
@@ -229,8 +244,6 @@ def iqm_intervals(scores: np.ndarray, reps: int = DEFAULT_REPS, seed: int = 0) -
     instead of one rliable call per point; the bootstrap draws are not rliable's, so the bounds
     agree with it to within bootstrap noise).
     """
-    from scipy.stats import trim_mean
-
     x = np.asarray(scores, dtype=float)
     if x.ndim != 3 or not np.all(np.isfinite(x)) or x.shape[1] < 1:
         raise ValueError(f"scores must be finite and shaped (points, runs, tasks), got {x.shape}")
@@ -238,7 +251,7 @@ def iqm_intervals(scores: np.ndarray, reps: int = DEFAULT_REPS, seed: int = 0) -
     rng = np.random.default_rng(seed)
     pick = rng.integers(0, runs, size=(reps, runs, tasks))  # the same draws for every point
     resampled = np.take_along_axis(x[:, None, :, :], pick[None, :, :, :], axis=2)
-    boot = trim_mean(resampled.reshape(points, reps, runs * tasks), 0.25, axis=2)
-    point = trim_mean(x.reshape(points, runs * tasks), 0.25, axis=1)
+    boot = iqm(resampled.reshape(points, reps, runs * tasks), axis=2)
+    point = iqm(x.reshape(points, runs * tasks), axis=1)
     low, high = np.percentile(boot, PERCENTILES, axis=1)
     return [Interval(float(p), float(lo), float(hi)) for p, lo, hi in zip(point, low, high)]

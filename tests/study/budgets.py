@@ -21,6 +21,11 @@ cross_episodes = 1
 neat_pop = 10
 max_steps = 300
 run_figures = false
+curve_points = 3
+validation_episodes = 2
+curve_episodes = 1
 """
 """A ``study compare`` config file small enough for an end-to-end test (one map, one seed),
-without the runs' own figures (the report draws its own)."""
+without the runs' own figures (the report draws its own), testing at 3 budget points (the
+first, one between and the last) on 2 validation poses and 1 curve pose, not the study's 9,
+5 and 3: the anytime tests are most of a tiny run's training time."""

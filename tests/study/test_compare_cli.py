@@ -12,19 +12,33 @@ pytestmark = pytest.mark.slow  # end-to-end: seconds per test (-m 'not slow' ski
 
 MAPS = ["map1_loop", "map2_curves"]
 BUDGET = 5000
+ANYTIME = {"curve_points": 3, "validation_episodes": 2, "curve_episodes": 1}
+"""The budget points and poses of the runs' anytime tests (``tests/study/budgets.py`` says why
+fewer than the study's), in the config file every comparison of this module is given."""
 ARGS = ["--maps", ",".join(MAPS), "--seeds", "1", "--budget", BUDGET, "--test-episodes", 2,
         "--no-run-figures"]  # fmt: skip
-"""The comparison of this module, without the runs' own figures (test_figures_switch.py checks
-those; the report draws its own)."""
+"""The comparison of this module (with ``--config`` the ``ANYTIME`` file), without the runs'
+own figures (test_figures_switch.py checks those; the report draws its own)."""
+
+
+@pytest.fixture(scope="module")
+def anytime_config(tmp_path_factory) -> Path:
+    """The config file of ``ANYTIME``."""
+    path = tmp_path_factory.mktemp("config") / "anytime.toml"
+    path.write_text("".join(f"{k} = {v}\n" for k, v in ANYTIME.items()), encoding="utf-8")
+    return path
+
+
 FIGURES = ["fig_score.png", "fig_success.png", "fig_crash.png", "fig_learning.png",
            "fig_generalisation.png", "fig_profiles.png", "fig_anytime.png"]  # fmt: skip
 LABEL = {"neat": "NEAT", "qlearn": "Q-learning"}
 
 
 @pytest.fixture(scope="module")
-def compared(tmp_path_factory, run_cli):
+def compared(tmp_path_factory, anytime_config, run_cli):
     out = tmp_path_factory.mktemp("compare") / "cmp"
-    assert run_cli(["compare", *ARGS, "--jobs", "1", "--out", out]) == 0
+    argv = ["compare", "--config", anytime_config, *ARGS, "--jobs", "1", "--out", out]
+    assert run_cli(argv) == 0
     return out
 
 
@@ -144,9 +158,12 @@ def test_compare_seed_option_is_not_silently_ignored(tmp_path, monkeypatch, run_
     assert code == 2 or (code == 130 and seen and seen[0] == 5)
 
 
-def test_two_workers_give_the_same_results_as_one(compared, tmp_path, read_json, run_cli):
+def test_two_workers_give_the_same_results_as_one(
+    compared, anytime_config, tmp_path, read_json, run_cli
+):
     out = tmp_path / "par"
-    argv = ["compare", "--maps", "map1_loop", "--seeds", "1", "--budget", BUDGET, "--jobs", 2]
+    argv = ["compare", "--config", anytime_config, "--maps", "map1_loop", "--seeds", "1",
+            "--budget", BUDGET, "--jobs", 2]  # fmt: skip
     assert run_cli([*argv, "--test-episodes", 2, "--no-run-figures", "--out", out]) == 0
     serial = {r["learner"]: r for r in read_json(compared / "results.json")
               if r["map"] == "map1_loop"}  # fmt: skip
@@ -246,7 +263,7 @@ def report_body(report: Path) -> str:
 
 
 def test_resume_reruns_only_an_unfinished_run_and_the_report_counts_every_invocation(
-    compared, tmp_path, folder_state, read_json, run_cli
+    compared, anytime_config, tmp_path, folder_state, read_json, run_cli
 ):
     """A resumed study trains only its unfinished run, which comes out as it did the first
     time; its report counts the wall time of every invocation. ``study report RUN --out DIR``
@@ -262,7 +279,8 @@ def test_resume_reruns_only_an_unfinished_run_and_the_report_counts_every_invoca
     old = read_json(run / "result.json")
     (run / "result.json").unlink()
     others = {k: v for k, v in folder_state(copy / "runs").items() if not k.startswith(run.name)}
-    assert run_cli(["compare", *ARGS, "--jobs", "1", "--resume", copy]) == 0
+    argv = ["compare", "--config", anytime_config, *ARGS, "--jobs", "1", "--resume", copy]
+    assert run_cli(argv) == 0
     state = folder_state(copy / "runs")
     assert {k: v for k, v in state.items() if not k.startswith(run.name)} == others
     timing = ("train_seconds", "first_lap_seconds")
@@ -360,7 +378,8 @@ def test_run_compare_takes_a_config_and_plain_arguments(compared, tmp_path, caps
     from study.compare_config import resolve_config
     from study.executors import LocalExecutor
 
-    values = {"maps": tuple(MAPS), "seeds": 1, "step_budget": BUDGET, "test_episodes": 2}
+    values = {"maps": tuple(MAPS), "seeds": 1, "step_budget": BUDGET, "test_episodes": 2,
+              **ANYTIME}  # fmt: skip
     config = resolve_config(values)
     out = tmp_path / "api"
     try:

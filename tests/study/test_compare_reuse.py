@@ -7,7 +7,9 @@ import pytest
 from tests.study.budgets import TINY_COMPARE
 from tests.wall_clock import without_seconds
 
-TINY = TINY_COMPARE + "curve_points = 2\nvalidation_episodes = 1\n"
+TINY = TINY_COMPARE.replace("curve_points = 3", "curve_points = 2").replace(
+    "validation_episodes = 2", "validation_episodes = 1"
+)
 
 
 @pytest.fixture

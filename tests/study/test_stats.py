@@ -1,5 +1,7 @@
 """``study.stats``: rliable's interval estimates, and conclusion sentences that follow them."""
 
+import warnings
+
 import numpy as np
 import pytest
 
@@ -169,3 +171,21 @@ def test_mean_difference_and_aggregates_are_the_same_on_every_call_whatever_nump
     assert aggregates({"x": x}, reps=500) == agg
     assert np.array_equal(np.random.get_state()[1], caller)  # the caller's state is untouched
     assert mean_difference(x, y, reps=500, seed=1) != first
+
+
+@pytest.mark.parametrize("shape", [(1,), (3,), (4,), (7, 5), (2, 9, 4), (0,)])
+def test_iqm_is_scipys_quarter_trimmed_mean_bit_for_bit(shape):
+    """``study.stats.iqm`` replaces ``scipy.stats.trim_mean(x, 0.25, axis)``: equal floats on
+    every axis and on the whole array, ties and sizes that 4 does not divide included."""
+    from scipy.stats import trim_mean
+
+    from study.stats import iqm
+
+    rng = np.random.default_rng(len(shape))
+    x = rng.normal(size=shape).round(1)  # rounded: ties
+    with np.errstate(invalid="ignore"), warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)  # the mean of no values: nan, as scipy
+        cases = [(None, trim_mean(x, 0.25, axis=None), iqm(x))]
+        cases += [(a, trim_mean(x, 0.25, axis=a), iqm(x, axis=a)) for a in range(x.ndim)]
+    for axis, expected, got in cases:
+        np.testing.assert_array_equal(got, expected, err_msg=f"axis={axis}")

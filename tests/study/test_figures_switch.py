@@ -46,17 +46,24 @@ def test_a_resumed_run_keeps_drawing_no_figures(tmp_path, run_cli):
     assert not list(out.glob("*.png"))
 
 
-@pytest.mark.parametrize("how", ["option", "config"])
-def test_no_run_figures_leaves_out_the_runs_figures_not_the_reports(how, tmp_path, run_cli):
+def test_no_run_figures_leaves_out_the_runs_figures_not_the_reports(tmp_path, run_cli):
+    """The option and the config key resolve to the same config (the default draws), so one
+    study, with the key, checks what both leave out."""
+    from study.cli import build_parser
+    from study.compare_config import command_config
+
+    bare, keyed = tmp_path / "bare.toml", tmp_path / "keyed.toml"
+    bare.write_text(TINY_COMPARE.replace("run_figures = false\n", ""))
+    keyed.write_text(TINY_COMPARE)
+    assert "run_figures" in TINY_COMPARE and "run_figures" not in bare.read_text()
+    parse = build_parser().parse_args
+    by_option = command_config(parse(["compare", "--config", str(bare), "--no-run-figures"]))
+    assert by_option == command_config(parse(["compare", "--config", str(keyed)]))
+    assert by_option.settings.run_figures is False
+    assert command_config(parse(["compare", "--config", str(bare)])).settings.run_figures
+
     out = tmp_path / "cmp"
-    config = tmp_path / "tiny.toml"
-    config.write_text(TINY_COMPARE.replace("run_figures = false\n", ""))
-    if how == "option":
-        argv = ["compare", "--config", config, "--no-run-figures", "--jobs", 1, "--out", out]
-    else:
-        config.write_text(config.read_text() + "run_figures = false\n")
-        argv = ["compare", "--config", config, "--jobs", 1, "--out", out]
-    assert run_cli(argv) == 0
+    assert run_cli(["compare", "--config", keyed, "--jobs", 1, "--out", out]) == 0
     runs = sorted((out / "runs").iterdir())
     assert len(runs) == 2 and all((run / "result.json").is_file() for run in runs)
     assert not list((out / "runs").rglob("*.png"))

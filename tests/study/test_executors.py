@@ -7,6 +7,7 @@ import os
 import pytest
 
 from study.executors import LocalExecutor, land_files, make_executor, run_in_scratch
+from tests.study.budgets import TINY_COMPARE
 
 
 def write_job(job):
@@ -56,7 +57,9 @@ def test_ray_runs_a_comparison_like_local_processes(tmp_path, read_json, run_cli
     """A local Ray instance (2 CPUs) runs a tiny comparison; its results, written into the
     launcher's folder, equal a local run's except for the timings."""
     ray = pytest.importorskip("ray")
-    args = ["--maps", "map1_loop", "--seeds", "1", "--budget", "3000", "--test-episodes", "2"]
+    config = tmp_path / "tiny.toml"
+    config.write_text(TINY_COMPARE, encoding="utf-8")
+    args = ["--config", config]
     assert run_cli(["compare", *args, "--jobs", "1", "--out", tmp_path / "local"]) == 0
     ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
     try:

@@ -2,6 +2,7 @@
 
 import os
 import signal
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -68,11 +69,11 @@ def test_another_seed_gives_another_training(q_run, tmp_path, run_cli):
 
 
 @pytest.fixture
-def finished_copy(tmp_path, run_cli):
-    """A finished 30-episode run (seed 3) of the test's own, to resume."""
-    out = tmp_path / "run"
-    assert run_cli(["qlearn", *Q_ARGS, "--seed", "3", "--out", out]) == 0
-    return out
+def finished_copy(q_run, tmp_path):
+    """A copy of ``q_run`` (a finished 30-episode run, seed 3) of the test's own, to resume."""
+    import shutil
+
+    return Path(shutil.copytree(q_run, tmp_path / "run"))
 
 
 @pytest.mark.slow

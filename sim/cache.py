@@ -145,6 +145,13 @@ def _read_checked(path: Path, name: str, expected: Expected) -> dict[str, np.nda
     return arrays
 
 
+def has(name: str) -> bool:
+    """Does the cache hold a file under ``name``? Only that it exists: ``load`` still checks
+    its content (and a bad file is rebuilt then)."""
+    folder = cache_dir()
+    return folder is not None and (folder / f"{name}.npz").is_file()
+
+
 def save(name: str, arrays: dict[str, np.ndarray]) -> None:
     """Write ``arrays`` (and the key ``name``) to the cache atomically, then prune it.
 

@@ -24,7 +24,7 @@ from sim.car import CarParams, Kinematics
 from sim.centreline import arc_length_map, centre_line, fill_unmapped, lap_length, wrapped_delta
 from sim.footprint import build_clearance_table, build_crash_table, corner_clearance
 from sim.laps import Segment, forward_finish_line
-from sim.radar import RadarTable, disk_cached
+from sim.radar import RadarTable, disk_cached, table_key
 from sim.spaces import Box
 from sim.track import Track
 from sim.track_loading import load_track
@@ -160,8 +160,7 @@ def course_tables(
 ) -> tuple[np.ndarray, np.ndarray]:
     """The clearance table and the arc-length map of a course: from the disk cache (keyed by
     the wall mask, the car parameters and the centre line), else built and cached."""
-    key = "course-" + cache.content_key(track.wall, params, centre, ARC_REACH)
-    key += f"-v{FORMAT_VERSION}"
+    key = course_key(track, params, centre)
     h, w = track.wall.shape
     expected = {
         "clearance": ((params.n_headings, h, w), np.uint8),
@@ -182,6 +181,12 @@ def course_tables(
     return clearance, arc
 
 
+def course_key(track: Track, params: CarParams, centre: np.ndarray) -> str:
+    """The disk-cache name of a course's clearance and arc-length tables (``course_tables``):
+    the wall mask's content, the car parameters, the centre line and the format version."""
+    return f"course-{cache.content_key(track.wall, params, centre, ARC_REACH)}-v{FORMAT_VERSION}"
+
+
 def warm_tables(names: Sequence[str], params: CarParams | None = None, jobs: int = 1) -> None:
     """Put the tables of the tracks ``names`` (bundled names or JSON paths) that the disk
     cache keeps into it, ``jobs`` tracks at a time, so that every later process reads them.
@@ -190,11 +195,13 @@ def warm_tables(names: Sequence[str], params: CarParams | None = None, jobs: int
     only when it is built with numpy (``sim.radar.disk_cached``: with numba each process
     rebuilds it, which is quicker than reading it). With ``jobs`` > 1 the tracks are built in
     that many fresh ("spawn") worker processes, each with its progress lines on stderr: the
-    wall time falls, the CPU time does not. Nothing is built when the disk cache is off.
+    wall time falls, the CPU time does not. Nothing is built when the disk cache is off, and
+    no worker starts for a track whose tables the cache holds already (``is_warm``): starting
+    one costs about a second of CPU, to find them there.
     """
     if cache.cache_dir() is None:
         return
-    names = list(names)
+    names = [name for name in names if not is_warm(name, params)]
     if jobs <= 1 or len(names) <= 1:
         for name in names:
             _warm_one(name, params)
@@ -203,6 +210,17 @@ def warm_tables(names: Sequence[str], params: CarParams | None = None, jobs: int
     with ProcessPoolExecutor(min(jobs, len(names)), mp_context=context) as pool:
         for _ in pool.map(_warm_one, names, [params] * len(names)):
             pass  # a worker's error is raised here
+
+
+def is_warm(name: str, params: CarParams | None = None) -> bool:
+    """Does the disk cache hold every table of track ``name`` that ``warm_tables`` puts there
+    (by file name: the tables' content is checked when they are read)?"""
+    track = load_track(name, params)
+    params = params or CarParams()
+    radar = table_key(track.wall, params.turn_step, params.radar_range)
+    if disk_cached() and not cache.has(radar):
+        return False
+    return cache.has(course_key(track, params, centre_line(track)))
 
 
 def _warm_one(name: str, params: CarParams | None) -> None:

@@ -169,3 +169,30 @@ def test_a_bad_course_cache_size_is_refused_naming_the_variable(oval, cache_in, 
     monkeypatch.setenv(course.CACHE_MB_VARIABLE, value)
     with pytest.raises(ValueError, match="NEATQ_COURSE_CACHE_MB"):
         Course.build(oval)
+
+
+@pytest.mark.slow
+def test_warm_tables_starts_no_worker_for_tracks_the_cache_holds(
+    tmp_path, track_writer, cache_in, monkeypatch
+):
+    """A comparison warms its tracks' tables before its workers start; when the cache holds
+    them all, no process is spawned to find that out. A track whose course file is gone is
+    warm no longer, and only it is built again."""
+    paths = [str(track_writer(tmp_path, "oval")),
+             str(track_writer(tmp_path, "island", inner=(130, 135, 220, 50)))]  # fmt: skip
+    course.warm_tables(paths, jobs=1)
+    assert all(course.is_warm(p) for p in paths)
+
+    def no_pool(*args, **kwargs):
+        raise AssertionError("warm_tables started worker processes")
+
+    monkeypatch.setattr(course, "ProcessPoolExecutor", no_pool)
+    course.warm_tables(paths, jobs=2)
+    files = sorted(cache_in.glob("course-*.npz"))
+    track = sim.load_track(paths[1])
+    gone = cache_in / f"{course.course_key(track, CarParams(), centre_line(track))}.npz"
+    assert gone in files
+    gone.unlink()
+    assert course.is_warm(paths[0]) and not course.is_warm(paths[1])
+    course.warm_tables(paths, jobs=2)  # one track to build: in this process, no pool
+    assert sorted(cache_in.glob("course-*.npz")) == files

@@ -214,6 +214,7 @@ def test_reaching_the_fitness_threshold_ends_the_run_like_neat_python(tmp_path, 
         "60",
         "--test-episodes",
         "0",
+        "--no-figures",
         "--out",
         str(out),
     ]

@@ -6,13 +6,15 @@ NEAT: best fitness, best and mean fitness, mean fitness, species fitness, and sp
 each generation's champion and a drawing of the best network.
 The Q-learning figures are drawn by ``qlearn.plots`` (``plot_training`` and
 ``plot_inference``).
+
+pyplot is imported by the functions that draw, not with the module: a run without figures
+(``--no-figures``, a comparison's workers) then never pays its import (about a second).
 """
 
 from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib.pyplot as plt
 import numpy as np
 
 from neatlite.reporting import StatisticsReporter
@@ -22,6 +24,8 @@ from study.runs import write_atomic
 def save_figure(fig, path: Path) -> Path:
     """Save a matplotlib figure as PNG atomically and close it."""
     import io
+
+    import matplotlib.pyplot as plt
 
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=110, bbox_inches="tight")
@@ -100,6 +104,8 @@ def statistics_data(records: list[dict], species_fitness_func: str = "max") -> d
 def validation_curve(records, path: Path, yardstick: float | None = None, title: str = "") -> Path:
     """Each generation champion's test score on the held-out validation poses (the measure of
     ``study.measures``), with the ceiling (1) and, if given, the wall follower's score."""
+    import matplotlib.pyplot as plt
+
     gens = [r["generation"] for r in records]
     fig, ax = plt.subplots(figsize=(6.4, 3.6))
     ax.plot(gens, [r.get("validation_score", float("nan")) for r in records], color="tab:green",
@@ -140,6 +146,8 @@ def aspect_trends(comparisons, path: Path, title: str = "") -> Path:
     Implements: the statistics-and-report issue, "each learner's score against each aspect: a
     scatter plus a fitted trend, with CIs".
     """
+    import matplotlib.pyplot as plt
+
     from study.aspects import LABEL, UNITS, aspect_name
 
     count = max(1, len(comparisons))

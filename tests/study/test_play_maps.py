@@ -91,7 +91,7 @@ def _subprocess(argv: list, cwd) -> subprocess.CompletedProcess:
 @pytest.mark.slow
 def test_python_m_study_cli_runs_qlearn_in_a_subprocess(tmp_path):
     argv = [sys.executable, "-m", "study.cli", "qlearn", "--episodes", "5", "--max-steps", "50",
-            "--test-episodes", "1", "--out", "q"]  # fmt: skip
+            "--test-episodes", "1", "--no-figures", "--out", "q"]  # fmt: skip
     done = _subprocess(argv, tmp_path)
     assert done.returncode == 0, done.stderr
     assert (tmp_path / "q" / "summary.json").is_file()

@@ -5,8 +5,10 @@ A module, not fixtures: tests use them while pytest collects, before any fixture
 ``@pytest.mark.parametrize`` arguments, and at module level to build their own constants from
 them, as ``TINY_COMPARE + ...``)."""
 
-Q_ARGS = ["--episodes", "30", "--max-steps", "200", "--test-episodes", "2"]
-"""The budget of the ``q_run`` fixture and of the tests' other Q-learning runs."""
+Q_RUN_ARGS = ["--episodes", "30", "--max-steps", "200", "--test-episodes", "2"]
+"""The budget of the ``q_run`` fixture, which draws its figures."""
+Q_ARGS = [*Q_RUN_ARGS, "--no-figures"]
+"""The budget of the tests' other Q-learning runs: without figures (``q_run``'s are checked)."""
 NEAT_RUN_ARGS = ["--pop", "10", "--max-steps", "200"]
 """The budget of the ``neat_run`` fixture, which draws its figures."""
 NEAT_ARGS = [*NEAT_RUN_ARGS, "--no-figures"]

@@ -19,7 +19,7 @@ from pathlib import Path
 import pytest
 
 from study.cli import main
-from tests.study.budgets import NEAT_RUN_ARGS, Q_ARGS
+from tests.study.budgets import NEAT_RUN_ARGS, Q_RUN_ARGS
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -104,7 +104,7 @@ def hold_lock():
 def q_run(tmp_path_factory, run_cli):
     """A finished 30-episode Q-learning run on map1_loop, seed 3."""
     out = tmp_path_factory.mktemp("q") / "run"
-    assert run_cli(["qlearn", *Q_ARGS, "--seed", "3", "--out", out]) == 0
+    assert run_cli(["qlearn", *Q_RUN_ARGS, "--seed", "3", "--out", out]) == 0
     return out
 
 

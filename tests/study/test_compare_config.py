@@ -411,7 +411,8 @@ def test_q_schedules_can_decay_over_the_episode_cap_instead_of_the_budget(tmp_pa
     path = write(tmp_path / "c.toml", 'maps = ["map1_loop"]\nseeds = 1\nstep_budget = 10000000\n'
                  "q_episodes = 6\nneat_max_generations = 1\nneat_pop = 4\nmax_steps = 200\n"
                  "test_episodes = 1\ncurve_points = 1\nvalidation_episodes = 1\n"
-                 'q_decay_over = "episodes"\nq_decay_fraction = 0.5\n')  # fmt: skip
+                 'q_decay_over = "episodes"\nq_decay_fraction = 0.5\n'
+                 "run_figures = false\n")  # fmt: skip
     assert run_cli(["compare", "--config", path, "--jobs", 1, "--out", tmp_path / "o"]) == 0
     learner = QLearner.load(tmp_path / "o" / "runs" / "qlearn-map1_loop-s0" / "qtable.npz")
     assert learner.episodes_trained == 6

@@ -12,7 +12,7 @@ from sim import load_track
 from study.fastq.runs import train_q_batch
 from study.presets import preset_qconfig
 from study.q_run import PARTIAL_ROWS
-from tests.study.budgets import Q_ARGS
+from tests.study.budgets import Q_RUN_ARGS
 
 SAME_BYTES = ("train.csv", "test.csv", "qconfig.json", "train_reward.png", "test_reward.png")
 WALL_TIMES = ("train_seconds", "first_lap_seconds")
@@ -20,9 +20,10 @@ WALL_TIMES = ("train_seconds", "first_lap_seconds")
 
 @pytest.fixture(scope="module")
 def two_seed_batch(tmp_path_factory, run_cli):
-    """``study qlearn --seeds 2 --seed 2`` with the budget of the ``q_run`` fixture (seed 3)."""
+    """``study qlearn --seeds 2 --seed 2`` with the budget of the ``q_run`` fixture (seed 3),
+    figures included (they are compared too)."""
     out = tmp_path_factory.mktemp("batch") / "run"
-    assert run_cli(["qlearn", *Q_ARGS, "--seed", "2", "--seeds", "2", "--out", out]) == 0
+    assert run_cli(["qlearn", *Q_RUN_ARGS, "--seed", "2", "--seeds", "2", "--out", out]) == 0
     return out
 
 

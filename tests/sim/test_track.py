@@ -154,6 +154,22 @@ def test_wall_mask_matches_colour_exactly(oval):
     assert not (grey & mask).any() and grey[230, 240]
 
 
+def test_wall_mask_needs_all_three_channels_to_match(tmp_path):
+    """Pixels that match the wall colour in one or two channels only are road: the mask is
+    exactly "every channel equal", pixel for pixel, on a noisy image of near-wall colours."""
+    import pygame
+
+    rng = np.random.default_rng(2)
+    colour = np.array([200, 10, 90])
+    pixels = colour + rng.integers(0, 2, size=(64, 48, 3))  # (width, height, 3), pygame's order
+    path = tmp_path / "noise.png"
+    pygame.image.save(pygame.surfarray.make_surface(pixels.astype(np.uint8)), str(path))
+    mask = load_wall_mask(path, tuple(int(c) for c in colour), path)
+    expected = np.all(pixels == colour, axis=2).T
+    assert mask.shape == (48, 64) and mask.flags.c_contiguous
+    assert np.array_equal(mask, expected) and 0 < mask.sum() < mask.size / 4
+
+
 @pytest.mark.slow  # builds two courses
 def test_start_pose_too_close_to_the_edge_is_rejected_by_envs(oval_path, oval):
     # centre on the road (y = 270) but the 40 px car's corners reach the wall at row 280

@@ -16,8 +16,7 @@ from sim.centreline import centre_line, lap_length
 from sim.footprint import corner_pixel_offsets
 from sim.track import resolve_track_json
 from sim.trackcheck import mask_array, pixel_mask, wall_thickness
-from sim.trackgen import FAMILY, TEST_SEEDS, TRAIN_SEEDS, challenge_specs, main
-from sim.trackgen.build import generate_track, write_track
+from sim.trackgen import TEST_SEEDS, TRAIN_SEEDS, challenge_specs, main
 
 pytestmark = pytest.mark.slow  # end-to-end: seconds per test (-m 'not slow' skips)
 
@@ -30,6 +29,14 @@ TOP_SPEED_RADIUS = 20 / (2 * math.sin(math.radians(7.5)))  # 76.6 px
 def loaded(name):
     """A track loaded (and so checked) once for this module."""
     return sim.load_track(name)
+
+
+@cache
+def family_specs(split):
+    """``challenge_specs(split)``, drawn once for this module: a split's six draws take about
+    5 s of CPU (hundreds of rejected draws), and the spec, regeneration and command tests all
+    start from them; the specs are frozen dataclasses, so sharing them is read-only."""
+    return tuple(challenge_specs(split))
 
 
 def sidecar(name):
@@ -66,37 +73,35 @@ def test_training_and_test_tracks_come_from_disjoint_seeds():
 
 @pytest.mark.parametrize("split", ["train", "test"])
 def test_committed_specs_are_what_the_family_draws_from_the_seeds(split):
-    for spec in challenge_specs(split):
+    for spec in family_specs(split):
         expected = json.loads(json.dumps(spec.to_dict()))
         assert sidecar(spec.name)["generator"]["spec"] == expected, spec.name
 
 
-@pytest.mark.parametrize("name", ["ch_train_00", "ch_test_02"])
-def test_committed_files_are_regenerated_byte_for_byte(tmp_path, name):
-    split, k = name.split("_")[1], int(name[-2:])
-    seeds = TRAIN_SEEDS if split == "train" else TEST_SEEDS
-    png, json_path = write_track(generate_track(FAMILY.spec(seeds[k], name)), tmp_path)
-    committed = resolve_track_json(name)
-    assert json_path.read_bytes() == committed.read_bytes()
-    assert png.read_bytes() == committed.with_suffix(".png").read_bytes()
-
-
-def test_the_command_writes_the_set_and_its_preview(tmp_path, monkeypatch, capsys):
-    """``--challenge`` regenerates every spec of both splits plus the preview (two tracks here,
-    to keep the test short: the byte-for-byte test above covers the drawing)."""
+def test_the_command_writes_the_set_byte_for_byte_and_its_preview(tmp_path, monkeypatch, capsys):
+    """``--challenge`` regenerates every spec of both splits plus the preview: here one track
+    of each split (``ch_train_00`` and ``ch_test_02``), whose files must equal the committed
+    ones byte for byte; the other ten are covered by the spec test above, since the drawing
+    is the same code for every spec."""
     import sim.trackgen.cli as cli
 
-    monkeypatch.setattr(cli, "challenge_specs", lambda split: challenge_specs(split)[:1])
+    chosen = {"train": family_specs("train")[:1], "test": family_specs("test")[2:3]}
+    monkeypatch.setattr(cli, "challenge_specs", lambda split: list(chosen[split]))
     assert main(["--challenge", "--out", str(tmp_path)]) == 0
     names = sorted(p.name for p in tmp_path.iterdir())
     assert names == [
-        "ch_test_00.json",
-        "ch_test_00.png",
+        "ch_test_02.json",
+        "ch_test_02.png",
         "ch_train_00.json",
         "ch_train_00.png",
         "preview.png",
     ]
     assert str(tmp_path / "preview.png") in capsys.readouterr().out
+    for name in ("ch_train_00", "ch_test_02"):
+        committed = resolve_track_json(name)
+        assert (tmp_path / f"{name}.json").read_bytes() == committed.read_bytes(), name
+        png = committed.with_suffix(".png")
+        assert (tmp_path / f"{name}.png").read_bytes() == png.read_bytes(), name
 
 
 @pytest.mark.parametrize("name", TRAIN + TEST)

@@ -41,62 +41,93 @@ def plain_drive(driver, env, genomes, config):
     return fitness, summary
 
 
-NEEDS_NUMBA = pytest.mark.skipif(not AVAILABLE, reason="numba not installed")
-COMPILED = [False, pytest.param(True, marks=NEEDS_NUMBA),
-            pytest.param("short table", marks=NEEDS_NUMBA)]  # fmt: skip
+def assign(fitness):
+    """A fitness function for ``Population.run`` that gives each genome its ``fitness`` just
+    checked, instead of driving the generation again (``NeatDriver.__call__`` is ``drive``
+    and this same assignment)."""
+
+    def evaluate(genomes, config):
+        for (_, genome), value in zip(genomes, fitness.tolist(), strict=True):
+            genome.fitness = value
+
+    return evaluate
+
+
+COMPILED = [False, True, "short table"] if AVAILABLE else [False]
 """The Python loop; the compiled loop of the steps whose actions are known; the compiled loop
 with a level table that stops short of a full 300 px reading, so that the Python loop takes
-the steps where a radar reads past it (the kernel's fallback)."""
+the steps where a radar reads past it (the kernel's fallback). The two compiled loops need
+numba."""
 
 
-@pytest.mark.parametrize("compiled", COMPILED)
 @pytest.mark.parametrize(
     "fitness, allowance",
     [("study", None), ("progress", None), ("distance", None), ("study", 9_000)],
 )
 @pytest.mark.slow
-def test_the_live_drive_equals_the_plain_drive(oval, fitness, allowance, compiled, monkeypatch):
-    if compiled == "short table":
-        from study import neat_drive_kernel
+def test_the_live_drive_equals_the_plain_drive(oval, fitness, allowance, monkeypatch):
+    """Each generation's plain drive is the reference for every loop of ``COMPILED``: one
+    population evolves (on the fitness all of them must give), and each loop drives it with
+    its own ``NeatDriver``, whose memo carries over from generation to generation as in a run.
+    """
+    from study import neat_drive_kernel
 
-        full = neat_drive_kernel.level_table
-        monkeypatch.setattr(neat_drive_kernel, "level_table", lambda f, r: full(f, r)[:300])
+    full = neat_drive_kernel.level_table
     config = preset_neat_config("paper")
-    driver = NeatDriver(oval, max_steps=250, fitness=fitness, laps=1, step_allowance=allowance,
-                        compiled=compiled)  # fmt: skip
+    drivers = {
+        compiled: NeatDriver(
+            oval,
+            max_steps=250,
+            fitness=fitness,
+            laps=1,
+            step_allowance=allowance,
+            compiled=compiled,
+        )  # fmt: skip
+        for compiled in COMPILED
+    }
     population = Population(config, seed=5)
-    checked = {"stopped": 0, "laps": 0, "finished": 0, "steps": 0, "python steps": 0}
-    for _ in range(3):  # a few generations, so that some networks have hidden nodes
+    checked = {c: {"stopped": 0, "laps": 0, "finished": 0, "steps": 0, "python steps": 0}
+               for c in COMPILED}  # fmt: skip
+    for generation in range(3):  # a few generations, so that some networks have hidden nodes
         genomes = list(population.population.items())
-        expected, summary = plain_drive(driver, driver.env(len(genomes)), genomes, config)
-        env = driver.env(len(genomes))
-        python_step = env.step_running
+        reference = drivers[False]
+        expected, summary = plain_drive(reference, reference.env(len(genomes)), genomes, config)
+        for compiled, driver in drivers.items():
+            where = f"compiled={compiled!r}, generation {generation}"
+            books = checked[compiled]
+            env = driver.env(len(genomes))
+            python_step = env.step_running
 
-        def counted(actions, step=python_step):
-            checked["python steps"] += 1
-            return step(actions)
+            def counted(actions, step=python_step, books=books):
+                books["python steps"] += 1
+                return step(actions)
 
-        env.step_running = counted  # the steps the Python loop takes
-        got, drive = driver.drive(genomes, config)
-        del env.step_running
-        checked["steps"] += drive.steps
-        assert np.array_equal(got, expected)
-        assert summary == (drive.env_steps, drive.max_laps, drive.first_lap_step,
-                           drive.best_distance, drive.steps, drive.best_progress,
-                           drive.finished)  # fmt: skip
-        checked["stopped"] += int((~env.running).sum())
-        checked["laps"] += drive.max_laps
-        checked["finished"] += drive.finished
-        population.run(driver, 1)
-    # the comparison covered cars that stopped, cars that lapped, and (progress) finishers
-    assert checked["stopped"] > 0 and checked["laps"] > 0
-    assert checked["finished"] > 0 or fitness != "progress"
-    if compiled is True:  # the compiled loop took every step
-        assert checked["python steps"] == 0 and checked["steps"] > 0
-    elif compiled:  # ... but those where a radar read past the short table
-        assert 0 < checked["python steps"] < checked["steps"]
-    else:
-        assert checked["python steps"] == checked["steps"]
+            env.step_running = counted  # the steps the Python loop takes
+            with monkeypatch.context() as patch:
+                if compiled == "short table":
+                    patch.setattr(neat_drive_kernel, "level_table",
+                                  lambda f, r: full(f, r)[:300])  # fmt: skip
+                got, drive = driver.drive(genomes, config)
+            del env.step_running
+            books["steps"] += drive.steps
+            assert np.array_equal(got, expected), where
+            assert summary == (drive.env_steps, drive.max_laps, drive.first_lap_step,
+                               drive.best_distance, drive.steps, drive.best_progress,
+                               drive.finished), where  # fmt: skip
+            books["stopped"] += int((~env.running).sum())
+            books["laps"] += drive.max_laps
+            books["finished"] += drive.finished
+        population.run(assign(expected), 1)
+    for compiled, books in checked.items():
+        # the comparison covered cars that stopped, cars that lapped, and (progress) finishers
+        assert books["stopped"] > 0 and books["laps"] > 0, compiled
+        assert books["finished"] > 0 or fitness != "progress", compiled
+        if compiled is True:  # the compiled loop took every step
+            assert books["python steps"] == 0 and books["steps"] > 0, books
+        elif compiled:  # ... but those where a radar read past the short table
+            assert 0 < books["python steps"] < books["steps"], books
+        else:
+            assert books["python steps"] == books["steps"], books
 
 
 def test_kept_actions_follow_a_longer_radar():

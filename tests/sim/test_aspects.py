@@ -21,7 +21,6 @@ from sim.trackgen.aspects import (
     aspect_track,
     control_points,
 )
-from sim.trackgen.build import write_track
 from sim.trackgen.measure import centreline_aspects, measure_width
 from sim.trackgen.spec import TrackSpecError
 
@@ -108,16 +107,6 @@ def test_the_json_states_the_family_the_varied_aspect_and_the_measured_aspects(n
                                            else 1e-3, abs=0.5), key  # fmt: skip
 
 
-@pytest.mark.parametrize("row", [0, 8])  # the base, and turn sharpness high
-@pytest.mark.slow
-def test_committed_files_are_regenerated_byte_for_byte(tmp_path, row):
-    track = aspect_track(*aspect_designs()[row])
-    png, json_path = write_track(track, tmp_path)
-    committed = resolve_track_json(track.spec.name)
-    assert json_path.read_bytes() == committed.read_bytes()
-    assert png.read_bytes() == committed.with_suffix(".png").read_bytes()
-
-
 def test_committed_specs_are_what_the_designs_give():
     for row, name in zip(aspect_designs(), NAMES, strict=True):
         spec = aspect_spec(*row)
@@ -156,11 +145,26 @@ def test_a_distance_too_short_for_the_turns_is_refused_naming_the_straights():
 
 
 @pytest.mark.slow
-def test_the_command_writes_the_set_and_its_preview(tmp_path, monkeypatch, capsys):
+def test_the_command_writes_the_set_byte_for_byte_and_its_preview(tmp_path, monkeypatch, capsys):
+    """``--aspects`` writes every track of the set plus the preview: here two of them, the base
+    and turn sharpness high (rows 0 and 8), whose files must equal the committed ones byte
+    for byte; the spec test above covers the other rows, drawn by the same code."""
     import sim.trackgen.cli as cli
 
-    monkeypatch.setattr(cli, "aspect_tracks", lambda: [aspect_track(*aspect_designs()[0])])
+    rows = [aspect_designs()[row] for row in (0, 8)]
+    monkeypatch.setattr(cli, "aspect_tracks", lambda: [aspect_track(*row) for row in rows])
     assert main(["--aspects", "--out", str(tmp_path)]) == 0
     names = sorted(p.name for p in tmp_path.iterdir())
-    assert names == ["asp_base.json", "asp_base.png", "preview.png"]
+    assert names == [
+        "asp_base.json",
+        "asp_base.png",
+        "asp_turn_sharpness_high.json",
+        "asp_turn_sharpness_high.png",
+        "preview.png",
+    ]
     assert str(tmp_path / "preview.png") in capsys.readouterr().out
+    for name in ("asp_base", "asp_turn_sharpness_high"):
+        committed = resolve_track_json(name)
+        assert (tmp_path / f"{name}.json").read_bytes() == committed.read_bytes(), name
+        png = committed.with_suffix(".png")
+        assert (tmp_path / f"{name}.png").read_bytes() == png.read_bytes(), name

@@ -178,29 +178,45 @@ def open_sample(
     return None
 
 
-def road_extent(road: np.ndarray, p: np.ndarray, direction: np.ndarray) -> int:
-    """How many 1 px steps from ``p`` along ``direction`` stay on drivable road."""
-    h, w = road.shape
-    t = np.arange(1, int(math.hypot(h, w)))
-    xs = np.floor(p[0] + t * direction[0]).astype(int)
-    ys = np.floor(p[1] + t * direction[1]).astype(int)
-    inside = (xs >= 0) & (ys >= 0) & (xs < w) & (ys < h)
-    ok = inside & road[np.clip(ys, 0, h - 1), np.clip(xs, 0, w - 1)]
-    return int(np.argmin(ok)) if not ok.all() else len(t)
-
-
 def cross_section(road: np.ndarray, p: np.ndarray, directions: int = 36) -> np.ndarray:
     """The narrowest chord of drivable road through ``p``: its two ends (2, 2), each the last
     road step before a wall. In a stretch of road this runs across it, from wall to wall, even
-    where a coarse centre line (one derived from the checkpoints) does not follow the road."""
-    best: tuple[float, np.ndarray, np.ndarray] | None = None
-    for angle in np.arange(directions) * math.pi / directions:
-        u = np.array([math.cos(angle), math.sin(angle)])
-        ahead, back = road_extent(road, p, u), road_extent(road, p, -u)
-        if best is None or ahead + back < best[0]:
-            best = (ahead + back, p + ahead * u, p - back * u)
-    assert best is not None  # directions >= 1
-    return np.array(best[1:])
+    where a coarse centre line (one derived from the checkpoints) does not follow the road.
+
+    Of equally narrow chords, the first direction's (from east, turning toward +y) is kept.
+    """
+    units = [
+        np.array([math.cos(angle), math.sin(angle)])
+        for angle in np.arange(directions) * math.pi / directions
+    ]
+    rays = np.array(units + [-u for u in units])  # each direction ahead, then back
+    extent = road_extents(road, p, rays)
+    ahead, back = extent[:directions], extent[directions:]
+    best = int(np.argmin(ahead + back))
+    u = units[best]
+    return np.array([p + int(ahead[best]) * u, p - int(back[best]) * u])
+
+
+def road_extents(road: np.ndarray, p: np.ndarray, rays: np.ndarray, chunk: int = 64) -> np.ndarray:
+    """For each unit vector of ``rays`` (n, 2): how many 1 px steps from ``p`` along it stay on
+    drivable road (at most the map's diagonal). All rays at once, ``chunk`` steps at a time:
+    a chord across a road ends within the first chunk or two."""
+    h, w = road.shape
+    steps = int(math.hypot(h, w)) - 1
+    extent = np.full(len(rays), max(steps, 0))
+    todo = np.arange(len(rays))
+    for first in range(1, steps + 1, chunk):
+        t = np.arange(first, min(first + chunk, steps + 1))
+        xs = np.floor(p[0] + t * rays[todo, 0][:, None]).astype(int)
+        ys = np.floor(p[1] + t * rays[todo, 1][:, None]).astype(int)
+        inside = (xs >= 0) & (ys >= 0) & (xs < w) & (ys < h)
+        ok = inside & road[np.clip(ys, 0, h - 1), np.clip(xs, 0, w - 1)]
+        ended = ~ok.all(axis=1)
+        extent[todo[ended]] = first - 1 + np.argmin(ok[ended], axis=1)
+        todo = todo[~ended]
+        if not todo.size:
+            break
+    return extent
 
 
 def far_cut(line: np.ndarray, i: int, road: np.ndarray) -> Cut | None:

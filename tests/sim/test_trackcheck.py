@@ -5,14 +5,17 @@ road ring around an island) or from a copy of a bundled map's PNG with an edited
 """
 
 import json
+import math
 import shutil
 
+import numpy as np
 import pytest
 
 import sim
 from sim.__main__ import main
 from sim.car import CarParams
 from sim.trackcheck import check_track, corner_step_reach
+from sim.trackcheck.cuts import cross_section, drivable
 
 CORNERS = CarParams(crash_test="corners")
 SWEPT = CarParams(crash_test="swept")
@@ -256,3 +259,48 @@ def test_check_command_refuses_a_missing_file_and_takes_the_crash_test(
     assert main(["check", "--crash-test", "swept", str(path)]) == 0
     assert main(["check", "--crash-test", "corners", str(path)]) == 1
     assert "walls: " in capsys.readouterr().out
+
+
+def road_extent_one_ray(road, p, direction):
+    """How many 1 px steps from ``p`` along ``direction`` stay on road: every step up to the
+    map's diagonal at once (the first form of ``sim.trackcheck.cuts.road_extents``)."""
+    h, w = road.shape
+    t = np.arange(1, int(math.hypot(h, w)))
+    xs = np.floor(p[0] + t * direction[0]).astype(int)
+    ys = np.floor(p[1] + t * direction[1]).astype(int)
+    inside = (xs >= 0) & (ys >= 0) & (xs < w) & (ys < h)
+    ok = inside & road[np.clip(ys, 0, h - 1), np.clip(xs, 0, w - 1)]
+    return int(np.argmin(ok)) if not ok.all() else len(t)
+
+
+def cross_section_ray_by_ray(road, p, directions=36):
+    """``cross_section`` as first written: one ray at a time, the first narrowest kept."""
+    best = None
+    for angle in np.arange(directions) * math.pi / directions:
+        u = np.array([math.cos(angle), math.sin(angle)])
+        ahead, back = road_extent_one_ray(road, p, u), road_extent_one_ray(road, p, -u)
+        if best is None or ahead + back < best[0]:
+            best = (ahead + back, p + ahead * u, p - back * u)
+    return np.array(best[1:])
+
+
+@pytest.mark.slow  # loads a bundled map: about 1 s when no other test of the file has
+def test_cross_section_of_all_rays_at_once_equals_ray_by_ray():
+    """Random roads from empty to nearly full (rays that end next to ``p``, in a later chunk
+    or at the map's edge), points on and off the map, and a bundled map's eroded road at its
+    centre-line samples, where equally narrow chords make the tie-break matter."""
+    rng = np.random.default_rng(7)
+    for _ in range(20):
+        h, w = (int(v) for v in rng.integers(1, 200, 2))
+        road = rng.random((h, w)) > rng.choice([0.0, 0.001, 0.01, 0.2])
+        p = rng.uniform(-5, (w + 5, h + 5))
+        directions = int(rng.integers(1, 40))
+        got, want = (
+            cross_section(road, p, directions),
+            cross_section_ray_by_ray(road, p, directions),
+        )
+        assert np.array_equal(got, want), (h, w, p, directions)
+    track = sim.load_track("map3_sharp")
+    road = drivable(track.wall, 8)
+    for p in np.asarray(track.centre_line, dtype=float)[::60]:
+        assert np.array_equal(cross_section(road, p), cross_section_ray_by_ray(road, p)), p

@@ -136,9 +136,11 @@ def test_warm_tables_builds_nothing_with_the_cache_off(oval_path, monkeypatch, c
 
 
 @pytest.mark.slow
-def test_warm_tables_raises_a_worker_error(tmp_path, cache_in):
+def test_warm_tables_raises_a_worker_error(tmp_path, oval_path, cache_in):
+    """The other worker builds the small oval: any valid track will do beside the missing one
+    (a bundled map's tables take seconds to build)."""
     with pytest.raises(sim.TrackError):
-        course.warm_tables([str(tmp_path / "missing.json"), "map1_loop"], jobs=2)
+        course.warm_tables([str(tmp_path / "missing.json"), str(oval_path)], jobs=2)
 
 
 @pytest.mark.slow

@@ -34,32 +34,37 @@ BUILDS = [
     ),
 ]
 """The two edge builds: numpy, and the numba-compiled loop (when numba is installed)."""
+EDGE_BUILDS = [False, True] if batch_kernel.AVAILABLE else [False]
+"""The same, for a test that checks both against one reference."""
 
 
-@pytest.mark.parametrize("compiled", BUILDS)
 @pytest.mark.slow
-def test_edge_build_equals_the_sweep_on_random_walls(compiled):
+def test_edge_build_equals_the_sweep_on_random_walls():
     """Every pixel, every direction: walls of random density touching the map's edges (so rays
     leave the map too), ranges shorter and longer than the map; the directions of one wall
-    share their edges, as a table's build shares them."""
+    share their edges, as a table's build shares them. Both edge builds (``EDGE_BUILDS``)
+    against one sweep per direction."""
     rng = np.random.default_rng(3)
     for _ in range(12):
         h, w = (int(v) for v in rng.integers(3, 70, 2))
         wall = rng.random((h, w)) < rng.uniform(0.01, 0.6)
         radar_range = int(rng.integers(1, 100))
-        edges: radar.WallEdges = {}
+        edges: dict[bool, radar.WallEdges] = {compiled: {} for compiled in EDGE_BUILDS}
         for k in range(24):
             expected = sweep_ray_lengths(wall, 15 * k, radar_range)
-            got = build_ray_lengths(wall, 15 * k, radar_range, compiled, edges)
-            assert np.array_equal(got, expected)
+            for compiled in EDGE_BUILDS:
+                got = build_ray_lengths(wall, 15 * k, radar_range, compiled, edges[compiled])
+                assert np.array_equal(got, expected), (h, w, radar_range, k, compiled)
 
 
-@pytest.mark.parametrize("compiled", BUILDS)
 @pytest.mark.slow
-def test_edge_build_equals_the_sweep_on_the_oval(oval, compiled):
+def test_edge_build_equals_the_sweep_on_the_oval(oval):
+    """Both edge builds against one sweep per direction (the sweep is the slow part)."""
     for k in range(24):
         expected = sweep_ray_lengths(oval.wall, 15 * k, 300)
-        assert np.array_equal(build_ray_lengths(oval.wall, 15 * k, 300, compiled), expected), k
+        for compiled in EDGE_BUILDS:
+            got = build_ray_lengths(oval.wall, 15 * k, 300, compiled)
+            assert np.array_equal(got, expected), (k, compiled)
 
 
 def test_table_equals_per_pixel_reference_at_random_poses(oval):

@@ -14,7 +14,7 @@ import pytest
 
 import sim
 from qlearn import QConfig, QLearner, train
-from qlearn.rng import BufferedUniform
+from qlearn.rng import BLOCK, BufferedUniform
 from sim.actions import STUDY_ACTIONS, THREE_ACTIONS
 from sim.rewards import REWARDS
 from sim.track import Checkpoint, Pose, Track
@@ -112,11 +112,16 @@ def assert_same_runs(ref, got) -> None:
 
 @pytest.mark.slow
 def test_three_seeds_on_map1_loop_equal_the_reference_bit_for_bit():
-    cfg = QConfig(train_episodes=200, max_steps=300)
-    ref = reference("map1_loop", [cfg] * 3, [0, 1, 2], "study", 200)
-    got = fused("map1_loop", [cfg] * 3, [0, 1, 2], "study", 200, unit=70)
+    """80 episodes of up to 300 steps (8,000 to 13,000 steps a learner): crashes, time-outs,
+    checkpoints and laps all happen, in three units of work, the last one short."""
+    cfg = QConfig(train_episodes=80, max_steps=300)
+    ref = reference("map1_loop", [cfg] * 3, [0, 1, 2], "study", 80)
+    got = fused("map1_loop", [cfg] * 3, [0, 1, 2], "study", 80, unit=30)
     assert_same_runs(ref, got)
-    assert sum(sum(i["checkpoints"] for i in h.infos) for h in ref[1]) > 0  # rewards were paid
+    histories = ref[1]
+    assert sum(sum(i["checkpoints"] for i in h.infos) for h in histories) > 0, "no reward paid"
+    assert all(any(h.terminated) and any(h.truncated) for h in histories), "no crash or time-out"
+    assert max(i["laps"] for h in histories for i in h.infos) >= 1, "no lap"
 
 
 @pytest.mark.slow
@@ -126,8 +131,8 @@ def test_learners_with_their_own_alpha_epsilon_and_gamma_equal_the_reference():
         QConfig(max_steps=250, epsilon_start=1.0, epsilon_end=0.05, decay="linear"),
         QConfig(max_steps=300, alpha_start=1.0, alpha_end=1.0, decay_fraction=0.1),
     ]
-    ref = reference("map1_loop", cfgs, [5, 5, 6], "progress", 150)
-    got = fused("map1_loop", cfgs, [5, 5, 6], "progress", 150)
+    ref = reference("map1_loop", cfgs, [5, 5, 6], "progress", 80)
+    got = fused("map1_loop", cfgs, [5, 5, 6], "progress", 80)
     assert_same_runs(ref, got)
     assert len({h.returns[-1] for h in got[1]}) == 3  # the settings made a difference
 
@@ -173,6 +178,8 @@ def test_every_reward_equals_the_reference_on_a_track_with_laps(ring, reward):
     got = fused(ring, [cfg] * 2, [0, 1], reward, 150, unit=40, buffer_blocks=2)
     assert_same_runs(ref, got)
     assert max(i["laps"] for h in ref[1] for i in h.infos) >= 1  # the premise: laps happened
+    # and the kernel's two blocks of random numbers ran out: each step draws at least one
+    assert min(sum(h.lengths) for h in ref[1]) > 2 * BLOCK
 
 
 @pytest.mark.slow
@@ -189,9 +196,9 @@ def test_max_laps_ends_episodes_as_raceenv_does(ring):
 @pytest.mark.slow
 def test_the_three_action_set_equals_the_reference(ring):
     """``sim.THREE_ACTIONS`` (a study compare's ``actions = "three"``): tables of 3 actions."""
-    cfg = QConfig(train_episodes=150, max_steps=200, decay_fraction=0.3)
-    ref = reference(ring, [cfg] * 2, [0, 1], "progress", 150, actions=THREE_ACTIONS)
-    got = fused(ring, [cfg] * 2, [0, 1], "progress", 150, unit=40, actions=THREE_ACTIONS)
+    cfg = QConfig(train_episodes=80, max_steps=200, decay_fraction=0.3)
+    ref = reference(ring, [cfg] * 2, [0, 1], "progress", 80, actions=THREE_ACTIONS)
+    got = fused(ring, [cfg] * 2, [0, 1], "progress", 80, unit=30, actions=THREE_ACTIONS)
     assert_same_runs(ref, got)
     assert got[0][0].q.shape[-1] == 3
     assert max(i["laps"] for h in ref[1] for i in h.infos) >= 1  # the premise: laps happened
@@ -202,12 +209,12 @@ def test_the_three_action_set_equals_the_reference(ring):
 def test_turns_on_the_spot_equal_the_reference(ring, name):
     """The study's "a pure turn covers no distance" (``actions = "study_in_place"``)."""
     actions = sim.ACTION_SETS[name]
-    cfg = QConfig(train_episodes=150, max_steps=200, decay_fraction=0.3)
-    ref = reference(ring, [cfg] * 2, [0, 1], "study", 150, actions=actions)
-    got = fused(ring, [cfg] * 2, [0, 1], "study", 150, unit=40, actions=actions)
+    cfg = QConfig(train_episodes=80, max_steps=200, decay_fraction=0.3)
+    ref = reference(ring, [cfg] * 2, [0, 1], "study", 80, actions=actions)
+    got = fused(ring, [cfg] * 2, [0, 1], "study", 80, unit=30, actions=actions)
     assert_same_runs(ref, got)
     moving = STUDY_ACTIONS if name == "study_in_place" else THREE_ACTIONS
-    other = reference(ring, [cfg], [0], "study", 150, actions=moving)
+    other = reference(ring, [cfg], [0], "study", 80, actions=moving)
     assert other[1][0].returns != ref[1][0].returns  # the premise: turning on the spot mattered
 
 

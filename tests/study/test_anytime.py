@@ -24,6 +24,9 @@ from study.q_state import STUDY_STATE
 NAMES = [a.name for a in STUDY_ACTIONS]
 BUDGET = 3000
 SEED = 3
+QUIET = {"progress": False, "draw_figures": False}
+"""The runs' options here: no progress lines, and no figures (the PNGs cost more than a small
+run's training; every other file of a run is the same without them, and the tests read those)."""
 
 
 def test_budget_points_are_log_spaced_from_the_first_fraction_to_the_whole_budget():
@@ -78,7 +81,7 @@ def q_straight(track, tmp_path_factory):
     cfg, plan = q_setup(track)
     out = tmp_path_factory.mktemp("q") / "run"
     out.mkdir()
-    summary = run_qlearning(track, out, cfg=cfg, step_budget=BUDGET, progress=False,
+    summary = run_qlearning(track, out, cfg=cfg, step_budget=BUDGET, **QUIET,
                             reward="progress", curve=plan)  # fmt: skip
     return out, summary
 
@@ -127,7 +130,7 @@ def test_q_curve_rows_are_the_test_drives_of_both_readings(track, q_straight):
 def test_the_curve_does_not_change_the_training(track, q_straight, tmp_path):
     out, _ = q_straight
     cfg, _ = q_setup(track)
-    run_qlearning(track, tmp_path, cfg=cfg, step_budget=BUDGET, progress=False,
+    run_qlearning(track, tmp_path, cfg=cfg, step_budget=BUDGET, **QUIET,
                   reward="progress")  # fmt: skip
     assert (tmp_path / "train.csv").read_bytes() == (out / "train.csv").read_bytes()
     assert np.array_equal(QLearner.load(tmp_path / "qtable.npz").q,
@@ -141,7 +144,7 @@ def test_the_fused_trainer_keeps_the_same_best_table_and_curve(track, q_straight
     out, summary = q_straight
     cfg, plan = q_setup(track)
     (fused,) = train_q_batch(track, [tmp_path], [cfg], reward="progress",
-                             step_budget=BUDGET, progress=False, threads=1,
+                             step_budget=BUDGET, **QUIET, threads=1,
                              curves=[plan])  # fmt: skip
     for name in (BEST_TABLE, "qtable.npz", CURVE_FILE, "train.csv"):
         assert (tmp_path / name).read_bytes() == (out / name).read_bytes(), name
@@ -185,10 +188,10 @@ def test_a_run_killed_after_a_points_commit_resumes_to_the_same_files(
 
     monkeypatch.setattr(study.q_run.TrainingLog, "commit", commit_then_die)
     with pytest.raises(Killed):
-        run_qlearning(track, tmp_path, cfg=cfg, step_budget=BUDGET, progress=False,
+        run_qlearning(track, tmp_path, cfg=cfg, step_budget=BUDGET, **QUIET,
                       reward="progress", curve=plan)  # fmt: skip
     monkeypatch.setattr(study.q_run.TrainingLog, "commit", original)
-    run_qlearning(track, tmp_path, cfg=cfg, step_budget=BUDGET, progress=False,
+    run_qlearning(track, tmp_path, cfg=cfg, step_budget=BUDGET, **QUIET,
                   reward="progress", curve=plan, resume=True)  # fmt: skip
     for name in (BEST_TABLE, "qtable.npz", CURVE_FILE, "train.csv", "test.csv"):
         assert (tmp_path / name).read_bytes() == (out / name).read_bytes(), name
@@ -209,7 +212,7 @@ def test_a_resume_without_the_best_table_it_needs_is_refused(track, q_straight, 
     table.save(run / "qtable.npz")
     with pytest.raises(RunFolderError, match=BEST_TABLE):
         run_qlearning(track, tmp_path / "run", cfg=cfg, step_budget=BUDGET,
-                      progress=False, reward="progress", curve=plan, resume=True)  # fmt: skip
+                      **QUIET, reward="progress", curve=plan, resume=True)  # fmt: skip
 
 
 @pytest.mark.slow
@@ -224,7 +227,7 @@ def test_neat_tests_its_best_validated_champion_so_far_at_each_point(track, tmp_
     plan = CurvePlan(points=tuple(budget_points(6000, 6, 0.05)), tracks=(track,), episodes=2,
                      validation_episodes=3, seed=SEED)  # fmt: skip
     summary = run_neat(track, tmp_path, config=config, generations=50, seed=SEED,
-                       max_steps=200, progress=False, step_budget=6000, fitness="progress",
+                       max_steps=200, **QUIET, step_budget=6000, fitness="progress",
                        validation_episodes=3, curve=plan)  # fmt: skip
     records = json.loads((tmp_path / "generations.json").read_text())
     champions = [

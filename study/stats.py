@@ -3,9 +3,10 @@
 Following Agarwal et al. (2021), "Deep RL at the Edge of the Statistical Precipice", every
 aggregate is given with a 95 % stratified-bootstrap confidence interval, computed by their
 library, rliable (``rliable.library.get_interval_estimates``), or, where rliable's per-draw
-Python loop took most of a report's time (IQM and mean, P(improvement), profiles, curves), by
-the same statistic and bootstrap written with numpy and tested against rliable (the IQM and
-mean intervals of ``aggregates`` bit for bit, with rliable's own draws): the interquartile mean
+Python loop took most of a report's time (IQM and mean, P(improvement), profiles, curves, the
+difference of means), by the same statistic and bootstrap written with numpy and tested against
+rliable (the IQM and mean intervals of ``aggregates`` and the interval of ``mean_difference``
+bit for bit, with rliable's own draws): the interquartile mean
 (IQM, the mean of the middle 50 % of runs, robust to outlier seeds) and the mean of a score
 over runs (seeds) and tasks (tracks), the probability of improvement P(X > Y), and performance
 profiles (the fraction of runs above each score threshold). Henderson et al. (2018), "Deep RL
@@ -31,16 +32,6 @@ PERCENTILES = (100 * (1 - CONFIDENCE) / 2, 100 - 100 * (1 - CONFIDENCE) / 2)
 (arch) computes from its ``confidence_interval_size``, so its intervals are reproduced bit for
 bit."""
 DEFAULT_REPS = 2000
-
-
-def _rliable():
-    try:
-        from rliable import library, metrics
-    except ImportError as exc:  # pragma: no cover - the study extra installs it
-        raise ImportError(
-            "the report's statistics need rliable: pip install 'neat-vs-qlearning[study]'"
-        ) from exc
-    return library, metrics
 
 
 @dataclass(frozen=True)
@@ -136,19 +127,30 @@ def _percentile_interval(point: float, boot: np.ndarray) -> Interval:
 
 
 def mean_difference(x: np.ndarray, y: np.ndarray, reps: int = DEFAULT_REPS, seed: int = 0):
-    """mean(X) - mean(Y) over runs and tasks, with its 95 % stratified-bootstrap CI (rliable
-    resamples the runs of X and of Y independently, task by task; ``seeded_draws``)."""
-    library, _ = _rliable()
+    """mean(X) - mean(Y) over runs and tasks, with its 95 % stratified-bootstrap CI: the runs
+    of X and of Y resampled independently, task by task.
 
-    def diff(a, b):
-        return np.mean(a) - np.mean(b)
-
-    with seeded_draws(seed):
-        point, ci = library.get_interval_estimates(
-            {"x-y": (_finite1(x), _finite1(y))}, diff, reps=reps,
-            confidence_interval_size=CONFIDENCE, random_state=np.random.RandomState(seed),
-        )  # fmt: skip
-    return Interval(float(point["x-y"]), float(ci["x-y"][0, 0]), float(ci["x-y"][1, 0]))
+    rliable's ``library.get_interval_estimates`` with its ``StratifiedIndependentBootstrap``
+    inside ``seeded_draws(seed)``, written with numpy: the same draws (per draw, the run indices
+    of X and then those of Y, from a ``RandomState`` seeded with ``seed``, as rliable's
+    ``np.random.choice`` takes them from the seeded global state) and the same ``PERCENTILES``,
+    so the same interval bit for bit (tested). rliable's loop took about 0.3 s a call, and a
+    report makes one per training map and one overall.
+    """
+    x, y = _finite1(x), _finite1(y)
+    draws = np.random.RandomState(seed)
+    if x.shape == y.shape:  # one call draws the same numbers in the same order as the loop
+        pick = draws.randint(0, len(x), (reps, 2, *x.shape))
+        pick_x, pick_y = pick[:, 0], pick[:, 1]
+    else:
+        pick_x = np.empty((reps, *x.shape), dtype=np.int64)
+        pick_y = np.empty((reps, *y.shape), dtype=np.int64)
+        for r in range(reps):
+            pick_x[r] = draws.randint(0, len(x), x.shape)
+            pick_y[r] = draws.randint(0, len(y), y.shape)
+    mean_x = np.take_along_axis(x[None], pick_x, axis=1).mean(axis=(1, 2))
+    mean_y = np.take_along_axis(y[None], pick_y, axis=1).mean(axis=(1, 2))
+    return _percentile_interval(float(np.mean(x) - np.mean(y)), mean_x - mean_y)
 
 
 @contextmanager

@@ -39,6 +39,33 @@ def test_aggregates_are_rliables_interval_estimates_bit_for_bit(shape):
             assert (got.value, got.low, got.high) == (point[name][j], *ci[name][:, j])
 
 
+@pytest.mark.parametrize(
+    ("x_shape", "y_shape"), [((10, 3), (10, 3)), ((7, 2), (4, 2)), ((6,), (6,)), ((1, 1), (3, 1))]
+)
+def test_mean_difference_is_rliables_interval_estimate_bit_for_bit(x_shape, y_shape):
+    """rliable's ``get_interval_estimates`` of mean(X) - mean(Y) with its independent
+    bootstrap of X and Y and numpy's global state seeded (``seeded_draws``): equal to the last
+    bit, with equal and unequal numbers of runs, one-dimensional scores, ties (scores rounded
+    to 0.1) and a single run included."""
+    from rliable import library
+
+    from study.stats import seeded_draws
+
+    rng = np.random.default_rng(len(x_shape) + x_shape[0] + y_shape[0])
+    x, y = rng.random(x_shape), rng.random(y_shape).round(1)
+    as_runs = [a[:, None] if a.ndim == 1 else a for a in (x, y)]  # (runs, tasks), as rliable's
+
+    def diff(a, b):
+        return np.mean(a) - np.mean(b)
+
+    with seeded_draws(3):
+        point, ci = library.get_interval_estimates(
+            {"d": as_runs}, diff, reps=300, random_state=np.random.RandomState(3)
+        )
+    got = mean_difference(x, y, reps=300, seed=3)
+    assert (got.value, got.low, got.high) == (point["d"], ci["d"][0, 0], ci["d"][1, 0])
+
+
 @pytest.mark.slow
 def test_intervals_contain_the_point_and_shrink_with_more_runs():
     few = aggregates({"a": runs(0.5, n=4)})["a"]["iqm"]

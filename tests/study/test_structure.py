@@ -3,6 +3,7 @@ concept has one owner (presets in ``study.presets``, run folders and resume in `
 and modules import what they build on, never the other way round."""
 
 import ast
+import functools
 import inspect
 from dataclasses import fields
 from pathlib import Path
@@ -10,6 +11,19 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
+
+
+@functools.cache
+def parsed(path: Path) -> ast.Module:
+    """The syntax tree of a source file, parsed once for all the tests here (they only read
+    it): several tests walk every module of ``study``."""
+    return ast.parse(path.read_text(encoding="utf-8"))
+
+
+@functools.cache
+def nodes(path: Path) -> tuple[ast.AST, ...]:
+    """Every node of ``parsed(path)``, in the order of ``ast.walk``."""
+    return tuple(ast.walk(parsed(path)))
 
 
 def module_name(path: Path) -> str:
@@ -24,7 +38,7 @@ def study_imports(package: str = "study") -> dict[str, set[str]]:
     graph = {}
     for name, path in files.items():
         deps = set()
-        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+        for node in nodes(path):
             if isinstance(node, ast.ImportFrom) and (node.module or "").startswith(package):
                 subs = {f"{node.module}.{a.name}" for a in node.names} & files.keys()
                 deps |= subs if len(subs) == len(node.names) else subs | {node.module}
@@ -110,7 +124,7 @@ def test_the_default_preset_is_written_only_in_study_presets():
         f"{path.relative_to(ROOT)}:{node.lineno}"
         for path in (ROOT / "study").rglob("*.py")
         if (ROOT / "study" / "presets") not in path.parents
-        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8")))
+        for node in nodes(path)
         if isinstance(node, ast.Constant) and node.value == DEFAULT_PRESET
     ]
     assert spelled == []
@@ -120,7 +134,7 @@ def top_level_names(path: Path) -> tuple[set[str], set[str]]:
     """(names a module defines or declares public in ``__all__``, names it only imports) at
     its top level, ``if``/``try`` blocks included."""
     defined, imported = set(), set()
-    body = list(ast.parse(path.read_text(encoding="utf-8")).body)
+    body = list(parsed(path).body)
     while body:
         node = body.pop()
         if isinstance(node, ast.If | ast.Try):
@@ -151,7 +165,7 @@ def test_every_study_name_is_imported_from_its_home_module():
     through = [
         f"{path.relative_to(ROOT)}:{node.lineno}: {alias.name} from {node.module}"
         for path in importers
-        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8")))
+        for node in nodes(path)
         if isinstance(node, ast.ImportFrom) and node.module in files
         for alias in node.names
         if alias.name in only_imported[node.module] and f"{node.module}.{alias.name}" not in files
@@ -164,7 +178,7 @@ def literal_defaults(names: set[str]) -> list[str]:
     non-zero number as its default (0 means "none", not a restated default)."""
     found = []
     for path in (ROOT / "study").rglob("*.py"):
-        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+        for node in nodes(path):
             pairs = []
             if isinstance(node, ast.FunctionDef | ast.AsyncFunctionDef):
                 args = node.args
@@ -229,7 +243,7 @@ def test_no_module_re_exports_an_imported_name_through_all(package):
     for path in (ROOT / package).rglob("*.py"):
         if path.name == "__init__.py":
             continue
-        body = ast.parse(path.read_text(encoding="utf-8")).body
+        body = parsed(path).body
         imported = {(a.asname or a.name).split(".")[0]
                     for node in body if isinstance(node, ast.Import | ast.ImportFrom)
                     for a in node.names}  # fmt: skip

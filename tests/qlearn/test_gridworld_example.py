@@ -38,8 +38,10 @@ def test_gridworld_many_seeds_at_once_match_the_single_seed_runs(tmp_path):
     env = {**os.environ, "PYTHONPATH": str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", "")}
 
     def run(*args):
+        # 100 episodes, the fewest whose "last 100 training episodes" line is a full window: the
+        # batch and the single run must agree whatever the length of training
         script = str(ROOT / "examples" / "gridworld.py")
-        done = subprocess.run([sys.executable, script, "--episodes", "200", *args], cwd=tmp_path,
+        done = subprocess.run([sys.executable, script, "--episodes", "100", *args], cwd=tmp_path,
                               env=env, capture_output=True, text=True, timeout=120)  # fmt: skip
         assert done.returncode == 0, done.stderr
         return done.stdout.splitlines()

@@ -66,7 +66,10 @@ def one_by_one(genomes, config, inputs):
     return np.array(rows).reshape(len(genomes), len(config.genome_config.output_keys))
 
 
-@settings(max_examples=150, deadline=None)
+# 60 examples: each draws up to six random genomes node by node (about 30 ms of Hypothesis's
+# drawing an example), some 200 genomes in all, enough for every activation, aggregation and
+# odd structure (dangling, source-free, disabled) to occur many times
+@settings(max_examples=60, deadline=None)
 @given(case=population_and_inputs())
 @pytest.mark.slow
 def test_batch_equals_one_network_per_genome(case, make_hand_config):

@@ -1,7 +1,8 @@
 """The tutorials (``docs/tutorials/NN-*.md``) run as written and show pictures their code made.
 
 Each chapter's ```python blocks run in order, in one namespace, in a temporary folder, headless,
-through ``docs/tutorials/run.py`` in a subprocess; the pictures go to a temporary folder. Then:
+through ``docs/tutorials/run.py``'s ``main``, in a process of its own; the pictures go to a
+temporary folder. Then:
 
 * every picture a chapter shows (``![...](img/NAME.png)``) was written by its code in this run,
   and is committed under ``docs/tutorials/img/``; every chapter shows at least one;
@@ -12,6 +13,7 @@ through ``docs/tutorials/run.py`` in a subprocess; the pictures go to a temporar
 from __future__ import annotations
 
 import importlib.util
+import json
 import os
 import re
 import subprocess
@@ -46,21 +48,76 @@ def test_there_are_six_chapters_with_code():
         assert len(runner.python_blocks(chapter)) >= 3, chapter.name
 
 
-@pytest.mark.parametrize("chapter", CHAPTERS, ids=[c.stem for c in CHAPTERS])
-def test_chapter_runs_top_to_bottom_and_makes_its_pictures(chapter, tmp_path):
-    img = tmp_path / "img"
+FORK_CHAPTERS = """
+import json, os, sys, traceback
+from pathlib import Path
+
+sys.path.insert(0, sys.argv[1])
+import run as runner  # docs/tutorials/run.py
+import matplotlib.figure, neatlite, qlearn, sim, study  # what the chapters import
+
+sim.RaceEnv("map1_loop")  # the map most chapters drive: its tables, built once for all
+base, status = Path(sys.argv[2]), {}
+for name in sys.argv[3:]:
+    folder, log = base / name, base / f"{name}.log"
+    folder.mkdir()
+    sys.stdout.flush()
+    sys.stderr.flush()
+    pid = os.fork()
+    if pid == 0:  # the child: one chapter, as ``python run.py NN --img-dir img`` in ``folder``
+        code = 1
+        try:
+            fd = os.open(log, os.O_WRONLY | os.O_CREAT)
+            os.dup2(fd, 1)
+            os.dup2(fd, 2)
+            os.chdir(folder)
+            code = runner.main([name[:2], "--img-dir", str(folder / "img")])
+        except BaseException:
+            traceback.print_exc()
+        finally:
+            sys.stdout.flush()
+            sys.stderr.flush()
+            os._exit(code)
+    status[name] = os.waitstatus_to_exitcode(os.waitpid(pid, 0)[1])
+print(json.dumps(status))
+"""
+
+
+@pytest.fixture(scope="module")
+def chapter_runs(tmp_path_factory):
+    """Every chapter, run once: ``{chapter stem: (exit code, its output, its working folder)}``,
+    the folder holding ``img/``, where its pictures went. Shared by the tests of the chapters.
+
+    One Python process imports the libraries and builds map1_loop's tables (most chapters
+    drive it), then forks a child per chapter that runs ``run.py``'s ``main`` on it: each
+    chapter still starts from a process that no other chapter touched, without paying about
+    2.5 s of CPU for its own interpreter, imports and map1_loop."""
+    base = tmp_path_factory.mktemp("chapters")
     env = dict(os.environ, SDL_VIDEODRIVER="dummy", MPLBACKEND="Agg", PYTHONPATH=str(ROOT))
+    names = [c.stem for c in CHAPTERS]
     done = subprocess.run(
-        [sys.executable, str(TUTORIALS / "run.py"), chapter.name[:2], "--img-dir", str(img)],
-        cwd=tmp_path, env=env, capture_output=True, text=True, timeout=900,
+        [sys.executable, "-c", FORK_CHAPTERS, str(TUTORIALS), str(base), *names],
+        cwd=base, env=env, capture_output=True, text=True, timeout=1800,
     )  # fmt: skip
     assert done.returncode == 0, done.stdout[-3000:] + done.stderr[-3000:]
+    status = json.loads(done.stdout.splitlines()[-1])
+    return {
+        name: (status[name], (base / f"{name}.log").read_text(encoding="utf-8"), base / name)
+        for name in names
+    }
+
+
+@pytest.mark.parametrize("chapter", CHAPTERS, ids=[c.stem for c in CHAPTERS])
+def test_chapter_runs_top_to_bottom_and_makes_its_pictures(chapter, chapter_runs):
+    code, output, folder = chapter_runs[chapter.stem]
+    img = folder / "img"
+    assert code == 0, output[-6000:]
     shown = PICTURE.findall(chapter.read_text(encoding="utf-8"))
     assert shown, f"{chapter.name} shows no picture"
     for name in shown:
         assert (img / name).is_file(), f"{chapter.name} shows img/{name}; its code did not write it"
         assert (TUTORIALS / "img" / name).is_file(), f"img/{name} is not committed"
-    assert list(tmp_path.glob("*")) == [img], "a chapter left files in the working folder"
+    assert list(folder.glob("*")) == [img], "a chapter left files in the working folder"
 
 
 @pytest.mark.parametrize("chapter", CHAPTERS, ids=[c.stem for c in CHAPTERS])

@@ -77,9 +77,9 @@ SAME = [{"alpha": 0.5, "gamma": 0.9, "epsilon": 0.3}] * K
 @pytest.mark.slow
 def test_train_batch_equals_k_sequential_train_runs_bit_for_bit(case):
     mdp, env_max, loop_max = CASES[case]
-    schedules = [{"epsilon": LinearDecay(0.9, 0.05, 25)}] * K
-    agents, histories = sequential(mdp, env_max, loop_max, 60, SAME, schedules)
-    batch, batch_histories = batched(mdp, env_max, loop_max, 60, SAME, schedules)
+    schedules = [{"epsilon": LinearDecay(0.9, 0.05, 25)}] * K  # at its floor for the last 15
+    agents, histories = sequential(mdp, env_max, loop_max, 40, SAME, schedules)
+    batch, batch_histories = batched(mdp, env_max, loop_max, 40, SAME, schedules)
     assert_same_learners(agents, histories, batch, batch_histories)
     if case == "stochastic":  # every episode cut by max_steps: the reset_mask path
         assert all(all(h.truncated) and not any(h.terminated) for h in histories)

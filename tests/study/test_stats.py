@@ -42,6 +42,7 @@ def test_aggregates_are_rliables_interval_estimates_bit_for_bit(shape):
 @pytest.mark.parametrize(
     ("x_shape", "y_shape"), [((10, 3), (10, 3)), ((7, 2), (4, 2)), ((6,), (6,)), ((1, 1), (3, 1))]
 )
+@pytest.mark.slow  # importing rliable (and arch) takes about 3 s
 def test_mean_difference_is_rliables_interval_estimate_bit_for_bit(x_shape, y_shape):
     """rliable's ``get_interval_estimates`` of mean(X) - mean(Y) with its independent
     bootstrap of X and Y and numpy's global state seeded (``seeded_draws``): equal to the last

@@ -136,11 +136,17 @@ def test_warm_tables_builds_nothing_with_the_cache_off(oval_path, monkeypatch, c
 
 
 @pytest.mark.slow
-def test_warm_tables_raises_a_worker_error(tmp_path, oval_path, cache_in):
-    """The other worker builds the small oval: any valid track will do beside the missing one
-    (a bundled map's tables take seconds to build)."""
+def test_warm_tables_raises_a_worker_error(tmp_path, oval_path, cache_in, monkeypatch):
+    """A track that fails to load stops the warming: found in this process (``is_warm``
+    loads each track), or, past that check, raised from the worker that builds it. The other
+    worker builds the small oval: any valid track will do beside the missing one (a bundled
+    map's tables take seconds to build)."""
+    tracks = [str(tmp_path / "missing.json"), str(oval_path)]
     with pytest.raises(sim.TrackError):
-        course.warm_tables([str(tmp_path / "missing.json"), str(oval_path)], jobs=2)
+        course.warm_tables(tracks, jobs=2)
+    monkeypatch.setattr(course, "is_warm", lambda name, params=None: False)
+    with pytest.raises(sim.TrackError):
+        course.warm_tables(tracks, jobs=2)
 
 
 @pytest.mark.slow

@@ -32,7 +32,9 @@ def run_files(run):
 
 
 @pytest.mark.slow
-def test_reuse_copies_the_runs_of_the_learner_whose_keys_did_not_change(capsys, read_json, compare):
+def test_reuse_copies_the_runs_of_the_learner_whose_keys_did_not_change(
+    capsys, monkeypatch, read_json, compare, run_cli
+):
     first = compare("first", TINY)
     neat, q = "runs/neat-map1_loop-s0", "runs/qlearn-map1_loop-s0"
     other_q = TINY + "q_decay_fraction = 0.3\n"  # Q-learning's key: NEAT's runs are the same
@@ -45,10 +47,18 @@ def test_reuse_copies_the_runs_of_the_learner_whose_keys_did_not_change(capsys, 
         assert without_seconds(read_json(fresh / name)) == without_seconds(read_json(second / name))
     assert "--reuse" in (second / "report.md").read_text(encoding="utf-8")
 
-    both = compare("both", TINY.replace("max_steps = 300", "max_steps = 250"),
-                   "--reuse", first)  # fmt: skip
+    import study.compare
+
+    def stop(job):  # reusing happens before any run starts: nothing to train for this check
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(study.compare, "run_one", stop)
+    config, both = first.parent / "both.toml", first.parent / "both"
+    config.write_text(TINY.replace("max_steps = 300", "max_steps = 250"), encoding="utf-8")
+    argv = ["compare", "--config", config, "--jobs", 1, "--out", both, "--reuse", first]
+    assert run_cli(argv) == 130  # stopped at its first run
     assert "0 finished runs reused" in capsys.readouterr().out  # a key both learners read
-    assert read_json(both / neat / "result.json") != read_json(first / neat / "result.json")
+    assert not list((both / "runs").rglob("result.json"))  # no run folder was copied
 
 
 def test_reuse_names_a_folder_that_is_not_a_comparison(tmp_path, capsys, run_cli):

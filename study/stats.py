@@ -1,12 +1,12 @@
-"""Statistics a reviewer would accept: interval estimates from rliable, and sentences from them.
+"""Statistics a reviewer would accept: rliable's interval estimates, and sentences from them.
 
 Following Agarwal et al. (2021), "Deep RL at the Edge of the Statistical Precipice", every
-aggregate is given with a 95 % stratified-bootstrap confidence interval, computed by their
-library, rliable (``rliable.library.get_interval_estimates``), or, where rliable's per-draw
-Python loop took most of a report's time (IQM and mean, P(improvement), profiles, curves, the
-difference of means), by the same statistic and bootstrap written with numpy and tested against
-rliable (the IQM and mean intervals of ``aggregates`` and the interval of ``mean_difference``
-bit for bit, with rliable's own draws): the interquartile mean
+aggregate is given with a 95 % stratified-bootstrap confidence interval, as their library,
+rliable, computes it (``rliable.library.get_interval_estimates``). Each statistic and its
+bootstrap is written here with numpy, because rliable's per-draw Python loop took most of a
+report's time, and is tested against rliable (the IQM and mean intervals of ``aggregates`` and
+the interval of ``mean_difference`` bit for bit, with rliable's own draws); a report needs
+neither rliable nor scipy. The statistics: the interquartile mean
 (IQM, the mean of the middle 50 % of runs, robust to outlier seeds) and the mean of a score
 over runs (seeds) and tasks (tracks), the probability of improvement P(X > Y), and performance
 profiles (the fraction of runs above each score threshold). Henderson et al. (2018), "Deep RL

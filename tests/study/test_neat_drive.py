@@ -1,6 +1,7 @@
-"""The NEAT drive that steps only running cars (``BatchRace.step_running``) and evaluates only
-their networks (``study.neat_fitness.LiveNetworks``) equals the plain drive: the whole
-population's networks and ``BatchRace.step`` at every step, fitness accumulated from ``info``.
+"""``study.neat_fitness`` and ``study.neat_drive_kernel``: the NEAT drive that steps only
+running cars (``BatchRace.step_running``) and evaluates only their networks
+(``study.neat_fitness.LiveNetworks``) equals the plain drive: the whole population's networks
+and ``BatchRace.step`` at every step, fitness accumulated from ``info``.
 """
 
 import numpy as np

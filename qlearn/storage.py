@@ -128,9 +128,9 @@ def _meta_text(meta: dict[str, Any]) -> np.ndarray:
 NPZ_COMPRESSLEVEL = 1
 """zlib level of the arrays in a Q-table file. A study table is 7.8 MB raw and mostly zeros:
 level 1 writes it in a little over half the time of ``np.savez_compressed``'s level 6 (34.5
-against 60 ms, median of 15 alternating saves of a trained map5_narrow table), at 47 kB
-against 20 kB. Runs save their table at every
-checkpoint and budget point, so the time is what counts."""
+against 60 ms, median of 15 alternating saves of a trained map5_narrow table in one process),
+at 47 kB against 20 kB. Runs save their table at every checkpoint and budget point, so the
+time is what counts."""
 
 
 def _write_npz(path: str | os.PathLike, arrays: dict[str, np.ndarray]) -> Path:

@@ -207,7 +207,9 @@ def load_wall_mask(image_path: Path, wall_color: tuple[int, int, int], source: P
     if not image_path.is_file():
         raise TrackError(f"{source}: image {image_path} does not exist")
     rgb = read_rgb(image_path, source)
-    r, g, b = wall_color  # one comparison per channel: 7x faster than np.all over the last axis
+    # one comparison per channel, not np.all over the last axis: 10 against 85 ms for
+    # map1_loop's 1920 x 1080 image (timeit, 20 calls each)
+    r, g, b = wall_color
     wall = (rgb[..., 0] == r) & (rgb[..., 1] == g) & (rgb[..., 2] == b)
     return np.ascontiguousarray(wall.T)
 

@@ -21,7 +21,6 @@ Implements: the statistics of the report (issue: rliable aggregates, P(improveme
 
 from __future__ import annotations
 
-from contextlib import contextmanager
 from dataclasses import dataclass
 
 import numpy as np
@@ -78,10 +77,10 @@ def aggregates(scores: dict[str, np.ndarray], reps: int = DEFAULT_REPS, seed: in
     rliable's ``library.get_interval_estimates`` with its ``StratifiedBootstrap`` (the runs
     resampled with replacement within each task) and the percentile interval, written with
     numpy: the same draws (``np.random.choice`` of the run indices, one ``(runs, tasks)`` array
-    per draw, from a ``RandomState`` seeded with ``seed`` and shared by the learners in order,
-    as ``seeded_draws`` makes rliable's) and the same ``PERCENTILES``, so the same intervals bit for
-    bit (tested), computed for all draws at once: rliable's loop of one IQM per draw took
-    about 2.5 s a call.
+    per draw, from a ``RandomState`` seeded with ``seed`` and shared by the learners in order:
+    what rliable draws from numpy's global state when that is seeded with ``seed``) and the
+    same ``PERCENTILES``, so the same intervals bit for bit (tested), computed for all draws at
+    once: rliable's loop of one IQM per draw took about 2.5 s a call.
     """
     draws = np.random.RandomState(seed)
     out = {}
@@ -145,16 +144,18 @@ def mean_difference(x: np.ndarray, y: np.ndarray, reps: int = DEFAULT_REPS, seed
     """mean(X) - mean(Y) over runs and tasks, with its 95 % stratified-bootstrap CI: the runs
     of X and of Y resampled independently, task by task.
 
-    rliable's ``library.get_interval_estimates`` with its ``StratifiedIndependentBootstrap``
-    inside ``seeded_draws(seed)``, written with numpy: the same draws (per draw, the run indices
-    of X and then those of Y, from a ``RandomState`` seeded with ``seed``, as rliable's
-    ``np.random.choice`` takes them from the seeded global state) and the same ``PERCENTILES``,
-    so the same interval bit for bit (tested). rliable's loop took about 0.3 s a call, and a
-    report makes one per training map and one overall.
+    rliable's ``library.get_interval_estimates`` with its ``StratifiedIndependentBootstrap``,
+    numpy's global state seeded with ``seed``, written with numpy: the same draws (per draw,
+    the run indices of X and then those of Y, from a ``RandomState`` seeded with ``seed``, as
+    rliable's ``np.random.choice`` takes them from the seeded global state) and the same
+    ``PERCENTILES``, so the same interval bit for bit (tested). rliable's loop took about 0.3 s
+    a call, and a report makes one per training map and one overall.
     """
     x, y = _finite1(x), _finite1(y)
     draws = np.random.RandomState(seed)
-    if x.shape == y.shape:  # one call draws the same numbers in the same order as the loop
+    # equal shapes: one call draws the same numbers in the same order as the loop, and takes
+    # 13 against 67 ms for (10, 6) scores (timeit)
+    if x.shape == y.shape:
         pick = draws.randint(0, len(x), (reps, 2, *x.shape))
         pick_x, pick_y = pick[:, 0], pick[:, 1]
     else:
@@ -166,25 +167,6 @@ def mean_difference(x: np.ndarray, y: np.ndarray, reps: int = DEFAULT_REPS, seed
     mean_x = np.take_along_axis(x[None], pick_x, axis=1).mean(axis=(1, 2))
     mean_y = np.take_along_axis(y[None], pick_y, axis=1).mean(axis=(1, 2))
     return _percentile_interval(float(np.mean(x) - np.mean(y)), mean_x - mean_y)
-
-
-@contextmanager
-def seeded_draws(seed: int):
-    """Make rliable's bootstrap draws a function of ``seed``, leaving the caller's random
-    state as it was.
-
-    rliable's ``StratifiedBootstrap`` and ``StratifiedIndependentBootstrap`` draw their
-    indices with ``np.random.choice``, from numpy's global random state, whatever
-    ``random_state`` they are given: the same scores gave another interval on each call, so a
-    verdict near 0 could flip when a report was rebuilt. Inside this block the global state
-    is seeded with ``seed``; it is restored after.
-    """
-    saved = np.random.get_state()
-    np.random.seed(seed)
-    try:
-        yield
-    finally:
-        np.random.set_state(saved)
 
 
 def performance_profile(scores: dict[str, np.ndarray], thresholds: np.ndarray,

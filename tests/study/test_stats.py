@@ -1,6 +1,7 @@
 """``study.stats``: rliable's interval estimates, and conclusion sentences that follow them."""
 
 import warnings
+from contextlib import contextmanager
 
 import numpy as np
 import pytest
@@ -14,6 +15,21 @@ def runs(mean, n=10, tasks=3, sd=0.05, seed=0):
     return np.clip(np.random.default_rng(seed).normal(mean, sd, (n, tasks)), 0, 1)
 
 
+@contextmanager
+def seeded_draws(seed: int):
+    """Make rliable's bootstrap draws a function of ``seed``, leaving the caller's random state
+    as it was: rliable's ``StratifiedBootstrap`` and ``StratifiedIndependentBootstrap`` draw
+    their indices with ``np.random.choice`` from numpy's global state, whatever
+    ``random_state`` they are given. ``study.stats`` reproduces those draws from a
+    ``RandomState(seed)``; the tests compare it with rliable inside this block."""
+    saved = np.random.get_state()
+    np.random.seed(seed)
+    try:
+        yield
+    finally:
+        np.random.set_state(saved)
+
+
 @pytest.mark.parametrize("shape", [(10, 6), (1, 1), (7, 2), (3, 1)])
 @pytest.mark.slow
 def test_aggregates_are_rliables_interval_estimates_bit_for_bit(shape):
@@ -21,8 +37,6 @@ def test_aggregates_are_rliables_interval_estimates_bit_for_bit(shape):
     global state seeded (``seeded_draws``): equal to the last bit, ties (scores rounded to
     0.1) and a single run included."""
     from rliable import library, metrics
-
-    from study.stats import seeded_draws
 
     rng = np.random.default_rng(sum(shape))
     scores = {"neat": rng.random(shape), "qlearn": rng.random(shape).round(1)}
@@ -51,8 +65,6 @@ def test_mean_difference_is_rliables_interval_estimate_bit_for_bit(x_shape, y_sh
     bit, with equal and unequal numbers of runs, one-dimensional scores, ties (scores rounded
     to 0.1) and a single run included."""
     from rliable import library
-
-    from study.stats import seeded_draws
 
     rng = np.random.default_rng(len(x_shape) + x_shape[0] + y_shape[0])
     x, y = rng.random(x_shape), rng.random(y_shape).round(1)

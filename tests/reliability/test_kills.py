@@ -8,11 +8,11 @@ import csv
 import io
 import json
 import signal
-import time
 
 import pytest
 
-from tests.reliability.moments import stratified_delays
+from tests.reliability.conftest import timed_straight_run
+from tests.reliability.moments import stratified_fractions
 from tests.wall_clock import without_seconds
 
 pytestmark = pytest.mark.slow
@@ -22,8 +22,8 @@ COMPARE_ARGS = ["--maps", "map1_loop", "--seeds", 1, "--budget", 2000, "--test-e
                 "--jobs", 1, "--no-run-figures"]  # fmt: skip
 
 
-NEAT_DELAYS = stratified_delays(21, 4.0)
-COMPARE_DELAYS = stratified_delays(22, 8.0)
+NEAT_MOMENTS = stratified_fractions(21)
+COMPARE_MOMENTS = stratified_fractions(22)
 
 
 def untimed(path):
@@ -51,50 +51,47 @@ def assert_same_files(folder, straight):
 
 
 @pytest.fixture
-def kill_and_resume(run_cli, start_study, wait_for):
-    """``kill_and_resume(command, args, folder, first_file, delay)``: ``study COMMAND ARGS``
-    started into ``folder`` in a child process, killed with SIGKILL ``delay`` s after
-    ``first_file`` appears there, then resumed to the end."""
+def kill_and_resume(run_cli, stop_during):
+    """``kill_and_resume(command, args, folder, fraction, span)``: ``study COMMAND ARGS``
+    started into ``folder`` in a child process, killed with SIGKILL at ``fraction`` of its run
+    after ``run.json`` appears there (``span`` s, the straight run's), then resumed to the
+    end."""
 
-    def run(command, args, folder, first_file, delay):
-        child = start_study([command, *args, "--out", folder])
-        wait_for(folder / first_file, child)
-        time.sleep(delay)
-        child.send_signal(signal.SIGKILL)
-        child.wait(timeout=60)
-        assert child.returncode in (-signal.SIGKILL, 0)  # 0: it finished before the kill
+    def run(command, args, folder, fraction, span):
+        child = stop_during(command, args, folder, "run.json", fraction, span, signal.SIGKILL)
+        assert child.returncode == -signal.SIGKILL
         assert run_cli([command, "--resume", folder]) == 0
 
     return run
 
 
 @pytest.fixture(scope="module")
-def straight_neat(tmp_path_factory, run_cli):
+def straight_neat(tmp_path_factory):
+    """The NEAT run never stopped, and how long it ran after ``run.json`` appeared."""
     out = tmp_path_factory.mktemp("neat") / "run"
-    assert run_cli(["neat", *NEAT_ARGS, "--out", out]) == 0
-    return out
+    return out, timed_straight_run("neat", NEAT_ARGS, out, "run.json")
 
 
 @pytest.fixture(scope="module")
-def straight_compare(tmp_path_factory, run_cli):
+def straight_compare(tmp_path_factory):
+    """The comparison never stopped, and how long it ran after ``run.json`` appeared."""
     out = tmp_path_factory.mktemp("compare") / "run"
-    assert run_cli(["compare", *COMPARE_ARGS, "--out", out]) == 0
-    return out
+    return out, timed_straight_run("compare", COMPARE_ARGS, out, "run.json")
 
 
-@pytest.mark.parametrize("delay", NEAT_DELAYS)
+@pytest.mark.parametrize("fraction", NEAT_MOMENTS)
 def test_neat_killed_at_a_random_moment_resumes_to_the_same_files(
-    delay, straight_neat, tmp_path, kill_and_resume
+    fraction, straight_neat, tmp_path, kill_and_resume
 ):
-    folder = tmp_path / "run"
-    kill_and_resume("neat", NEAT_ARGS, folder, "run.json", delay)
-    assert_same_files(folder, straight_neat)
+    straight, span = straight_neat
+    kill_and_resume("neat", NEAT_ARGS, tmp_path / "run", fraction, span)
+    assert_same_files(tmp_path / "run", straight)
 
 
-@pytest.mark.parametrize("delay", COMPARE_DELAYS)
+@pytest.mark.parametrize("fraction", COMPARE_MOMENTS)
 def test_compare_killed_at_a_random_moment_resumes_to_the_same_files(
-    delay, straight_compare, tmp_path, kill_and_resume
+    fraction, straight_compare, tmp_path, kill_and_resume
 ):
-    folder = tmp_path / "run"
-    kill_and_resume("compare", COMPARE_ARGS, folder, "run.json", delay)
-    assert_same_files(folder, straight_compare)
+    straight, span = straight_compare
+    kill_and_resume("compare", COMPARE_ARGS, tmp_path / "run", fraction, span)
+    assert_same_files(tmp_path / "run", straight)

@@ -4,12 +4,12 @@ moments) and resumed ends with the same files, byte for byte, as a run never sto
 
 import json
 import signal
-import time
 
 import pytest
 
 from qlearn import QLearner
-from tests.reliability.moments import stratified_delays
+from tests.reliability.conftest import timed_straight_run
+from tests.reliability.moments import stratified_fractions
 
 pytestmark = pytest.mark.slow
 
@@ -19,11 +19,10 @@ SAME_BYTES = ("qtable.npz", "train.csv", "test.csv")
 
 
 @pytest.fixture(scope="module")
-def straight(tmp_path_factory, run_cli):
-    """The run never stopped."""
+def straight(tmp_path_factory):
+    """The run never stopped, and how long it trained after its first periodic save."""
     out = tmp_path_factory.mktemp("straight") / "run"
-    assert run_cli(["qlearn", *ARGS, "--out", out]) == 0
-    return out
+    return out, timed_straight_run("qlearn", ARGS, out, "qtable.npz")
 
 
 def assert_same_run(folder, straight) -> None:
@@ -36,29 +35,12 @@ def assert_same_run(folder, straight) -> None:
     }
 
 
-@pytest.fixture
-def stop_child(start_study, wait_for):
-    """``stop_child(folder, signum, delay)``: start the run into ``folder`` in a child process,
-    wait until it trains (its first periodic save), signal it ``delay`` s later, and return the
-    ended child."""
-
-    def stop(folder, signum, delay: float):
-        child = start_study(["qlearn", *ARGS, "--out", folder])
-        wait_for(folder / "qtable.npz", child)
-        time.sleep(delay)
-        child.send_signal(signum)
-        child.wait(timeout=120)
-        return child
-
-    return stop
-
-
 @pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
 def test_a_signal_mid_episode_ends_the_episode_saves_and_resumes_bit_for_bit(
-    signum, straight, tmp_path, run_cli, stop_child
+    signum, straight, tmp_path, run_cli, stop_during
 ):
-    folder = tmp_path / "run"
-    child = stop_child(folder, signum, 0.3)
+    folder, (straight, span) = tmp_path / "run", straight
+    child = stop_during("qlearn", ARGS, folder, "qtable.npz", 0.3, span, signum)
     assert child.returncode == 130, child.stderr.read()
     err = child.stderr.read()
     assert "stopping after this episode" in err and f"--resume {folder}" in err
@@ -70,16 +52,16 @@ def test_a_signal_mid_episode_ends_the_episode_saves_and_resumes_bit_for_bit(
     assert_same_run(folder, straight)
 
 
-KILL_DELAYS = stratified_delays(11, 1.5)
-"""An early, a middle and a late SIGKILL in the first 1.5 s of training."""
+KILL_MOMENTS = stratified_fractions(11)
+"""An early, a middle and a late SIGKILL in the training after the first periodic save."""
 
 
-@pytest.mark.parametrize("delay", KILL_DELAYS)
+@pytest.mark.parametrize("fraction", KILL_MOMENTS)
 def test_sigkill_at_a_random_moment_resumes_bit_for_bit(
-    delay, straight, tmp_path, run_cli, stop_child
+    fraction, straight, tmp_path, run_cli, stop_during
 ):
-    folder = tmp_path / "run"
-    child = stop_child(folder, signal.SIGKILL, delay)
+    folder, (straight, span) = tmp_path / "run", straight
+    child = stop_during("qlearn", ARGS, folder, "qtable.npz", fraction, span, signal.SIGKILL)
     assert child.returncode == -signal.SIGKILL
     saved = QLearner.load(folder / "qtable.npz").episodes_trained
     rows = json.loads((folder / "train.json").read_text())

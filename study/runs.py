@@ -67,8 +67,12 @@ def _jsonable(value: Any) -> Any:
 
 
 def versions() -> dict[str, str]:
-    """Versions of Python, the libraries and (when run from a checkout) the git commit."""
-    import matplotlib
+    """Versions of Python, the libraries and (when run from a checkout) the git commit.
+
+    matplotlib's is read from its installed metadata: importing it only to ask costs a run
+    that draws no figures about 0.13 s."""
+    from importlib import metadata
+
     import numpy
     import pygame
 
@@ -77,7 +81,7 @@ def versions() -> dict[str, str]:
     out = {
         "python": platform.python_version(),
         "numpy": numpy.__version__,
-        "matplotlib": matplotlib.__version__,
+        "matplotlib": metadata.version("matplotlib"),
         "pygame": pygame.version.ver,
         "study": study.__version__,
         "platform": platform.platform(),

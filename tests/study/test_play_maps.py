@@ -1,11 +1,13 @@
 """``study play --record`` with both kinds of agent, ``study maps`` and its preview sheet, and
 the console script run as a real subprocess."""
 
+import json
 import os
 import re
 import shutil
 import subprocess
 import sys
+from importlib import metadata
 
 import pytest
 from PIL import Image
@@ -90,12 +92,20 @@ def _subprocess(argv: list, cwd) -> subprocess.CompletedProcess:
 
 @pytest.mark.slow
 def test_python_m_study_cli_runs_qlearn_in_a_subprocess(tmp_path):
-    argv = [sys.executable, "-m", "study.cli", "qlearn", "--episodes", "5", "--max-steps", "50",
-            "--test-episodes", "1", "--no-figures", "--out", "q"]  # fmt: skip
+    """... and a run that draws no figures never imports matplotlib (``-X importtime`` lists
+    every module the process imported on stderr): not for its figures, nor for the version
+    that ``run.json`` records."""
+    argv = [sys.executable, "-X", "importtime", "-m", "study.cli", "qlearn", "--episodes", "5",
+            "--max-steps", "50", "--test-episodes", "1", "--no-figures", "--out", "q"]  # fmt: skip
     done = _subprocess(argv, tmp_path)
     assert done.returncode == 0, done.stderr
     assert (tmp_path / "q" / "summary.json").is_file()
     assert "results in q" in done.stdout
+    imported = {line.split("|")[-1].strip() for line in done.stderr.splitlines() if "|" in line}
+    assert {"study.q_run", "numpy", "pygame"} <= imported  # the listing is there
+    assert not {m for m in imported if m.split(".")[0] == "matplotlib"}
+    info = json.loads((tmp_path / "q" / "run.json").read_text())
+    assert info["versions"]["matplotlib"] == metadata.version("matplotlib")
 
 
 @pytest.mark.skipif(

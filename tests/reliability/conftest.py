@@ -87,9 +87,9 @@ def timed_straight_run(command: str, args: list, folder: Path, first_file: str) 
     try:
         wait_until(folder / first_file, child)
         started = time.monotonic()
-        code = child.wait(timeout=600)
+        _, err = child.communicate(timeout=600)  # reading its pipes: a full one would block it
         span = time.monotonic() - started
-        assert code == 0, child.stderr.read()
+        assert child.returncode == 0, err
     finally:
         end_child(child)
     return span

@@ -32,9 +32,14 @@ def alive(pid: int) -> bool:
 @pytest.mark.skipif(not Path("/proc/self/task").exists(), reason="needs Linux /proc")
 def test_ctrl_c_stops_a_comparison_and_its_workers_at_once(tmp_path, start_study):
     out = tmp_path / "cmp"
-    # four runs of 3 M steps each: minutes of work per worker, so none can finish in time
-    child = start_study(["compare", "--maps", "map1_loop", "--seeds", 2, "--budget", 3_000_000,
-                         "--test-episodes", 2, "--jobs", 2, "--out", out])  # fmt: skip
+    # four runs of 300 M steps each, their episode and generation caps lifted: minutes of work
+    # per worker on any machine, so none can finish in time (with 3 M steps and the preset's
+    # caps, a Q-learning run ended in about 2 s on a fast machine)
+    long = tmp_path / "long.toml"
+    long.write_text("q_episodes = 1_000_000\nneat_max_generations = 100_000\n", encoding="utf-8")
+    child = start_study(["compare", "--config", long, "--maps", "map1_loop", "--seeds", 2,
+                         "--budget", 300_000_000, "--test-episodes", 2, "--jobs", 2,
+                         "--out", out])  # fmt: skip
     workers: set[int] = set()
     end = time.monotonic() + 120
     while len(workers) < 2 and time.monotonic() < end and child.poll() is None:

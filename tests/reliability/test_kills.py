@@ -66,17 +66,17 @@ def kill_and_resume(run_cli, stop_during):
 
 
 @pytest.fixture(scope="module")
-def straight_neat(tmp_path_factory):
+def straight_neat(tmp_path_factory, launcher):
     """The NEAT run never stopped, and how long it ran after ``run.json`` appeared."""
     out = tmp_path_factory.mktemp("neat") / "run"
-    return out, timed_straight_run("neat", NEAT_ARGS, out, "run.json")
+    return out, timed_straight_run(launcher, "neat", NEAT_ARGS, out, "run.json")
 
 
 @pytest.fixture(scope="module")
-def straight_compare(tmp_path_factory):
+def straight_compare(tmp_path_factory, launcher):
     """The comparison never stopped, and how long it ran after ``run.json`` appeared."""
     out = tmp_path_factory.mktemp("compare") / "run"
-    return out, timed_straight_run("compare", COMPARE_ARGS, out, "run.json")
+    return out, timed_straight_run(launcher, "compare", COMPARE_ARGS, out, "run.json")
 
 
 @pytest.mark.parametrize("fraction", NEAT_MOMENTS)

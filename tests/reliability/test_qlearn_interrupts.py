@@ -19,10 +19,10 @@ SAME_BYTES = ("qtable.npz", "train.csv", "test.csv")
 
 
 @pytest.fixture(scope="module")
-def straight(tmp_path_factory):
+def straight(tmp_path_factory, launcher):
     """The run never stopped, and how long it trained after its first periodic save."""
     out = tmp_path_factory.mktemp("straight") / "run"
-    return out, timed_straight_run("qlearn", ARGS, out, "qtable.npz")
+    return out, timed_straight_run(launcher, "qlearn", ARGS, out, "qtable.npz")
 
 
 def assert_same_run(folder, straight) -> None:

@@ -49,35 +49,30 @@ def test_there_are_six_chapters_with_code():
 
 
 FORK_CHAPTERS = """
-import json, os, sys, traceback
+import json, os, sys
 from pathlib import Path
 
 sys.path.insert(0, sys.argv[1])
 import run as runner  # docs/tutorials/run.py
 import matplotlib.figure, neatlite, qlearn, sim, study  # what the chapters import
+from tests.forked import fork_call
 
 sim.RaceEnv("map1_loop")  # the map most chapters drive: its tables, built once for all
 base, status = Path(sys.argv[2]), {}
+
+
+def chapter(name, folder, log):  # one chapter, as ``python run.py NN --img-dir img`` in folder
+    fd = os.open(log, os.O_WRONLY | os.O_CREAT)
+    os.dup2(fd, 1)
+    os.dup2(fd, 2)
+    os.chdir(folder)
+    return runner.main([name[:2], "--img-dir", str(folder / "img")])
+
+
 for name in sys.argv[3:]:
     folder, log = base / name, base / f"{name}.log"
     folder.mkdir()
-    sys.stdout.flush()
-    sys.stderr.flush()
-    pid = os.fork()
-    if pid == 0:  # the child: one chapter, as ``python run.py NN --img-dir img`` in ``folder``
-        code = 1
-        try:
-            fd = os.open(log, os.O_WRONLY | os.O_CREAT)
-            os.dup2(fd, 1)
-            os.dup2(fd, 2)
-            os.chdir(folder)
-            code = runner.main([name[:2], "--img-dir", str(folder / "img")])
-        except BaseException:
-            traceback.print_exc()
-        finally:
-            sys.stdout.flush()
-            sys.stderr.flush()
-            os._exit(code)
+    pid = fork_call(lambda: chapter(name, folder, log))
     status[name] = os.waitstatus_to_exitcode(os.waitpid(pid, 0)[1])
 print(json.dumps(status))
 """

@@ -22,7 +22,8 @@ import signal
 import sys
 import tempfile
 import time
-import traceback
+
+from tests.forked import fork_call
 
 
 def warm_up() -> None:
@@ -41,32 +42,26 @@ def warm_up() -> None:
             sys.stdout, sys.stderr = stdout, stderr
 
 
-def child(argv: list[str], out: int, err: int) -> None:
-    """In the forked child: ``study.cli.main(argv)`` with the given output files, then exit
-    with its code, as the ``python -m study.cli`` process would."""
-    code = 1
-    try:
-        signal.signal(signal.SIGINT, signal.default_int_handler)  # as a fresh interpreter has
-        signal.signal(signal.SIGTERM, signal.SIG_DFL)
-        os.dup2(os.open(os.devnull, os.O_RDONLY), 0)
-        os.dup2(out, 1)
-        os.dup2(err, 2)
-        from study.cli import main
+def child(argv: list[str], out: int, err: int) -> int:
+    """In the forked child: ``study.cli.main(argv)`` with the given output files; its exit
+    code, as the ``python -m study.cli`` process's would be."""
+    signal.signal(signal.SIGINT, signal.default_int_handler)  # as a fresh interpreter has
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    os.dup2(os.open(os.devnull, os.O_RDONLY), 0)
+    os.dup2(out, 1)
+    os.dup2(err, 2)
+    from study.cli import main
 
-        code = main(argv)
+    try:
+        return main(argv)
     except SystemExit as exc:  # argparse's own exits
-        code = exc.code if isinstance(exc.code, int) else 1
+        return exc.code if isinstance(exc.code, int) else 1
     except KeyboardInterrupt:  # uncaught: a fresh interpreter would end by the signal
         sys.stdout.flush()
         sys.stderr.flush()
         signal.signal(signal.SIGINT, signal.SIG_DFL)
         os.kill(os.getpid(), signal.SIGINT)
-    except BaseException:
-        traceback.print_exc()
-    finally:
-        sys.stdout.flush()
-        sys.stderr.flush()
-        os._exit(code)
+        return 130
 
 
 def serve() -> None:
@@ -91,11 +86,8 @@ def serve() -> None:
         if "run" in request:
             flags = os.O_WRONLY | os.O_CREAT | os.O_TRUNC
             out, err = (os.open(request[k], flags, 0o644) for k in ("stdout", "stderr"))
-            sys.stdout.flush()
-            sys.stderr.flush()
-            pid = os.fork()
-            if pid == 0:
-                child([str(a) for a in request["run"]], out, err)
+            argv = [str(a) for a in request["run"]]
+            pid = fork_call(lambda: child(argv, out, err))  # noqa: B023 (called at once)
             os.close(out)
             os.close(err)
             running.append(pid)

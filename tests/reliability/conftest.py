@@ -24,12 +24,6 @@ from tests.study.conftest import hold_lock, neat_run, q_run, run_cli  # noqa: F4
 ROOT = Path(__file__).resolve().parents[2]
 
 
-def _sigint_default() -> None:
-    # a child of a non-interactive shell may start with SIGINT ignored; Python then installs
-    # no KeyboardInterrupt handler (docs: FACTS, "SIGINT and background jobs")
-    signal.signal(signal.SIGINT, signal.SIG_DFL)
-
-
 class LaunchedStudy:
     """A ``study`` child forked by the launcher, with the parts of ``subprocess.Popen``'s
     interface the tests use: ``pid``, ``poll``, ``wait``, ``send_signal``, ``kill``,
@@ -70,7 +64,7 @@ class Launcher:
         self.logs, self.count = logs, 0
         self.process = subprocess.Popen(
             [sys.executable, "-m", "tests.reliability.launcher"], cwd=ROOT, env=env,
-            stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True, preexec_fn=_sigint_default,
+            stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True,
         )  # fmt: skip
         ready = self.process.stdout.readline()
         assert ready.startswith('{"ready"'), f"the launcher did not start: {ready!r}"
@@ -141,12 +135,6 @@ def start_study(launcher):
         end_child(child)
 
 
-@pytest.fixture(scope="session")
-def wait_for():
-    """``wait_for(path, child, timeout=120)``: ``wait_until``."""
-    return wait_until
-
-
 def timed_straight_run(
     launcher: Launcher, command: str, args: list, folder: Path, first_file: str
 ) -> float:
@@ -167,26 +155,24 @@ def timed_straight_run(
 
 
 @pytest.fixture
-def stop_during(start_study, wait_for):
+def stop_during(start_study):
     """``stop_during(command, args, folder, first_file, fraction, span, signum)``: start
     ``study COMMAND ARGS --out FOLDER`` in a child, wait until ``first_file`` appears there,
     send it ``signum`` ``fraction * span`` s later and return the ended child.
 
-    A child that ended before that moment (this machine ran it faster than it ran the straight
-    run, whose length ``span`` is) is started again into an emptied folder with ``span``
-    halved, up to 4 times: the signal always reaches a running child, never a finished one."""
+    A child that ended before the signal reached it (this machine ran it faster than it ran
+    the straight run, whose length ``span`` is; or, at a late moment, it ended just then) is
+    started again into an emptied folder with ``span`` halved, up to 4 times: the signal
+    always reaches a running child, never a finished one."""
 
     def stop(command, args, folder, first_file, fraction, span, signum) -> LaunchedStudy:
         for _ in range(4):
             child = start_study([command, *args, "--out", folder])
-            wait_for(folder / first_file, child)
+            wait_until(folder / first_file, child)
             time.sleep(fraction * span)
-            if child.poll() is None:
-                child.send_signal(signum)
-                if child.wait(timeout=120) != 0:
-                    return child
-            # it ended before the signal reached it (0; at the late moments, the end can come
-            # between the check and the signal)
+            child.send_signal(signum)  # only if it still runs
+            if child.wait(timeout=120) != 0:
+                return child
             assert child.returncode == 0, child.stderr.read()
             shutil.rmtree(folder)
             span /= 2

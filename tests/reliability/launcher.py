@@ -106,5 +106,6 @@ def serve() -> None:
 
 
 if __name__ == "__main__":
-    signal.signal(signal.SIGINT, signal.SIG_DFL)  # a background job may start with it ignored
+    # a background job starts with SIGINT ignored (FACTS, "SIGINT and background jobs")
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
     serve()
